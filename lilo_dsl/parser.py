@@ -1,0 +1,456 @@
+"""Program text to typed AST: a regex lexer built from grammar/lilo.lark feeding lark's LALR(1) parser.
+
+The lexer reads its token patterns from the grammar file itself, so the grammar stays the one
+reference for what is accepted. It also enforces the size, nesting and step limits before any parsing.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from functools import cache
+from typing import Any
+
+import lark
+from lark.exceptions import UnexpectedToken
+from lark.lexer import Token
+
+from . import ast
+from .diagnostics import Diagnostic
+
+MAX_BYTES = 1024 * 1024
+MAX_STEPS = 10_000
+MAX_NESTING = 64
+
+RESERVED = frozenset({"task", "scene", "skills", "goal", "budget", "and", "or", "not", "true", "false"})
+UNITS: dict[str, tuple[str, float]] = {
+    "mm": ("length", 1e-3),
+    "cm": ("length", 1e-2),
+    "m": ("length", 1.0),
+    "deg": ("angle", 0.017453292519943295),
+    "rad": ("angle", 1.0),
+    "ms": ("time", 1e-3),
+    "s": ("time", 1.0),
+}
+
+_DESCRIBE = {"NAME": "a name", "NUMBER": "a number", "STRING": "a string", "$END": "the end of the program"}
+_OPEN = {"LPAR": "RPAR", "LBRACE": "RBRACE", "LSQB": "RSQB"}
+_CLOSERS = frozenset(_OPEN.values())
+_ATOM_LEADS = frozenset({"GOAL", "AND", "OR", "NOT", "LPAR"})
+_NUMBER_SPLIT = re.compile(r"(-?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?)([A-Za-z_]*)")
+_ESCAPES = {"n": "\n", "t": "\t", "r": "\r", '"': '"', "\\": "\\", "0": "\0"}
+
+
+@dataclass(frozen=True)
+class Comment:
+    """A ``#`` comment: its text (with the ``#``), its offset, and whether code precedes it on its line."""
+
+    text: str
+    start: int
+    trailing: bool
+
+
+@dataclass
+class ParseResult:
+    """What parsing produced: a program (None after a syntax or limit error), comments, diagnostics."""
+
+    program: ast.Program | None
+    source: ast.SourceMap
+    comments: list[Comment] = field(default_factory=list)
+    diagnostics: list[Diagnostic] = field(default_factory=list)
+
+
+class _Problem(Exception):
+    """A syntax or limit error found while lexing or building the AST (code, message, offsets)."""
+
+    def __init__(self, code: str, message: str, start: int, end: int, help: str | None = None) -> None:
+        super().__init__(message)
+        self.code, self.message, self.start, self.end, self.help = code, message, start, end, help
+
+
+def _ident(tok: Token) -> ast.Ident:
+    return ast.Ident(name=str(tok), start=tok.start_pos, end=tok.end_pos)
+
+
+def _first(item: Any) -> int:
+    return item.start if isinstance(item, ast.Node) else item.start_pos  # type: ignore[no-any-return]
+
+
+def _last(item: Any) -> int:
+    return item.end if isinstance(item, ast.Node) else item.end_pos  # type: ignore[no-any-return]
+
+
+def unescape(raw: str) -> str:
+    """The value of a string literal as written (with its quotes)."""
+    body = raw[1:-1]
+    if "\\" not in body:
+        return body
+    out: list[str] = []
+    i = 0
+    while i < len(body):
+        ch = body[i]
+        if ch == "\\" and i + 1 < len(body):
+            nxt = body[i + 1]
+            if nxt == "u" and re.fullmatch(r"[0-9a-fA-F]{4}", body[i + 2 : i + 6]):
+                out.append(chr(int(body[i + 2 : i + 6], 16)))
+                i += 6
+                continue
+            out.append(_ESCAPES.get(nxt, nxt))
+            i += 2
+            continue
+        out.append(ch)
+        i += 1
+    return "".join(out)
+
+
+def _value(item: Any) -> ast.Value:
+    if isinstance(item, ast.TupleValue):
+        return item
+    tok: Token = item
+    s, e = tok.start_pos, tok.end_pos
+    if tok.type == "NUMBER":
+        m = _NUMBER_SPLIT.fullmatch(str(tok))
+        assert m is not None
+        number, unit = m.group(1), m.group(2) or None
+        scale = UNITS[unit][1] if unit in UNITS else 1.0
+        return ast.NumberValue(value=float(number) * scale, unit=unit, text=number, start=s, end=e)
+    if tok.type == "STRING":
+        return ast.StringValue(value=unescape(str(tok)), start=s, end=e)
+    if tok.type in ("TRUE", "FALSE"):
+        return ast.BoolValue(value=tok.type == "TRUE", start=s, end=e)
+    return ast.NameValue(name=str(tok), start=s, end=e)
+
+
+def _kwargs(children: Sequence[Any]) -> tuple[ast.KwArg, ...]:
+    return tuple(c for c in children if isinstance(c, ast.KwArg))
+
+
+class _Build(lark.Transformer[Token, ast.Program]):
+    """Inline LALR callbacks: a rule's children (tokens and built nodes) to one AST node."""
+
+    def start(self, c: list[Any]) -> ast.Program:
+        headers = tuple(x for x in c if not isinstance(x, ast.Chain))
+        chain = c[-1] if c and isinstance(c[-1], ast.Chain) else None
+        if not c:
+            return ast.Program()
+        return ast.Program(headers=headers, chain=chain, start=_first(c[0]), end=_last(c[-1]))
+
+    def task_header(self, c: list[Any]) -> ast.TaskHeader:
+        title = unescape(str(c[2])) if len(c) > 2 else None
+        return ast.TaskHeader(id=_ident(c[1]), title=title, start=c[0].start_pos, end=_last(c[-1]))
+
+    def scene_header(self, c: list[Any]) -> ast.SceneHeader:
+        return ast.SceneHeader(name=_ident(c[1]), start=c[0].start_pos, end=c[1].end_pos)
+
+    def skills_header(self, c: list[Any]) -> ast.SkillsHeader:
+        return ast.SkillsHeader(name=_ident(c[1]), start=c[0].start_pos, end=c[1].end_pos)
+
+    def goal_header(self, c: list[Any]) -> ast.GoalHeader:
+        cond = c[1] if isinstance(c[1], ast.Node) else c[1]
+        return ast.GoalHeader(cond=cond, start=c[0].start_pos, end=_last(c[-1]))
+
+    def budget_header(self, c: list[Any]) -> ast.BudgetHeader:
+        return ast.BudgetHeader(entries=_kwargs(c), start=c[0].start_pos, end=c[-1].end_pos)
+
+    def cond(self, c: list[Any]) -> ast.Or:
+        return ast.Or(operands=_flatten(c, ast.Or), start=_first(c[0]), end=_last(c[-1]))
+
+    def conj(self, c: list[Any]) -> ast.And:
+        return ast.And(operands=_flatten(c, ast.And), start=_first(c[0]), end=_last(c[-1]))
+
+    def paren(self, c: list[Any]) -> ast.Cond:
+        return c[1]  # type: ignore[no-any-return]
+
+    def negation(self, c: list[Any]) -> ast.Cond:
+        nots = [t for t in c if isinstance(t, Token) and t.type == "NOT"]
+        if len(nots) > MAX_NESTING:
+            bad = nots[MAX_NESTING]
+            raise _Problem("L002", f"`not` nested more than {MAX_NESTING} deep", bad.start_pos, bad.end_pos)
+        inner: ast.Cond = c[len(nots)] if isinstance(c[len(nots)], ast.Node) else c[len(nots) + 1]
+        end = _last(c[-1])
+        for tok in reversed(nots):
+            inner = ast.Not(operand=inner, start=tok.start_pos, end=end)
+        return inner
+
+    def atom(self, c: list[Any]) -> ast.Atom:
+        args = tuple(_ident(t) for t in c[2:] if t.type == "NAME")
+        return ast.Atom(predicate=_ident(c[0]), args=args, start=c[0].start_pos, end=c[-1].end_pos)
+
+    def chain(self, c: list[Any]) -> ast.Chain:
+        elements = tuple(x for x in c if isinstance(x, ast.Node))
+        return ast.Chain(elements=elements, start=_first(c[0]), end=_last(c[-1]))
+
+    def alt(self, c: list[Any]) -> ast.Alternatives:
+        units = tuple(x for x in c if isinstance(x, ast.Node))
+        return ast.Alternatives(choices=units, start=_first(c[0]), end=_last(c[-1]))
+
+    def unit(self, c: list[Any]) -> ast.Call | ast.Group:
+        base, (opts, end) = c
+        return base.model_copy(update={"options": opts, "end": end})  # type: ignore[no-any-return]
+
+    def options(self, c: list[Any]) -> tuple[tuple[ast.KwArg, ...], int]:
+        return _kwargs(c), c[-1].end_pos
+
+    def group(self, c: list[Any]) -> ast.Group:
+        return ast.Group(body=c[1], start=c[0].start_pos, end=c[-1].end_pos)
+
+    def call(self, c: list[Any]) -> ast.Call:
+        args = tuple(
+            x if isinstance(x, ast.KwArg) else _ident(x)
+            for x in c[2:-1]
+            if isinstance(x, ast.KwArg) or x.type == "NAME"
+        )
+        return ast.Call(skill=_ident(c[0]), args=args, start=c[0].start_pos, end=c[-1].end_pos)
+
+    def kwarg(self, c: list[Any]) -> ast.KwArg:
+        return ast.KwArg(name=_ident(c[0]), value=_value(c[2]), start=c[0].start_pos, end=_last(c[2]))
+
+    def tuple(self, c: list[Any]) -> ast.TupleValue:
+        items = tuple(
+            _value(x) for x in c[1:-1] if isinstance(x, ast.Node) or x.type not in ("COMMA",)
+        )
+        return ast.TupleValue(items=items, start=c[0].start_pos, end=c[-1].end_pos)
+
+
+def _flatten(c: list[Any], kind: type[ast.And] | type[ast.Or]) -> tuple[ast.Cond, ...]:
+    flat: list[ast.Cond] = []
+    for t in c:
+        if isinstance(t, kind):
+            flat.extend(t.operands)
+        elif isinstance(t, ast.Node):
+            flat.append(t)  # type: ignore[arg-type]
+    return tuple(flat)
+
+
+@dataclass(frozen=True)
+class Grammar:
+    """The loaded grammar: lark's LALR parser and the lexer tables derived from the same file."""
+
+    lark: lark.Lark
+    master: re.Pattern[str]
+    keywords: dict[str, str]
+    punct: dict[str, str]
+    literal: dict[str, str]
+
+
+@cache
+def grammar() -> Grammar:
+    """Load grammar/lilo.lark once per process (LALR, strict: conflicts and collisions are errors)."""
+    from .resources import grammar_path
+
+    parser = lark.Lark(
+        grammar_path().read_text(encoding="utf-8"),
+        parser="lalr",
+        lexer="basic",
+        strict=True,
+        maybe_placeholders=False,
+        transformer=_Build(),
+        cache=True,
+    )
+    name_re = re.compile(next(t.pattern.to_regexp() for t in parser.terminals if t.name == "NAME"))
+    keywords: dict[str, str] = {}
+    punct: dict[str, str] = {}
+    literal: dict[str, str] = {}
+    groups: list[str] = []
+    for term in parser.terminals:
+        pat = term.pattern
+        if pat.type == "str":
+            literal[term.name] = pat.value
+            (keywords if name_re.fullmatch(pat.value) else punct)[pat.value] = term.name
+        else:
+            groups.append(f"(?P<{term.name}>{pat.to_regexp()})")
+    # Longest punctuation first, so "->" is never read as "-".
+    groups.append("(?P<PUNCT>" + "|".join(re.escape(p) for p in sorted(punct, key=len, reverse=True)) + ")")
+    return Grammar(parser, re.compile("|".join(groups)), keywords, punct, literal)
+
+
+def describe(terminal: str) -> str:
+    """A terminal in the language's own words: ``a name``, `` `->` ``, ``the end of the program``."""
+    if terminal in _DESCRIBE:
+        return _DESCRIBE[terminal]
+    lit = grammar().literal.get(terminal)
+    return f"`{lit}`" if lit is not None else terminal.lower()
+
+
+_HEADERS = {"TASK", "SCENE", "SKILLS", "GOAL", "BUDGET"}
+_VALUES = {"NUMBER", "STRING", "NAME", "TRUE", "FALSE", "LPAR"}
+_ORDER = ["NAME", "RPAR", "COMMA", "ARROW", "BAR", "LSQB", "RSQB", "RBRACE", "EQUAL", "LPAR", "AND", "OR", "NOT"]
+
+
+def describe_expected(terminals: set[str] | frozenset[str]) -> list[str]:
+    """Group what the parser would accept into a short, ordered list of phrases."""
+    names = set(terminals)
+    phrases: list[str] = []
+    if _HEADERS <= names:
+        names -= _HEADERS
+        phrases.append("a header (`task`, `scene`, `skills`, `goal`, `budget`)")
+    if {"NAME", "LBRACE"} <= names:
+        names -= {"NAME", "LBRACE"}
+        phrases.append("a step (a skill call or `{`)")
+    if _VALUES <= names:
+        names -= _VALUES
+        phrases.append("a value (a number, a string, a name, `true`, `false` or a tuple)")
+    rank = {n: i for i, n in enumerate(_ORDER)}
+    for t in sorted(names - {"$END"}, key=lambda n: (rank.get(n, len(_ORDER)), n)):
+        phrases.append(describe(t))
+    if "$END" in names:
+        phrases.append(describe("$END"))
+    return phrases
+
+
+def join_or(phrases: Sequence[str]) -> str:
+    """``a, b or c``."""
+    if len(phrases) <= 1:
+        return "".join(phrases)
+    return ", ".join(phrases[:-1]) + " or " + phrases[-1]
+
+
+def _lex(text: str, comments: list[Comment]) -> list[Token]:
+    """Tokens of ``text`` without whitespace and comments; raises :class:`_Problem` on a bad character
+    or past a limit (nesting, steps)."""
+    g = grammar()
+    keywords, punct = g.keywords, g.punct
+    tokens: list[Token] = []
+    append = tokens.append
+    pos = 0
+    depth = 0
+    steps = 0
+    prev = prev2 = ""
+    code_on_line = False
+    for m in g.master.finditer(text):
+        start, end = m.span()
+        if start != pos:
+            raise _bad_character(text, pos, tokens)
+        pos = end
+        kind: str = m.lastgroup  # type: ignore[assignment]
+        if kind == "WS":
+            if code_on_line and "\n" in m.group():
+                code_on_line = False
+            continue
+        if kind == "COMMENT":
+            comments.append(Comment(m.group().rstrip(), start, code_on_line))
+            continue
+        value = m.group()
+        if kind == "NAME":
+            kind = keywords.get(value, "NAME")
+        elif kind == "PUNCT":
+            kind = punct[value]
+            if kind in _OPEN:
+                depth += 1
+                if depth > MAX_NESTING:
+                    raise _Problem("L002", f"brackets nested more than {MAX_NESTING} deep", start, end)
+                if kind == "LPAR" and prev == "NAME" and prev2 not in _ATOM_LEADS:
+                    steps += 1
+                    if steps > MAX_STEPS:
+                        t = tokens[-1]
+                        raise _Problem(
+                            "L002", f"the program has more than {MAX_STEPS:,} steps", t.start_pos, t.end_pos
+                        )
+            elif kind in _CLOSERS and depth:
+                depth -= 1
+        append(Token(kind, value, start, end_pos=end))
+        prev2, prev = prev, kind
+        code_on_line = True
+    if pos != len(text):
+        raise _bad_character(text, pos, tokens)
+    return tokens
+
+
+def _bad_character(text: str, pos: int, tokens: list[Token]) -> _Problem:
+    ch = text[pos]
+    if ch == '"':
+        eol = text.find("\n", pos)
+        return _Problem(
+            "L001", "unterminated string", pos, eol if eol != -1 else len(text), 'close the string with `"`'
+        )
+    help = None
+    prev = tokens[-1] if tokens else None
+    if ch == ">" and prev is not None and prev.end_pos == pos and str(prev) in ("=", "-"):
+        help = "steps are joined with `->`"
+    elif ch == "-":
+        help = "steps are joined with `->`; a negative number is written `-0.5`"
+    elif ch in ";&":
+        help = "steps are joined with `->`, alternatives with `|`"
+    shown = ch if ch.isprintable() and not ch.isspace() else repr(ch)
+    return _Problem("L001", f"unexpected character `{shown}`", pos, pos + 1, help)
+
+
+def _unexpected(e: UnexpectedToken, text: str, tokens: list[Token], index: int) -> _Problem:
+    tok: Token = e.token
+    accepts: set[str] = set(e.accepts or e.expected or ())
+    phrases = describe_expected(accepts)
+    if tok.type == "$END":
+        start = end = len(text)
+        message = "unexpected end of the program"
+    else:
+        start, end = tok.start_pos, tok.end_pos
+        kind = {"NAME": "name ", "NUMBER": "number ", "STRING": "string "}.get(tok.type, "")
+        if str(tok) in RESERVED:
+            kind = "keyword "
+        message = f"unexpected {kind}`{tok}`"
+    if phrases:
+        message += f"; expected {join_or(phrases)}"
+    problem = _Problem("L001", message, start, end, _hint(tok, accepts, tokens, index))
+    problem.expected = phrases  # type: ignore[attr-defined]
+    return problem
+
+
+def _hint(tok: Token, accepts: set[str], tokens: list[Token], index: int) -> str | None:
+    prev = tokens[index - 1] if 0 < index <= len(tokens) else None
+    if str(tok) in RESERVED and "NAME" in accepts:
+        return f"`{tok}` is a reserved word and cannot name an object, a skill or a parameter"
+    if tok.type in ("NAME", "LBRACE") and "ARROW" in accepts:
+        return "join steps with `->`, as in `pick(x) -> place(x, basket)`"
+    if tok.type == "NAME" and "COMMA" in accepts and prev is not None and prev.type == "NAME":
+        return "separate arguments with `,`"
+    if tok.type in ("RPAR", "RSQB") and prev is not None and prev.type == "COMMA":
+        return "remove the trailing `,`"
+    if tok.type == "$END" and prev is not None and prev.type == "ARROW":
+        return "a `->` must be followed by another step"
+    if tok.type == "$END" and "RPAR" in accepts:
+        return "close the call with `)`"
+    if tok.type == "$END" and "RBRACE" in accepts:
+        return "close the group with `}`"
+    if tok.type == "NAME" and "EQUAL" in accepts:
+        return "options and budget entries are written `name=value`"
+    return None
+
+
+def parse(text: str, file: str = "<input>") -> ParseResult:
+    """Parse program text; syntax and limit errors come back as diagnostics, never as exceptions.
+
+    Args:
+        text: the program source.
+        file: the name that diagnostics carry.
+    """
+    source = ast.SourceMap(text)
+    comments: list[Comment] = []
+    if len(text) > MAX_BYTES // 4 and len(text.encode("utf-8", "surrogatepass")) > MAX_BYTES:
+        diag = Diagnostic.at(file, "L002", "the program is larger than 1 MiB", source.span(0, 0))
+        return ParseResult(None, source, comments, [diag])
+    tokens: list[Token] = []
+    index = 0
+    try:
+        tokens = _lex(text, comments)
+        state = grammar().lark.parse_interactive(None).parser_state
+        feed = state.feed_token
+        for index, tok in enumerate(tokens):  # noqa: B007 - the index is read after a failure
+            feed(tok)
+        index = len(tokens)
+        program: ast.Program = feed(Token("$END", "", len(text), end_pos=len(text)), True)
+    except UnexpectedToken as e:
+        return ParseResult(None, source, comments, [_diagnostic(_unexpected(e, text, tokens, index), file, source)])
+    except _Problem as p:
+        return ParseResult(None, source, comments, [_diagnostic(p, file, source)])
+    except lark.exceptions.VisitError as e:
+        if isinstance(e.orig_exc, _Problem):
+            return ParseResult(None, source, comments, [_diagnostic(e.orig_exc, file, source)])
+        raise
+    return ParseResult(program, source, comments, [])
+
+
+def _diagnostic(p: _Problem, file: str, source: ast.SourceMap) -> Diagnostic:
+    return Diagnostic.at(
+        file, p.code, p.message, source.span(p.start, p.end), help=p.help, expected=getattr(p, "expected", ())
+    )

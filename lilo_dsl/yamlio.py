@@ -1,0 +1,110 @@
+"""Safe YAML loading that remembers where every key sits, so validation errors name file, line and key."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+from pydantic import BaseModel, ValidationError
+
+from .errors import LiloError
+
+Loc = tuple[str | int, ...]
+M = TypeVar("M", bound=BaseModel)
+
+
+class ConfigError(LiloError):
+    """A YAML file is unreadable or does not fit its schema; ``problems`` holds (line, column, message)."""
+
+    def __init__(self, file: str, problems: list[tuple[int, int, str]]) -> None:
+        self.file = file
+        self.problems = problems
+        lines = [f"{file}:{line}:{col}: {msg}" for line, col, msg in problems]
+        super().__init__("\n".join(lines))
+
+
+@dataclass
+class Located:
+    """A YAML document as Python data, with the (line, column) of every mapping key and item."""
+
+    data: Any
+    file: str
+    marks: dict[Loc, tuple[int, int]] = field(default_factory=dict)
+
+    def where(self, loc: Loc) -> tuple[int, int]:
+        """The closest recorded (line, column) for ``loc``, walking up to its parents."""
+        while loc:
+            if loc in self.marks:
+                return self.marks[loc]
+            loc = loc[:-1]
+        return self.marks.get((), (1, 1))
+
+
+def _walk(node: yaml.Node, loc: Loc, marks: dict[Loc, tuple[int, int]], dupes: list[tuple[int, int, str]]) -> None:
+    marks.setdefault(loc, (node.start_mark.line + 1, node.start_mark.column + 1))
+    if isinstance(node, yaml.MappingNode):
+        seen: set[str] = set()
+        for key, value in node.value:
+            name = str(key.value)
+            if name in seen:
+                dupes.append((key.start_mark.line + 1, key.start_mark.column + 1, f"duplicate key `{name}`"))
+            seen.add(name)
+            marks[(*loc, name)] = (key.start_mark.line + 1, key.start_mark.column + 1)
+            _walk(value, (*loc, name), marks, dupes)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            _walk(item, (*loc, i), marks, dupes)
+
+
+def load_yaml(text: str, file: str) -> Located:
+    """Parse YAML text with the safe loader (no tags that build objects) and record key positions."""
+    try:
+        loader = yaml.SafeLoader(text)
+        try:
+            node = loader.get_single_node()
+            data = loader.construct_document(node) if node is not None else None
+        finally:
+            loader.dispose()
+    except yaml.MarkedYAMLError as e:
+        mark = e.problem_mark or e.context_mark
+        line, col = (mark.line + 1, mark.column + 1) if mark is not None else (1, 1)
+        raise ConfigError(file, [(line, col, f"invalid YAML: {e.problem or e.context}")]) from None
+    except yaml.YAMLError as e:
+        raise ConfigError(file, [(1, 1, f"invalid YAML: {e}")]) from None
+    marks: dict[Loc, tuple[int, int]] = {}
+    dupes: list[tuple[int, int, str]] = []
+    if node is not None:
+        _walk(node, (), marks, dupes)
+    if dupes:
+        raise ConfigError(file, dupes)
+    return Located(data, file, marks)
+
+
+def read_yaml(path: Path) -> Located:
+    """Read and parse a YAML file; an unreadable file is a :class:`ConfigError` too."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise ConfigError(str(path), [(1, 1, f"cannot read the file: {e}")]) from None
+    return load_yaml(text, str(path))
+
+
+def validate(model: type[M], doc: Located) -> M:
+    """Validate a located document against ``model``; every error names its line and key path."""
+    if not isinstance(doc.data, dict):
+        raise ConfigError(doc.file, [(1, 1, "expected a mapping at the top level")])
+    try:
+        return model.model_validate(doc.data)
+    except ValidationError as e:
+        problems = []
+        for err in e.errors():
+            loc = tuple(err["loc"])
+            line, col = doc.where(loc)
+            key = ".".join(str(p) for p in loc) or "(top level)"
+            msg = err["msg"]
+            if err["type"] == "extra_forbidden":
+                msg = "unknown key"
+            problems.append((line, col, f"`{key}`: {msg}"))
+        raise ConfigError(doc.file, sorted(problems)) from None
