@@ -139,7 +139,7 @@ def render_text(diagnostics: Sequence[Diagnostic], sources: dict[str, str]) -> s
 
 def _render_one(d: Diagnostic, source: str | None) -> str:
     out = [f"{d.severity}[{d.code}]: {d.message}", f"  --> {d.file}:{d.line}:{d.column}"]
-    lines = source.split("\n") if source is not None else []
+    lines = source.split("\n") if source else []
     if 1 <= d.line <= len(lines):
         text = lines[d.line - 1].rstrip("\r").expandtabs(1)
         if len(text) > 200:

@@ -33,6 +33,8 @@ class Observation:
         skill: the skill's name in the library (``pick``, ``place``, …).
         category: the reference object's category (``black_bowl``).
         extras: further named inputs a policy may use (for example the held object's category).
+        T_world_ee: (4, 4) end-effector pose in the world (robot base) frame, the robot's own
+            proprioception (OpenVLA-OFT's ``state``); None when the caller has none.
     """
 
     wrist_rgb: ImageArray
@@ -42,6 +44,7 @@ class Observation:
     skill: str
     category: str
     extras: dict[str, Any] = field(default_factory=dict)
+    T_world_ee: FloatArray | None = None
 
 
 @runtime_checkable

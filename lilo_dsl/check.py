@@ -1,0 +1,552 @@
+"""The checker: a program against its scene manifest and skill library, every problem in one run.
+
+It resolves object names, types arguments and options, tracks the hand symbolically along the chain
+(LANGUAGE.md §4) and, when no error remains, builds the :class:`~lilo_dsl.plan.Plan` to run.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from difflib import get_close_matches
+from pathlib import Path
+
+from . import ast
+from .diagnostics import Diagnostic, Edit, Suggestion, sort_key
+from .parser import Comment, parse
+from .plan import (
+    AltNode,
+    Budget,
+    Check,
+    GroupNode,
+    OnFail,
+    ParamValue,
+    Plan,
+    PlanNode,
+    PlanStep,
+    SeqNode,
+    StepNode,
+)
+from .scene import Scene
+from .skills import Hand, Keyword, SkillDef, SkillLibrary
+from .values import type_value
+from .worlds import Worlds
+
+ON_FAIL: tuple[OnFail, ...] = ("recover", "retry", "backtrack", "skip", "fail")
+STEP_OPTIONS = {
+    "retries": Keyword(type="int", doc="failures tolerated before the step is exhausted"),
+    "on_fail": Keyword(type="choice", choices=ON_FAIL, doc="what a failure does"),
+    "timeout": Keyword(type="time", doc="wall-time cap of one execution"),
+}
+GROUP_OPTIONS = {"retries": Keyword(type="int", doc="restarts of the group after exhaustion")}
+BUDGET_ENTRIES = {
+    "attempts": Keyword(type="int", doc="total step executions (default 5 × steps)"),
+    "time": Keyword(type="time", doc="wall time of the run"),
+    "retries": Keyword(type="int", doc="default retries of every step"),
+}
+HEADER_WORD = {"task": "task", "scene": "scene", "skills": "skills", "goal": "goal", "budget": "budget"}
+_UNKNOWN = "<unknown>"
+
+
+@dataclass
+class CheckResult:
+    """The outcome of checking one program."""
+
+    file: str
+    text: str
+    source: ast.SourceMap
+    program: ast.Program | None
+    plan: Plan | None
+    diagnostics: list[Diagnostic]
+    comments: list[Comment] = field(default_factory=list)
+    scene: Scene | None = None
+    library: SkillLibrary | None = None
+
+    @property
+    def ok(self) -> bool:
+        """True when no diagnostic is an error."""
+        return not any(d.is_error for d in self.diagnostics)
+
+
+class _Checker:
+    def __init__(
+        self, file: str, source: ast.SourceMap, scene: Scene | None, library: SkillLibrary
+    ) -> None:
+        self.file = file
+        self.src = source
+        self.scene = scene
+        self.lib = library
+        self.diags: list[Diagnostic] = []
+        self.categories = scene.by_category() if scene else {}
+        self.names = sorted({*scene.objects, *self.categories}) if scene else []
+        self.steps: list[PlanStep] = []
+        self.step_errors = False
+        self.alt_ids = 0
+        self.group_ids = 0
+        self.default_retries = library.retries
+
+    def emit(self, code: str, message: str, node: ast.Node, **kw: object) -> None:
+        self.diags.append(Diagnostic.at(self.file, code, message, self.src.of(node), **kw))  # type: ignore[arg-type]
+
+    def replace(self, node: ast.Node, text: str, message: str, *, safe: bool) -> Suggestion:
+        return Suggestion(message=message, edits=(Edit.replace(self.src.of(node), text),), safe=safe)
+
+    # names ---------------------------------------------------------------------------------------
+    def resolve(self, ident: ast.Ident) -> str | None:
+        """The instance an object reference names, or None after reporting L201/L202."""
+        if self.scene is None:
+            return ident.name
+        if ident.name in self.scene.objects:
+            return ident.name
+        instances = self.categories.get(ident.name)
+        if instances and len(instances) == 1:
+            return instances[0]
+        if instances:
+            listed = ", ".join(f"`{i}`" for i in instances)
+            self.emit(
+                "L202",
+                f"`{ident.name}` is ambiguous: the scene has {len(instances)} objects of that category",
+                ident,
+                suggestions=[self.replace(ident, i, f"use `{i}`", safe=False) for i in instances],
+                help=f"name one instance: {listed}",
+            )
+            return None
+        close = get_close_matches(ident.name, self.names, n=3, cutoff=0.6)
+        self.emit(
+            "L201",
+            f"unknown object `{ident.name}` in scene `{self.scene.scene}`",
+            ident,
+            suggestions=[
+                self.replace(ident, c, f"did you mean `{c}`?", safe=len(close) == 1) for c in close
+            ],
+            help=None if close else f"the scene's objects are {', '.join(f'`{n}`' for n in self.scene.objects)}",
+        )
+        return None
+
+    def kinds_fit(self, ident: ast.Ident, instance: str, kinds: tuple[str, ...], skill: str, param: str) -> bool:
+        if self.scene is None:
+            return True
+        obj = self.scene.objects[instance]
+        if set(obj.kinds) & set(kinds):
+            return True
+        have = ", ".join(obj.kinds) or "no kinds"
+        need = " or ".join(kinds)
+        self.emit(
+            "L203",
+            f"`{instance}` ({have}) cannot be `{param}` of `{skill}`, which needs {need}",
+            ident,
+        )
+        return False
+
+    # values --------------------------------------------------------------------------------------
+    def typed(
+        self, kw: ast.KwArg, decls: dict[str, Keyword], what: str, seen: set[str]
+    ) -> tuple[str, ParamValue] | None:
+        name = kw.name.name
+        decl = decls.get(name)
+        if decl is None:
+            close = get_close_matches(name, list(decls), n=1, cutoff=0.6)
+            known = ", ".join(f"`{d}`" for d in decls)
+            self.emit(
+                "L103",
+                f"{what} has no `{name}`" if what.startswith("`") else f"unknown {what} `{name}`",
+                kw.name,
+                suggestions=[self.replace(kw.name, close[0], f"did you mean `{close[0]}`?", safe=True)]
+                if close
+                else [],
+                help=f"it takes {known}" if known else "it takes no keyword parameters",
+            )
+            return None
+        if name in seen:
+            self.emit("L103", f"`{name}` is given twice", kw.name)
+            return None
+        seen.add(name)
+        value, problem, fix = type_value(kw.value, decl)
+        if problem is not None:
+            sugg = [self.replace(kw.value, fix, f"did you mean `{fix}`?", safe=True)] if fix else []
+            self.emit("L103", f"bad value for `{name}`: {problem}", kw.value, suggestions=sugg)
+            return None
+        if name in ("retries", "attempts") and isinstance(value, int) and value < (1 if name == "attempts" else 0):
+            self.emit("L103", f"`{name}` must be at least {1 if name == 'attempts' else 0}", kw.value)
+            return None
+        assert value is not None
+        return name, value
+
+    # headers -------------------------------------------------------------------------------------
+    def headers(self, program: ast.Program) -> None:
+        seen: dict[str, ast.Node] = {}
+        for h in program.headers:
+            if h.kind in seen:
+                first = self.src.of(seen[h.kind])
+                self.emit(
+                    "L003",
+                    f"the `{HEADER_WORD[h.kind]}` header is repeated (first at line {first.line})",
+                    h,
+                    suggestions=[self.replace(h, "", "remove this header", safe=False)],
+                )
+            else:
+                seen[h.kind] = h
+
+    def budget(self, program: ast.Program, n_steps: int) -> Budget:
+        header = program.header("budget")
+        values: dict[str, ParamValue] = {}
+        if header is not None:
+            seen: set[str] = set()
+            for kw in header.entries:
+                typed = self.typed(kw, BUDGET_ENTRIES, "budget entry", seen)
+                if typed:
+                    values[typed[0]] = typed[1]
+        if "retries" in values:
+            self.default_retries = int(values["retries"])
+        attempts = int(values.get("attempts", 5 * max(n_steps, 1)))
+        time_s = float(values["time"]) if "time" in values else None
+        return Budget(attempts=attempts, time_s=time_s)
+
+    def goal(self, cond: ast.Cond) -> ast.Cond:
+        if isinstance(cond, ast.Atom):
+            pred = self.lib.predicates.get(cond.predicate.name)
+            if pred is None:
+                close = get_close_matches(cond.predicate.name, list(self.lib.predicates), n=1, cutoff=0.6)
+                self.emit(
+                    "L104",
+                    f"unknown predicate `{cond.predicate.name}`",
+                    cond.predicate,
+                    suggestions=[self.replace(cond.predicate, close[0], f"did you mean `{close[0]}`?", safe=True)]
+                    if close
+                    else [],
+                    help="predicates are " + ", ".join(f"`{p}`" for p in self.lib.predicates),
+                )
+            elif len(cond.args) != pred.arity:
+                self.emit(
+                    "L104",
+                    f"`{cond.predicate.name}` takes {pred.arity} object{'s' if pred.arity != 1 else ''},"
+                    f" not {len(cond.args)}",
+                    cond.predicate,
+                )
+            args = tuple(a.model_copy(update={"name": self.resolve(a) or a.name}) for a in cond.args)
+            return cond.model_copy(update={"args": args})
+        if isinstance(cond, ast.Not):
+            return cond.model_copy(update={"operand": self.goal(cond.operand)})
+        return cond.model_copy(update={"operands": tuple(self.goal(c) for c in cond.operands)})
+
+    # steps ---------------------------------------------------------------------------------------
+    def chain(
+        self, chain: ast.Chain, hand: str | None, source: int | None, groups: tuple[int, ...],
+        alt: tuple[int, int] | None,
+    ) -> tuple[SeqNode, str | None, int | None]:
+        items: list[PlanNode] = []
+        for element in chain.elements:
+            node, hand, source = self.element(element, hand, source, groups, alt)
+            items.append(node)
+        return SeqNode(items=tuple(items)), hand, source
+
+    def element(
+        self, el: ast.Element, hand: str | None, source: int | None, groups: tuple[int, ...],
+        alt: tuple[int, int] | None,
+    ) -> tuple[PlanNode, str | None, int | None]:
+        if isinstance(el, ast.Call):
+            return self.call(el, hand, source, groups, alt)
+        if isinstance(el, ast.Group):
+            self.group_ids += 1
+            gid = self.group_ids
+            retries = 0
+            seen: set[str] = set()
+            for kw in el.options:
+                typed = self.typed(kw, GROUP_OPTIONS, "group option", seen)
+                if typed:
+                    retries = int(typed[1])
+            body, hand, source = self.chain(el.body, hand, source, (*groups, gid), alt)
+            return GroupNode(id=gid, retries=retries, body=body, span=self.src.of(el)), hand, source
+        self.alt_ids += 1
+        aid = self.alt_ids
+        choices: list[PlanNode] = []
+        outs: list[tuple[str | None, int | None]] = []
+        reported = False
+        for i, choice in enumerate(el.choices):
+            node, out, src = self.element(choice, hand, source, groups, (aid, i))
+            choices.append(node)
+            outs.append((out, src))
+            if i and out != outs[0][0] and out != _UNKNOWN and outs[0][0] != _UNKNOWN and not reported:
+                reported = True
+                self.emit(
+                    "L303",
+                    f"this alternative leaves the hand {_hand_words(out)}, the first leaves it"
+                    f" {_hand_words(outs[0][0])}",
+                    choice,
+                    help="every alternative of `|` must end with the hand in the same state",
+                )
+        return AltNode(id=aid, choices=tuple(choices)), outs[0][0], outs[0][1]
+
+    def call(
+        self, call: ast.Call, hand: str | None, source: int | None, groups: tuple[int, ...],
+        alt: tuple[int, int] | None,
+    ) -> tuple[PlanNode, str | None, int | None]:
+        index = self._next_index()
+        skill = self.lib.skills.get(call.skill.name)
+        seen_kw = False
+        for arg in call.args:
+            if isinstance(arg, ast.KwArg):
+                seen_kw = True
+            elif seen_kw:
+                self.emit(
+                    "L003",
+                    f"object argument `{arg.name}` comes after a keyword argument",
+                    arg,
+                    help="write object arguments first, then name=value parameters",
+                )
+        if skill is None:
+            close = get_close_matches(call.skill.name, list(self.lib.skills), n=3, cutoff=0.6)
+            self.emit(
+                "L101",
+                f"unknown skill `{call.skill.name}` in library `{self.lib.library}`",
+                call.skill,
+                suggestions=[
+                    self.replace(call.skill, c, f"did you mean `{c}`?", safe=len(close) == 1) for c in close
+                ],
+                help=None if close else "skills are " + ", ".join(f"`{s}`" for s in self.lib.skills),
+            )
+            self.step_errors = True
+            return StepNode(index=index), _UNKNOWN, None
+        ok = True
+        objects = call.objects
+        if len(objects) != len(skill.params):
+            sig = f"{call.skill.name}({', '.join(p.name for p in skill.params)})"
+            self.emit(
+                "L102",
+                f"`{call.skill.name}` takes {len(skill.params)} object argument"
+                f"{'s' if len(skill.params) != 1 else ''}, not {len(objects)}",
+                call.skill,
+                help=f"the signature is `{sig}`",
+            )
+            ok = False
+        resolved: dict[str, str] = {}
+        for param, ident in zip(skill.params, objects, strict=False):
+            inst = self.resolve(ident)
+            if inst is None:
+                ok = False
+                continue
+            if not self.kinds_fit(ident, inst, param.kinds, call.skill.name, param.name):
+                ok = False
+            resolved[param.name] = inst
+        params: dict[str, ParamValue] = {}
+        seen: set[str] = set()
+        for kw in call.keywords:
+            typed = self.typed(kw, skill.keywords, f"`{call.skill.name}`", seen)
+            if typed is None:
+                ok = False
+            else:
+                params[typed[0]] = typed[1]
+        for name, decl in skill.keywords.items():
+            if name not in params:
+                default = self._default(decl, resolved)
+                if default is not None:
+                    params[name] = default
+        opts: dict[str, ParamValue] = {}
+        seen = set()
+        for kw in call.options:
+            typed = self.typed(kw, STEP_OPTIONS, "option", seen)
+            if typed is None:
+                ok = False
+            else:
+                opts[typed[0]] = typed[1]
+        hand_after, source_after, needs = self.hand(call, skill, resolved, hand, source, index)
+        if not ok or len(resolved) != len(skill.params):
+            self.step_errors = True
+            return StepNode(index=index), hand_after, source_after
+        self.steps[index - 1] = self._plan_step(
+            call, index, skill, resolved, params, opts, hand, hand_after, needs, source, groups, alt
+        )
+        return StepNode(index=index), hand_after, source_after
+
+    def _next_index(self) -> int:
+        self.steps.append(None)  # type: ignore[arg-type]
+        return len(self.steps)
+
+    def _default(self, decl: Keyword, resolved: dict[str, str]) -> ParamValue | None:
+        if decl.default_from is not None:
+            inst = resolved.get(decl.default_from.param)
+            kinds = self.scene.objects[inst].kinds if (self.scene and inst) else ()
+            for kind, value in decl.default_from.by_kind.items():
+                if kind in kinds:
+                    return value
+            return decl.default_from.otherwise
+        return decl.default
+
+    def hand(
+        self, call: ast.Call, skill: SkillDef, resolved: dict[str, str], hand: str | None,
+        source: int | None, index: int,
+    ) -> tuple[str | None, int | None, str | None]:
+        """Apply the skill's hand rule; returns (hand after, step that filled it, object needed)."""
+        before, after = skill.hand.before, skill.hand.after
+        needs_param = Hand.held(before)
+        needs = resolved.get(needs_param) if needs_param else None
+        name = call.skill.name
+        if hand != _UNKNOWN:
+            if before == "empty" and hand is not None:
+                self.emit(
+                    "L302",
+                    f"`{name}` needs an empty hand, but the hand holds `{hand}`"
+                    + (f" (picked at step {source})" if source else ""),
+                    call.skill,
+                    help=f"place `{hand}` somewhere first",
+                )
+            elif needs_param is not None and needs is not None and hand != needs:
+                state = "empty" if hand is None else f"holding `{hand}`"
+                self.emit(
+                    "L301",
+                    f"`{name}` needs the hand holding `{needs}`, but it is {state}",
+                    call.skill,
+                    help=f"pick `{needs}` first: `pick({needs}) -> {self.src.text[call.start:call.end]}`",
+                )
+        held_param = Hand.held(after)
+        if held_param is not None:
+            return resolved.get(held_param, _UNKNOWN), index, needs
+        if after == "empty":
+            return None, None, needs
+        return hand, source, needs
+
+    def _plan_step(
+        self, call: ast.Call, index: int, skill: SkillDef, resolved: dict[str, str],
+        params: dict[str, ParamValue], opts: dict[str, ParamValue], hand: str | None,
+        hand_after: str | None, needs: str | None, source: int | None, groups: tuple[int, ...],
+        alt: tuple[int, int] | None,
+    ) -> PlanStep:
+        objects = tuple(resolved[p.name] for p in skill.params)
+        scene = self.scene
+        categories = tuple(scene.objects[o].category if scene else None for o in objects)
+        reference = resolved.get(skill.approach.frame)
+        ref_category = scene.objects[reference].category if (scene and reference) else ""
+        words: dict[str, str] = {}
+        for p in skill.params:
+            inst = resolved[p.name]
+            words[p.name] = scene.objects[inst].words if scene else inst.replace("_", " ")
+        for k, v in params.items():
+            words[k] = self.lib.relation_words.get(str(v), str(v).replace("_", " "))
+        success = tuple(
+            Check(
+                predicate=c.predicate.format(**{k: str(v) for k, v in params.items()}),
+                args=tuple(resolved[a] for a in c.args),
+                min_rise_m=c.min_rise_m,
+                settled=c.settled,
+            )
+            for c in skill.success
+        )
+        return PlanStep(
+            index=index,
+            text=self.src.text[call.start : call.end],
+            span=self.src.of(call),
+            skill=call.skill.name,
+            objects=objects,
+            categories=categories,
+            params=params,
+            retries=int(opts.get("retries", skill.retries if skill.retries is not None else self.default_retries)),
+            on_fail=str(opts.get("on_fail", "recover")),  # type: ignore[arg-type]
+            timeout_s=float(opts["timeout"]) if "timeout" in opts else None,
+            reference=reference,
+            approach_offset_m=skill.approach.offset(ref_category, dict(params)),
+            instruction=skill.instruction.format(**words),
+            success=success,
+            hand_before=None if hand == _UNKNOWN else hand,
+            hand_after=None if hand_after == _UNKNOWN else hand_after,
+            needs_held=needs,
+            backtrack_to=source if needs is not None else None,
+            groups=groups,
+            alternative=alt,
+        )
+
+
+def _hand_words(state: str | None) -> str:
+    return "empty" if state is None else f"holding `{state}`"
+
+
+def check_text(
+    text: str,
+    file: str = "<input>",
+    *,
+    worlds: Worlds | None = None,
+    base_dir: Path | None = None,
+    scene_path: Path | None = None,
+    skills_path: Path | None = None,
+) -> CheckResult:
+    """Parse and check program text; every problem comes back as a diagnostic.
+
+    Args:
+        text: the program.
+        file: the name diagnostics carry.
+        worlds: where scenes and libraries are loaded from (cached); a new one by default.
+        base_dir: the program's directory, for ``scene``/``skills`` headers (default: the cwd).
+        scene_path: a scene manifest that wins over the ``scene`` header.
+        skills_path: a skill library that wins over the ``skills`` header.
+    """
+    worlds = worlds or Worlds()
+    parsed = parse(text, file)
+    result = CheckResult(file, text, parsed.source, parsed.program, None, list(parsed.diagnostics), parsed.comments)
+    program = parsed.program
+    if program is None:
+        return result
+    diags = result.diagnostics
+    scene_header = program.header("scene")
+    skills_header = program.header("skills")
+    base = base_dir or Path.cwd()
+    library, lib_diags = worlds.library(
+        skills_path, skills_header.name.name if skills_header else None, base, file,
+        parsed.source.of(skills_header.name) if skills_header else None,
+    )
+    diags.extend(lib_diags)
+    scene, scene_diags = worlds.scene(
+        scene_path, scene_header.name.name if scene_header else None, base, file,
+        parsed.source.of(scene_header.name) if scene_header else None,
+    )
+    diags.extend(scene_diags)
+    result.scene, result.library = scene, library
+    if library is None:
+        diags.sort(key=sort_key)
+        return result
+    ck = _Checker(file, parsed.source, scene, library)
+    ck.headers(program)
+    calls = program.calls()
+    budget = ck.budget(program, len(calls))
+    goal_header = program.header("goal")
+    goal = ck.goal(goal_header.cond) if goal_header else None
+    root = SeqNode(items=())
+    final: str | None = None
+    if program.chain is not None:
+        root, final, _ = ck.chain(program.chain, None, None, (), None)
+    if final is not None and final != _UNKNOWN and calls:
+        ck.emit(
+            "W301",
+            f"the program ends with the hand holding `{final}`",
+            calls[-1].skill,
+            help=f"end with a `place({final}, …)`",
+        )
+    diags.extend(ck.diags)
+    diags.sort(key=sort_key)
+    if result.ok and not ck.step_errors:
+        task = program.header("task")
+        result.plan = Plan(
+            file=file,
+            task=task.id.name if task else None,
+            title=task.title if task else None,
+            scene=scene.scene if scene else None,
+            library=library.library,
+            steps=tuple(ck.steps),
+            root=root,
+            goal=goal,
+            budget=budget,
+        )
+    return result
+
+
+def check_file(
+    path: Path, *, worlds: Worlds | None = None, scene_path: Path | None = None, skills_path: Path | None = None
+) -> CheckResult:
+    """Read and check a program file; an unreadable file is an E001 diagnostic."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        reason = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
+        src = ast.SourceMap("")
+        diag = Diagnostic.at(str(path), "E001", f"cannot read `{path}`: {reason}", src.span(0, 0))
+        return CheckResult(str(path), "", src, None, None, [diag])
+    return check_text(
+        text, str(path), worlds=worlds, base_dir=path.parent, scene_path=scene_path, skills_path=skills_path
+    )

@@ -1,0 +1,88 @@
+"""Finding and loading the scene manifests and skill libraries a program names, with a cache."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .ast import Span
+from .diagnostics import Diagnostic
+from .resources import resource_dir
+from .scene import Scene, scene_from
+from .skills import SkillLibrary
+from .yamlio import ConfigError, read_yaml, validate
+
+DEFAULT_LIBRARY = "libero"
+_START = Span(line=1, column=1, end_line=1, end_column=2, start=0, end=0)
+
+
+def shipped_scene(name: str) -> Path:
+    """The path of a scene manifest the package ships (it may not exist)."""
+    return resource_dir("tasks") / "scenes" / f"{name}.yaml"
+
+
+def shipped_library(name: str) -> Path:
+    """The path of a skill library the package ships (it may not exist)."""
+    return resource_dir("skills") / f"{name}.yaml"
+
+
+class Worlds:
+    """Loads scenes and skill libraries by path or by name, once each per (path, mtime)."""
+
+    def __init__(self) -> None:
+        self._scenes: dict[tuple[Path, float], Scene | ConfigError] = {}
+        self._libraries: dict[tuple[Path, float], SkillLibrary | ConfigError] = {}
+
+    def scene(
+        self, path: Path | None, name: str | None, base: Path, file: str, where: Span | None
+    ) -> tuple[Scene | None, list[Diagnostic]]:
+        """The scene for ``--scene PATH`` or a ``scene NAME`` header (beside the program, then shipped)."""
+        if path is None and name is None:
+            return None, []
+        candidates = [path] if path is not None else [base / "scenes" / f"{name}.yaml", shipped_scene(name or "")]
+        found = next((c for c in candidates if c.is_file()), None)
+        if found is None:
+            what = f"scene manifest `{path}`" if path else f"scene `{name}`"
+            looked = ", ".join(f"`{c}`" for c in candidates)
+            return None, [Diagnostic.at(file, "E001", f"cannot find the {what} (looked for {looked})", where or _START)]
+        return self._load(self._scenes, found, lambda doc: scene_from(doc), "E002")
+
+    def library(
+        self, path: Path | None, name: str | None, base: Path, file: str, where: Span | None
+    ) -> tuple[SkillLibrary | None, list[Diagnostic]]:
+        """The library for ``--skills PATH``, a ``skills NAME`` header, or the default ``libero``."""
+        if path is not None:
+            candidates = [path]
+        else:
+            lib = name or DEFAULT_LIBRARY
+            candidates = [base / "skills" / f"{lib}.yaml", shipped_library(lib)]
+            if name is None:
+                candidates = candidates[1:]
+        found = next((c for c in candidates if c.is_file()), None)
+        if found is None:
+            what = f"skill library `{path}`" if path else f"skill library `{name or DEFAULT_LIBRARY}`"
+            looked = ", ".join(f"`{c}`" for c in candidates)
+            return None, [Diagnostic.at(file, "E001", f"cannot find the {what} (looked for {looked})", where or _START)]
+        return self._load(self._libraries, found, lambda doc: validate(SkillLibrary, doc), "E003")
+
+    @staticmethod
+    def _load(cache, found, build, code):  # type: ignore[no-untyped-def]
+        try:
+            key = (found.resolve(), found.stat().st_mtime)
+        except OSError as e:
+            return None, [Diagnostic.at(str(found), "E001", f"cannot read `{found}`: {e.strerror}", _START)]
+        item = cache.get(key)
+        if item is None:
+            try:
+                item = build(read_yaml(found))
+            except ConfigError as e:
+                item = e
+            cache[key] = item
+        if isinstance(item, ConfigError):
+            return None, [
+                Diagnostic(
+                    file=item.file, code=code, severity="error", message=msg, line=line, column=col,
+                    end_line=line, end_column=col + 1,
+                )
+                for line, col, msg in item.problems
+            ]
+        return item, []

@@ -1,0 +1,79 @@
+"""Rigid-transform helpers for the interaction module: inverses, axis-angle, yaw-only frames.
+
+Every pose is a (4, 4) float64 homogeneous matrix named ``T_a_b`` (the pose of frame b in frame a).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+from scipy.spatial.transform import Rotation
+
+FloatArray = npt.NDArray[np.float64]
+
+R_FACE_DOWN: FloatArray = np.diag([1.0, -1.0, -1.0])
+"""The end-effector orientation, in a z-up frame, that points the gripper's z axis straight down."""
+
+
+def inverse(T_a_b: FloatArray) -> FloatArray:
+    """The inverse rigid transform ``T_b_a`` of ``T_a_b`` (4, 4)."""
+    R = T_a_b[:3, :3]
+    out = np.eye(4)
+    out[:3, :3] = R.T
+    out[:3, 3] = -R.T @ T_a_b[:3, 3]
+    return out
+
+
+def make_pose(R: FloatArray | None = None, p_m: npt.ArrayLike = (0.0, 0.0, 0.0)) -> FloatArray:
+    """A (4, 4) pose from a rotation matrix (3, 3) (identity when None) and a translation in metres."""
+    T = np.eye(4)
+    if R is not None:
+        T[:3, :3] = R
+    T[:3, 3] = np.asarray(p_m, dtype=np.float64)
+    return T
+
+
+def rot_z(yaw_rad: float) -> FloatArray:
+    """The rotation matrix (3, 3) of ``yaw_rad`` about z."""
+    c, s = np.cos(yaw_rad), np.sin(yaw_rad)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def exp_so3(rotvec_rad: npt.ArrayLike) -> FloatArray:
+    """The rotation matrix (3, 3) of an axis-angle vector (3,) in radians."""
+    out: FloatArray = Rotation.from_rotvec(np.asarray(rotvec_rad, dtype=np.float64)).as_matrix()
+    return out
+
+
+def log_so3(R: FloatArray) -> FloatArray:
+    """The axis-angle vector (3,) in radians of a rotation matrix (3, 3); its norm is at most pi."""
+    out: FloatArray = Rotation.from_matrix(R).as_rotvec()
+    return out
+
+
+def yaw_of(T_world_obj: FloatArray) -> float:
+    """The heading (rad) of the object's x axis projected on the world's horizontal plane."""
+    x = T_world_obj[:3, 0]
+    return float(np.arctan2(x[1], x[0]))
+
+
+def yaw_frame(T_world_obj: FloatArray) -> FloatArray:
+    """The object's frame with only its yaw kept: same origin, z along the world's z."""
+    return make_pose(rot_z(yaw_of(T_world_obj)), T_world_obj[:3, 3])
+
+
+def se3_exp(xi: npt.ArrayLike) -> FloatArray:
+    """``exp(xi^)`` for a twist xi = (v (3,) metres, w (3,) rad), with the SE(3) left Jacobian."""
+    xi = np.asarray(xi, dtype=np.float64)
+    v, w = xi[:3], xi[3:]
+    theta = float(np.linalg.norm(w))
+    W = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+    if theta < 1e-9:
+        V = np.eye(3) + 0.5 * W
+    else:
+        V = (
+            np.eye(3)
+            + (1 - np.cos(theta)) / theta**2 * W
+            + (theta - np.sin(theta)) / theta**3 * (W @ W)
+        )
+    return make_pose(exp_so3(w), V @ v)

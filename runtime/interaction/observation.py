@@ -1,0 +1,108 @@
+"""Build the observation LiLo-VLA gives a skill policy from a world: the masked wrist image, the
+end-effector pose in the reference object's frame, the gripper opening and the instruction."""
+
+from __future__ import annotations
+
+from collections.abc import Collection, Mapping
+from typing import Any, Protocol
+
+import numpy as np
+
+from .frames import FloatArray, inverse
+from .masking import ImageArray, SegArray, mask_non_targets
+from .policy import Observation
+
+NO_IMAGE: ImageArray = np.zeros((0, 0, 3), dtype=np.uint8)
+"""The wrist image of an observation built without rendering (for policies that need no pixels)."""
+
+
+class CameraFrame(Protocol):
+    """One rendered camera image with its segmentation."""
+
+    @property
+    def rgb(self) -> ImageArray:
+        """(H, W, 3) uint8 colour image."""
+        ...
+
+    @property
+    def seg(self) -> SegArray:
+        """(H, W) int32 segmentation image."""
+        ...
+
+    @property
+    def seg_names(self) -> Mapping[int, str]:
+        """Segmentation id → scene object name (ids of the table, the robot and so on are absent)."""
+        ...
+
+
+class InteractionWorld(Protocol):
+    """What the interaction module needs of a world: poses, the gripper, the wrist camera, actions."""
+
+    def object_pose(self, name: str) -> FloatArray:
+        """``T_world_obj`` (4, 4) of a scene object (origin at its bottom centre, z up)."""
+        ...
+
+    def ee_pose(self) -> FloatArray:
+        """``T_world_ee`` (4, 4) of the end effector."""
+        ...
+
+    def gripper_width_m(self) -> float:
+        """The gripper's opening in metres."""
+        ...
+
+    def render(self, camera: str) -> CameraFrame:
+        """Render a camera (``wrist`` or ``agentview``)."""
+        ...
+
+    def apply_action(self, action: FloatArray) -> None:
+        """One control step of a 7-D delta end-effector action (world-frame dpos_m, axis-angle, gripper)."""
+        ...
+
+
+def build_observation(
+    world: InteractionWorld,
+    *,
+    T_world_ref: FloatArray,
+    keep: Collection[str],
+    instruction: str,
+    skill: str,
+    category: str,
+    extras: Mapping[str, Any] | None = None,
+    render: bool = True,
+    masking: bool = True,
+    camera: str = "wrist",
+) -> Observation:
+    """The observation of one control step.
+
+    Args:
+        world: the world to observe.
+        T_world_ref: (4, 4) pose of the reference object, as perceived when the skill began.
+        keep: the objects left unmasked (the reference object and the held object).
+        instruction: the skill's instruction.
+        skill: the skill's name.
+        category: the reference object's category.
+        extras: further named inputs for the policy.
+        render: render the wrist camera; without it the image is :data:`NO_IMAGE`.
+        masking: cover every object outside ``keep`` with a black rectangle.
+        camera: the camera to render.
+
+    Returns:
+        The observation, with ``T_obj_ee = inverse(T_world_ref) @ T_world_ee``.
+    """
+    T_world_ee = world.ee_pose()
+    image = NO_IMAGE
+    if render:
+        frame = world.render(camera)
+        image = frame.rgb
+        if masking:
+            image = mask_non_targets(frame.rgb, frame.seg, frame.seg_names, keep)
+    return Observation(
+        wrist_rgb=image,
+        T_obj_ee=inverse(T_world_ref) @ T_world_ee,
+        gripper=float(world.gripper_width_m()),
+        instruction=instruction,
+        skill=skill,
+        category=category,
+        extras=dict(extras or {}),
+        T_world_ee=T_world_ee,
+    )

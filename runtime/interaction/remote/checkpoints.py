@@ -1,0 +1,171 @@
+"""What one policy checkpoint expects on the wire, as validated data (``checkpoints/<name>.yaml``).
+
+A checkpoint description names the observation keys, how each image is prepared, the layout of the
+state vector, the action chunk's shape, how many of its steps to execute, and the post-processing that
+turns the model's actions into lilo's 7-D convention (-1 open, +1 close). Protocol facts and the
+upstream conventions behind the shipped files: ``shared/research/vla_protocols.md``.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+from pathlib import Path
+from typing import Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from runtime.interaction.policy import ACTION_DIM
+from runtime.interaction.remote.errors import CheckpointError
+
+Protocol = Literal["openpi", "openvla-oft"]
+
+StateComponent = Literal[
+    "ee_pos_obj_m", "ee_axisangle_obj_rad", "ee_quat_xyzw_obj", "T_obj_ee_flat16", "gripper_m", "gripper_qpos_m"
+]
+"""Pieces of the state vector, all in the reference object's frame:
+
+- ``ee_pos_obj_m`` (3): end-effector position, metres.
+- ``ee_axisangle_obj_rad`` (3): end-effector orientation as an axis-angle vector, radians.
+- ``ee_quat_xyzw_obj`` (4): the same orientation as a unit quaternion, xyzw.
+- ``T_obj_ee_flat16`` (16): the whole (4, 4) pose, row-major (the LiLo paper's object-frame proprio).
+- ``gripper_m`` (1): gripper opening, metres.
+- ``gripper_qpos_m`` (2): the two finger joints as LIBERO reports them, ``(+opening/2, -opening/2)``.
+"""
+
+STATE_WIDTHS: dict[str, int] = {
+    "ee_pos_obj_m": 3,
+    "ee_axisangle_obj_rad": 3,
+    "ee_quat_xyzw_obj": 4,
+    "T_obj_ee_flat16": 16,
+    "gripper_m": 1,
+    "gripper_qpos_m": 2,
+}
+
+PostOp = Literal["gripper_01_to_pm1", "gripper_sign", "gripper_invert", "clip_pm1"]
+"""Action post-processing steps, applied in order to the executed rows:
+
+- ``gripper_01_to_pm1``: gripper ``g -> 2 g - 1`` (RLDS 0 = close, 1 = open onto [-1, 1]).
+- ``gripper_sign``: gripper ``g -> sign(g)`` (binarise).
+- ``gripper_invert``: gripper ``g -> -g`` (RLDS +1 = open onto LIBERO's and lilo's -1 = open).
+- ``clip_pm1``: every dimension clipped to [-1, 1].
+"""
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+
+class ImageSlot(_Frozen):
+    """One image in the request: where it comes from and how it is prepared before sending."""
+
+    key: str = Field(min_length=1)
+    source: str = Field(pattern=r"^(wrist_rgb|extras\.[A-Za-z_][A-Za-z0-9_]*)$")
+    """``wrist_rgb`` or ``extras.<name>`` (an (H, W, 3) uint8 image in ``Observation.extras``)."""
+    rotate_180: bool = False
+    resize_with_pad: tuple[int, int] | None = None
+    """Target (height, width): aspect-preserving bilinear resize onto a black canvas, as openpi's client."""
+
+
+class ObservationMap(_Frozen):
+    """How an :class:`~runtime.interaction.policy.Observation` becomes the request dict."""
+
+    images: tuple[ImageSlot, ...] = Field(min_length=1)
+    state_key: str = Field(min_length=1)
+    state_layout: tuple[StateComponent, ...] = Field(min_length=1)
+    state_dtype: Literal["float32", "float64"] = "float64"
+    instruction_key: str = Field(min_length=1)
+    skill_key: str | None = None
+    category_key: str | None = None
+    extras_key: str | None = None
+    """Key under which the non-image ``Observation.extras`` travel as a map, or None to leave them out."""
+    reset_key: str | None = None
+    """Key of a bool that is true on the first request after ``reset``, or None (the protocol has no reset)."""
+
+    @property
+    def state_width(self) -> int:
+        """Length of the state vector."""
+        return sum(STATE_WIDTHS[c] for c in self.state_layout)
+
+    @model_validator(mode="after")
+    def _keys_distinct(self) -> ObservationMap:
+        keys = [s.key for s in self.images] + [self.state_key, self.instruction_key]
+        keys += [k for k in (self.skill_key, self.category_key, self.extras_key, self.reset_key) if k]
+        duplicated = sorted({k for k in keys if keys.count(k) > 1})
+        if duplicated:
+            raise ValueError(f"observation keys used twice: {duplicated}")
+        if len(set(self.state_layout)) != len(self.state_layout):
+            raise ValueError(f"state_layout repeats a component: {list(self.state_layout)}")
+        return self
+
+
+class ActionSpec(_Frozen):
+    """The action chunk the server must answer and the part of it lilo executes."""
+
+    horizon: int = Field(ge=1)
+    dim: int = Field(ge=1)
+    execute: int = Field(ge=1)
+    """How many leading steps of each chunk to execute before asking again."""
+    variable_horizon: bool = False
+    """Whether any chunk of 0 to ``horizon`` steps is valid, 0 meaning "skill finished" (lilo's servers)."""
+    postprocess: tuple[PostOp, ...] = ()
+
+    @model_validator(mode="after")
+    def _consistent(self) -> ActionSpec:
+        if self.dim != ACTION_DIM:
+            raise ValueError(f"dim must be {ACTION_DIM}: lilo executes 7-D end-effector actions")
+        if self.execute > self.horizon:
+            raise ValueError(f"execute ({self.execute}) exceeds horizon ({self.horizon})")
+        return self
+
+
+class Checkpoint(_Frozen):
+    """One checkpoint's wire contract."""
+
+    name: str = Field(pattern=r"^[a-z0-9][a-z0-9._-]*$")
+    description: str
+    protocols: tuple[Protocol, ...] = Field(min_length=1)
+    stats_key: str | None = None
+    """The normalisation statistics the server applies, which the state slot's meaning must match."""
+    observation: ObservationMap
+    actions: ActionSpec
+
+
+def shipped_checkpoints() -> list[str]:
+    """Names of the checkpoint descriptions shipped in ``checkpoints/``."""
+    folder = importlib.resources.files("runtime.interaction.remote") / "checkpoints"
+    return sorted(p.name.removesuffix(".yaml") for p in folder.iterdir() if p.name.endswith(".yaml"))
+
+
+def load_checkpoint(name_or_path: str) -> Checkpoint:
+    """A shipped checkpoint by name (``openpi-pi05-libero``) or one described in a YAML file.
+
+    Raises:
+        CheckpointError: no such checkpoint, unreadable YAML, or a description that fails validation
+            (the message names the file and every offending field).
+    """
+    if name_or_path.endswith((".yaml", ".yml")) or "/" in name_or_path:
+        path = Path(name_or_path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except OSError as exc:
+            raise CheckpointError(f"{path}: cannot read checkpoint description: {exc.strerror}") from exc
+        where = str(path)
+    else:
+        resource = importlib.resources.files("runtime.interaction.remote") / "checkpoints" / f"{name_or_path}.yaml"
+        if not resource.is_file():
+            known = ", ".join(shipped_checkpoints())
+            raise CheckpointError(f"unknown checkpoint {name_or_path!r} (shipped: {known})")
+        text = resource.read_text(encoding="utf-8")
+        where = f"checkpoints/{name_or_path}.yaml"
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise CheckpointError(f"{where}: not valid YAML: {exc}") from exc
+    try:
+        return Checkpoint.model_validate(data)
+    except ValidationError as exc:
+        problems = "; ".join(
+            f"{'.'.join(str(p) for p in err['loc']) or '<root>'}: {err['msg']}" for err in exc.errors()
+        )
+        raise CheckpointError(f"{where}: invalid checkpoint description: {problems}") from exc

@@ -1,0 +1,57 @@
+"""Approach poses: ``T_approach = T_obj(yaw only) · T_offset(skill)`` with the gripper face-down.
+
+Only the object's yaw is used, so a tilted object never tilts the gripper. A parallel gripper is
+symmetric under a half turn about its axis, so every approach pose comes with its twin at yaw + π;
+the reacher solves both and keeps the cheaper.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from runtime.reaching.se3 import FloatArray, make_T, rot_z
+
+R_FACE_DOWN = np.diag([1.0, -1.0, -1.0])
+"""``Rx(π)``: the grasp frame's z axis (the approach direction) pointing down, world x kept."""
+
+
+def object_yaw(T_world_obj: FloatArray) -> float:
+    """Yaw in radians of an object frame: the heading of its x axis projected on the world xy plane.
+
+    An object lying with its x axis near vertical has no meaningful heading from x; its y axis
+    (rotated back by a quarter turn) is used instead.
+    """
+    x_axis, y_axis = T_world_obj[:3, 0], T_world_obj[:3, 1]
+    if np.hypot(x_axis[0], x_axis[1]) >= np.hypot(y_axis[0], y_axis[1]):
+        return float(np.arctan2(x_axis[1], x_axis[0]))
+    return float(np.arctan2(y_axis[1], y_axis[0]) - np.pi / 2.0)
+
+
+def face_down(position_m: FloatArray, yaw_rad: float) -> FloatArray:
+    """Face-down grasp pose ``(4, 4)`` at ``position_m (3,)`` with heading ``yaw_rad``: ``Rz(ψ)·Rx(π)``."""
+    return make_T(rot_z(yaw_rad) @ R_FACE_DOWN, np.asarray(position_m, dtype=np.float64))
+
+
+def approach_pose(T_world_obj: FloatArray, offset_m: tuple[float, float, float]) -> FloatArray:
+    """The approach pose ``T_world_approach (4, 4)`` for an object pose and a skill's offset.
+
+    Args:
+        T_world_obj: the reference object's pose ``(4, 4)`` (origin at its bottom centre, z up).
+        offset_m: the skill's translation in the object's yaw-only frame, metres (``z`` is clearance).
+
+    Returns:
+        ``T_world_obj(yaw only) · T_offset`` with the face-down orientation.
+    """
+    yaw = object_yaw(T_world_obj)
+    position = T_world_obj[:3, 3] + rot_z(yaw) @ np.asarray(offset_m, dtype=np.float64)
+    return face_down(position, yaw)
+
+
+def yaw_twins(T_world_target: FloatArray) -> FloatArray:
+    """The target and its half-turn twin about the grasp axis, shape ``(2, 4, 4)``.
+
+    The two poses are the same grasp for a parallel gripper; for a face-down target the twin is the
+    pose at yaw + π.
+    """
+    flip = make_T(rot_z(np.pi), np.zeros(3))
+    return np.stack([T_world_target, T_world_target @ flip])

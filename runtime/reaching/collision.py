@@ -1,0 +1,38 @@
+"""The collision-checking interface the planner needs; the pybullet implementation lives in
+``runtime.sim.collision`` (the only reaching code that touches pybullet)."""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from runtime.reaching.se3 import FloatArray
+
+
+class CollisionChecker(Protocol):
+    """Answers whether arm configurations are free of collisions with the scene and with the arm itself.
+
+    Checks never change the world: any state a check moves is put back before it returns.
+    """
+
+    def is_free(self, q_rad: FloatArray) -> bool:
+        """Whether the configuration ``q_rad (7,)`` (and a held object, if attached) is collision-free."""
+        ...
+
+    def are_free(self, q_rad: FloatArray) -> NDArray[np.bool_]:
+        """Per-configuration :meth:`is_free` for ``q_rad (N, 7)``, shape ``(N,)``."""
+        ...
+
+    def explain(self, q_rad: FloatArray) -> str | None:
+        """A short description of the first collision at ``q_rad (7,)``, or ``None`` when it is free."""
+        ...
+
+    def attach(self, name: str) -> None:
+        """Treat object ``name`` as rigidly held by the gripper from its current relative pose."""
+        ...
+
+    def detach(self) -> None:
+        """Stop treating any object as held; it becomes an obstacle again."""
+        ...

@@ -1,0 +1,335 @@
+"""Object models built from primitives: real-world sizes, masses, friction and colours for every category.
+
+Every model is described in its object frame: origin at the bottom centre (the resting point), z up, x along
+the handle or long axis. Fixtures (stove, cabinet) have a fixed base and one joint; their front faces +x.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+from .transforms import quat_from_euler
+
+Vec3 = tuple[float, float, float]
+Rgba = tuple[float, float, float, float]
+IDENTITY_QUAT: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class Part:
+    """One primitive of a model, in the frame of the link that carries it.
+
+    ``size``: box → half extents (3,) m; cylinder → (radius, length) m, axis along the part's z; sphere →
+    (radius,) m.
+    """
+
+    shape: Literal["box", "cylinder", "sphere"]
+    size: tuple[float, ...]
+    pos_m: Vec3
+    rgba: Rgba
+    quat_xyzw: tuple[float, float, float, float] = IDENTITY_QUAT
+
+
+@dataclass(frozen=True)
+class JointModel:
+    """The single joint of a fixture: a moving link of parts, its axis and limits in the parent frame.
+
+    The link frame sits at ``origin_m`` (parent frame) when ``q = 0``; ``q`` is metres for a prismatic and
+    radians for a revolute joint. ``friction`` (N or N·m) holds the joint where it is left.
+    """
+
+    kind: Literal["prismatic", "revolute"]
+    origin_m: Vec3
+    axis: Vec3
+    lower: float
+    upper: float
+    parts: tuple[Part, ...]
+    mass_kg: float
+    friction: float
+
+
+@dataclass(frozen=True)
+class ObjectModel:
+    """A category's geometry and physics.
+
+    Attributes:
+        category: The category name used by scene manifests (``black_bowl``).
+        parts: Primitives of the base link, in the object frame.
+        mass_kg: Mass of the base; 0 makes a fixed fixture.
+        friction: Lateral friction coefficient.
+        half_footprint_m: Half extents (x, y) of the footprint in the object frame, for spacing and bands.
+        height_m: Height of the top above the origin.
+        inner_box_m: For containers, the inner box (min (3,), max (3,)) in the object (or joint link) frame.
+        on_tolerance_m: xy distance within which another object counts as ``on`` this one.
+        joint: The fixture's joint, if any.
+        joint_name: What the joint's link is called in scenes (``bottom_drawer``, ``knob``).
+    """
+
+    category: str
+    parts: tuple[Part, ...]
+    mass_kg: float
+    friction: float
+    half_footprint_m: tuple[float, float]
+    height_m: float
+    inner_box_m: tuple[Vec3, Vec3] | None = None
+    on_tolerance_m: float = 0.03
+    joint: JointModel | None = None
+    joint_name: str | None = None
+    spinning_friction: float = 0.002
+    rolling_friction: float = 0.0002
+    com_m: Vec3 = field(default=(0.0, 0.0, 0.0))
+
+    @property
+    def graspable_width_m(self) -> float:
+        """The narrower footprint width, the span a top-down grasp across the object closes on."""
+        return 2.0 * min(self.half_footprint_m)
+
+
+def _box(half: Vec3, pos: Vec3, rgba: Rgba, rpy: Vec3 = (0.0, 0.0, 0.0)) -> Part:
+    return Part("box", half, pos, rgba, tuple(quat_from_euler(*rpy)))  # type: ignore[arg-type]
+
+
+def _cyl(radius: float, length: float, z0: float, rgba: Rgba, xy: tuple[float, float] = (0.0, 0.0)) -> Part:
+    return Part("cylinder", (radius, length), (xy[0], xy[1], z0 + length / 2.0), rgba)
+
+
+def _ring(
+    r_bottom: float, r_top: float, z0: float, z1: float, thickness: float, rgba: Rgba, n: int = 14
+) -> list[Part]:
+    """A wall of ``n`` boxes around the z axis, from radius ``r_bottom`` at ``z0`` to ``r_top`` at ``z1``."""
+    tilt = math.atan2(r_top - r_bottom, z1 - z0)
+    length = math.hypot(r_top - r_bottom, z1 - z0)
+    r_mid = (r_bottom + r_top) / 2.0 + thickness / 2.0
+    width = 2.0 * math.pi * (r_mid + thickness / 2.0) / n * 1.04
+    parts = []
+    for i in range(n):
+        theta = 2.0 * math.pi * i / n
+        pos = (r_mid * math.cos(theta), r_mid * math.sin(theta), (z0 + z1) / 2.0)
+        # Extrinsic xyz: tilt about y (top outwards along the local radial x), then turn to the angle.
+        parts.append(_box((thickness / 2.0, width / 2.0, length / 2.0), pos, rgba, (0.0, tilt, theta)))
+    return parts
+
+
+WHITE: Rgba = (0.93, 0.93, 0.91, 1.0)
+
+
+def _can(category: str, radius: float, height: float, body: Rgba, band: Rgba, mass: float) -> ObjectModel:
+    parts = (
+        _cyl(radius, height * 0.45, 0.0, body),
+        _cyl(radius, height * 0.35, height * 0.45, band),
+        _cyl(radius, height * 0.20, height * 0.80, body),
+    )
+    return ObjectModel(category, parts, mass, 0.9, (radius, radius), height, com_m=(0.0, 0.0, height / 2.0))
+
+
+def _carton(category: str, half: Vec3, body: Rgba, band: Rgba, mass: float, cap: Rgba | None) -> ObjectModel:
+    hx, hy, hz = half
+    parts = [
+        _box((hx, hy, hz * 0.6), (0.0, 0.0, hz * 0.6), body),
+        _box((hx, hy, hz * 0.25), (0.0, 0.0, hz * 1.45), band),
+        _box((hx, hy, hz * 0.15), (0.0, 0.0, hz * 1.85), body),
+    ]
+    height = 2.0 * hz
+    if cap is not None:
+        parts.append(_cyl(0.012, 0.022, height, cap))
+        height += 0.022
+    return ObjectModel(category, tuple(parts), mass, 0.9, (hx, hy), height, com_m=(0.0, 0.0, hz))
+
+
+def _mug(category: str, lower: Rgba, upper: Rgba) -> ObjectModel:
+    r_out, h, t = 0.040, 0.090, 0.005
+    parts = [_cyl(r_out - 0.002, 0.008, 0.0, lower)]
+    parts += _ring(r_out - t, r_out - t, 0.004, h * 0.55, t, lower, n=16)
+    parts += _ring(r_out - t, r_out - t, h * 0.55, h, t, upper, n=16)
+    handle = upper if upper != lower else lower
+    parts += [
+        _box((0.012, 0.006, 0.004), (r_out + 0.010, 0.0, 0.072), handle),
+        _box((0.012, 0.006, 0.004), (r_out + 0.010, 0.0, 0.022), handle),
+        _box((0.004, 0.006, 0.029), (r_out + 0.019, 0.0, 0.047), handle),
+    ]
+    return ObjectModel(
+        category,
+        tuple(parts),
+        0.30,
+        1.0,
+        (r_out + 0.012, r_out),
+        h,
+        inner_box_m=((-r_out + t, -r_out + t, 0.008), (r_out - t, r_out - t, h)),
+        com_m=(0.004, 0.0, 0.040),
+    )
+
+
+def _bowl() -> ObjectModel:
+    black: Rgba = (0.08, 0.08, 0.09, 1.0)
+    parts = [_cyl(0.040, 0.006, 0.0, black)]
+    parts += _ring(0.036, 0.066, 0.003, 0.052, 0.005, black, n=16)
+    return ObjectModel(
+        "black_bowl",
+        tuple(parts),
+        0.25,
+        1.0,
+        (0.071, 0.071),
+        0.052,
+        inner_box_m=((-0.05, -0.05, 0.006), (0.05, 0.05, 0.052)),
+        com_m=(0.0, 0.0, 0.02),
+    )
+
+
+def _plate() -> ObjectModel:
+    parts = [_cyl(0.075, 0.008, 0.0, WHITE)]
+    parts += _ring(0.075, 0.100, 0.004, 0.018, 0.004, WHITE, n=20)
+    return ObjectModel("plate", tuple(parts), 0.40, 0.9, (0.10, 0.10), 0.018, on_tolerance_m=0.05, com_m=(0, 0, 0.006))
+
+
+def _basket() -> ObjectModel:
+    tan: Rgba = (0.70, 0.52, 0.30, 1.0)
+    ix, iy, floor, wall_top, t = 0.14, 0.10, 0.010, 0.080, 0.008
+    zc, hz = (floor + wall_top) / 2.0, (wall_top - floor) / 2.0
+    parts = (
+        _box((ix + t, iy + t, floor / 2.0), (0.0, 0.0, floor / 2.0), tan),
+        _box((t / 2.0, iy + t, hz), (ix + t / 2.0, 0.0, zc), tan),
+        _box((t / 2.0, iy + t, hz), (-ix - t / 2.0, 0.0, zc), tan),
+        _box((ix, t / 2.0, hz), (0.0, iy + t / 2.0, zc), tan),
+        _box((ix, t / 2.0, hz), (0.0, -iy - t / 2.0, zc), tan),
+    )
+    return ObjectModel(
+        "basket",
+        parts,
+        0.80,
+        0.9,
+        (ix + t, iy + t),
+        wall_top,
+        inner_box_m=((-ix, -iy, floor), (ix, iy, wall_top)),
+        on_tolerance_m=0.10,
+        com_m=(0.0, 0.0, 0.025),
+    )
+
+
+def _moka_pot() -> ObjectModel:
+    steel: Rgba = (0.62, 0.63, 0.66, 1.0)
+    dark: Rgba = (0.12, 0.12, 0.12, 1.0)
+    parts = (
+        _cyl(0.036, 0.060, 0.0, steel),
+        _cyl(0.024, 0.012, 0.060, dark),
+        _cyl(0.031, 0.055, 0.072, steel),
+        _cyl(0.010, 0.012, 0.127, dark),
+        _box((0.020, 0.006, 0.008), (0.050, 0.0, 0.112), dark),
+        _box((0.006, 0.006, 0.024), (0.066, 0.0, 0.090), dark),
+        _box((0.008, 0.004, 0.008), (-0.034, 0.0, 0.119), steel),
+    )
+    return ObjectModel("moka_pot", parts, 0.45, 1.0, (0.036, 0.036), 0.139, com_m=(0.0, 0.0, 0.055))
+
+
+def _stove() -> ObjectModel:
+    grey: Rgba = (0.25, 0.25, 0.27, 1.0)
+    black: Rgba = (0.05, 0.05, 0.05, 1.0)
+    knob_rgba: Rgba = (0.85, 0.85, 0.85, 1.0)
+    top = 0.030
+    parts = (
+        _box((0.150, 0.120, top / 2.0), (0.030, 0.0, top / 2.0), grey),
+        _cyl(0.070, 0.004, top - 0.002, black),
+    )
+    knob = JointModel(
+        kind="revolute",
+        origin_m=(0.140, 0.075, top),
+        axis=(0.0, 0.0, 1.0),
+        lower=0.0,
+        upper=math.pi / 2.0,
+        parts=(_cyl(0.018, 0.012, 0.0, knob_rgba), _box((0.024, 0.006, 0.012), (0.0, 0.0, 0.024), knob_rgba)),
+        mass_kg=0.05,
+        friction=0.05,
+    )
+    return ObjectModel(
+        "stove", parts, 0.0, 0.9, (0.12, 0.12), top, on_tolerance_m=0.05, joint=knob, joint_name="knob"
+    )
+
+
+CABINET_FRONT_X_M = 0.130
+DRAWER_TRAVEL_M = 0.22
+
+
+def _cabinet() -> ObjectModel:
+    wood: Rgba = (0.93, 0.92, 0.88, 1.0)
+    front: Rgba = (0.85, 0.82, 0.76, 1.0)
+    handle: Rgba = (0.30, 0.30, 0.32, 1.0)
+    hx, hy, h, t = CABINET_FRONT_X_M, 0.16, 0.26, 0.012
+    parts = (
+        _box((hx, hy, t / 2.0), (0.0, 0.0, t / 2.0), wood),
+        _box((hx, hy, t / 2.0), (0.0, 0.0, h - t / 2.0), wood),
+        _box((hx, t / 2.0, h / 2.0), (0.0, hy - t / 2.0, h / 2.0), wood),
+        _box((hx, t / 2.0, h / 2.0), (0.0, -hy + t / 2.0, h / 2.0), wood),
+        _box((t / 2.0, hy, h / 2.0), (-hx + t / 2.0, 0.0, h / 2.0), wood),
+        _box((t / 2.0, hy - t, 0.006), (hx - t / 2.0, 0.0, 0.130), wood),
+        _box((t / 2.0, hy - t, 0.058), (hx - t / 2.0, 0.0, 0.190), front),
+        _box((0.010, 0.040, 0.006), (hx + 0.010, 0.0, 0.195), handle),
+    )
+    # The drawer link frame is the bottom centre of its inner box, at the closed position.
+    ix, iy, iz, w = 0.110, 0.135, 0.080, 0.008
+    floor_z = 0.018
+    x0 = hx - t - ix
+    drawer_parts = (
+        _box((ix + w, iy + w, w / 2.0), (0.0, 0.0, -w / 2.0), wood),
+        _box((ix + w, w / 2.0, iz / 2.0), (0.0, iy + w / 2.0, iz / 2.0), wood),
+        _box((ix + w, w / 2.0, iz / 2.0), (0.0, -iy - w / 2.0, iz / 2.0), wood),
+        _box((w / 2.0, iy, iz / 2.0), (-ix - w / 2.0, 0.0, iz / 2.0), wood),
+        _box((t / 2.0, hy - t - 0.002, 0.052), (ix + t / 2.0, 0.0, 0.044), front),
+        _box((0.012, 0.045, 0.007), (ix + t + 0.012, 0.0, 0.050), handle),
+    )
+    drawer = JointModel(
+        kind="prismatic",
+        origin_m=(x0, 0.0, floor_z + w),
+        axis=(1.0, 0.0, 0.0),
+        lower=0.0,
+        upper=DRAWER_TRAVEL_M,
+        parts=drawer_parts,
+        mass_kg=1.0,
+        friction=3.0,
+    )
+    return ObjectModel(
+        "cabinet",
+        parts,
+        0.0,
+        0.8,
+        (hx, hy),
+        h,
+        inner_box_m=((-ix, -iy, 0.0), (ix, iy, iz)),
+        joint=drawer,
+        joint_name="drawer",
+    )
+
+
+RED: Rgba = (0.78, 0.08, 0.07, 1.0)
+
+MODELS: dict[str, ObjectModel] = {
+    m.category: m
+    for m in (
+        _can("alphabet_soup", 0.033, 0.100, (0.80, 0.10, 0.10, 1.0), WHITE, 0.35),
+        _can("tomato_sauce", 0.036, 0.085, (0.55, 0.07, 0.05, 1.0), (0.20, 0.55, 0.15, 1.0), 0.32),
+        _carton("cream_cheese", (0.045, 0.028, 0.018), (0.70, 0.75, 0.82, 1.0), (0.10, 0.25, 0.60, 1.0), 0.23, None),
+        _carton("butter", (0.055, 0.026, 0.018), (0.98, 0.85, 0.30, 1.0), WHITE, 0.25, None),
+        _carton("chocolate_pudding", (0.040, 0.030, 0.030), (0.40, 0.22, 0.10, 1.0), (0.85, 0.70, 0.45, 1.0), 0.15, None),
+        _carton("ketchup", (0.032, 0.020, 0.068), RED, WHITE, 0.40, WHITE),
+        _carton("milk", (0.032, 0.032, 0.075), WHITE, (0.15, 0.35, 0.80, 1.0), 0.45, (0.15, 0.35, 0.80, 1.0)),
+        _carton("orange_juice", (0.032, 0.032, 0.075), (0.98, 0.55, 0.05, 1.0), WHITE, 0.45, (0.10, 0.55, 0.10, 1.0)),
+        _bowl(),
+        _plate(),
+        _basket(),
+        _moka_pot(),
+        _stove(),
+        _cabinet(),
+        _mug("white_mug", WHITE, WHITE),
+        _mug("yellow_white_mug", WHITE, (0.98, 0.82, 0.15, 1.0)),
+        _mug("red_mug", RED, RED),
+    )
+}
+"""Every category the scenes use, by name. ``drawer`` is the joint link of ``cabinet``."""
+
+
+def model(category: str) -> ObjectModel:
+    """The model of ``category``; an unknown category is a :class:`KeyError` naming the known ones."""
+    try:
+        return MODELS[category]
+    except KeyError:
+        raise KeyError(f"no object model for category `{category}` (known: {', '.join(sorted(MODELS))})") from None
