@@ -1,0 +1,92 @@
+"""``lilo serve``: offer an embedded skill policy over the openpi or OpenVLA-OFT wire format.
+
+Registered through the ``lilo.commands`` entry point; imports nothing heavy until the command runs.
+The server binds to 127.0.0.1 unless told otherwise, prints one line ``serving <protocol> <checkpoint>
+at <url>`` once it listens (with ``--port 0`` that is how a caller learns the port), and runs until
+interrupted (SIGINT or SIGTERM), then exits 0.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import signal
+import sys
+import threading
+from typing import Any
+
+EMBEDDED_POLICIES = {"scripted": "runtime.interaction.scripted:ScriptedPolicy"}
+"""Names ``--policy`` accepts besides ``module:callable``; each is a factory of a SkillPolicy."""
+
+DEFAULT_PORTS = {"openpi": 8000, "openvla-oft": 8777}
+"""The upstream servers' default ports."""
+
+EXIT_USAGE = 2
+
+
+def register(sub: Any) -> None:
+    """Add the ``serve`` subcommand to ``sub`` (an ``argparse`` subparsers action)."""
+    p = sub.add_parser("serve", help="serve an embedded skill policy over a VLA server's wire format")
+    p.add_argument("--protocol", required=True, choices=sorted(DEFAULT_PORTS), help="wire format to speak")
+    p.add_argument("--host", default="127.0.0.1", help="address to bind (default: loopback only)")
+    p.add_argument("--port", type=int, help="port to bind, 0 for any free one (default: the protocol's usual)")
+    p.add_argument(
+        "--policy",
+        default="scripted",
+        metavar="NAME",
+        help=f"embedded policy ({', '.join(sorted(EMBEDDED_POLICIES))}) or module:callable returning one",
+    )
+    p.add_argument(
+        "--checkpoint",
+        default="lilo-embedded",
+        metavar="NAME|FILE",
+        help="wire conventions to serve with (a shipped checkpoint name or a YAML file)",
+    )
+    p.set_defaults(func=run_serve)
+
+
+def _load_policy(name: str) -> Any:
+    from runtime.interaction.policy import SkillPolicy
+    from runtime.interaction.remote.errors import CheckpointError
+
+    target = EMBEDDED_POLICIES.get(name, name)
+    module_name, sep, attr = target.partition(":")
+    if not sep or not module_name or not attr:
+        known = ", ".join(sorted(EMBEDDED_POLICIES))
+        raise CheckpointError(f"--policy {name!r}: not an embedded policy ({known}) nor module:callable")
+    try:
+        factory = getattr(importlib.import_module(module_name), attr)
+    except (ImportError, AttributeError) as exc:
+        raise CheckpointError(f"--policy {name!r}: cannot load {target}: {exc}") from exc
+    policy = factory()
+    if not isinstance(policy, SkillPolicy):
+        raise CheckpointError(f"--policy {name!r}: {target}() is not a SkillPolicy (reset, act)")
+    return policy
+
+
+def run_serve(args: argparse.Namespace) -> int:
+    """Serve until interrupted; the exit code is 0, or 2 when the address cannot be bound."""
+    from runtime.interaction.remote.checkpoints import load_checkpoint
+    from runtime.interaction.remote.servers import make_server
+
+    checkpoint = load_checkpoint(args.checkpoint)
+    policy = _load_policy(args.policy)
+    port = DEFAULT_PORTS[args.protocol] if args.port is None else args.port
+    if args.host not in ("127.0.0.1", "localhost", "::1"):
+        print(f"lilo serve: warning: binding {args.host}, reachable beyond this machine", file=sys.stderr)
+    try:
+        server = make_server(args.protocol, policy, checkpoint, args.host, port)
+    except OSError as exc:
+        print(f"lilo serve: cannot listen on {args.host}:{port}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_USAGE
+    stop = threading.Event()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda *_: stop.set())
+    server.start()
+    print(f"serving {args.protocol} {checkpoint.name} at {server.url}", flush=True)
+    try:
+        while not stop.wait(0.5):
+            pass
+    finally:
+        server.close()
+    return 0
