@@ -49,31 +49,3 @@ def log_so3(R: FloatArray) -> FloatArray:
     """The axis-angle vector (3,) in radians of a rotation matrix (3, 3); its norm is at most pi."""
     out: FloatArray = Rotation.from_matrix(R).as_rotvec()
     return out
-
-
-def yaw_of(T_world_obj: FloatArray) -> float:
-    """The heading (rad) of the object's x axis projected on the world's horizontal plane."""
-    x = T_world_obj[:3, 0]
-    return float(np.arctan2(x[1], x[0]))
-
-
-def yaw_frame(T_world_obj: FloatArray) -> FloatArray:
-    """The object's frame with only its yaw kept: same origin, z along the world's z."""
-    return make_pose(rot_z(yaw_of(T_world_obj)), T_world_obj[:3, 3])
-
-
-def se3_exp(xi: npt.ArrayLike) -> FloatArray:
-    """``exp(xi^)`` for a twist xi = (v (3,) metres, w (3,) rad), with the SE(3) left Jacobian."""
-    xi = np.asarray(xi, dtype=np.float64)
-    v, w = xi[:3], xi[3:]
-    theta = float(np.linalg.norm(w))
-    W = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
-    if theta < 1e-9:
-        V = np.eye(3) + 0.5 * W
-    else:
-        V = (
-            np.eye(3)
-            + (1 - np.cos(theta)) / theta**2 * W
-            + (theta - np.sin(theta)) / theta**3 * (W @ W)
-        )
-    return make_pose(exp_so3(w), V @ v)

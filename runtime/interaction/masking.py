@@ -34,19 +34,21 @@ class Box:
         return self.w * self.h
 
 
-def object_boxes(seg: SegArray, seg_names: Mapping[int, str]) -> dict[str, Box]:
+def object_boxes(seg: SegArray, seg_names: Mapping[int, str | None]) -> dict[str, Box]:
     """The bounding box of every named object visible in a segmentation image.
 
     Args:
         seg: (H, W) int32 segmentation image, one id per pixel.
-        seg_names: segmentation id → object name; several ids may name one object (its links).
+        seg_names: segmentation id → object name (None for unnamed pixels: table, robot, background);
+            several ids may name one object.
 
     Returns:
         Object name → the box around all of its pixels; objects with no visible pixel are absent.
     """
     ids_by_name: dict[str, list[int]] = {}
     for seg_id, name in seg_names.items():
-        ids_by_name.setdefault(name, []).append(seg_id)
+        if name is not None:
+            ids_by_name.setdefault(name, []).append(seg_id)
     boxes: dict[str, Box] = {}
     present = set(np.unique(seg).tolist())
     for name, ids in ids_by_name.items():
@@ -59,7 +61,7 @@ def object_boxes(seg: SegArray, seg_names: Mapping[int, str]) -> dict[str, Box]:
     return boxes
 
 
-def pixels_of(seg: SegArray, seg_names: Mapping[int, str], names: Collection[str]) -> BoolArray:
+def pixels_of(seg: SegArray, seg_names: Mapping[int, str | None], names: Collection[str]) -> BoolArray:
     """The (H, W) boolean mask of the pixels that belong to any of the named objects."""
     ids = [seg_id for seg_id, name in seg_names.items() if name in names]
     out: BoolArray = np.isin(seg, ids)
@@ -69,7 +71,7 @@ def pixels_of(seg: SegArray, seg_names: Mapping[int, str], names: Collection[str
 def mask_non_targets(
     rgb: ImageArray,
     seg: SegArray,
-    seg_names: Mapping[int, str],
+    seg_names: Mapping[int, str | None],
     keep: Collection[str],
     *,
     maskable: Collection[str] | None = None,
@@ -95,7 +97,7 @@ def mask_non_targets(
         raise ValueError(f"image {rgb.shape[:2]} and segmentation {seg.shape} differ in size")
     out = rgb.copy()
     height, width = seg.shape
-    candidates = set(seg_names.values()) if maskable is None else set(maskable)
+    candidates = {n for n in seg_names.values() if n is not None} if maskable is None else set(maskable)
     for name, box in object_boxes(seg, seg_names).items():
         if name in keep or name not in candidates:
             continue

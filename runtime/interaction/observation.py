@@ -7,6 +7,7 @@ from collections.abc import Collection, Mapping
 from typing import Any, Protocol
 
 import numpy as np
+import numpy.typing as npt
 
 from .frames import FloatArray, inverse
 from .masking import ImageArray, SegArray, mask_non_targets
@@ -30,8 +31,13 @@ class CameraFrame(Protocol):
         ...
 
     @property
-    def seg_names(self) -> Mapping[int, str]:
-        """Segmentation id → scene object name (ids of the table, the robot and so on are absent)."""
+    def seg_names(self) -> Mapping[int, str | None]:
+        """Segmentation id → object name (None for the table, the robot, the background)."""
+        ...
+
+    @property
+    def robot_mask(self) -> npt.NDArray[np.bool_]:
+        """(H, W) bool, the robot's pixels (the gripper), never masked."""
         ...
 
 
@@ -95,7 +101,7 @@ def build_observation(
         frame = world.render(camera)
         image = frame.rgb
         if masking:
-            image = mask_non_targets(frame.rgb, frame.seg, frame.seg_names, keep)
+            image = mask_non_targets(frame.rgb, frame.seg, frame.seg_names, keep, foreground=frame.robot_mask)
     return Observation(
         wrist_rgb=image,
         T_obj_ee=inverse(T_world_ref) @ T_world_ee,

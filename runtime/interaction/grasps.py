@@ -1,0 +1,166 @@
+"""The embedded scripted policy's data table: per category, where it grasps, releases and pushes.
+
+Every number is in the reference object's frame (origin at the bottom centre, z up, x along the long
+axis or handle) and in metres. These describe the scripted controllers only; the skill library keeps
+the approach offsets and the instructions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .frames import FloatArray
+
+Vec3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """A top-down grasp, given as where the held object sits in the gripper.
+
+    Attributes:
+        center_ee_m: the held object's origin in the end-effector frame (z points down the fingers,
+            so z is the grasp height above the object's bottom; y is across the fingers).
+        yaw_rad: gripper yaw about the object's z (0: the fingers close along the object's y).
+        axisymmetric: the object looks the same at every yaw (a can, a bowl): any gripper yaw grasps it.
+    """
+
+    center_ee_m: Vec3
+    yaw_rad: float = 0.0
+    axisymmetric: bool = False
+
+    def tcp_in_object(self, R_obj_ee: FloatArray) -> FloatArray:
+        """The tool-centre point (3,) in the object frame for a gripper orientation (3, 3) in that frame."""
+        out: FloatArray = -R_obj_ee @ np.asarray(self.center_ee_m)
+        return out
+
+
+GRASPS: dict[str, Grasp] = {
+    "alphabet_soup": Grasp((0.0, 0.0, 0.065), axisymmetric=True),
+    "tomato_sauce": Grasp((0.0, 0.0, 0.055), axisymmetric=True),
+    "cream_cheese": Grasp((0.0, 0.0, 0.022)),
+    "butter": Grasp((0.0, 0.0, 0.022)),
+    "chocolate_pudding": Grasp((0.0, 0.0, 0.035)),
+    "ketchup": Grasp((0.0, 0.0, 0.10)),
+    "milk": Grasp((0.0, 0.0, 0.11)),
+    "orange_juice": Grasp((0.0, 0.0, 0.11)),
+    "black_bowl": Grasp((0.0, 0.061, 0.040), axisymmetric=True),
+    "moka_pot": Grasp((0.0, 0.0, 0.100)),
+    "white_mug": Grasp((0.0, 0.0375, 0.072)),
+    "yellow_white_mug": Grasp((0.0, 0.0375, 0.072)),
+    "red_mug": Grasp((0.0, 0.0375, 0.072)),
+}
+"""Category → how the scripted policy grasps it."""
+
+DEFAULT_GRASP = Grasp((0.0, 0.0, 0.04))
+"""The grasp assumed for a category missing from :data:`GRASPS`."""
+
+
+@dataclass(frozen=True)
+class Release:
+    """Where a placed object's origin (its bottom centre) goes, in the target's frame, before letting go."""
+
+    point_m: Vec3
+
+
+RELEASES: dict[tuple[str, str], Release] = {
+    ("basket", "in"): Release((0.0, 0.0, 0.035)),
+    ("plate", "on"): Release((0.0, 0.0, 0.030)),
+    ("stove", "on"): Release((0.0, 0.0, 0.045)),
+    ("black_bowl", "on"): Release((0.0, 0.0, 0.035)),
+    ("drawer", "in"): Release((0.0, 0.0, 0.030)),
+}
+"""(target category, relation) → release point of the held object."""
+
+SIDE_RELATIONS: dict[str, float] = {"right_of": 1.0, "left_of": -1.0}
+"""Side relations → the world-y sign they point along (seen from the third-person camera: right is +y)."""
+
+
+@dataclass(frozen=True)
+class Beside:
+    """Where a held object goes to stand beside a target: its distance along the side and its height."""
+
+    distance_m: float
+    height_m: float
+
+
+BESIDE: dict[str, Beside] = {"plate": Beside(0.17, 0.015)}
+"""Target category → the release of ``right_of`` / ``left_of`` (the side is a world direction)."""
+
+DEFAULT_BESIDE = Beside(0.15, 0.015)
+
+DEFAULT_RELEASE_CLEARANCE_M = 0.03
+"""For a target missing from :data:`RELEASES`: release this far above the target's approach-free origin."""
+
+
+@dataclass(frozen=True)
+class Knob:
+    """A switch turned by grasping its bar and twisting about the vertical axis through it.
+
+    Attributes:
+        point_m: tool-centre point on the bar.
+        turn_rad: signed yaw to twist by to switch on (off is the opposite sign).
+    """
+
+    point_m: Vec3
+    turn_rad: float
+
+
+KNOBS: dict[str, Knob] = {"stove": Knob((0.140, 0.075, 0.056), 1.35)}
+"""Switch category → its knob."""
+
+
+@dataclass(frozen=True)
+class Slide:
+    """A drawer moved along its axis: pushed closed with closed fingers, or pulled open by its front.
+
+    Attributes:
+        contact_m: tool-centre point where the motion starts (in front of the drawer, or on its edge).
+        direction: unit direction of the motion in the drawer's frame.
+        max_travel_m: the farthest the motion goes; it ends earlier once the drawer stops moving.
+        grip: grasp at the contact before moving (pulling) instead of pushing with closed fingers.
+        yaw_rad: gripper yaw at the contact.
+    """
+
+    contact_m: Vec3
+    direction: Vec3
+    max_travel_m: float
+    grip: bool = False
+    yaw_rad: float = 0.0
+
+
+CLOSES: dict[str, Slide] = {"drawer": Slide((0.150, 0.0, 0.075), (-1.0, 0.0, 0.0), 0.26)}
+"""Articulated category → how to push it closed."""
+
+OPENS: dict[str, Slide] = {
+    "drawer": Slide((0.116, 0.0, 0.086), (1.0, 0.0, 0.0), 0.20, grip=True, yaw_rad=float(np.pi / 2.0))
+}
+"""Articulated category → how to pull it open (grasping the top edge of its front panel)."""
+
+
+def release_tcp(
+    target_category: str, relation: str, held_category: str, R_obj_ee: FloatArray, R_world_obj: FloatArray
+) -> FloatArray:
+    """The tool-centre point (3,) in the target frame that puts the held object at its release point.
+
+    Args:
+        target_category: the target's category.
+        relation: ``in``, ``on``, ``right_of`` or ``left_of``.
+        held_category: the held object's category (how it sits in the gripper).
+        R_obj_ee: (3, 3) the gripper orientation at release, in the target frame.
+        R_world_obj: (3, 3) the target frame's orientation in the world (sides are world directions).
+    """
+    if relation in SIDE_RELATIONS:
+        beside = BESIDE.get(target_category, DEFAULT_BESIDE)
+        side_obj = R_world_obj.T @ np.array([0.0, SIDE_RELATIONS[relation], 0.0])
+        side_obj[2] = 0.0
+        point = beside.distance_m * side_obj / max(float(np.linalg.norm(side_obj)), 1e-9)
+        point[2] = beside.height_m
+    else:
+        release = RELEASES.get((target_category, relation))
+        point = np.array(release.point_m if release else (0.0, 0.0, DEFAULT_RELEASE_CLEARANCE_M))
+    grasp = GRASPS.get(held_category, DEFAULT_GRASP)
+    out: FloatArray = point - R_obj_ee @ np.asarray(grasp.center_ee_m)
+    return out

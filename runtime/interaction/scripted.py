@@ -1,0 +1,301 @@
+"""The embedded skill policy: scripted object-centric controllers for every skill of ``skills/libero.yaml``.
+
+Each skill is a short list of phases (waypoints in the reference object's frame, gripper commands,
+waits). The policy reads only the observation's ``T_obj_ee``, ``T_world_ee`` (to turn object-frame
+motions into world-frame delta actions) and ``gripper``, plus the skill, category and extras, so a
+learned policy can take its place behind the same interface. It answers chunks of 8 actions and
+re-reads the observation between chunks (closed loop). A :class:`Noise` adds the imperfection of a
+learned policy: action noise on every step and an offset of the skill's grasp or release point.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .frames import FloatArray, log_so3, rot_z
+from .grasps import CLOSES, DEFAULT_GRASP, GRASPS, KNOBS, OPENS, Slide, release_tcp
+from .policy import ACTION_DIM, CHUNK, Observation
+from .servo import (
+    ServoLimits,
+    apply_step,
+    face_down,
+    nearest_symmetric,
+    servo_step,
+    to_world,
+    world_rotation_of_reference,
+)
+
+OPEN, CLOSE = -1.0, 1.0
+EXTRA_RELATION = "relation"
+"""Observation extra: the relation a ``place`` must make true (``in``, ``on``, ``right_of``, ``left_of``)."""
+EXTRA_HELD = "held_category"
+"""Observation extra: the category of the object in the hand (``place``, ``stack``)."""
+
+PREGRASP_DZ_M = 0.06
+LIFT_DZ_M = 0.10
+RETREAT_DZ_M = 0.08
+
+
+@dataclass(frozen=True)
+class Phase:
+    """One phase of a scripted skill: servo to a pose in the reference frame with a gripper command.
+
+    A phase ends when the pose is reached (``hold_steps == 0``), after ``hold_steps`` steps (a gripper
+    wait, the pose held), when a ``stall`` phase stops making progress, or after ``max_steps``. A
+    ``relative`` phase's target is an offset from the position the phase starts at.
+    """
+
+    name: str
+    target_m: FloatArray
+    R_target: FloatArray
+    gripper: float
+    tol_m: float = 0.004
+    tol_rad: float = 0.04
+    hold_steps: int = 0
+    speed_m: float | None = None
+    max_steps: int = 60
+    stall: bool = False
+    relative: bool = False
+
+
+@dataclass(frozen=True)
+class Noise:
+    """The imperfection added to the scripted policy (a level of 0 is the clean policy).
+
+    Attributes:
+        step_m: standard deviation of the per-step translation noise, per axis, metres.
+        step_rad: standard deviation of the per-step rotation noise, per axis, radians.
+        offset_xy_m: standard deviation of the per-execution offset of the grasp or release point.
+        offset_z_m: the same, vertically.
+    """
+
+    step_m: float = 0.0
+    step_rad: float = 0.0
+    offset_xy_m: float = 0.0
+    offset_z_m: float = 0.0
+
+    @staticmethod
+    def at_level(level: float) -> Noise:
+        """The noise of one scalar level: 1 means 2 mm / 0.01 rad per step and a 1 cm point offset."""
+        if level < 0.0:
+            raise ValueError(f"noise level must be non-negative, got {level}")
+        return Noise(0.002 * level, 0.01 * level, 0.010 * level, 0.004 * level)
+
+
+class ScriptedPolicy:
+    """Scripted controllers behind the :class:`~runtime.interaction.policy.SkillPolicy` protocol.
+
+    Lifecycle: ``reset(instruction)`` forgets the plan and draws this execution's point offset; the first
+    ``act`` builds the plan from the observation; each ``act`` advances it and answers up to 8 actions;
+    an empty (0, 7) chunk once every phase is done.
+    """
+
+    def __init__(
+        self,
+        noise: Noise | None = None,
+        rng: np.random.Generator | None = None,
+        limits: ServoLimits | None = None,
+    ) -> None:
+        """Args:
+        noise: the imperfection to add; None for the clean policy.
+        rng: random generator for the noise.
+        limits: per-step motion limits.
+        """
+        self.noise = noise or Noise()
+        self.rng = rng or np.random.default_rng(0)
+        self.limits = limits or ServoLimits()
+        self._phases: list[Phase] | None = None
+        self._index = 0
+        self._steps_in_phase = 0
+        self._target_m = np.zeros(3)
+        self._offset_m = np.zeros(3)
+        self._push_start_m: FloatArray | None = None
+        self._push_commanded_m = 0.0
+        self._stalled = False
+
+    def reset(self, instruction: str) -> None:
+        """Forget the previous execution; draw a new grasp or release offset."""
+        del instruction
+        self._phases = None
+        self._index = 0
+        n = self.noise
+        self._offset_m = self.rng.normal(0.0, [n.offset_xy_m, n.offset_xy_m, n.offset_z_m])
+
+    @property
+    def phase(self) -> str | None:
+        """The current phase's name (None before the first act and after the last phase)."""
+        if self._phases is None or self._index >= len(self._phases):
+            return None
+        return self._phases[self._index].name
+
+    def act(self, observation: Observation) -> FloatArray:
+        """The next chunk (H <= 8, 7) for the observation; (0, 7) once the skill is done."""
+        if observation.T_world_ee is None:
+            raise ValueError("the scripted policy needs T_world_ee (the robot's own pose) in the observation")
+        T = observation.T_obj_ee
+        if self._phases is None:
+            self._phases = plan(observation, self._offset_m)
+            self._begin(T)
+        self._check_stall(T)
+        R_world_obj = world_rotation_of_reference(observation.T_world_ee, T)
+        actions: list[FloatArray] = []
+        while len(actions) < CHUNK:
+            while self._index < len(self._phases) and self._finished(self._phases[self._index], T):
+                self._index += 1
+                self._begin(T)
+            if self._index >= len(self._phases):
+                break
+            phase = self._phases[self._index]
+            dp, dr = servo_step(T, self._target_m, phase.R_target, self.limits, phase.speed_m)
+            if phase.stall:
+                self._push_commanded_m += float(np.linalg.norm(dp))
+            T = apply_step(T, dp, dr)
+            n = self.noise
+            dp_noisy = dp + self.rng.normal(0.0, n.step_m, 3) if n.step_m else dp
+            dr_noisy = dr + self.rng.normal(0.0, n.step_rad, 3) if n.step_rad else dr
+            actions.append(to_world(R_world_obj, dp_noisy, dr_noisy, phase.gripper))
+            self._steps_in_phase += 1
+        return np.array(actions, dtype=np.float64).reshape(-1, ACTION_DIM)
+
+    def _begin(self, T_obj_ee: FloatArray) -> None:
+        """Start the current phase: resolve a relative target against the pose it starts from."""
+        self._steps_in_phase = 0
+        self._stalled = False
+        self._push_start_m = None
+        if self._phases is None or self._index >= len(self._phases):
+            return
+        phase = self._phases[self._index]
+        self._target_m = phase.target_m + (T_obj_ee[:3, 3] if phase.relative else 0.0)
+        if phase.stall:
+            self._push_start_m = T_obj_ee[:3, 3].copy()
+            self._push_commanded_m = 0.0
+
+    def _check_stall(self, T_obj_ee: FloatArray) -> None:
+        """At a chunk boundary: has the last chunk of a push moved under a third of what it commanded?"""
+        if self._push_start_m is None:
+            return
+        moved = float(np.linalg.norm(T_obj_ee[:3, 3] - self._push_start_m))
+        if self._push_commanded_m > 0.004 and moved < self._push_commanded_m / 3.0:
+            self._stalled = True
+        self._push_start_m = T_obj_ee[:3, 3].copy()
+        self._push_commanded_m = 0.0
+
+    def _finished(self, phase: Phase, T_obj_ee: FloatArray) -> bool:
+        if self._steps_in_phase >= phase.max_steps:
+            return True
+        if phase.stall:
+            return self._stalled
+        if phase.hold_steps:
+            return self._steps_in_phase >= phase.hold_steps
+        dist = float(np.linalg.norm(self._target_m - T_obj_ee[:3, 3]))
+        angle = float(np.linalg.norm(log_so3(phase.R_target @ T_obj_ee[:3, :3].T)))
+        return dist <= phase.tol_m and angle <= phase.tol_rad
+
+
+def _lifted(p: FloatArray, dz: float) -> FloatArray:
+    out: FloatArray = p + np.array([0.0, 0.0, dz])
+    return out
+
+
+def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
+    """The phases of the observation's skill, in the reference frame, from the current pose.
+
+    Args:
+        observation: the first observation of the execution (skill, category, extras, pose).
+        offset_m: (3,) the execution's grasp or release point offset (noise), metres.
+
+    Raises:
+        ValueError: the skill or the category has no scripted controller.
+    """
+    skill, category, T = observation.skill, observation.category, observation.T_obj_ee
+    if skill == "pick":
+        return _pick(category, T, offset_m)
+    if skill in ("place", "stack"):
+        relation = str(observation.extras.get(EXTRA_RELATION, "on"))
+        held = str(observation.extras.get(EXTRA_HELD, ""))
+        if observation.T_world_ee is None:
+            raise ValueError("placing beside a target needs T_world_ee (the robot's own pose)")
+        R_world_obj = world_rotation_of_reference(observation.T_world_ee, T)
+        return _place(category, relation, held, T, R_world_obj, offset_m)
+    if skill in ("turn_on", "turn_off"):
+        knob = KNOBS.get(category)
+        if knob is None:
+            raise ValueError(f"no scripted knob for category `{category}` (known: {', '.join(KNOBS)})")
+        turn = knob.turn_rad if skill == "turn_on" else -knob.turn_rad
+        return _twist(
+            np.array(knob.point_m) + offset_m, 0.0 if skill == "turn_on" else knob.turn_rad, turn, T
+        )
+    if skill in ("open", "close"):
+        table = OPENS if skill == "open" else CLOSES
+        slide = table.get(category)
+        if slide is None:
+            raise ValueError(f"no scripted `{skill}` for category `{category}` (known: {', '.join(table)})")
+        return _slide(replace(slide, contact_m=tuple(np.array(slide.contact_m) + offset_m)), T)
+    raise ValueError(f"the embedded policy has no controller for skill `{skill}`")
+
+
+def _pick(category: str, T: FloatArray, offset_m: FloatArray) -> list[Phase]:
+    grasp = GRASPS.get(category, DEFAULT_GRASP)
+    if grasp.axisymmetric:
+        R = face_down(float(np.arctan2(T[1, 0], T[0, 0])))
+    else:
+        R = nearest_symmetric(T[:3, :3], face_down(grasp.yaw_rad))
+    tcp = grasp.tcp_in_object(R) + offset_m
+    return [
+        Phase("pregrasp", _lifted(tcp, PREGRASP_DZ_M), R, OPEN, tol_m=0.008, tol_rad=0.05),
+        Phase("descend", tcp, R, OPEN, tol_m=0.003, speed_m=0.008),
+        Phase("close", tcp, R, CLOSE, hold_steps=10),
+        Phase("lift", _lifted(tcp, LIFT_DZ_M), R, CLOSE, tol_m=0.01, tol_rad=0.1),
+    ]
+
+
+def _place(
+    target: str, relation: str, held: str, T: FloatArray, R_world_obj: FloatArray, offset_m: FloatArray
+) -> list[Phase]:
+    yaw_now = float(np.arctan2(T[1, 0], T[0, 0]))
+    R = face_down(0.0) if abs(np.cos(yaw_now)) >= abs(np.sin(yaw_now)) else face_down(np.pi / 2.0)
+    R = nearest_symmetric(T[:3, :3], R)
+    tcp = release_tcp(target, relation, held, R, R_world_obj) + offset_m
+    transit = tcp.copy()
+    transit[2] = max(T[2, 3], tcp[2] + PREGRASP_DZ_M)
+    return [
+        Phase("align", transit, R, CLOSE, tol_m=0.01, tol_rad=0.06),
+        Phase("descend", tcp, R, CLOSE, tol_m=0.004, speed_m=0.008),
+        Phase("release", tcp, R, OPEN, hold_steps=8),
+        Phase("retreat", _lifted(tcp, RETREAT_DZ_M), R, OPEN, tol_m=0.015, tol_rad=0.1),
+    ]
+
+
+def _twist(point: FloatArray, yaw_from: float, turn_rad: float, T: FloatArray) -> list[Phase]:
+    R0 = nearest_symmetric(T[:3, :3], face_down(yaw_from))
+    R1 = rot_z(turn_rad) @ R0
+    return [
+        Phase("above", _lifted(point, 0.05), R0, OPEN, tol_m=0.006),
+        Phase("descend", point, R0, OPEN, tol_m=0.003, speed_m=0.008),
+        Phase("grip", point, R0, CLOSE, hold_steps=8),
+        Phase("twist", point, R1, CLOSE, tol_m=0.006, tol_rad=0.05),
+        Phase("release", point, R1, OPEN, hold_steps=6),
+        Phase("retreat", _lifted(point, RETREAT_DZ_M), R1, OPEN, tol_m=0.015, tol_rad=0.1),
+    ]
+
+
+def _slide(slide: Slide, T: FloatArray) -> list[Phase]:
+    R = nearest_symmetric(T[:3, :3], face_down(slide.yaw_rad))
+    contact = np.array(slide.contact_m)
+    end = contact + slide.max_travel_m * np.array(slide.direction)
+    fingers = OPEN if slide.grip else CLOSE
+    phases = [
+        Phase("above", _lifted(contact, 0.04), R, fingers, tol_m=0.008),
+        Phase("contact", contact, R, fingers, tol_m=0.004, speed_m=0.008),
+    ]
+    if slide.grip:
+        phases.append(Phase("grip", contact, R, CLOSE, hold_steps=10))
+    direction = np.array(slide.direction)
+    phases += [
+        Phase("slide", end, R, CLOSE, speed_m=0.008, max_steps=60, stall=True),
+        Phase("release", np.zeros(3), R, OPEN, hold_steps=6, relative=True),
+        Phase("retreat", _lifted(-0.05 * direction, 0.03), R, OPEN, tol_m=0.01, tol_rad=0.1, relative=True),
+    ]
+    return phases

@@ -1,0 +1,192 @@
+"""The scripted controllers on a kinematic end effector: object-frame plans, frame invariance, termination.
+
+The kinematic robot tracks every delta action exactly (no physics), so these tests check the controller
+math alone; ``test_bench_sim.py`` runs the same controllers in the pybullet world.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+from runtime.interaction.frames import exp_so3, inverse, make_pose, rot_z
+from runtime.interaction.grasps import GRASPS, RELEASES
+from runtime.interaction.policy import CHUNK, Observation, SkillPolicy
+from runtime.interaction.scripted import EXTRA_HELD, EXTRA_RELATION, Noise, ScriptedPolicy
+from runtime.interaction.servo import face_down
+
+
+class KinematicRobot:
+    """An end effector that executes delta actions exactly; an optional wall stops it along -x."""
+
+    def __init__(self, T_world_ee: np.ndarray, wall_x_m: float | None = None) -> None:
+        self.T = T_world_ee.copy()
+        self.width_m = 0.08
+        self.wall_x_m = wall_x_m
+        self.gripper: list[float] = []
+
+    def apply(self, a: np.ndarray) -> None:
+        self.T[:3, :3] = exp_so3(a[3:6]) @ self.T[:3, :3]
+        self.T[:3, 3] += a[:3]
+        if self.wall_x_m is not None:
+            self.T[0, 3] = max(self.T[0, 3], self.wall_x_m)
+        self.width_m = 0.0 if a[6] > 0 else 0.08
+        self.gripper.append(float(a[6]))
+
+
+def _observe(
+    robot: KinematicRobot, T_world_obj: np.ndarray, skill: str, category: str, **extras: Any
+) -> Observation:
+    return Observation(
+        wrist_rgb=np.zeros((0, 0, 3), np.uint8),
+        T_obj_ee=inverse(T_world_obj) @ robot.T,
+        gripper=robot.width_m,
+        instruction="do it",
+        skill=skill,
+        category=category,
+        extras=extras,
+        T_world_ee=robot.T.copy(),
+    )
+
+
+def _run(
+    policy: SkillPolicy,
+    robot: KinematicRobot,
+    T_world_obj: np.ndarray,
+    skill: str,
+    category: str,
+    max_chunks: int = 80,
+    **extras: Any,
+) -> list[np.ndarray]:
+    """Run to the empty chunk; the end-effector poses in the object frame after every step."""
+    policy.reset("do it")
+    path = []
+    for _ in range(max_chunks):
+        chunk = policy.act(_observe(robot, T_world_obj, skill, category, **extras))
+        assert chunk.ndim == 2 and chunk.shape[1] == 7 and chunk.shape[0] <= CHUNK
+        if chunk.shape[0] == 0:
+            return path
+        for a in chunk:
+            robot.apply(a)
+            path.append(inverse(T_world_obj) @ robot.T)
+    raise AssertionError("the policy never finished")
+
+
+def _start(T_world_obj: np.ndarray, offset_m: tuple[float, float, float], yaw_rad: float = 0.0) -> np.ndarray:
+    return T_world_obj @ make_pose(face_down(yaw_rad), offset_m)
+
+
+def test_pick_descends_closes_and_lifts_in_the_object_frame() -> None:
+    T_obj = make_pose(rot_z(0.4), (0.5, 0.1, 0.0))
+    robot = KinematicRobot(_start(T_obj, (0.0, 0.0, 0.15)))
+    path = _run(ScriptedPolicy(), robot, T_obj, "pick", "cream_cheese")
+    z = np.array([T[2, 3] for T in path])
+    grasp_z = GRASPS["cream_cheese"].center_ee_m[2]
+    closing = [i for i, g in enumerate(robot.gripper) if g > 0]
+    assert closing, "the gripper never closed"
+    first = closing[0]
+    assert abs(z[first] - grasp_z) < 0.004  # closed at the grasp height
+    assert all(g > 0 for g in robot.gripper[first:])  # and stayed closed
+    assert z[-1] > grasp_z + 0.09  # lifted
+    assert np.allclose(path[-1][:2, 3], 0.0, atol=0.01)
+
+
+def test_trajectories_are_the_same_in_every_object_frame() -> None:
+    paths = []
+    for pose in (make_pose(rot_z(0.0), (0.5, 0.0, 0.0)), make_pose(rot_z(2.1), (0.3, -0.4, 0.05))):
+        robot = KinematicRobot(_start(pose, (0.01, -0.02, 0.2), 0.05))
+        paths.append(np.array(_run(ScriptedPolicy(), robot, pose, "pick", "moka_pot")))
+    assert paths[0].shape == paths[1].shape
+    assert np.allclose(paths[0], paths[1], atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("target", "relation", "held"), [("basket", "in", "alphabet_soup"), ("plate", "on", "black_bowl")]
+)
+def test_place_puts_the_held_object_at_the_release_point(target: str, relation: str, held: str) -> None:
+    T_obj = make_pose(rot_z(-0.7), (0.45, 0.2, 0.0))
+    robot = KinematicRobot(_start(T_obj, (0.0, 0.0, 0.25)))
+    policy = ScriptedPolicy()
+    path = _run(policy, robot, T_obj, "place", target, **{EXTRA_RELATION: relation, EXTRA_HELD: held})
+    opened = robot.gripper.index(-1.0, robot.gripper.index(1.0))
+    held_origin = path[opened] @ np.append(GRASPS[held].center_ee_m, 1.0)
+    assert np.allclose(held_origin[:3], RELEASES[(target, relation)].point_m, atol=0.005)
+    assert path[-1][2, 3] > path[opened][2, 3] + 0.07  # retreated upwards
+
+
+def test_right_of_is_world_plus_y_whatever_the_target_yaw() -> None:
+    T_obj = make_pose(rot_z(np.pi / 2), (0.5, 0.0, 0.0))  # the plate's +x points along world +y
+    robot = KinematicRobot(_start(T_obj, (0.0, 0.0, 0.22)))
+    extras = {EXTRA_RELATION: "right_of", EXTRA_HELD: "chocolate_pudding"}
+    path = _run(ScriptedPolicy(), robot, T_obj, "place", "plate", **extras)
+    opened = robot.gripper.index(-1.0, robot.gripper.index(1.0))
+    world = T_obj @ path[opened] @ np.append(GRASPS["chocolate_pudding"].center_ee_m, 1.0)
+    assert world[1] == pytest.approx(0.17, abs=0.005)
+    assert world[0] == pytest.approx(0.5, abs=0.005)
+
+
+def test_push_stops_when_the_drawer_stops() -> None:
+    T_obj = make_pose(rot_z(np.pi), (0.6, 0.0, 0.05))  # drawer front facing the robot (-x in the world)
+    wall = 0.6 - 0.10  # the fully closed drawer: the fingers cannot pass this world x
+    robot = KinematicRobot(_start(T_obj, (0.18, 0.0, 0.10)), wall_x_m=None)
+    policy = ScriptedPolicy()
+    # In this drawer frame closing moves the fingers along world +x; a wall there stops them.
+    robot.wall_x_m = None
+    path: list[np.ndarray] = []
+    policy.reset("close it")
+    for _ in range(80):
+        chunk = policy.act(_observe(robot, T_obj, "close", "drawer"))
+        if chunk.shape[0] == 0:
+            break
+        for a in chunk:
+            robot.apply(a)
+            robot.T[0, 3] = min(robot.T[0, 3], wall)
+            path.append(robot.T.copy())
+    else:
+        raise AssertionError("the push never ended")
+    xs = np.array([T[0, 3] for T in path])
+    assert xs.max() == pytest.approx(wall)
+    assert len(path) < 60 * 2  # it stopped on the stall, not after the whole 26 cm stroke
+
+
+def test_twist_turns_the_gripper_about_the_knob_axis() -> None:
+    T_obj = make_pose(rot_z(0.3), (0.4, 0.2, 0.0))
+    robot = KinematicRobot(_start(T_obj, (0.0, 0.0, 0.20)))
+    path = _run(ScriptedPolicy(), robot, T_obj, "turn_on", "stove")
+    closed = [i for i, g in enumerate(robot.gripper) if g > 0]
+    R0, R1 = path[closed[0]][:3, :3], path[closed[-1]][:3, :3]
+    turn = np.arctan2((R1 @ R0.T)[1, 0], (R1 @ R0.T)[0, 0])
+    assert turn == pytest.approx(1.35, abs=0.06)
+    assert np.allclose(path[closed[-1]][:3, 3], path[closed[0]][:3, 3], atol=0.004)
+
+
+def test_noise_perturbs_and_level_zero_is_the_clean_policy() -> None:
+    T_obj = make_pose(rot_z(0.2), (0.5, 0.0, 0.0))
+    clean = _run(ScriptedPolicy(), KinematicRobot(_start(T_obj, (0, 0, 0.15))), T_obj, "pick", "butter")
+    zero = _run(
+        ScriptedPolicy(Noise.at_level(0.0)),
+        KinematicRobot(_start(T_obj, (0, 0, 0.15))),
+        T_obj,
+        "pick",
+        "butter",
+    )
+    noisy_policy = ScriptedPolicy(Noise.at_level(1.0), rng=np.random.default_rng(5))
+    noisy = _run(noisy_policy, KinematicRobot(_start(T_obj, (0, 0, 0.15))), T_obj, "pick", "butter")
+    assert np.allclose(np.array(clean), np.array(zero))
+    assert not np.allclose(clean[-1], noisy[-1], atol=1e-3)
+    with pytest.raises(ValueError, match="non-negative"):
+        Noise.at_level(-1.0)
+
+
+def test_unknown_skill_or_category_is_an_error() -> None:
+    T_obj = np.eye(4)
+    robot = KinematicRobot(_start(T_obj, (0, 0, 0.2)))
+    policy = ScriptedPolicy()
+    policy.reset("x")
+    with pytest.raises(ValueError, match="no controller for skill `juggle`"):
+        policy.act(_observe(robot, T_obj, "juggle", "ball"))
+    policy.reset("x")
+    with pytest.raises(ValueError, match="no scripted knob"):
+        policy.act(_observe(robot, T_obj, "turn_on", "lamp"))
