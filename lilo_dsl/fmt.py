@@ -38,7 +38,9 @@ def _kwargs(kws: tuple[ast.KwArg, ...]) -> str:
 
 def format_call(c: ast.Call) -> str:
     """A call with its options, on one line."""
-    args = ", ".join(a.name if isinstance(a, ast.Ident) else f"{a.name.name}={format_value(a.value)}" for a in c.args)
+    args = ", ".join(
+        a.name if isinstance(a, ast.Ident) else f"{a.name.name}={format_value(a.value)}" for a in c.args
+    )
     text = f"{c.skill.name}({args})"
     return text + (f" [{_kwargs(c.options)}]" if c.options else "")
 
@@ -98,6 +100,15 @@ class _Printer:
         for i, choice in enumerate(el.choices):
             self.element(choice, depth, prefix if i == 0 else "| ", line_depth)
 
+    def goal(self, cond: ast.And | ast.Or) -> None:
+        """A long goal, one top-level operand a line: ``goal a`` then ``  and b``, as chains break."""
+        word = "and" if isinstance(cond, ast.And) else "or"
+        for i, operand in enumerate(cond.operands):
+            text = format_cond(operand, word)
+            self.lines.append(
+                _Line(0, f"goal {text}", cond.start) if i == 0 else _Line(1, f"{word} {text}", operand.start)
+            )
+
     def render(self, comments: list[Comment]) -> str:
         lines = self.lines
         leading: dict[int, list[str]] = {}
@@ -136,7 +147,11 @@ def format_program(program: ast.Program, comments: list[Comment] | None = None) 
     comments = comments or []
     p = _Printer(comments)
     for h in program.headers:
-        p.lines.append(_Line(0, _header(h), h.start))
+        text = _header(h)
+        if isinstance(h, ast.GoalHeader) and len(text) > MAX_INLINE and isinstance(h.cond, ast.And | ast.Or):
+            p.goal(h.cond)
+        else:
+            p.lines.append(_Line(0, text, h.start))
     if program.chain is not None:
         if program.headers:
             p.lines.append(_Line(0, "", program.chain.start))
@@ -146,7 +161,9 @@ def format_program(program: ast.Program, comments: list[Comment] | None = None) 
 
 def _header(h: ast.Header) -> str:
     if isinstance(h, ast.TaskHeader):
-        return f"task {h.id.name}" + (f" {json.dumps(h.title, ensure_ascii=False)}" if h.title is not None else "")
+        return f"task {h.id.name}" + (
+            f" {json.dumps(h.title, ensure_ascii=False)}" if h.title is not None else ""
+        )
     if isinstance(h, ast.SceneHeader):
         return f"scene {h.name.name}"
     if isinstance(h, ast.SkillsHeader):
