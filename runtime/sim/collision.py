@@ -20,44 +20,21 @@ from runtime.reaching.se3 import FloatArray, invert_T, make_T, matrix_from_quat_
 
 BASE_LINK = -1
 LINK7, HAND, LEFT_FINGER, RIGHT_FINGER = 6, 8, 9, 10
-NEVER_CHECKED_SELF_PAIRS = frozenset({(LINK7, HAND), (HAND, LEFT_FINGER), (HAND, RIGHT_FINGER), (9, 10)})
-"""link7↔hand overlap permanently; the fingers slide on the hand and on each other."""
+_PROXIMAL = (BASE_LINK, 0, 1)
+_DISTAL = (4, 5, LINK7, HAND, LEFT_FINGER, RIGHT_FINGER)
+PANDA_SELF_PAIRS = (*((a, b) for a in _PROXIMAL for b in _DISTAL), (4, LINK7), (4, HAND))
+"""Link pairs of pybullet_data's Panda that can collide within the datasheet limits.
+
+Found MoveIt-setup-assistant style: of the non-adjacent pairs, only these touched in 20,000 uniform
+random configurations (panda_link0–2 against link5 onwards, link5 against link7 and the hand). The
+others never did, and ``panda_link7``↔``panda_hand`` always does (their meshes overlap by design)."""
 GRIPPER_LINKS = frozenset({LINK7, 7, HAND, LEFT_FINGER, RIGHT_FINGER, 11})
-"""Links a held object may touch: the flange, hand and fingers."""
+"""Links a held object may touch: link7, the flange, hand, fingers and grasp frame."""
 
 
-def _link_parents(client_id: int, body: int) -> dict[int, int]:
-    return {
-        j: p.getJointInfo(body, j, physicsClientId=client_id)[16]
-        for j in range(p.getNumJoints(body, physicsClientId=client_id))
-    }
-
-
-def _has_collision_shape(client_id: int, body: int, link: int) -> bool:
-    return len(p.getCollisionShapeData(body, link, physicsClientId=client_id)) > 0
-
-
-def self_collision_pairs(client_id: int, robot_id: int) -> list[tuple[int, int]]:
-    """Link pairs of the robot worth checking: both links have geometry and neither is the other's
-    parent or grandparent through a link without geometry, minus :data:`NEVER_CHECKED_SELF_PAIRS`."""
-    parents = _link_parents(client_id, robot_id)
-    links = [BASE_LINK, *parents]
-    shaped = [link for link in links if _has_collision_shape(client_id, robot_id, link)]
-
-    def solid_parent(link: int) -> int:
-        parent = parents[link]
-        while parent != BASE_LINK and not _has_collision_shape(client_id, robot_id, parent):
-            parent = parents[parent]
-        return parent
-
-    adjacent = {(min(link, solid_parent(link)), max(link, solid_parent(link))) for link in shaped if link >= 0}
-    pairs = []
-    for i, a in enumerate(shaped):
-        for b in shaped[i + 1 :]:
-            pair = (min(a, b), max(a, b))
-            if pair not in adjacent and pair not in NEVER_CHECKED_SELF_PAIRS:
-                pairs.append(pair)
-    return pairs
+def _overlap(lo_a: FloatArray, hi_a: FloatArray, lo_b: FloatArray, hi_b: FloatArray) -> NDArray[np.bool_]:
+    """Whether axis-aligned boxes overlap, broadcasting over leading axes; corners ``(..., 3)``."""
+    return np.asarray(np.all((lo_a <= hi_b) & (lo_b <= hi_a), axis=-1))
 
 
 class PybulletCollisionChecker:
@@ -65,7 +42,8 @@ class PybulletCollisionChecker:
 
     Every body other than the robot is an obstacle, except a held object, which moves with the grasp
     frame and is checked against the obstacles and the arm links outside the gripper. A contact
-    counts when the signed distance is below ``-tolerance_m`` (touching is not a collision).
+    counts when the signed distance is below ``-tolerance_m`` (touching is not a collision). Exact
+    distance queries run only for link/body pairs whose bounding boxes overlap.
     """
 
     def __init__(
@@ -81,40 +59,54 @@ class PybulletCollisionChecker:
 
         Args:
             client_id: the pybullet physics client.
-            robot_id: the Panda's body id.
+            robot_id: the Panda's body id (pybullet_data's ``franka_panda/panda.urdf``).
             arm_joint_indices: the seven arm joints, in chain order.
             ee_link_index: the grasp-frame link (``panda_grasptarget``).
             named_bodies: object names to body ids, for :meth:`attach` and messages.
             tolerance_m: penetration depth tolerated before a contact counts.
         """
-        self.client_id = client_id
+        cid = client_id
+        self.client_id = cid
         self.robot_id = robot_id
         self.arm_joints = list(arm_joint_indices)
         self.ee_link = ee_link_index
-        self.names = {body: name for name, body in named_bodies.items()}
-        self._bodies = dict(named_bodies)
         self.tolerance_m = tolerance_m
-        self.self_pairs = self_collision_pairs(client_id, robot_id)
-        n_bodies = p.getNumBodies(physicsClientId=client_id)
-        all_ids = [p.getBodyUniqueId(i, physicsClientId=client_id) for i in range(n_bodies)]
-        self._obstacles = [b for b in all_ids if b != robot_id]
-        n_links = p.getNumJoints(robot_id, physicsClientId=client_id)
-        self._held_vs_links = [link for link in range(n_links) if link not in GRIPPER_LINKS]
+        self._bodies = dict(named_bodies)
+        self._names = {body: name for name, body in named_bodies.items()}
+        n_links = p.getNumJoints(robot_id, physicsClientId=cid)
+        self._link_names = {-1: "panda_link0"} | {
+            j: p.getJointInfo(robot_id, j, physicsClientId=cid)[12].decode() for j in range(n_links)
+        }
+        shaped = [j for j in range(n_links) if p.getCollisionShapeData(robot_id, j, physicsClientId=cid)]
+        self._moving_links = shaped
+        # Rows of the per-check box array: the base first, then the moving links.
+        row = {BASE_LINK: 0} | {link: i + 1 for i, link in enumerate(shaped)}
+        pairs = [(a, b) for a, b in PANDA_SELF_PAIRS if a in row and b in row]
+        self._self_pairs = pairs
+        self._pair_rows = (np.array([row[a] for a, _ in pairs]), np.array([row[b] for _, b in pairs]))
+        self._held_vs_links = [j for j in shaped if j not in GRIPPER_LINKS]
+        self._held_rows = np.array([row[j] for j in self._held_vs_links])
+        all_ids = [p.getBodyUniqueId(i, physicsClientId=cid) for i in range(p.getNumBodies(physicsClientId=cid))]
+        self._obstacles = np.array([b for b in all_ids if b != robot_id])
+        self._base_aabb = np.array(p.getAABB(robot_id, BASE_LINK, physicsClientId=cid))
+        self._obstacle_aabbs = np.zeros((len(self._obstacles), 2, 3))
         self._held: int | None = None
         self._T_ee_held = np.eye(4)
+        self._depth = 0
 
     @property
     def T_world_base(self) -> FloatArray:
         """The robot base pose ``(4, 4)`` in the world."""
-        pos, quat_xyzw = p.getBasePositionAndOrientation(self.robot_id, physicsClientId=self.client_id)
-        return make_T(matrix_from_quat_xyzw(np.asarray(quat_xyzw)), np.asarray(pos))
+        return self._body_pose(self.robot_id)
 
     def _body_pose(self, body: int) -> FloatArray:
         pos, quat_xyzw = p.getBasePositionAndOrientation(body, physicsClientId=self.client_id)
         return make_T(matrix_from_quat_xyzw(np.asarray(quat_xyzw)), np.asarray(pos))
 
     def _ee_pose(self) -> FloatArray:
-        state = p.getLinkState(self.robot_id, self.ee_link, computeForwardKinematics=True, physicsClientId=self.client_id)
+        state = p.getLinkState(
+            self.robot_id, self.ee_link, computeForwardKinematics=True, physicsClientId=self.client_id
+        )
         return make_T(matrix_from_quat_xyzw(np.asarray(state[5])), np.asarray(state[4]))
 
     def attach(self, name: str) -> None:
@@ -129,8 +121,16 @@ class PybulletCollisionChecker:
         self._held = None
 
     @contextmanager
-    def _posed(self) -> Iterator[None]:
-        """Save the arm's joint states and the held object's pose; restore them on exit."""
+    def session(self) -> Iterator[None]:
+        """Save the arm's joint states and the held object's state, refresh the obstacles' boxes, and
+        restore the saved state when the outermost session ends; checks inside skip their own saving."""
+        if self._depth > 0:
+            self._depth += 1
+            try:
+                yield
+            finally:
+                self._depth -= 1
+            return
         cid = self.client_id
         saved = [p.getJointState(self.robot_id, j, physicsClientId=cid)[:2] for j in self.arm_joints]
         held = self._held
@@ -140,54 +140,77 @@ class PybulletCollisionChecker:
                 p.getBasePositionAndOrientation(held, physicsClientId=cid),
                 p.getBaseVelocity(held, physicsClientId=cid),
             )
+        for i, body in enumerate(self._obstacles):
+            self._obstacle_aabbs[i] = p.getAABB(int(body), physicsClientId=cid)
+        self._depth = 1
         try:
             yield
         finally:
-            for j, (pos, vel) in zip(self.arm_joints, saved, strict=True):
-                p.resetJointState(self.robot_id, j, pos, vel, physicsClientId=cid)
+            self._depth = 0
+            p.resetJointStatesMultiDof(
+                self.robot_id,
+                self.arm_joints,
+                targetValues=[[pos] for pos, _ in saved],
+                targetVelocities=[[vel] for _, vel in saved],
+                physicsClientId=cid,
+            )
             if held is not None and held_state is not None:
                 (pos, quat), (lin, ang) = held_state
                 p.resetBasePositionAndOrientation(held, pos, quat, physicsClientId=cid)
                 p.resetBaseVelocity(held, lin, ang, physicsClientId=cid)
 
     def _set(self, q_rad: FloatArray) -> None:
-        for j, value in zip(self.arm_joints, q_rad, strict=True):
-            p.resetJointState(self.robot_id, j, float(value), physicsClientId=self.client_id)
+        cid = self.client_id
+        values = [[float(v)] for v in q_rad]
+        p.resetJointStatesMultiDof(self.robot_id, self.arm_joints, targetValues=values, physicsClientId=cid)
         if self._held is not None:
             T = self._ee_pose() @ self._T_ee_held
-            p.resetBasePositionAndOrientation(
-                self._held, T[:3, 3].tolist(), quat_xyzw_from_matrix(T[:3, :3]).tolist(), physicsClientId=self.client_id
-            )
+            quat = quat_xyzw_from_matrix(T[:3, :3])
+            p.resetBasePositionAndOrientation(self._held, T[:3, 3].tolist(), quat.tolist(), physicsClientId=cid)
+
+    def _hits(self, body_a: int, body_b: int, link_a: int | None = None, link_b: int | None = None) -> bool:
+        kwargs = {"physicsClientId": self.client_id}
+        if link_a is not None:
+            kwargs["linkIndexA"] = link_a
+        if link_b is not None:
+            kwargs["linkIndexB"] = link_b
+        return any(pt[8] < -self.tolerance_m for pt in p.getClosestPoints(body_a, body_b, 0.0, **kwargs))
 
     def _first_contact(self) -> str | None:
         """The first contact at the current pose, described, or ``None``."""
-        cid, robot, tol = self.client_id, self.robot_id, self.tolerance_m
-        for body in self._obstacles:
-            if body == self._held:
-                continue
-            for point in p.getClosestPoints(robot, body, 0.0, physicsClientId=cid):
-                if point[8] < -tol and point[3] != BASE_LINK:
-                    return f"robot link {point[3]} hits {self._name(body)}"
-        for a, b in self.self_pairs:
-            for point in p.getClosestPoints(robot, robot, 0.0, linkIndexA=a, linkIndexB=b, physicsClientId=cid):
-                if point[8] < -tol:
-                    return f"robot link {a} hits robot link {b}"
+        cid, robot = self.client_id, self.robot_id
+        boxes = np.array(
+            [self._base_aabb, *(p.getAABB(robot, j, physicsClientId=cid) for j in self._moving_links)]
+        )
         held = self._held
+        free_obstacles = self._obstacles != (-2 if held is None else held)
+        obstacle_lo, obstacle_hi = self._obstacle_aabbs[None, :, 0], self._obstacle_aabbs[None, :, 1]
+        near = _overlap(boxes[1:, None, 0], boxes[1:, None, 1], obstacle_lo, obstacle_hi) & free_obstacles
+        for li, oi in zip(*np.nonzero(near), strict=True):
+            link, body = self._moving_links[li], int(self._obstacles[oi])
+            if self._hits(robot, body, link_a=link):
+                return f"{self._link_names[link]} hits {self._name(body)}"
+        rows_a, rows_b = self._pair_rows
+        near_pairs = _overlap(boxes[rows_a, 0], boxes[rows_a, 1], boxes[rows_b, 0], boxes[rows_b, 1])
+        for k in np.nonzero(near_pairs)[0]:
+            a, b = self._self_pairs[k]
+            if self._hits(robot, robot, a, b):
+                return f"{self._link_names[a]} hits {self._link_names[b]}"
         if held is not None:
-            for body in self._obstacles:
-                if body == held:
-                    continue
-                for point in p.getClosestPoints(held, body, 0.0, physicsClientId=cid):
-                    if point[8] < -tol:
-                        return f"held {self._name(held)} hits {self._name(body)}"
-            for link in self._held_vs_links:
-                for point in p.getClosestPoints(held, robot, 0.0, linkIndexB=link, physicsClientId=cid):
-                    if point[8] < -tol:
-                        return f"held {self._name(held)} hits robot link {link}"
+            lo, hi = np.array(p.getAABB(held, physicsClientId=cid))
+            near_held = _overlap(lo, hi, obstacle_lo[0], obstacle_hi[0]) & free_obstacles
+            for oi in np.nonzero(near_held)[0]:
+                if self._hits(held, int(self._obstacles[oi])):
+                    return f"held {self._name(held)} hits {self._name(int(self._obstacles[oi]))}"
+            rows = self._held_rows
+            for k in np.nonzero(_overlap(lo, hi, boxes[rows, 0], boxes[rows, 1]))[0]:
+                link = self._held_vs_links[k]
+                if self._hits(held, robot, link_b=link):
+                    return f"held {self._name(held)} hits {self._link_names[link]}"
         return None
 
     def _name(self, body: int) -> str:
-        return self.names.get(body, f"body {body}")
+        return self._names.get(body, f"body {body}")
 
     def is_free(self, q_rad: FloatArray) -> bool:
         """Whether ``q_rad (7,)`` is collision-free."""
@@ -197,14 +220,23 @@ class PybulletCollisionChecker:
         """Per-configuration freedom of ``q_rad (N, 7)``, shape ``(N,)``."""
         q = np.atleast_2d(np.asarray(q_rad, dtype=np.float64))
         out = np.zeros(q.shape[0], dtype=bool)
-        with self._posed():
+        with self.session():
             for i, qi in enumerate(q):
                 self._set(qi)
                 out[i] = self._first_contact() is None
         return out
 
+    def all_free(self, q_rad: FloatArray) -> bool:
+        """Whether every configuration of ``q_rad (N, 7)`` is free, checked in order; stops at the first hit."""
+        with self.session():
+            for qi in np.atleast_2d(np.asarray(q_rad, dtype=np.float64)):
+                self._set(qi)
+                if self._first_contact() is not None:
+                    return False
+        return True
+
     def explain(self, q_rad: FloatArray) -> str | None:
         """The first collision at ``q_rad (7,)``, described, or ``None`` when it is free."""
-        with self._posed():
+        with self.session():
             self._set(np.asarray(q_rad, dtype=np.float64))
             return self._first_contact()

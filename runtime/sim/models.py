@@ -141,8 +141,11 @@ def _carton(category: str, half: Vec3, body: Rgba, band: Rgba, mass: float, cap:
 def _mug(category: str, lower: Rgba, upper: Rgba) -> ObjectModel:
     r_out, h, t = 0.040, 0.090, 0.005
     parts = [_cyl(r_out - 0.002, 0.008, 0.0, lower)]
-    parts += _ring(r_out - t, r_out - t, 0.004, h * 0.55, t, lower, n=16)
-    parts += _ring(r_out - t, r_out - t, h * 0.55, h, t, upper, n=16)
+    if upper == lower:
+        parts += _ring(r_out - t, r_out - t, 0.004, h, t, lower, n=12)
+    else:
+        parts += _ring(r_out - t, r_out - t, 0.004, h * 0.55, t, lower, n=12)
+        parts += _ring(r_out - t, r_out - t, h * 0.55, h, t, upper, n=12)
     handle = upper if upper != lower else lower
     parts += [
         _box((0.012, 0.006, 0.004), (r_out + 0.010, 0.0, 0.072), handle),
@@ -164,7 +167,7 @@ def _mug(category: str, lower: Rgba, upper: Rgba) -> ObjectModel:
 def _bowl() -> ObjectModel:
     black: Rgba = (0.08, 0.08, 0.09, 1.0)
     parts = [_cyl(0.040, 0.006, 0.0, black)]
-    parts += _ring(0.036, 0.066, 0.003, 0.052, 0.005, black, n=16)
+    parts += _ring(0.036, 0.066, 0.003, 0.052, 0.005, black, n=14)
     return ObjectModel(
         "black_bowl",
         tuple(parts),
@@ -179,7 +182,7 @@ def _bowl() -> ObjectModel:
 
 def _plate() -> ObjectModel:
     parts = [_cyl(0.075, 0.008, 0.0, WHITE)]
-    parts += _ring(0.075, 0.100, 0.004, 0.018, 0.004, WHITE, n=20)
+    parts += _ring(0.075, 0.100, 0.004, 0.018, 0.004, WHITE, n=14)
     return ObjectModel("plate", tuple(parts), 0.40, 0.9, (0.10, 0.10), 0.018, on_tolerance_m=0.05, com_m=(0, 0, 0.006))
 
 

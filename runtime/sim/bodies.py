@@ -1,0 +1,186 @@
+"""Turning object models into pybullet bodies (with shape caching), and the table, floor and Panda."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+import pybullet_data
+
+from .models import ObjectModel, Part
+from .transforms import Array, matrix_to_pose, translation
+
+TABLE_TOP_Z_M = 0.0
+"""World height of the table top; the robot base stands at the world origin on the same plane."""
+TABLE_CENTRE_M: tuple[float, float] = (0.60, 0.0)
+TABLE_HALF_M: tuple[float, float, float] = (0.45, 0.65, 0.025)
+FLOOR_Z_M = -0.75
+
+PANDA_URDF = "franka_panda/panda.urdf"
+ARM_JOINTS: tuple[int, ...] = (0, 1, 2, 3, 4, 5, 6)
+FINGER_JOINTS: tuple[int, int] = (9, 10)
+HAND_LINK = 8
+EE_LINK = 11
+HOME_Q_RAD: tuple[float, ...] = (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785)
+ARM_FORCE_N_M: tuple[float, ...] = (87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0)
+FINGER_OPEN_M = 0.04
+FINGER_FORCE_N = 40.0
+FINGER_FRICTION = 1.2
+
+
+MAX_PARTS_PER_LINK = 16
+_LINK_KEYS = (
+    "linkMasses",
+    "linkCollisionShapeIndices",
+    "linkVisualShapeIndices",
+    "linkPositions",
+    "linkOrientations",
+    "linkInertialFramePositions",
+    "linkInertialFrameOrientations",
+    "linkParentIndices",
+    "linkJointTypes",
+    "linkJointAxis",
+)
+
+
+@dataclass(frozen=True)
+class Built:
+    """A body made from a model: its id and the transform from the object frame to pybullet's base frame."""
+
+    body_id: int
+    T_obj_com: Array
+
+
+def _shape_args(parts: tuple[Part, ...]) -> dict[str, list[object]]:
+    types, radii, halves, lengths = [], [], [], []
+    for part in parts:
+        if part.shape == "box":
+            types.append(p.GEOM_BOX)
+            halves.append(list(part.size))
+            radii.append(0.0)
+            lengths.append(0.0)
+        elif part.shape == "cylinder":
+            types.append(p.GEOM_CYLINDER)
+            radii.append(part.size[0])
+            lengths.append(part.size[1])
+            halves.append([0.0, 0.0, 0.0])
+        else:
+            types.append(p.GEOM_SPHERE)
+            radii.append(part.size[0])
+            lengths.append(0.0)
+            halves.append([0.0, 0.0, 0.0])
+    return {"shapeTypes": types, "radii": radii, "halfExtents": halves, "lengths": lengths}
+
+
+class ShapeCache:
+    """Collision and visual shapes per (category, link), created once per physics client and reused."""
+
+    def __init__(self, client_id: int) -> None:
+        self._cid = client_id
+        self._shapes: dict[tuple[str, str], tuple[int, int]] = {}
+
+    def shapes(self, key: tuple[str, str], parts: tuple[Part, ...], offset_m: Array) -> tuple[int, int]:
+        """(collision id, visual id) for ``parts`` shifted by ``-offset_m`` (so the CoM is the link frame)."""
+        if key not in self._shapes:
+            args = _shape_args(parts)
+            positions = [list(np.asarray(part.pos_m) - offset_m) for part in parts]
+            orns = [list(part.quat_xyzw) for part in parts]
+            col = p.createCollisionShapeArray(
+                **args, collisionFramePositions=positions, collisionFrameOrientations=orns, physicsClientId=self._cid
+            )
+            vis = p.createVisualShapeArray(
+                **args,
+                visualFramePositions=positions,
+                visualFrameOrientations=orns,
+                rgbaColors=[list(part.rgba) for part in parts],
+                physicsClientId=self._cid,
+            )
+            self._shapes[key] = (col, vis)
+        return self._shapes[key]
+
+
+def build_object(cache: ShapeCache, m: ObjectModel, T_world_obj: Array, client_id: int) -> Built:
+    """Create the body of model ``m`` with its object frame at ``T_world_obj`` (4, 4).
+
+    pybullet takes at most 16 primitives per link, so parts beyond that ride on extra links welded to the
+    base (fixed joints, after a fixture's joint link, which is always link 0).
+    """
+    com = np.asarray(m.com_m, dtype=np.float64)
+    chunks = [m.parts[i : i + MAX_PARTS_PER_LINK] for i in range(0, len(m.parts), MAX_PARTS_PER_LINK)]
+    col, vis = cache.shapes((m.category, "base"), chunks[0], com)
+    pos, orn = matrix_to_pose(T_world_obj @ translation(com))
+    links: dict[str, list[object]] = {k: [] for k in _LINK_KEYS}
+
+    def add_link(key: str, parts: tuple[Part, ...], offset: Array, origin: Array, mass: float, kind: int,
+                 axis: list[float]) -> None:  # fmt: skip
+        lcol, lvis = cache.shapes((m.category, key), parts, offset)
+        for k, v in zip(_LINK_KEYS, (mass, lcol, lvis, list(origin), [0.0, 0.0, 0.0, 1.0], [0.0] * 3,
+                                     [0.0, 0.0, 0.0, 1.0], 0, kind, axis), strict=True):  # fmt: skip
+            links[k].append(v)
+
+    if m.joint is not None:
+        j = m.joint
+        kind = p.JOINT_PRISMATIC if j.kind == "prismatic" else p.JOINT_REVOLUTE
+        add_link("joint", j.parts, np.zeros(3), np.asarray(j.origin_m) - com, j.mass_kg, kind, list(j.axis))
+    extra_mass = 0.0 if m.mass_kg == 0.0 else 0.25 * m.mass_kg / max(1, len(chunks) - 1)
+    for i, chunk in enumerate(chunks[1:]):
+        add_link(f"extra{i}", chunk, com, np.zeros(3), extra_mass, p.JOINT_FIXED, [0.0, 0.0, 1.0])
+    base_mass = m.mass_kg - extra_mass * (len(chunks) - 1)
+    body = p.createMultiBody(
+        baseMass=base_mass,
+        baseCollisionShapeIndex=col,
+        baseVisualShapeIndex=vis,
+        basePosition=pos,
+        baseOrientation=orn,
+        baseInertialFramePosition=[0.0, 0.0, 0.0],
+        physicsClientId=client_id,
+        **links,
+    )
+    for link in range(-1, len(links["linkMasses"])):
+        p.changeDynamics(
+            body,
+            link,
+            lateralFriction=m.friction,
+            spinningFriction=m.spinning_friction,
+            rollingFriction=m.rolling_friction,
+            restitution=0.0,
+            physicsClientId=client_id,
+        )
+    if m.joint is not None:
+        p.changeDynamics(
+            body, 0, jointLowerLimit=m.joint.lower, jointUpperLimit=m.joint.upper, physicsClientId=client_id
+        )
+        # A velocity motor with a small force acts as joint friction: the drawer or knob stays where left.
+        p.setJointMotorControl2(
+            body, 0, p.VELOCITY_CONTROL, targetVelocity=0.0, force=m.joint.friction, physicsClientId=client_id
+        )
+    return Built(body, translation(com))
+
+
+def build_table(client_id: int) -> tuple[int, int]:
+    """The table slab (top at ``TABLE_TOP_Z_M``) and a floor plane; returns (table id, floor id)."""
+    half = list(TABLE_HALF_M)
+    col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=client_id)
+    vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[0.55, 0.42, 0.30, 1.0], physicsClientId=client_id)
+    centre = [TABLE_CENTRE_M[0], TABLE_CENTRE_M[1], TABLE_TOP_Z_M - TABLE_HALF_M[2]]
+    table = p.createMultiBody(0.0, col, vis, basePosition=centre, physicsClientId=client_id)
+    p.changeDynamics(table, -1, lateralFriction=0.8, physicsClientId=client_id)
+    floor_half = [3.0, 3.0, 0.01]
+    fcol = p.createCollisionShape(p.GEOM_BOX, halfExtents=floor_half, physicsClientId=client_id)
+    fvis = p.createVisualShape(p.GEOM_BOX, halfExtents=floor_half, rgbaColor=[0.35, 0.35, 0.38, 1.0],
+                               physicsClientId=client_id)  # fmt: skip
+    floor_z = FLOOR_Z_M - floor_half[2]
+    floor = p.createMultiBody(0.0, fcol, fvis, basePosition=[0.0, 0.0, floor_z], physicsClientId=client_id)
+    return table, floor
+
+
+def build_panda(client_id: int) -> int:
+    """Load the Panda from ``pybullet_data`` with its base at the world origin, fingers with grip friction."""
+    p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=client_id)
+    robot = int(p.loadURDF(PANDA_URDF, [0.0, 0.0, 0.0], useFixedBase=True, physicsClientId=client_id))
+    for link in FINGER_JOINTS:
+        p.changeDynamics(
+            robot, link, lateralFriction=FINGER_FRICTION, spinningFriction=0.01, physicsClientId=client_id
+        )
+    return robot

@@ -1,0 +1,530 @@
+"""The embedded pybullet world: a Panda at a table with a scene's objects, oracle state, actions, cameras.
+
+Frames: world z up, the robot base at the world origin (identity), the table top at ``TABLE_TOP_Z_M`` (0 m),
+the table frame of the layouts at ``layout.origin_m``. Object frames ``T_world_obj`` have their origin at
+the bottom centre, z up. The end effector is ``panda_grasptarget`` (link 11); face-down means its z axis
+points down. Physics runs at 240 Hz; ``apply_action`` is one 20 Hz control step.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import numpy as np
+import pybullet as p
+
+from lilo_dsl.scene import Scene, scene_from
+from lilo_dsl.yamlio import Located, read_yaml
+
+from . import bodies, predicates
+from .camera import CameraConfig, RenderedView, camera_pose, render
+from .layout import Layout, parse_layout, sample_placements
+from .models import ObjectModel, model
+from .transforms import Array, matrix_to_pose, pose_to_matrix, rotation_angle_rad, rotvec_to_matrix, yaw_matrix
+
+PHYSICS_HZ = 240
+CONTROL_HZ = 20
+SUBSTEPS = PHYSICS_HZ // CONTROL_HZ
+MAX_DPOS_M = 0.05
+"""Largest position delta of one action (norm, m); larger ones are scaled down."""
+MAX_DROT_RAD = 0.5
+"""Largest rotation delta of one action (axis-angle norm, rad)."""
+DRAWER_OPEN_INIT_M = 0.20
+KNOB_ON_INIT_RAD = 1.0
+_DROP_M = 0.002
+_RESYNC_M = 0.03
+
+
+@dataclass(frozen=True)
+class Entity:
+    """A named thing of the world: which body and link carry it, and its model.
+
+    ``role`` is ``object`` (in the manifest), ``fixture`` (layout only, e.g. ``cabinet_1``) or ``distractor``.
+    """
+
+    name: str
+    category: str
+    body_id: int
+    link: int
+    model: ObjectModel
+    T_obj_com: Array
+    role: str
+    graspable: bool
+
+
+class SimWorld:
+    """A scene in pybullet; ``reset`` lays it out by seed, the methods read state, act and render.
+
+    Lifecycle: construct (bodies are built once) → ``reset(seed)`` as often as wanted → ``close``.
+    """
+
+    def __init__(
+        self,
+        scene: Scene,
+        *,
+        seed: int = 0,
+        gui: bool = False,
+        camera: CameraConfig | None = None,
+        file: str | None = None,
+        doc: Located | None = None,
+    ) -> None:
+        """Connect, build the table, Panda and the scene's objects, then ``reset(seed)``.
+
+        Args:
+            scene: A manifest with a ``layout:`` section.
+            seed: Seed of the first layout.
+            gui: Open a pybullet window (only where a display exists; else DIRECT is used).
+            camera: Image size and optics; default 128x128.
+            file: The manifest path, for error messages.
+            doc: The located manifest document, so layout errors name lines.
+        """
+        self.scene = scene
+        self.layout: Layout = parse_layout(scene, file or f"<scene {scene.scene}>", doc)
+        self.camera_config = camera or CameraConfig()
+        use_gui = gui and bool(os.environ.get("DISPLAY"))
+        self.client_id: int = p.connect(p.GUI if use_gui else p.DIRECT)
+        cid = self.client_id
+        p.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
+        p.setPhysicsEngineParameter(fixedTimeStep=1.0 / PHYSICS_HZ, numSolverIterations=60, physicsClientId=cid)
+        self.simulated_time_s: float = 0.0
+        self._shapes = bodies.ShapeCache(cid)
+        table, floor = bodies.build_table(cid)
+        self.robot_id: int = bodies.build_panda(cid)
+        self.arm_joint_indices: tuple[int, ...] = bodies.ARM_JOINTS
+        self.finger_joint_indices: tuple[int, int] = bodies.FINGER_JOINTS
+        self.ee_link_index: int = bodies.EE_LINK
+        self.table_id: int = table
+        self.fixed_body_ids: dict[str, int] = {"table": table, "floor": floor}
+        self._entities: dict[str, Entity] = {}
+        self._parked = yaw_matrix(0.0, 0.0, -10.0, 0.0)
+        for name, fixture in self.layout.fixtures.items():
+            self._add(name, fixture.category, "fixture", graspable=False)
+            if fixture.drawer is not None:
+                cab = self._entities[name]
+                self._entities[fixture.drawer] = Entity(
+                    fixture.drawer, "drawer", cab.body_id, 0, cab.model, np.eye(4), "object", False
+                )
+        for name, obj in scene.objects.items():
+            if obj.category != "drawer":
+                self._add(name, obj.category, "object", graspable="graspable" in obj.kinds)
+        self._marks: dict[str, float] = {}
+        self._gripper_closed = False
+        self._q_target = np.array(bodies.HOME_Q_RAD)
+        self._ee_target = np.eye(4)
+        self.reset(seed)
+
+    @classmethod
+    def from_manifest(cls, path: Path, **kw: Any) -> SimWorld:
+        """Load a scene manifest (``tasks/scenes/<name>.yaml``) and build its world; bad files raise
+        :class:`lilo_dsl.yamlio.ConfigError` naming the line."""
+        doc = read_yaml(path)
+        return cls(scene_from(doc), file=str(path), doc=doc, **kw)
+
+    def _add(self, name: str, category: str, role: str, *, graspable: bool) -> None:
+        m = model(category)
+        built = bodies.build_object(self._shapes, m, self._parked, self.client_id)
+        self._entities[name] = Entity(name, category, built.body_id, -1, m, built.T_obj_com, role, graspable)
+        if m.mass_kg == 0.0:
+            self.fixed_body_ids[name] = built.body_id
+
+    @property
+    def body_ids(self) -> dict[str, int]:
+        """Object name → pybullet body id (a drawer maps to its cabinet's body; its link is 0)."""
+        return {n: e.body_id for n, e in self._entities.items()}
+
+    def entity(self, name: str) -> Entity:
+        """The entity called ``name``; an unknown name is a ``KeyError`` listing the known ones."""
+        try:
+            return self._entities[name]
+        except KeyError:
+            raise KeyError(f"no object `{name}` (objects: {', '.join(self._entities)})") from None
+
+    # -- lifecycle -------------------------------------------------------------------------------------
+    def reset(self, seed: int | None = None) -> None:
+        """Lay the scene out anew (by ``seed``; None keeps the current one), settle it, robot at home."""
+        if seed is not None:
+            self.seed = seed
+        for name in [n for n, e in self._entities.items() if e.role == "distractor"]:
+            p.removeBody(self._entities.pop(name).body_id, physicsClientId=self.client_id)
+        placements = sample_placements(self.scene, self.layout, self.seed)
+        for pl in placements:
+            if pl.name.startswith("distractor_") and pl.name not in self._entities:
+                self._add(pl.name, pl.category, "distractor", graspable=True)
+        for pl in placements:
+            z = bodies.TABLE_TOP_Z_M + (0.0 if model(pl.category).mass_kg == 0.0 else _DROP_M)
+            self.set_object_pose(pl.name, yaw_matrix(pl.x_m, pl.y_m, z, pl.yaw_rad))
+        facts = {(f.predicate, f.args) for f in self.scene.initial}
+        for name, e in self._entities.items():
+            if e.category == "drawer":
+                self.set_joint_state(name, DRAWER_OPEN_INIT_M if ("open", (name,)) in facts else 0.0)
+            elif e.category == "stove":
+                self.set_joint_state(name, KNOB_ON_INIT_RAD if ("turned_on", (name,)) in facts else 0.0)
+        self.set_robot_joints(np.array(bodies.HOME_Q_RAD))
+        self.settle(1.5)
+        for name in self._entities:
+            self.mark(name)
+
+    def close(self) -> None:
+        """Disconnect from the physics server (idempotent)."""
+        if self.client_id >= 0 and p.isConnected(self.client_id):
+            p.disconnect(self.client_id)
+        self.client_id = -1
+
+    def __enter__(self) -> SimWorld:
+        return self
+
+    def __exit__(self, exc: type[BaseException] | None, val: BaseException | None, tb: TracebackType | None) -> None:
+        self.close()
+
+    # -- state (oracle perception) ---------------------------------------------------------------------
+    def object_names(self) -> tuple[str, ...]:
+        """All named things: fixtures, the manifest's objects (drawers included), then distractors."""
+        return tuple(self._entities)
+
+    def distractor_names(self) -> tuple[str, ...]:
+        """The distractors of the current layout (``distractor_1`` …)."""
+        return tuple(n for n, e in self._entities.items() if e.role == "distractor")
+
+    def category(self, name: str) -> str:
+        """The category of ``name`` (``black_bowl``, ``drawer``, ``cabinet`` …)."""
+        return self.entity(name).category
+
+    def object_pose(self, name: str) -> Array:
+        """``T_world_obj`` (4, 4): bottom centre, z up; a drawer's frame is its inner box's bottom centre."""
+        e = self.entity(name)
+        if e.link >= 0:
+            state = p.getLinkState(e.body_id, e.link, computeForwardKinematics=True, physicsClientId=self.client_id)
+            return pose_to_matrix(state[4], state[5])
+        pos, orn = p.getBasePositionAndOrientation(e.body_id, physicsClientId=self.client_id)
+        return pose_to_matrix(pos, orn) @ np.linalg.inv(e.T_obj_com)
+
+    def set_object_pose(self, name: str, T_world_obj: Array) -> None:
+        """Teleport ``name`` (not a drawer) to ``T_world_obj`` (4, 4) at rest; for layouts and tests."""
+        e = self.entity(name)
+        if e.link >= 0:
+            raise ValueError(f"`{name}` moves on a joint; use set_joint_state")
+        pos, orn = matrix_to_pose(T_world_obj @ e.T_obj_com)
+        p.resetBasePositionAndOrientation(e.body_id, pos, orn, physicsClientId=self.client_id)
+        p.resetBaseVelocity(e.body_id, [0.0] * 3, [0.0] * 3, physicsClientId=self.client_id)
+
+    def object_aabb(self, name: str) -> tuple[Array, Array]:
+        """World AABB (min (3,), max (3,)) in metres; for a stove or cabinet, the base only."""
+        e = self.entity(name)
+        if e.link >= 0:
+            links = [e.link]
+        else:
+            first = 0 if e.model.joint is None else 1
+            links = [-1, *range(first, p.getNumJoints(e.body_id, physicsClientId=self.client_id))]
+        boxes = np.array([p.getAABB(e.body_id, k, physicsClientId=self.client_id) for k in links])
+        return boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)
+
+    def joint_state(self, name: str) -> float:
+        """A drawer's opening (m, 0 = closed) or a stove knob's angle (rad, 0 = off)."""
+        e = self.entity(name)
+        if e.model.joint is None:
+            raise ValueError(f"`{name}` ({e.category}) has no joint")
+        return float(p.getJointState(e.body_id, 0, physicsClientId=self.client_id)[0])
+
+    def set_joint_state(self, name: str, value: float) -> None:
+        """Set a drawer's opening (m) or a knob's angle (rad), at rest."""
+        e = self.entity(name)
+        if e.model.joint is None:
+            raise ValueError(f"`{name}` ({e.category}) has no joint")
+        p.resetJointState(e.body_id, 0, value, 0.0, physicsClientId=self.client_id)
+
+    def switch_pose(self, name: str) -> Array:
+        """``T_world_knob`` (4, 4) of a stove's knob: its base centre on the stove top, z along the axis."""
+        e = self.entity(name)
+        if e.category != "stove":
+            raise ValueError(f"`{name}` ({e.category}) has no knob")
+        state = p.getLinkState(e.body_id, 0, computeForwardKinematics=True, physicsClientId=self.client_id)
+        return pose_to_matrix(state[4], state[5])
+
+    def ee_pose(self) -> Array:
+        """``T_world_ee`` (4, 4) of ``panda_grasptarget``."""
+        state = p.getLinkState(self.robot_id, self.ee_link_index, computeForwardKinematics=True,
+                               physicsClientId=self.client_id)  # fmt: skip
+        return pose_to_matrix(state[4], state[5])
+
+    def hand_pose(self) -> Array:
+        """``T_world_hand`` (4, 4) of ``panda_hand`` (link 8), where the wrist camera is mounted."""
+        state = p.getLinkState(self.robot_id, bodies.HAND_LINK, computeForwardKinematics=True,
+                               physicsClientId=self.client_id)  # fmt: skip
+        return pose_to_matrix(state[4], state[5])
+
+    def joint_positions(self) -> Array:
+        """``q_rad`` (7,) of the arm."""
+        states = p.getJointStates(self.robot_id, self.arm_joint_indices, physicsClientId=self.client_id)
+        return np.array([s[0] for s in states])
+
+    def gripper_width_m(self) -> float:
+        """The distance between the finger pads, 0 to 0.08 m."""
+        states = p.getJointStates(self.robot_id, self.finger_joint_indices, physicsClientId=self.client_id)
+        return float(states[0][0] + states[1][0])
+
+    @property
+    def gripper_closed(self) -> bool:
+        """Whether the last gripper command was *close*."""
+        return self._gripper_closed
+
+    def touching(self, a: str, b: str | int) -> bool:
+        """Whether ``a`` and ``b`` (a name, or a body id meaning all its links) are within ``CONTACT_M``."""
+        ea = self.entity(a)
+        kw: dict[str, int] = {} if ea.link < 0 and ea.model.joint is None else {"linkIndexA": ea.link}
+        if isinstance(b, str):
+            eb = self.entity(b)
+            body_b = eb.body_id
+            if eb.link >= 0 or eb.model.joint is not None:
+                kw["linkIndexB"] = eb.link
+        else:
+            body_b = b
+        pts = p.getClosestPoints(ea.body_id, body_b, predicates.CONTACT_M, physicsClientId=self.client_id, **kw)
+        return len(pts) > 0
+
+    def _touches_finger(self, e: Entity, finger: int) -> bool:
+        pts = p.getClosestPoints(e.body_id, self.robot_id, predicates.CONTACT_M, linkIndexB=finger,
+                                 physicsClientId=self.client_id)  # fmt: skip
+        return len(pts) > 0
+
+    def holding(self) -> str | None:
+        """The graspable object between both fingers and touching nothing but the robot, else None."""
+        if not self._gripper_closed:
+            return None
+        for name, e in self._entities.items():
+            if not e.graspable:
+                continue
+            if all(self._touches_finger(e, f) for f in self.finger_joint_indices):
+                others = [b for n, b in self.body_ids.items() if n != name] + list(self.fixed_body_ids.values())
+                if not any(self.touching(name, b) for b in set(others) - {e.body_id}):
+                    return name
+        return None
+
+    def at_rest(self, name: str) -> bool:
+        """Whether ``name`` moves slower than ``REST_LIN_M_S`` and ``REST_ANG_RAD_S``."""
+        e = self.entity(name)
+        if e.link >= 0:
+            v = p.getJointState(e.body_id, e.link, physicsClientId=self.client_id)[1]
+            return abs(v) < predicates.REST_LIN_M_S
+        lin, ang = p.getBaseVelocity(e.body_id, physicsClientId=self.client_id)
+        return bool(np.linalg.norm(lin) < predicates.REST_LIN_M_S and np.linalg.norm(ang) < predicates.REST_ANG_RAD_S)
+
+    def mark(self, name: str) -> None:
+        """Record ``name``'s current height as the reference of ``lifted``/``rise_m`` (done at reset)."""
+        self._marks[name] = float(self.object_pose(name)[2, 3])
+
+    def rise_m(self, name: str) -> float:
+        """How far ``name`` is above its marked height, metres."""
+        return float(self.object_pose(name)[2, 3]) - self._marks[name]
+
+    # -- acting ----------------------------------------------------------------------------------------
+    def step(self, n: int = 1) -> None:
+        """Advance the physics by ``n`` ticks of 1/240 s with the current motor targets."""
+        for _ in range(n):
+            p.stepSimulation(physicsClientId=self.client_id)
+        self.simulated_time_s += n / PHYSICS_HZ
+
+    def set_robot_joints(self, q_rad: Array, gripper_closed: bool = False) -> None:
+        """Teleport the arm to ``q_rad`` (7,) at rest and the fingers open/closed; targets follow."""
+        for j, q in zip(self.arm_joint_indices, q_rad, strict=True):
+            p.resetJointState(self.robot_id, j, float(q), 0.0, physicsClientId=self.client_id)
+        width = 0.0 if gripper_closed else bodies.FINGER_OPEN_M
+        for j in self.finger_joint_indices:
+            p.resetJointState(self.robot_id, j, width, 0.0, physicsClientId=self.client_id)
+        self._gripper_closed = gripper_closed
+        self._command_arm(np.asarray(q_rad, dtype=np.float64))
+        self._command_gripper()
+        self._ee_target = self.ee_pose()
+
+    def _command_arm(self, q_rad: Array, qd_rad_s: Array | None = None) -> None:
+        self._q_target = q_rad
+        p.setJointMotorControlArray(
+            self.robot_id,
+            self.arm_joint_indices,
+            p.POSITION_CONTROL,
+            targetPositions=list(q_rad),
+            targetVelocities=list(np.zeros(7) if qd_rad_s is None else qd_rad_s),
+            forces=list(bodies.ARM_FORCE_N_M),
+            positionGains=[0.2] * 7,
+            velocityGains=[1.0] * 7,
+            physicsClientId=self.client_id,
+        )
+
+    def _command_gripper(self) -> None:
+        width = 0.0 if self._gripper_closed else bodies.FINGER_OPEN_M
+        p.setJointMotorControlArray(
+            self.robot_id,
+            self.finger_joint_indices,
+            p.POSITION_CONTROL,
+            targetPositions=[width, width],
+            forces=[bodies.FINGER_FORCE_N] * 2,
+            physicsClientId=self.client_id,
+        )
+
+    def set_gripper(self, closed: bool) -> None:
+        """Command the fingers closed (+1) or open (-1) and step until they stop (at most 0.5 s)."""
+        self._gripper_closed = closed
+        self._command_gripper()
+        last = self.gripper_width_m()
+        for _ in range(10):
+            self.step(SUBSTEPS)
+            width = self.gripper_width_m()
+            if abs(width - last) < 2e-4:
+                break
+            last = width
+
+    def execute_joint_trajectory(self, t_s: Array, q_rad: Array) -> None:
+        """Track a joint trajectory with position control at 240 Hz, then hold its end until reached.
+
+        Args:
+            t_s: (N,) strictly increasing times in seconds (the first is the start, usually 0).
+            q_rad: (N, 7) arm joint positions.
+        """
+        t_s, q_rad = np.asarray(t_s, dtype=np.float64), np.asarray(q_rad, dtype=np.float64)
+        if t_s.ndim != 1 or q_rad.shape != (len(t_s), 7) or len(t_s) < 1 or np.any(np.diff(t_s) <= 0):
+            raise ValueError(f"need t_s (N,) increasing and q_rad (N, 7); got {t_s.shape} and {q_rad.shape}")
+        qd = np.gradient(q_rad, t_s, axis=0) if len(t_s) > 1 else np.zeros_like(q_rad)
+        ticks = np.arange(t_s[0], t_s[-1], 1.0 / PHYSICS_HZ)[1:]
+        for t in ticks:
+            q = np.array([np.interp(t, t_s, q_rad[:, j]) for j in range(7)])
+            v = np.array([np.interp(t, t_s, qd[:, j]) for j in range(7)])
+            self._command_arm(q, v)
+            self.step()
+        self._command_arm(q_rad[-1])
+        for _ in range(PHYSICS_HZ // 4):
+            self.step()
+            if np.max(np.abs(self.joint_positions() - q_rad[-1])) < 2e-3:
+                break
+        self._ee_target = self.ee_pose()
+
+    def ik(self, T_world_ee: Array) -> Array:
+        """Joint positions (7,) reaching ``T_world_ee`` from the current configuration (pybullet's iterative
+        IK, no collision check), clipped to the joint limits."""
+        pos, orn = matrix_to_pose(T_world_ee)
+        q = p.calculateInverseKinematics(
+            self.robot_id, self.ee_link_index, pos, orn, maxNumIterations=100, residualThreshold=1e-5,
+            physicsClientId=self.client_id,
+        )  # fmt: skip
+        lo = [p.getJointInfo(self.robot_id, j, physicsClientId=self.client_id)[8] for j in self.arm_joint_indices]
+        hi = [p.getJointInfo(self.robot_id, j, physicsClientId=self.client_id)[9] for j in self.arm_joint_indices]
+        return np.clip(np.asarray(q[:7], dtype=np.float64), lo, hi)
+
+    def apply_action(self, action: Sequence[float] | Array) -> None:
+        """One 20 Hz control step (12 physics ticks) of a 7-D delta end-effector action.
+
+        Args:
+            action: (7,) ``dpos_m`` (3,) in the world frame, ``drot`` (3,) axis-angle in radians about world
+                axes applied at the end effector, and the gripper: > 0 closes (+1), <= 0 opens (-1). The
+                position delta is scaled to at most ``MAX_DPOS_M``, the rotation to ``MAX_DROT_RAD``.
+        """
+        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        if a.shape != (7,) or not np.all(np.isfinite(a)):
+            raise ValueError(f"an action is 7 finite numbers; got {a.shape} {a}")
+        dpos, drot = a[:3], a[3:6]
+        dpos = dpos * min(1.0, MAX_DPOS_M / max(np.linalg.norm(dpos), 1e-12))
+        drot = drot * min(1.0, MAX_DROT_RAD / max(np.linalg.norm(drot), 1e-12))
+        T_now = self.ee_pose()
+        base = self._ee_target
+        if np.linalg.norm(base[:3, 3] - T_now[:3, 3]) > _RESYNC_M or rotation_angle_rad(base[:3, :3], T_now[:3, :3]) > 0.3:
+            base = T_now  # blocked by contact: do not wind up the target
+        target = np.eye(4)
+        target[:3, :3] = rotvec_to_matrix(drot) @ base[:3, :3]
+        target[:3, 3] = base[:3, 3] + dpos
+        self._ee_target = target
+        q_goal = self.ik(target)
+        q_start = self._q_target
+        closed = bool(a[6] > 0.0)
+        if closed != self._gripper_closed:
+            self._gripper_closed = closed
+            self._command_gripper()
+        for k in range(1, SUBSTEPS + 1):
+            self._command_arm(q_start + (q_goal - q_start) * k / SUBSTEPS, (q_goal - q_start) * CONTROL_HZ)
+            self.step()
+
+    def release(self) -> None:
+        """Open the gripper, then retreat 10 cm straight up (used when the interpreter backtracks)."""
+        self.set_gripper(False)
+        for _ in range(4):
+            self.apply_action([0.0, 0.0, 0.025, 0.0, 0.0, 0.0, -1.0])
+        self.step(SUBSTEPS)
+
+    def settle(self, max_s: float) -> bool:
+        """Step with the robot holding still until every free body is at rest; whether it came to rest."""
+        movers = [n for n, e in self._entities.items() if e.model.mass_kg > 0.0 or e.link >= 0]
+        for _ in range(max(1, int(max_s * CONTROL_HZ))):
+            self.step(SUBSTEPS)
+            if all(self.at_rest(n) for n in movers):
+                return True
+        return False
+
+    # -- sensing -----------------------------------------------------------------------------------------
+    def render(self, camera: str) -> RenderedView:
+        """Render ``wrist`` or ``agentview`` (RGB, segmentation by object, robot mask, depth, K, pose)."""
+        names = self.object_names()
+        lookup: dict[tuple[int, int], int] = {}
+        for k, name in enumerate(names):
+            e = self._entities[name]
+            if e.category == "drawer":
+                lookup[(e.body_id, 0)] = k + 1
+            elif e.model.joint is not None and e.category != "cabinet":
+                lookup[(e.body_id, -2)] = k + 1
+            else:
+                lookup[(e.body_id, -1)] = k + 1
+        seg_names: dict[int, str | None] = {0: None} | {k + 1: n for k, n in enumerate(names)}
+        T_world_cam = camera_pose(camera, self.hand_pose())
+        return render(self.client_id, self.camera_config, camera, T_world_cam, lookup, seg_names, self.robot_id)
+
+    # -- predicates --------------------------------------------------------------------------------------
+    def evaluate(self, predicate: str, args: Sequence[str]) -> bool:
+        """Evaluate a predicate on the current state (see :mod:`runtime.sim.predicates` for thresholds).
+
+        ``in(a, c)`` a's origin in c's inner box; ``on(a, b)`` xy within b's tolerance (3 cm, plates and
+        stoves 5 cm), a not below b, and touching; ``right_of``/``left_of`` beside b along world ±y;
+        ``lifted(x)`` risen >= 3 cm over its mark; ``open``/``closed`` drawer; ``turned_on``/``turned_off``
+        stove knob; ``holding(x)``; ``settled(x)`` at rest, untouched by the robot, gripper open.
+        Unknown predicates, names or a wrong arity raise ``ValueError``/``KeyError`` (a caller's bug).
+        """
+        if predicate not in predicates.PREDICATES:
+            raise ValueError(f"unknown predicate `{predicate}` (known: {', '.join(predicates.PREDICATES)})")
+        arity = predicates.ARITY.get(predicate, 1)
+        if len(args) != arity:
+            raise ValueError(f"`{predicate}` takes {arity} argument(s), got {list(args)}")
+        a = self.entity(args[0])
+        if arity == 2:
+            b = self.entity(args[1])
+            return self._relation(predicate, a, b)
+        if predicate == "lifted":
+            return self.rise_m(a.name) >= predicates.LIFT_M
+        if predicate == "holding":
+            return self.holding() == a.name
+        if predicate == "settled":
+            touched = self.touching(a.name, self.robot_id)
+            return self.at_rest(a.name) and not touched and not self._gripper_closed
+        if predicate in ("open", "closed"):
+            if a.category != "drawer":
+                raise ValueError(f"`{predicate}` needs a drawer, `{a.name}` is a {a.category}")
+            q = self.joint_state(a.name)
+            return q >= predicates.DRAWER_OPEN_M if predicate == "open" else q <= predicates.DRAWER_CLOSED_M
+        if a.category != "stove":
+            raise ValueError(f"`{predicate}` needs a stove, `{a.name}` is a {a.category}")
+        on = self.joint_state(a.name) >= predicates.KNOB_ON_RAD
+        return on if predicate == "turned_on" else not on
+
+    def _relation(self, predicate: str, a: Entity, b: Entity) -> bool:
+        T_a, T_b = self.object_pose(a.name), self.object_pose(b.name)
+        if predicate == "in":
+            if b.model.inner_box_m is None:
+                raise ValueError(f"`in` needs a container, `{b.name}` is a {b.category}")
+            lo, hi = b.model.inner_box_m
+            return predicates.in_box(T_a, T_b, (np.asarray(lo), np.asarray(hi)))
+        if predicate == "on":
+            return predicates.on_xy(T_a, T_b, b.model.on_tolerance_m) and self.touching(a.name, b.name)
+        lo, hi = self.object_aabb(b.name)
+        a_lo, a_hi = self.object_aabb(a.name)
+        side = 1.0 if predicate == "right_of" else -1.0
+        return predicates.side_of(T_a[:2, 3], lo, hi, side, float(a_hi[1] - a_lo[1]) / 2.0)
+
