@@ -84,20 +84,21 @@ class PybulletCollisionChecker:
         pairs = [(a, b) for a, b in PANDA_SELF_PAIRS if a in row and b in row]
         self._self_pairs = pairs
         self._pair_rows = (np.array([row[a] for a, _ in pairs]), np.array([row[b] for _, b in pairs]))
-        self._held_vs_links = [j for j in shaped if j not in GRIPPER_LINKS]
-        self._held_rows = np.array([row[j] for j in self._held_vs_links])
-        all_ids = [p.getBodyUniqueId(i, physicsClientId=cid) for i in range(p.getNumBodies(physicsClientId=cid))]
-        self._obstacles = np.array([b for b in all_ids if b != robot_id])
         self._base_aabb = np.array(p.getAABB(robot_id, BASE_LINK, physicsClientId=cid))
-        self._obstacle_aabbs = np.zeros((len(self._obstacles), 2, 3))
         self._held: int | None = None
         self._T_ee_held = np.eye(4)
         self._depth = 0
 
     @property
     def T_world_base(self) -> FloatArray:
-        """The robot base pose ``(4, 4)`` in the world."""
-        return self._body_pose(self.robot_id)
+        """The robot base link's pose ``(4, 4)`` in the world.
+
+        pybullet reports a base's centre-of-mass frame; the link frame (what the URDF's kinematics
+        start from) is that frame times the inverse of the link's local inertial frame.
+        """
+        info = p.getDynamicsInfo(self.robot_id, BASE_LINK, physicsClientId=self.client_id)
+        T_link_com = make_T(matrix_from_quat_xyzw(np.asarray(info[4])), np.asarray(info[3]))
+        return self._body_pose(self.robot_id) @ invert_T(T_link_com)
 
     def _body_pose(self, body: int) -> FloatArray:
         pos, quat_xyzw = p.getBasePositionAndOrientation(body, physicsClientId=self.client_id)
@@ -122,8 +123,8 @@ class PybulletCollisionChecker:
 
     @contextmanager
     def session(self) -> Iterator[None]:
-        """Save the arm's joint states and the held object's state, refresh the obstacles' boxes, and
-        restore the saved state when the outermost session ends; checks inside skip their own saving."""
+        """Save the arm's joint states and the held object's state and restore them when the outermost
+        session ends; checks inside a session skip their own saving."""
         if self._depth > 0:
             self._depth += 1
             try:
@@ -140,8 +141,6 @@ class PybulletCollisionChecker:
                 p.getBasePositionAndOrientation(held, physicsClientId=cid),
                 p.getBaseVelocity(held, physicsClientId=cid),
             )
-        for i, body in enumerate(self._obstacles):
-            self._obstacle_aabbs[i] = p.getAABB(int(body), physicsClientId=cid)
         self._depth = 1
         try:
             yield
@@ -168,45 +167,41 @@ class PybulletCollisionChecker:
             quat = quat_xyzw_from_matrix(T[:3, :3])
             p.resetBasePositionAndOrientation(self._held, T[:3, 3].tolist(), quat.tolist(), physicsClientId=cid)
 
-    def _hits(self, body_a: int, body_b: int, link_a: int | None = None, link_b: int | None = None) -> bool:
-        kwargs = {"physicsClientId": self.client_id}
-        if link_a is not None:
-            kwargs["linkIndexA"] = link_a
-        if link_b is not None:
-            kwargs["linkIndexB"] = link_b
-        return any(pt[8] < -self.tolerance_m for pt in p.getClosestPoints(body_a, body_b, 0.0, **kwargs))
+    def _hits(self, body_a: int, body_b: int, link_a: int, link_b: int) -> bool:
+        points = p.getClosestPoints(
+            body_a, body_b, 0.0, linkIndexA=link_a, linkIndexB=link_b, physicsClientId=self.client_id
+        )
+        return any(pt[8] < -self.tolerance_m for pt in points)
 
     def _first_contact(self) -> str | None:
-        """The first contact at the current pose, described, or ``None``."""
-        cid, robot = self.client_id, self.robot_id
-        boxes = np.array(
-            [self._base_aabb, *(p.getAABB(robot, j, physicsClientId=cid) for j in self._moving_links)]
-        )
-        held = self._held
-        free_obstacles = self._obstacles != (-2 if held is None else held)
-        obstacle_lo, obstacle_hi = self._obstacle_aabbs[None, :, 0], self._obstacle_aabbs[None, :, 1]
-        near = _overlap(boxes[1:, None, 0], boxes[1:, None, 1], obstacle_lo, obstacle_hi) & free_obstacles
-        for li, oi in zip(*np.nonzero(near), strict=True):
-            link, body = self._moving_links[li], int(self._obstacles[oi])
-            if self._hits(robot, body, link_a=link):
-                return f"{self._link_names[link]} hits {self._name(body)}"
+        """The first contact at the current pose, described, or ``None``.
+
+        Contacts with the scene come from pybullet's own collision pass (its broadphase keeps this
+        cheap); self-collision is checked on :data:`PANDA_SELF_PAIRS` whose boxes overlap.
+        """
+        cid, robot, held, tol = self.client_id, self.robot_id, self._held, self.tolerance_m
+        p.performCollisionDetection(physicsClientId=cid)
+        for pt in p.getContactPoints(bodyA=robot, physicsClientId=cid):
+            if pt[8] >= -tol:
+                continue
+            other, link = (pt[2], pt[3]) if pt[1] == robot else (pt[1], pt[4])
+            if other == robot or link == BASE_LINK or (other == held and link in GRIPPER_LINKS):
+                continue
+            if other == held:
+                return f"held {self._name(other)} hits {self._link_names[link]}"
+            return f"{self._link_names[link]} hits {self._name(other)}"
+        if held is not None:
+            for pt in p.getContactPoints(bodyA=held, physicsClientId=cid):
+                other = pt[2] if pt[1] == held else pt[1]
+                if pt[8] < -tol and other != robot:
+                    return f"held {self._name(held)} hits {self._name(other)}"
+        boxes = np.array([self._base_aabb, *(p.getAABB(robot, j, physicsClientId=cid) for j in self._moving_links)])
         rows_a, rows_b = self._pair_rows
         near_pairs = _overlap(boxes[rows_a, 0], boxes[rows_a, 1], boxes[rows_b, 0], boxes[rows_b, 1])
         for k in np.nonzero(near_pairs)[0]:
             a, b = self._self_pairs[k]
             if self._hits(robot, robot, a, b):
                 return f"{self._link_names[a]} hits {self._link_names[b]}"
-        if held is not None:
-            lo, hi = np.array(p.getAABB(held, physicsClientId=cid))
-            near_held = _overlap(lo, hi, obstacle_lo[0], obstacle_hi[0]) & free_obstacles
-            for oi in np.nonzero(near_held)[0]:
-                if self._hits(held, int(self._obstacles[oi])):
-                    return f"held {self._name(held)} hits {self._name(int(self._obstacles[oi]))}"
-            rows = self._held_rows
-            for k in np.nonzero(_overlap(lo, hi, boxes[rows, 0], boxes[rows, 1]))[0]:
-                link = self._held_vs_links[k]
-                if self._hits(held, robot, link_b=link):
-                    return f"held {self._name(held)} hits {self._link_names[link]}"
         return None
 
     def _name(self, body: int) -> str:
@@ -214,7 +209,10 @@ class PybulletCollisionChecker:
 
     def is_free(self, q_rad: FloatArray) -> bool:
         """Whether ``q_rad (7,)`` is collision-free."""
-        return self.explain(q_rad) is None
+        if self._depth == 0:
+            return self.explain(q_rad) is None
+        self._set(q_rad)
+        return self._first_contact() is None
 
     def are_free(self, q_rad: FloatArray) -> NDArray[np.bool_]:
         """Per-configuration freedom of ``q_rad (N, 7)``, shape ``(N,)``."""

@@ -1,0 +1,76 @@
+"""``lilo bench``: run benchmark tasks for N trials in parallel workers and print the paper's Table 1."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+ABLATIONS = ("no-recovery", "no-reaching", "no-masking")
+
+
+def register(sub: Any) -> None:
+    """Add the ``bench`` subcommand."""
+    p = sub.add_parser("bench", help="run benchmark tasks and print the paper's Table 1")
+    p.add_argument("tasks", nargs="*", metavar="TASK", help="task ids (T1…T21) or program files; default: all 21")
+    p.add_argument("--trials", type=int, default=10, help="episodes per task (default 10)")
+    p.add_argument("--seed", type=int, default=0, help="base seed of the episodes' layouts (default 0)")
+    p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    p.add_argument("--out", type=Path, default=Path("runs/bench"), help="results directory (default runs/bench)")
+    p.add_argument("--world", choices=("sim", "symbolic"), default="sim")
+    p.add_argument("--policy", default="embedded", help="skill policy: embedded[:LEVEL] or a server URL")
+    p.add_argument("--ablation", choices=ABLATIONS, default=None)
+    p.add_argument("--name", default=None, help="row name in the table (default: from policy and ablation)")
+    p.set_defaults(func=_bench)
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from .bench.results import ResultsFile
+    from .bench.runner import plan_episodes, run_all
+    from .bench.table import aggregate, bar_chart, benchmark_tasks, csv_text, markdown
+
+    if args.trials < 1 or args.workers < 1:
+        print("lilo bench: --trials and --workers must be at least 1", file=sys.stderr)
+        return 2
+    known = benchmark_tasks()
+    chosen: list[tuple[str, Path]] = []
+    for name in args.tasks or list(known):
+        if name in known:
+            chosen.append((name, known[name].file))
+        elif Path(name).is_file():
+            chosen.append((Path(name).stem, Path(name)))
+        else:
+            print(f"lilo bench: `{name}` is neither a task id (T1…T21) nor a program file", file=sys.stderr)
+            return 2
+    specs = plan_episodes(chosen, args.trials, args.seed, args.world, args.policy, args.ablation)
+    results = ResultsFile(args.out / "results.jsonl")
+    started = time.perf_counter()
+
+    def progress(record: dict[str, Any], finished: int, total: int) -> None:
+        ok = "success" if record.get("sr") else f"failure ({record.get('reason')})"
+        print(
+            f"[{finished}/{total}] {record['task']} trial {record['trial']}: {ok}, AP {float(record['ap']):.2f},"
+            f" {float(record.get('wall_s', 0)):.1f} s",
+            flush=True,
+        )
+
+    from .bench.episode import run_episode
+
+    records = run_all(specs, results, run_episode, workers=args.workers, on_record=progress)
+    wall = time.perf_counter() - started
+    name = args.name or (args.policy + (f" {args.ablation}" if args.ablation else ""))
+    config = specs[0].config if specs else ""
+    mine = [r for r in results.records() if r["config"] == config]
+    rows = {name: aggregate(mine, known)}
+    table = markdown(rows)
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "table1.md").write_text(table, encoding="utf-8")
+    (args.out / "table1.csv").write_text(csv_text(rows), encoding="utf-8")
+    bar_chart(rows, args.out / "table1.png")
+    print()
+    print(table)
+    print(f"{len(records)} episodes ({len(mine)} in {args.out / 'results.jsonl'} for this configuration), "
+          f"{wall:.0f} s wall; table in {args.out / 'table1.md'}, chart in {args.out / 'table1.png'}")
+    return 0

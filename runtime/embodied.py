@@ -1,0 +1,227 @@
+"""The embodied backend: the pybullet world, the Reaching Module and a skill policy composed into the
+interpreter's :class:`~runtime.interpreter.protocols.Backend` (the ``sim`` world of ``lilo run``).
+
+Per step the interpreter perceives (oracle poses), then :class:`PlannedReacher` plans and executes a
+collision-free, timed reach to the approach pose, then :class:`PolicyExecutor` hands over to the skill
+policy (masked wrist image, object-frame proprioception), then the world's predicates verify.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from lilo_dsl.plan import PlanStep
+
+from .interpreter.protocols import Backend, FailureKind, FloatArray, Outcome, World, WorldError
+
+if TYPE_CHECKING:
+    from .interaction.policy import SkillPolicy
+    from .reaching.reacher import Reacher
+    from .sim.world import SimWorld
+
+SKILL_STEP_BUDGET = 400
+"""Control steps (20 Hz) a skill may take before it counts as failed: 20 s of robot time."""
+ARRIVAL_TOLERANCE_M = 0.01
+
+
+@dataclass
+class Timings:
+    """Where an episode's wall time went, in seconds."""
+
+    reach_plan_s: float = 0.0
+    reach_move_s: float = 0.0
+    skill_s: float = 0.0
+    policy_s: float = 0.0
+    reaches: int = 0
+    skills: int = 0
+
+    def as_dict(self) -> dict[str, float]:
+        """Rounded figures for traces and summaries."""
+        return {k: round(float(v), 3) for k, v in self.__dict__.items()}
+
+
+class SimWorldAdapter:
+    """The interpreter's :class:`World` over a :class:`SimWorld` (oracle perception, as in the paper)."""
+
+    def __init__(self, sim: SimWorld) -> None:
+        self.sim = sim
+
+    def reset(self, seed: int) -> None:
+        """Lay the scene out anew for ``seed``, robot at home."""
+        self.sim.reset(seed)
+
+    def perceive(self, name: str) -> FloatArray | Outcome:
+        """The ground-truth pose of ``name``; an object that fell off the table is not perceived."""
+        T = self.sim.object_pose(name)
+        if not np.all(np.isfinite(T)) or T[2, 3] < -0.5:
+            return Outcome.fail(FailureKind.NOT_PERCEIVED, f"`{name}` is not in view (it left the table)")
+        return T
+
+    def holding(self) -> str | None:
+        """The object between the fingers, lifted off its support."""
+        return self.sim.holding()
+
+    def release(self) -> None:
+        """Open the gripper and retreat."""
+        self.sim.release()
+
+    def mark(self, name: str) -> None:
+        """Remember ``name``'s height before the skill."""
+        self.sim.mark(name)
+
+    def rise_m(self, name: str) -> float:
+        """Height of ``name`` above its mark."""
+        return self.sim.rise_m(name)
+
+    def evaluate(self, predicate: str, args: Sequence[str]) -> bool:
+        """LIBERO-style geometric predicates on the simulated state."""
+        return self.sim.evaluate(predicate, args)
+
+
+class PlannedReacher:
+    """Reaching Module: IK → direct segment or RRT-Connect → TOPP-RA/ruckig, executed in the world."""
+
+    def __init__(self, sim: SimWorld, reacher: Reacher, timings: Timings) -> None:
+        self.sim = sim
+        self.reacher = reacher
+        self.timings = timings
+
+    def reach(self, world: World, T_world_target: FloatArray, step: PlanStep) -> Outcome:
+        """Plan from the current configuration to ``T_world_target`` and track the trajectory."""
+        from .reaching.reacher import ReachFailure
+
+        t0 = time.perf_counter()
+        result = self.reacher.reach(self.sim.joint_positions(), T_world_target, held=self.sim.holding())
+        self.timings.reach_plan_s += time.perf_counter() - t0
+        self.timings.reaches += 1
+        if not result.ok or result.trajectory is None:
+            kind = {
+                ReachFailure.UNREACHABLE: FailureKind.UNREACHABLE,
+                ReachFailure.TIMED_OUT: FailureKind.TIMED_OUT,
+            }.get(result.failure or ReachFailure.NO_PATH, FailureKind.NO_PATH)
+            return Outcome.fail(kind, result.message, "reach")
+        t1 = time.perf_counter()
+        traj = result.trajectory
+        if len(traj.t_s) > 1:
+            self.sim.execute_joint_trajectory(traj.t_s, traj.q_rad)
+        self.timings.reach_move_s += time.perf_counter() - t1
+        error = float(np.linalg.norm(self.sim.ee_pose()[:3, 3] - T_world_target[:3, 3]))
+        if error > ARRIVAL_TOLERANCE_M:
+            return Outcome.fail(FailureKind.NO_PATH, f"the arm stopped {error * 100:.1f} cm short of the approach pose", "reach")
+        return Outcome.success("reach", result.message)
+
+
+class StayReacher:
+    """The ``no-reaching`` ablation: the policy starts wherever the previous skill ended."""
+
+    def reach(self, world: World, T_world_target: FloatArray, step: PlanStep) -> Outcome:
+        """Do not move."""
+        return Outcome.success("reach", "reaching disabled (ablation)")
+
+
+@dataclass
+class PolicyExecutor:
+    """Runs a step's skill with a skill policy from the approach pose (the Interaction Module)."""
+
+    sim: SimWorld
+    policy: SkillPolicy
+    timings: Timings
+    masking: bool = True
+    render: bool = False
+    max_steps: int = SKILL_STEP_BUDGET
+    categories: dict[str, str] = field(default_factory=dict)
+
+    def run(self, world: World, step: PlanStep) -> Outcome:
+        """Drive the policy until it says done or the step budget runs out; verification follows."""
+        from .interaction.runner import PolicyError, StopReason, run_skill
+
+        if step.reference is None:
+            return Outcome.fail(FailureKind.SKILL_FAILED, "the skill names no reference object", "interact")
+        held = self.sim.holding()
+        extras: dict[str, Any] = {"offset_m": step.approach_offset_m}
+        if "relation" in step.params:
+            extras["relation"] = step.params["relation"]
+        if held is not None:
+            extras["held_category"] = self.sim.category(held)
+        budget = self.max_steps
+        if step.timeout_s is not None:
+            budget = min(budget, max(1, int(step.timeout_s * 20)))
+        try:
+            result = run_skill(
+                self.sim,
+                self.policy,
+                skill=step.skill,
+                reference=step.reference,
+                category=self.sim.category(step.reference),
+                target_objects=[held] if held else [],
+                instruction=step.instruction,
+                max_steps=budget,
+                masking=self.masking,
+                render=self.render,
+                extras=extras,
+            )
+        except PolicyError as e:
+            raise WorldError(str(e)) from e
+        self.timings.skill_s += result.wall_s
+        self.timings.policy_s += result.policy_s
+        self.timings.skills += 1
+        if result.stopped is StopReason.BUDGET:
+            kind = FailureKind.TIMED_OUT if step.timeout_s is not None else FailureKind.SKILL_FAILED
+            return Outcome.fail(kind, f"the policy did not finish within {budget} control steps", "interact")
+        return Outcome.success("interact", f"{result.steps} control steps")
+
+
+def make_policy(spec: str, seed: int) -> tuple[SkillPolicy, bool]:
+    """The skill policy named by ``--policy``, and whether it needs the wrist image rendered.
+
+    ``embedded`` is the clean scripted policy; ``embedded:LEVEL`` adds the imperfection of a learned
+    policy at a noise level (a number, or a named level of :data:`NOISE_LEVELS`); ``openpi://HOST:PORT``
+    and ``http://HOST:PORT`` reach an openpi or OpenVLA-OFT server.
+    """
+    from .interaction.scripted import Noise, ScriptedPolicy
+
+    if spec == "embedded" or spec.startswith("embedded:"):
+        level_text = spec.partition(":")[2]
+        level = NOISE_LEVELS.get(level_text, None) if level_text else 0.0
+        if level is None:
+            try:
+                level = float(level_text)
+            except ValueError:
+                names = ", ".join(NOISE_LEVELS)
+                raise WorldError(f"unknown policy level `{level_text}` (a number or one of {names})") from None
+        return ScriptedPolicy(Noise.at_level(level), rng=np.random.default_rng(seed)), False
+    from .interaction.remote.factory import remote_policy
+
+    return remote_policy(spec), True
+
+
+NOISE_LEVELS: dict[str, float] = {"clean": 0.0, "vla80": 1.0}
+"""Named noise levels of the embedded policy; ``vla80`` is calibrated to about 80% atomic success."""
+
+
+def sim_backend(
+    scene_path: Path,
+    *,
+    seed: int = 0,
+    policy: str = "embedded",
+    gui: bool = False,
+    ablation: str | None = None,
+) -> tuple[Backend, Timings, SimWorld]:
+    """Build the embodied backend for a scene manifest: world, reacher, policy executor."""
+    from .reaching.reacher import Reacher
+    from .sim.world import SimWorld
+
+    sim = SimWorld.from_manifest(scene_path, seed=seed, gui=gui)
+    timings = Timings()
+    skill_policy, needs_pixels = make_policy(policy, seed)
+    reacher = StayReacher() if ablation == "no-reaching" else PlannedReacher(sim, Reacher.from_world(sim, seed=seed), timings)
+    executor = PolicyExecutor(
+        sim, skill_policy, timings, masking=ablation != "no-masking", render=needs_pixels
+    )
+    return Backend(SimWorldAdapter(sim), reacher, executor), timings, sim

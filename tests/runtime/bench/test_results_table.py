@@ -1,0 +1,78 @@
+"""Bench results file (append, torn lines, resume keys) and the Table 1 aggregation."""
+
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+
+from runtime.bench.results import ResultsFile
+from runtime.bench.runner import episode_seed, plan_episodes
+from runtime.bench.table import COLUMNS, PAPER, BenchTask, aggregate, benchmark_tasks, csv_text, markdown
+
+
+def _rec(task: str, trial: int, sr: int, ap: float, config: str = "c") -> dict[str, object]:
+    return {"task": task, "trial": trial, "config": config, "sr": sr, "ap": ap}
+
+
+def test_append_then_read_back(tmp_path: Path) -> None:
+    rf = ResultsFile(tmp_path / "r.jsonl")
+    rf.append(_rec("T1", 0, 1, 1.0))
+    rf.append(_rec("T1", 1, 0, 0.5))
+    assert [r["trial"] for r in rf.records()] == [0, 1]
+    assert set(rf.done()) == {("T1", 0, "c"), ("T1", 1, "c")}
+
+
+def test_torn_last_line_is_skipped_and_cut(tmp_path: Path) -> None:
+    path = tmp_path / "r.jsonl"
+    rf = ResultsFile(path)
+    rf.append(_rec("T1", 0, 1, 1.0))
+    with path.open("a") as f:
+        f.write('{"task": "T1", "trial": 1, "con')
+    assert len(list(rf.records())) == 1
+    rf.repair_tail()
+    rf.append(_rec("T1", 1, 1, 1.0))
+    assert [r["trial"] for r in rf.records()] == [0, 1]
+
+
+def test_seeds_are_stable_and_distinct() -> None:
+    assert episode_seed(0, "T19", 3) == episode_seed(0, "T19", 3)
+    seeds = {episode_seed(0, t, k) for t in ("T1", "T2") for k in range(10)}
+    assert len(seeds) == 20
+    specs = plan_episodes([("T1", Path("a.lilo"))], 3, 7, "symbolic", "embedded", None)
+    assert [s.trial for s in specs] == [0, 1, 2]
+    assert specs[0].config == specs[1].config
+
+
+def test_benchmark_manifest_lists_21_tasks_in_two_suites() -> None:
+    tasks = benchmark_tasks()
+    assert list(tasks) == [f"T{i}" for i in range(1, 22)]
+    assert sum(t.suite == "long_plus" for t in tasks.values()) == 12
+    assert tasks["T19"].file.name == "table_org.lilo"
+    assert all(t.file.is_file() for t in tasks.values())
+
+
+def test_aggregate_averages_task_means_per_column() -> None:
+    tasks = {
+        "T1": BenchTask("T1", Path("a"), "long_plus", "original"),
+        "T2": BenchTask("T2", Path("b"), "long_plus", "variant"),
+        "T13": BenchTask("T13", Path("c"), "ultra_long", "original"),
+    }
+    records = [_rec("T1", 0, 1, 1.0), _rec("T1", 1, 0, 0.5), _rec("T2", 0, 0, 0.25), _rec("T13", 0, 1, 1.0)]
+    cells = dict(zip([label for _, _, label in COLUMNS], aggregate(records, tasks), strict=True))
+    assert cells["S1 original"] == (50.0, 75.0)
+    assert cells["S1 variant"] == (0.0, 25.0)
+    assert cells["S1 avg"] == (25.0, 50.0)
+    assert cells["S2 original"] == (100.0, 100.0)
+    assert cells["S2 var 1"] is None
+    assert cells["overall"] == (50.0, (75.0 + 25.0 + 100.0) / 3)
+
+
+def test_markdown_and_csv_carry_ours_and_the_papers_rows() -> None:
+    rows = {"embedded": [(90.0, 95.0)] * len(COLUMNS)}
+    md = markdown(rows)
+    assert "| **embedded** (lilo) | 90 / 95 |" in md
+    assert "| LiLo-VLA (paper) | 78 / 88 |" in md
+    table = list(csv.reader(io.StringIO(csv_text(rows))))
+    assert table[0][:4] == ["method", "source", "S1 original SR", "S1 original AP"]
+    assert len(table) == 1 + 1 + len(PAPER)
