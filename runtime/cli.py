@@ -1,20 +1,121 @@
-"""``lilo run``: registered through the ``lilo.commands`` entry point (the interpreter fills it in)."""
+"""``lilo run``: check a program, run it in a world with the recovery rules of LANGUAGE.md §5, and print
+a text trace or the JSON of LANGUAGE.md §6. Registered through the ``lilo.commands`` entry point; the
+handler imports the runtime only when called.
+
+Exit codes: 0 success, 1 the program has errors, 2 bad usage or a missing file, 3 the task ran and
+failed, 4 the world or a policy server broke.
+"""
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
+from pathlib import Path
 from typing import Any
+
+EXIT_OK, EXIT_ERRORS, EXIT_USAGE, EXIT_FAILED, EXIT_WORLD = 0, 1, 2, 3, 4
 
 
 def register_run(sub: Any) -> None:
     """Add the ``run`` subcommand."""
-    p = sub.add_parser("run", help="run a program in a world")
+    from runtime.worlds import WORLDS
+
+    p = sub.add_parser("run", help="run a program in a world (symbolic dry run or simulator)")
     p.add_argument("file", metavar="FILE")
-    p.add_argument("--world", choices=("sim", "symbolic"), default="sim")
-    p.set_defaults(func=_run)
+    p.add_argument("--world", choices=sorted(WORLDS), default="sim", help="where to run (default: sim)")
+    p.add_argument("--scene", type=Path, metavar="PATH", help="scene manifest (wins over the `scene` header)")
+    p.add_argument(
+        "--skills", type=Path, metavar="PATH", help="skill library (wins over the `skills` header)"
+    )
+    p.add_argument(
+        "--seed", type=int, default=0, metavar="N", help="seed of the world and of --fail-rate (default 0)"
+    )
+    p.add_argument("--json", action="store_true", help="print the run as JSON on stdout (LANGUAGE.md §6)")
+    p.add_argument("--trace", type=Path, metavar="PATH", help="write a JSON-lines trace, one line per event")
+    p.add_argument(
+        "--fail",
+        action="append",
+        default=[],
+        metavar="STEP[:EXEC]",
+        help="make the EXEC-th execution (default 1) of step STEP fail; repeatable",
+    )
+    p.add_argument(
+        "--fail-rate",
+        type=float,
+        default=0.0,
+        metavar="P",
+        help="make each execution fail with probability P",
+    )
+    p.set_defaults(func=run_command)
 
 
-def _run(args: argparse.Namespace) -> int:
-    print("lilo run: the interpreter is not built yet", file=sys.stderr)
-    return 2
+def _err(message: str) -> None:
+    print(f"lilo run: {message}", file=sys.stderr)
+
+
+def run_command(args: argparse.Namespace) -> int:
+    """Handle ``lilo run``; returns the exit code."""
+    from lilo_dsl.check import check_file
+    from lilo_dsl.diagnostics import render_json, render_text, summary_line
+    from runtime.interpreter import FailureSchedule, InjectionError, Interpreter
+    from runtime.interpreter.render import TextTrace, TraceFile, summary_lines
+    from runtime.worlds import WorldRequest, WorldUnavailable, build_backend
+
+    try:
+        schedule = FailureSchedule(args.fail, rate=args.fail_rate, seed=args.seed)
+    except InjectionError as e:
+        _err(str(e))
+        return EXIT_USAGE
+    result = check_file(Path(args.file), scene_path=args.scene, skills_path=args.skills)
+    if result.diagnostics:
+        if args.json and not result.ok:
+            print(render_json(result.diagnostics))
+        else:
+            print(render_text(result.diagnostics, {result.file: result.text}), file=sys.stderr, end="")
+    if any(d.code == "E001" for d in result.diagnostics):
+        return EXIT_USAGE
+    if not result.ok or result.plan is None or result.library is None:
+        if not args.json:
+            _err(summary_line(result.diagnostics))
+        return EXIT_ERRORS
+    plan = result.plan
+    try:
+        schedule.validate(len(plan.steps))
+    except InjectionError as e:
+        _err(str(e))
+        return EXIT_USAGE
+    import time
+
+    try:
+        backend = build_backend(
+            args.world, WorldRequest(plan, result.scene, result.library, args.seed, time.monotonic)
+        )
+    except WorldUnavailable as e:
+        _err(str(e))
+        return EXIT_USAGE
+    listeners: list[Any] = [] if args.json else [TextTrace(sys.stdout)]
+    trace_file = TraceFile(args.trace) if args.trace else None
+    try:
+        if trace_file is not None:
+            trace_file.__enter__()
+            listeners.append(trace_file)
+    except OSError as e:
+        _err(f"cannot write the trace file `{args.trace}`: {e.strerror or e}")
+        return EXIT_USAGE
+    try:
+        interp = Interpreter(plan, backend, inject=schedule, listeners=listeners, world_name=args.world)
+        trace = interp.run(seed=args.seed)
+        if trace_file is not None:
+            trace_file.finish(trace)
+    finally:
+        if trace_file is not None:
+            trace_file.__exit__(None, None, None)
+    if args.json:
+        print(json.dumps(trace.contract(), indent=2, ensure_ascii=False))
+    else:
+        print("\n".join(summary_lines(trace)))
+    if trace.reason == "world":
+        _err(trace.message)
+        return EXIT_WORLD
+    return EXIT_OK if trace.result == "success" else EXIT_FAILED

@@ -1,0 +1,176 @@
+"""What a run leaves: one :class:`Event` per step execution and the :class:`Trace` with the run's result
+and metrics (SR, AP and goal success, LANGUAGE.md §5), in the JSON shapes of LANGUAGE.md §6."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Literal
+
+Result = Literal["success", "failure"]
+Reason = Literal["exhausted", "budget", "skipped", "world"]
+EventOutcome = Literal["success", "failure", "skipped"]
+Decision = Literal["next", "done", "retry", "backtrack", "skip", "fallback", "restart", "abort"]
+DECISIONS: tuple[Decision, ...] = (
+    "next",
+    "done",
+    "retry",
+    "backtrack",
+    "skip",
+    "fallback",
+    "restart",
+    "abort",
+)
+EVENT_KEYS = ("step", "call", "execution", "outcome", "decision", "goto")
+
+
+@dataclass(frozen=True)
+class Event:
+    """One step execution and the decision taken after it.
+
+    Attributes:
+        step: the step number, 1..N in source order.
+        call: the call as written in the source.
+        execution: executions of this step so far, this one included.
+        outcome: ``success``, ``failure``, or ``skipped`` (failed, and ``on_fail=skip`` went on).
+        decision: what the run did next (LANGUAGE.md §5).
+        goto: the step the run went to, or None (``done``, ``abort``, a ``skip`` of the last step).
+        file: the program's file name.
+        line: 1-based line of the call.
+        column: 1-based column of the call.
+        phase: the phase that failed (``perceive``, ``reach``, ``interact``, ``verify``), None on success.
+        failure: the failure kind's value, None on success.
+        message: what happened, for people.
+        released: the object released from the hand before this execution, if any.
+        index: position of this execution in the run, from 1.
+        started_s: seconds from the start of the run to the start of this execution.
+        duration_s: seconds this execution took.
+    """
+
+    step: int
+    call: str
+    execution: int
+    outcome: EventOutcome
+    decision: Decision
+    goto: int | None
+    file: str = "<input>"
+    line: int = 0
+    column: int = 0
+    phase: str | None = None
+    failure: str | None = None
+    message: str = ""
+    released: str | None = None
+    index: int = 0
+    started_s: float = 0.0
+    duration_s: float = 0.0
+
+    def contract(self) -> dict[str, Any]:
+        """The event as LANGUAGE.md §6 prints it: ``step, call, execution, outcome, decision, goto``."""
+        return {k: getattr(self, k) for k in EVENT_KEYS}
+
+    def record(self) -> dict[str, Any]:
+        """Every field, for the trace file (``kind: "event"`` first)."""
+        return {"kind": "event", **{k: getattr(self, k) for k in self.__dataclass_fields__}}
+
+
+@dataclass(frozen=True)
+class Trace:
+    """A finished run: its events in order, its result and its metrics.
+
+    Attributes:
+        result: ``success`` when the chain ran to its end with no step skipped, else ``failure``.
+        reason: why it failed (``exhausted``, ``budget``, ``skipped``, ``world``), None on success.
+        steps: N, the number of steps of the program.
+        completed: steps got through in order (see :func:`completed_steps`).
+        goal: whether the task goal holds at the end, None when the program has none.
+        events: one per step execution, in order.
+        message: what ended a failed run, for people.
+        file: the program's file name.
+        task: the task id, if the program has one.
+        seed: the seed of the run.
+        duration_s: wall time of the run, seconds.
+        world: the kind of world it ran in (``symbolic``, ``sim``), if known.
+    """
+
+    result: Result
+    reason: Reason | None
+    steps: int
+    completed: int
+    goal: bool | None
+    events: tuple[Event, ...]
+    message: str = ""
+    file: str = "<input>"
+    task: str | None = None
+    seed: int = 0
+    duration_s: float = 0.0
+    world: str | None = None
+
+    @property
+    def sr(self) -> int:
+        """Success rate of this run: 1 when the chain succeeded with every step in order, else 0."""
+        return 1 if self.result == "success" else 0
+
+    @property
+    def ap(self) -> float:
+        """Average progress: ``completed / steps`` (1.0 for a program without steps)."""
+        return self.completed / self.steps if self.steps else 1.0
+
+    @property
+    def executions(self) -> int:
+        """Step executions in the run."""
+        return len(self.events)
+
+    def decisions(self) -> list[tuple[int, Decision, int | None]]:
+        """``(step, decision, goto)`` of every event, in order."""
+        return [(e.step, e.decision, e.goto) for e in self.events]
+
+    def path(self) -> list[int]:
+        """The steps executed, in order."""
+        return [e.step for e in self.events]
+
+    def contract(self) -> dict[str, Any]:
+        """The run as ``lilo run --json`` prints it (LANGUAGE.md §6), with exactly the contract's keys."""
+        return {
+            "result": self.result,
+            "reason": self.reason,
+            "steps": self.steps,
+            "completed": self.completed,
+            "sr": self.sr,
+            "ap": self.ap,
+            "goal": self.goal,
+            "events": [e.contract() for e in self.events],
+        }
+
+    def summary(self) -> dict[str, Any]:
+        """The final line of a trace file: the contract's fields without events, plus run facts."""
+        out = {k: v for k, v in self.contract().items() if k != "events"}
+        return {
+            "kind": "summary",
+            **out,
+            "executions": self.executions,
+            "duration_s": self.duration_s,
+            "message": self.message,
+            "file": self.file,
+            "task": self.task,
+            "seed": self.seed,
+            "world": self.world,
+        }
+
+
+def completed_steps(steps: int, success: bool, reached: int, skipped: set[int]) -> int:
+    """The steps a run got through in order (LANGUAGE.md §5, AP).
+
+    Args:
+        steps: N.
+        success: whether the run succeeded (then N).
+        reached: the highest step the run reached: executed, or moved on to with ``next``.
+        skipped: steps whose failure ``on_fail=skip`` went past; the lowest one stops the count.
+
+    Returns:
+        ``reached - 1``, capped at ``min(skipped) - 1``; N on success.
+    """
+    if success:
+        return steps
+    done = max(reached - 1, 0)
+    if skipped:
+        done = min(done, min(skipped) - 1)
+    return done

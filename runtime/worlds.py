@@ -1,0 +1,67 @@
+"""The worlds ``lilo run --world`` can run in: a registry of names to backend factories, each loaded
+only when chosen, so a symbolic run never imports the simulator."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from lilo_dsl.errors import LiloError
+from lilo_dsl.plan import Plan
+from lilo_dsl.scene import Scene
+from lilo_dsl.skills import SkillLibrary
+from runtime.interpreter.protocols import Backend
+
+
+class WorldUnavailable(LiloError):
+    """The chosen world cannot be built here (not wired yet, or a dependency is missing)."""
+
+
+@dataclass(frozen=True)
+class WorldRequest:
+    """What a world factory is given to build a backend for one program.
+
+    Attributes:
+        plan: the checked plan.
+        scene: its scene manifest, if any.
+        library: its skill library.
+        seed: the run's seed.
+        clock: the run's clock (seconds).
+    """
+
+    plan: Plan
+    scene: Scene | None
+    library: SkillLibrary
+    seed: int
+    clock: Callable[[], float]
+
+
+WorldFactory = Callable[[WorldRequest], Backend]
+
+
+def _symbolic(request: WorldRequest) -> Backend:
+    from runtime.symbolic import symbolic_backend
+
+    return symbolic_backend(request.plan, request.scene, request.library)
+
+
+def _sim(request: WorldRequest) -> Backend:
+    raise WorldUnavailable(
+        "the simulated world is not wired to `lilo run` yet (issue 7); use `--world symbolic` for a dry run"
+    )
+
+
+WORLDS: dict[str, WorldFactory] = {"sim": _sim, "symbolic": _symbolic}
+"""World name → factory. A factory imports its implementation when called, never at import time."""
+
+
+def build_backend(name: str, request: WorldRequest) -> Backend:
+    """The backend of world ``name``.
+
+    Raises:
+        WorldUnavailable: ``name`` is unknown or its world cannot be built here.
+    """
+    factory = WORLDS.get(name)
+    if factory is None:
+        raise WorldUnavailable(f"unknown world `{name}` (worlds: {', '.join(sorted(WORLDS))})")
+    return factory(request)
