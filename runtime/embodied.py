@@ -41,6 +41,10 @@ class Timings:
     reaches: int = 0
     skills: int = 0
 
+    def reset(self) -> None:
+        """Start counting from zero (a new episode in a reused world)."""
+        self.__init__()  # type: ignore[misc]
+
     def as_dict(self) -> dict[str, float]:
         """Rounded figures for traces and summaries."""
         return {k: round(float(v), 3) for k, v in self.__dict__.items()}

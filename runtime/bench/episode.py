@@ -1,0 +1,84 @@
+"""One bench episode in a worker process: check the task, build (or reuse) its world, run, summarise."""
+
+from __future__ import annotations
+
+import time
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+from lilo_dsl.check import check_file
+from lilo_dsl.plan import Plan
+
+from .runner import EpisodeSpec
+
+
+def without_recovery(plan: Plan) -> Plan:
+    """The ``no-recovery`` ablation: every step is exhausted by its first failure."""
+    return plan.model_copy(update={"steps": tuple(s.model_copy(update={"retries": 0}) for s in plan.steps)})
+
+
+@cache
+def _checked(file: str) -> Plan:
+    result = check_file(Path(file))
+    if result.plan is None:
+        problems = "; ".join(f"{d.code} {d.message}" for d in result.diagnostics if d.is_error)
+        raise ValueError(f"{file} does not check: {problems}")
+    return result.plan
+
+
+def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
+    """Run one episode and return its record (metrics, reason, time split)."""
+    from runtime.interpreter import Interpreter
+
+    plan = _checked(spec.file)
+    if spec.ablation == "no-recovery":
+        plan = without_recovery(plan)
+    t0 = time.perf_counter()
+    timings: dict[str, float] = {}
+    if spec.world == "symbolic":
+        from runtime.symbolic import symbolic_backend
+
+        backend = symbolic_backend(plan, None, None)
+    else:
+        backend, timing = _sim_backend(plan, spec)
+        timing.reset()
+    trace = Interpreter(plan, backend, world_name=spec.world).run(seed=spec.seed)
+    if spec.world != "symbolic":
+        timings = timing.as_dict()
+    contract = trace.contract()
+    return {
+        "result": contract["result"],
+        "reason": contract["reason"],
+        "sr": contract["sr"],
+        "ap": contract["ap"],
+        "goal": contract["goal"],
+        "steps": contract["steps"],
+        "completed": contract["completed"],
+        "executions": len(contract["events"]),
+        "decisions": [e["decision"] for e in contract["events"]],
+        "episode_s": round(time.perf_counter() - t0, 3),
+        "timings": timings,
+    }
+
+
+_WORLDS: dict[tuple[str, str, str | None], Any] = {}
+
+
+def _sim_backend(plan: Plan, spec: EpisodeSpec) -> Any:
+    """A worker keeps one world per (scene, policy, ablation) and only re-seeds it between episodes."""
+    from lilo_dsl.worlds import shipped_scene
+    from runtime.embodied import make_policy, sim_backend
+
+    assert plan.scene is not None
+    key = (plan.scene, spec.policy, spec.ablation)
+    cached = _WORLDS.get(key)
+    if cached is None:
+        local = Path(spec.file).parent / "scenes" / f"{plan.scene}.yaml"
+        path = local if local.is_file() else shipped_scene(plan.scene)
+        cached = sim_backend(path, seed=spec.seed, policy=spec.policy, ablation=spec.ablation)
+        _WORLDS[key] = cached
+    backend, timing, _sim = cached
+    policy, _ = make_policy(spec.policy, spec.seed)
+    backend.executor.policy = policy
+    return backend, timing
