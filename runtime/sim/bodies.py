@@ -27,6 +27,8 @@ ARM_FORCE_N_M: tuple[float, ...] = (87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0)
 FINGER_OPEN_M = 0.04
 FINGER_FORCE_N = 40.0
 FINGER_FRICTION = 1.2
+FINGER_SPINNING_FRICTION = 0.05
+"""Torsional friction of the finger pads (m), which keeps rim-grasped bowls and mugs from pivoting."""
 
 
 MAX_PARTS_PER_LINK = 16
@@ -181,6 +183,6 @@ def build_panda(client_id: int) -> int:
     robot = int(p.loadURDF(PANDA_URDF, [0.0, 0.0, 0.0], useFixedBase=True, physicsClientId=client_id))
     for link in FINGER_JOINTS:
         p.changeDynamics(
-            robot, link, lateralFriction=FINGER_FRICTION, spinningFriction=0.01, physicsClientId=client_id
+            robot, link, lateralFriction=FINGER_FRICTION, spinningFriction=FINGER_SPINNING_FRICTION, physicsClientId=client_id
         )
     return robot

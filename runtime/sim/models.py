@@ -166,13 +166,15 @@ def _mug(category: str, lower: Rgba, upper: Rgba) -> ObjectModel:
 
 def _bowl() -> ObjectModel:
     black: Rgba = (0.08, 0.08, 0.09, 1.0)
-    parts = [_cyl(0.040, 0.006, 0.0, black)]
-    parts += _ring(0.036, 0.066, 0.003, 0.052, 0.005, black, n=14)
+    parts = [_cyl(0.048, 0.006, 0.0, black)]
+    parts += _ring(0.046, 0.061, 0.003, 0.032, 0.006, black, n=12)
+    # A vertical band at the rim, so that parallel fingers clamping the wall keep the bowl level.
+    parts += _ring(0.0625, 0.0625, 0.030, 0.052, 0.005, black, n=12)
     return ObjectModel(
         "black_bowl",
         tuple(parts),
         0.25,
-        1.0,
+        1.2,
         (0.071, 0.071),
         0.052,
         inner_box_m=((-0.05, -0.05, 0.006), (0.05, 0.05, 0.052)),

@@ -13,13 +13,13 @@ initial: [open(bottom_drawer)]
 layout:
   regions:
     cabinet_init: {centre_m: [0.08, 0.40], half_m: [0.005, 0.005], yaw_deg: [180, 180]}
-    plate_1_init: {centre_m: [-0.15, 0.05], half_m: [0.015, 0.015]}
-    plate_2_init: {centre_m: [0.11, 0.10], half_m: [0.015, 0.015]}
-    bowl_1_init: {centre_m: [0.19, -0.10], half_m: [0.015, 0.015]}
-    bowl_2_init: {centre_m: [0.15, -0.28], half_m: [0.015, 0.015]}
-    bowl_3_init: {centre_m: [0.01, -0.12], half_m: [0.015, 0.015]}
-    cream_cheese_init: {centre_m: [-0.25, -0.10], half_m: [0.01, 0.01], yaw_deg: [-15, 15]}
-    basket_init: {centre_m: [-0.17, -0.32], half_m: [0.01, 0.01]}
+    plate_1_init: {centre_m: [-0.15, 0.05], half_m: [0.01, 0.01]}
+    plate_2_init: {centre_m: [0.11, 0.11], half_m: [0.01, 0.01]}
+    bowl_1_init: {centre_m: [0.20, -0.10], half_m: [0.01, 0.01]}
+    bowl_2_init: {centre_m: [0.15, -0.28], half_m: [0.01, 0.01]}
+    bowl_3_init: {centre_m: [0.00, -0.15], half_m: [0.01, 0.01]}
+    cream_cheese_init: {centre_m: [-0.25, -0.10], half_m: [0.01, 0.01], yaw_deg: [-5, 5]}
+    basket_init: {centre_m: [-0.19, -0.36], half_m: [0.01, 0.01]}
   fixtures:
     cabinet_1: {category: cabinet, region: cabinet_init, drawer: bottom_drawer}
   place:

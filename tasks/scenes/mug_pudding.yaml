@@ -10,7 +10,7 @@ layout:
   regions:
     plate_init: {centre_m: [0.15, 0.00]}
     white_mug_init: {centre_m: [-0.10, -0.15], yaw_deg: [-30, 30]}
-    chocolate_pudding_init: {centre_m: [-0.05, 0.10], yaw_deg: [-20, 20]}
+    chocolate_pudding_init: {centre_m: [-0.05, 0.10], yaw_deg: [-5, 5]}
     red_mug_init: {centre_m: [-0.20, 0.00], yaw_deg: [-30, 30]}
     distractor_left: {centre_m: [0.00, -0.32], half_m: [0.03, 0.03]}
     distractor_right: {centre_m: [-0.14, 0.30], half_m: [0.03, 0.03]}

@@ -12,16 +12,16 @@ objects:
 initial: []
 layout:
   regions:
-    basket_init: {centre_m: [0.00, 0.26], half_m: [0.01, 0.01]}
-    milk_init: {centre_m: [0.05, -0.10]}
-    cream_cheese_init: {centre_m: [0.10, -0.20], yaw_deg: [-15, 15]}
-    orange_juice_init: {centre_m: [0.00, -0.25]}
-    tomato_sauce_init: {centre_m: [-0.10, 0.05]}
-    alphabet_soup_init: {centre_m: [-0.10, -0.15]}
-    butter_init: {centre_m: [0.05, 0.05], yaw_deg: [-15, 15]}
-    ketchup_init: {centre_m: [-0.25, -0.15], yaw_deg: [-15, 15]}
+    basket_init: {centre_m: [0.00, 0.29], half_m: [0.01, 0.01]}
+    milk_init: {centre_m: [0.02, -0.12], half_m: [0.015, 0.015]}
+    cream_cheese_init: {centre_m: [0.14, -0.21], half_m: [0.015, 0.015], yaw_deg: [-5, 5]}
+    orange_juice_init: {centre_m: [0.02, -0.27], half_m: [0.015, 0.015]}
+    tomato_sauce_init: {centre_m: [-0.10, 0.05], half_m: [0.015, 0.015]}
+    alphabet_soup_init: {centre_m: [-0.10, -0.15], half_m: [0.015, 0.015]}
+    butter_init: {centre_m: [0.05, 0.05], half_m: [0.015, 0.015], yaw_deg: [-5, 5]}
+    ketchup_init: {centre_m: [-0.25, -0.15], half_m: [0.015, 0.015], yaw_deg: [-5, 5]}
     distractor_front: {centre_m: [-0.25, 0.10], half_m: [0.02, 0.03]}
-    distractor_back: {centre_m: [0.19, -0.02], half_m: [0.02, 0.03]}
+    distractor_back: {centre_m: [0.20, 0.06], half_m: [0.02, 0.03]}
   place:
     basket_1: basket_init
     milk_1: milk_init
