@@ -373,7 +373,11 @@ def _bad_character(text: str, pos: int, tokens: list[Token]) -> _Problem:
     elif ch in ";&":
         help = "steps are joined with `->`, alternatives with `|`"
     shown = ch if ch.isprintable() and not ch.isspace() else repr(ch)
-    return _Problem("L001", f"unexpected character `{shown}`", pos, pos + 1, help)
+    problem = _Problem("L001", f"unexpected character `{shown}`", pos, pos + 1, help)
+    from .planner.syntax import char_fixes
+
+    problem.suggestions = char_fixes(text, pos, tokens)  # type: ignore[attr-defined]
+    return problem
 
 
 def _unexpected(e: UnexpectedToken, text: str, tokens: list[Token], index: int) -> _Problem:
@@ -393,7 +397,15 @@ def _unexpected(e: UnexpectedToken, text: str, tokens: list[Token], index: int) 
         message += f"; expected {join_or(phrases)}"
     problem = _Problem("L001", message, start, end, _hint(tok, accepts, tokens, index))
     problem.expected = phrases  # type: ignore[attr-defined]
+    problem.suggestions = _token_fixes(text, tokens, index, accepts)  # type: ignore[attr-defined]
     return problem
+
+
+def _token_fixes(text: str, tokens: list[Token], index: int, accepts: set[str]) -> tuple[Any, ...]:
+    """One-token edits that make the program parse (imported only on a syntax error)."""
+    from .planner.syntax import token_fixes
+
+    return token_fixes(text, tokens, index, accepts, lambda: grammar().lark.parse_interactive(None).parser_state)
 
 
 def _hint(tok: Token, accepts: set[str], tokens: list[Token], index: int) -> str | None:
@@ -452,5 +464,11 @@ def parse(text: str, file: str = "<input>") -> ParseResult:
 
 def _diagnostic(p: _Problem, file: str, source: ast.SourceMap) -> Diagnostic:
     return Diagnostic.at(
-        file, p.code, p.message, source.span(p.start, p.end), help=p.help, expected=getattr(p, "expected", ())
+        file,
+        p.code,
+        p.message,
+        source.span(p.start, p.end),
+        help=p.help,
+        expected=getattr(p, "expected", ()),
+        suggestions=getattr(p, "suggestions", ()),
     )

@@ -11,7 +11,6 @@ from dataclasses import dataclass
 
 from lilo_dsl import ast
 from lilo_dsl.plan import Check, Plan, PlanStep
-from runtime.reaching.approach import approach_pose
 
 from .inject import FailureSchedule
 from .protocols import Backend, FailureKind, Outcome, Phase, World, WorldError
@@ -148,9 +147,7 @@ class _Run:
             if isinstance(pose, Outcome):
                 return _in_phase(pose, "perceive")
             self.phase = "reach"
-            reached = self.i.backend.reacher.reach(
-                self.world, approach_pose(pose, step.approach_offset_m), step
-            )
+            reached = self.i.backend.reacher.reach(self.world, pose, step)
             if not reached.ok:
                 return _in_phase(reached, "reach")
         self.phase = "interact"

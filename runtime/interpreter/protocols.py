@@ -113,10 +113,15 @@ class World(Protocol):
 
 
 class Reacher(Protocol):
-    """Moves the end effector to a step's approach pose."""
+    """Moves the end effector to a step's approach pose.
 
-    def reach(self, world: World, T_world_target: FloatArray, step: PlanStep) -> Outcome:
-        """Reach ``T_world_target (4, 4)`` (the face-down approach pose of ``step``)."""
+    The approach pose is ``T_world_obj(yaw only) · T_offset`` with ``step.approach_offset_m`` and the
+    gripper face-down: :func:`runtime.reaching.approach.approach_pose` computes it, so the math lives
+    in the reaching module and the interpreter stays free of it (and of its imports).
+    """
+
+    def reach(self, world: World, T_world_obj: FloatArray, step: PlanStep) -> Outcome:
+        """Reach ``step``'s approach pose for its reference object, perceived at ``T_world_obj (4, 4)``."""
         ...
 
 

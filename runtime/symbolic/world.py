@@ -140,12 +140,14 @@ class SymbolicWorld:
 
 
 class SymbolicReacher:
-    """Every approach pose is reachable; the pose is checked for shape and finiteness."""
+    """Every approach pose is reachable; the perceived pose is checked for shape and finiteness."""
 
-    def reach(self, world: World, T_world_target: FloatArray, step: PlanStep) -> Outcome:
+    def reach(self, world: World, T_world_obj: FloatArray, step: PlanStep) -> Outcome:
         """Succeed at once (a non-finite or mis-shaped pose is a bug and raises ``ValueError``)."""
-        if T_world_target.shape != (4, 4) or not np.all(np.isfinite(T_world_target)):
-            raise ValueError(f"step {step.index}: approach pose is not a finite (4, 4) matrix")
+        if T_world_obj.shape != (4, 4) or not np.all(np.isfinite(T_world_obj)):
+            raise ValueError(
+                f"step {step.index}: the pose of `{step.reference}` is not a finite (4, 4) matrix"
+            )
         return Outcome.success("reach")
 
 

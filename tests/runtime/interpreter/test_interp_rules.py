@@ -209,7 +209,8 @@ def test_rule3_pick_failures_during_a_backtrack_count_too() -> None:
 def test_rule4_exhausted_step_falls_back_to_the_next_alternative() -> None:
     text = (
         "goal on(alphabet_soup_1, plate_1)\n"
-        "pick(alphabet_soup_1) -> place(alphabet_soup_1, basket_1) [on_fail=fail] | place(alphabet_soup_1, plate_1)"
+        "pick(alphabet_soup_1) -> place(alphabet_soup_1, basket_1) [on_fail=fail]"
+        " | place(alphabet_soup_1, plate_1)"
     )
     trace = run_symbolic(text, scene=SCENE, fail=[2])
     assert_decisions(trace, [(1, "next", 2), (2, "fallback", 3), (3, "done", None)])
