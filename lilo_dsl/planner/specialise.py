@@ -1,0 +1,237 @@
+"""The grammar of the programs that fit one skill library and one scene, as a grammar model.
+
+What a decoder held to it cannot produce (docs/planners.md): an unknown skill (L101), a wrong number of
+object arguments (L102), an unknown keyword, option or choice value or an ill-typed value (L103), an
+unknown predicate or a wrong predicate arity (L104), an unknown or ambiguous object (L201, L202) and,
+with a scene, an object whose kinds do not fit its parameter (L203). With ``hand=True`` (the default)
+the chain is also built from hand-neutral segments, a pick and the place of the same object being one
+segment, so the hand rules (L301, L302, L303, W301) hold by construction as well; a CFG can tie the
+two objects together because the scene's objects are finite: there is one segment rule per object.
+Headers appear at most once, in a fixed order (``scene``, ``skills``, ``goal``, ``budget``), and
+keyword arguments and options in their declared order.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+
+from ..check import BUDGET_ENTRIES, GROUP_OPTIONS, STEP_OPTIONS
+from ..parser import RESERVED
+from ..scene import Scene
+from ..skills import Hand, Keyword, SkillDef, SkillLibrary
+from .gmodel import Choice, Expr, GrammarModel, Lit, Ref, Repeat, Seq, Terminal, choice, opt, seq, star
+
+TERMINALS = {
+    "INT": r"[0-9]{1,4}",
+    "POSINT": r"[1-9][0-9]{0,3}",
+    "DECIMAL": r"-?[0-9]{1,6}(\.[0-9]{1,6})?",
+    "LENGTH": r"-?[0-9]{1,4}(\.[0-9]{1,4})?(mm|cm|m)",
+    "ANGLE": r"-?[0-9]{1,4}(\.[0-9]{1,4})?(deg|rad)",
+    "TIME": r"[0-9]{1,5}(\.[0-9]{1,3})?(ms|s)",
+    "STRING": r'"([^"\\\n]|\\.){0,200}"',
+    "NAME": r"[A-Za-z_][A-Za-z0-9_]{0,63}",
+}
+_TYPE_TERMINAL = {"int": "INT", "number": "DECIMAL", "length": "LENGTH", "angle": "ANGLE", "time": "TIME"}
+
+
+def _rule_name(text: str) -> str:
+    return re.sub(r"[^a-z0-9_]", "_", text.lower()).strip("_") or "x"
+
+
+class _Builder:
+    def __init__(self, library: SkillLibrary, scene: Scene | None) -> None:
+        self.lib = library
+        self.scene = scene
+        self.rules: dict[str, Expr] = {}
+        self.used: set[str] = set()
+
+    def term(self, name: str) -> Ref:
+        self.used.add(name)
+        return Ref(name)
+
+    def rule(self, name: str, expr: Expr) -> Ref:
+        self.rules.setdefault(name, expr)
+        return Ref(name)
+
+    # objects -------------------------------------------------------------------------------------
+    def names_of(self, instance: str) -> list[str]:
+        """The references that resolve to ``instance``: its name, and its category when unambiguous."""
+        assert self.scene is not None
+        names = [instance]
+        category = self.scene.objects[instance].category
+        if category not in self.scene.objects and len(self.scene.by_category()[category]) == 1:
+            names.append(category)
+        return [n for n in names if n not in RESERVED]
+
+    def instances(self, kinds: Sequence[str] | None) -> list[str]:
+        assert self.scene is not None
+        return [
+            name
+            for name, obj in self.scene.objects.items()
+            if name not in RESERVED and (kinds is None or set(obj.kinds) & set(kinds))
+        ]
+
+    def objects(self, kinds: Sequence[str] | None) -> Expr | None:
+        """An object reference whose instance has one of ``kinds`` (any object for None)."""
+        if self.scene is None:
+            return self.term("NAME")
+        names = [n for inst in self.instances(kinds) for n in self.names_of(inst)]
+        if not names:
+            return None
+        key = "obj_" + ("_".join(sorted(kinds)) if kinds is not None else "any")
+        return self.rule(key, choice([Lit(n) for n in names]))
+
+    # values --------------------------------------------------------------------------------------
+    def value(self, decl: Keyword, name: str) -> Expr:
+        if decl.type == "choice":
+            return choice([Lit(c) for c in decl.choices])
+        if decl.type == "bool":
+            return Choice((Lit("true"), Lit("false")))
+        if decl.type == "string":
+            return self.term("STRING")
+        if name == "attempts":
+            return self.term("POSINT")
+        return self.term(_TYPE_TERMINAL[decl.type])
+
+    def keywords(self, decls: dict[str, Keyword], leading_comma: bool) -> Expr | None:
+        """``name=value`` entries in declared order, each optional (at least one unless a comma leads)."""
+        items = [seq(n, "=", self.value(d, n)) for n, d in decls.items()]
+        if not items:
+            return None
+        if leading_comma:
+            return seq(*[opt(seq(",", i)) for i in items])
+        return choice([seq(items[i], *[opt(seq(",", j)) for j in items[i + 1 :]]) for i in range(len(items))])
+
+    def options(self, decls: dict[str, Keyword], name: str) -> Ref:
+        body = self.keywords(decls, leading_comma=False)
+        assert body is not None
+        return self.rule(name, seq("[", body, "]"))
+
+    # calls ---------------------------------------------------------------------------------------
+    def call(self, skill: str, held: str | None = None) -> Expr | None:
+        """A call of ``skill``; with ``held``, the parameter its hand rule names is that instance."""
+        d = self.lib.skills[skill]
+        held_param = Hand.held(d.hand.before) or Hand.held(d.hand.after)
+        parts: list[Expr | str] = [skill, "("]
+        for i, p in enumerate(d.params):
+            if i:
+                parts.append(",")
+            if held is not None and p.name == held_param:
+                if self.scene is not None and not set(self.scene.objects[held].kinds) & set(p.kinds):
+                    return None
+                arg: Expr | None = choice([Lit(n) for n in self.names_of(held)])
+            else:
+                arg = self.objects(p.kinds)
+            if arg is None:
+                return None
+            parts.append(arg)
+        kws = self.keywords(d.keywords, leading_comma=bool(d.params))
+        if kws is not None:
+            parts.append(kws if d.params else opt(kws))
+        parts.append(")")
+        return seq(*parts)
+
+    def unit(self, call: Expr) -> Expr:
+        return seq(call, opt(self.options(STEP_OPTIONS, "step_options")))
+
+    # goal ----------------------------------------------------------------------------------------
+    def goal(self) -> Ref | None:
+        atoms: list[Expr] = []
+        anything = self.objects(None)
+        for pred, d in self.lib.predicates.items():
+            if d.arity and anything is None:
+                continue
+            args: list[Expr | str] = []
+            for i in range(d.arity):
+                args.extend([",", anything] if i else [anything])  # type: ignore[list-item]
+            atoms.append(seq(pred, "(", *args, ")"))
+        if not atoms:
+            return None
+        atom = self.rule("atom", choice(atoms))
+        paren = seq("(", Ref("cond"), ")")
+        self.rule("cond", seq(Ref("conj"), star(seq("or", Ref("conj")))))
+        self.rule("conj", seq(Ref("lit"), star(seq("and", Ref("lit")))))
+        self.rule("lit", seq(star(Lit("not")), Choice((atom, paren))))
+        return Ref("cond")
+
+    def headers(self) -> list[Expr]:
+        out: list[Expr] = []
+        if self.scene is not None and self.scene.scene not in RESERVED:
+            out.append(opt(seq("scene", self.scene.scene)))
+        if self.lib.library not in RESERVED:
+            out.append(opt(seq("skills", self.lib.library)))
+        cond = self.goal()
+        if cond is not None:
+            out.append(opt(seq("goal", cond)))
+        entries = self.keywords(BUDGET_ENTRIES, leading_comma=False)
+        assert entries is not None
+        out.append(opt(seq("budget", "(", entries, ")")))
+        return out
+
+
+def _role(d: SkillDef) -> str:
+    before, after = d.hand.before, d.hand.after
+    if Hand.held(after) is not None and before == "empty":
+        return "take"
+    if Hand.held(before) is not None:
+        return {"empty": "give", "unchanged": "keep"}.get(after, "other")
+    if Hand.held(after) is None and before in ("empty", "any"):
+        return "neutral"
+    return "other"
+
+
+def specialise(library: SkillLibrary, scene: Scene | None, *, hand: bool = True) -> GrammarModel:
+    """The grammar of programs over ``library`` and ``scene`` (module docstring says what it rules out).
+
+    Args:
+        library: the skill library.
+        scene: the scene; None enumerates skills, arities and keywords only (objects are any name).
+        hand: also build the chain from hand-neutral segments (needs a scene; ignored without one).
+    """
+    b = _Builder(library, scene)
+    hand = hand and scene is not None
+    group_opts = b.options(GROUP_OPTIONS, "group_options")
+    group = seq("{", Ref("chain"), "}", opt(group_opts))
+    if not hand:
+        calls = [c for s in library.skills if (c := b.call(s)) is not None]
+        b.rules["chain"] = seq(Ref("alt"), star(seq("->", Ref("alt"))))
+        b.rules["alt"] = seq(Ref("unit"), star(seq("|", Ref("unit"))))
+        units: list[Expr] = [b.unit(b.rule("call", choice(calls)))] if calls else []
+        b.rules["unit"] = choice([*units, group])
+    else:
+        assert scene is not None
+        roles = {s: _role(d) for s, d in library.skills.items()}
+        neutral = [c for s, r in roles.items() if r == "neutral" and (c := b.call(s)) is not None]
+        segments: list[Expr] = []
+        free: list[Expr] = [b.unit(b.rule("neutral_call", choice(neutral)))] if neutral else []
+        b.rules["free_unit"] = choice([*free, group])
+        segments.append(b.rule("free_alt", seq(Ref("free_unit"), star(seq("|", Ref("free_unit"))))))
+        for inst in b.instances(None):
+            takes = [c for s, r in roles.items() if r == "take" and (c := b.call(s, inst)) is not None]
+            gives = [c for s, r in roles.items() if r == "give" and (c := b.call(s, inst)) is not None]
+            if not takes or not gives:
+                continue
+            keeps = [c for s, r in roles.items() if r == "keep" and (c := b.call(s, inst)) is not None]
+            key = _rule_name(inst)
+            give = b.unit(choice(gives))
+            body: list[Expr | str] = [b.unit(choice(takes)), "->"]
+            if keeps:
+                body.append(star(seq(b.unit(choice(keeps)), "->")))
+            body.append(seq(give, star(seq("|", give))))
+            segments.append(b.rule(f"pair_{key}", seq(*body)))
+        b.rules["chain"] = seq(Ref("segment"), star(seq("->", Ref("segment"))))
+        b.rules["segment"] = choice(segments)
+    start = seq(*b.headers(), opt(Ref("chain")))
+    rules: dict[str, Expr] = {"start": start, **b.rules}
+    terminals = {n: Terminal(n, TERMINALS[n]) for n in TERMINALS if n in b.used}
+    terminals["WS"] = Terminal("WS", r"[ \t\f\r\n]+")
+    terminals["COMMENT"] = Terminal("COMMENT", r"#[^\n]*")
+    what = f"library `{library.library}`" + (f", scene `{scene.scene}`" if scene else "")
+    comment = [f"The LiLo task language specialised to {what}."]
+    if hand:
+        comment.append("Hand discipline encoded: every segment leaves the hand empty (pick -> place pairs).")
+    return GrammarModel("start", rules, terminals, ("WS", "COMMENT"), comment)
+
+
+
