@@ -149,8 +149,27 @@ def _corners(p: Placement, margin_m: float) -> np.ndarray:
     return np.asarray(local @ rot.T + np.array([p.x_m, p.y_m]))
 
 
+def _rect_circle(rect: Placement, circle: Placement, margin_m: float) -> bool:
+    hx, hy = model(rect.category).half_footprint_m
+    radius = max(model(circle.category).half_footprint_m) + margin_m
+    c, s = np.cos(rect.yaw_rad), np.sin(rect.yaw_rad)
+    dx, dy = circle.x_m - rect.x_m, circle.y_m - rect.y_m
+    local = np.array([c * dx + s * dy, -s * dx + c * dy])
+    nearest = np.clip(local, [-hx, -hy], [hx, hy])
+    return bool(np.linalg.norm(local - nearest) < radius)
+
+
 def overlaps(a: Placement, b: Placement, margin_m: float = _SPACING_M) -> bool:
-    """Whether the footprints (oriented rectangles, grown by ``margin_m``) of two placements intersect."""
+    """Whether the footprints of two placements, ``margin_m`` apart at least, intersect.
+
+    Round models (cans, bowls, plates, mugs, the moka pot) are circles, the others oriented rectangles.
+    """
+    round_a, round_b = model(a.category).round_footprint, model(b.category).round_footprint
+    if round_a and round_b:
+        reach = max(model(a.category).half_footprint_m) + max(model(b.category).half_footprint_m) + margin_m
+        return bool(np.hypot(a.x_m - b.x_m, a.y_m - b.y_m) < reach)
+    if round_a or round_b:
+        return _rect_circle(b, a, margin_m) if round_a else _rect_circle(a, b, margin_m)
     ca, cb = _corners(a, margin_m), _corners(b, margin_m)
     for poly in (ca, cb):
         for i in range(4):
@@ -187,8 +206,12 @@ def sample_placements(scene: Scene, layout: Layout, seed: int) -> list[Placement
                 placed.append(p)
                 break
         else:
-            others = ", ".join(q.name for q in placed if overlaps(_sample(rng, layout, region, name, category), q))
-            raise ValueError(f"scene `{scene.scene}`: no free spot for `{name}` in region `{region}` ({others})")
+            others = ", ".join(
+                q.name for q in placed if overlaps(_sample(rng, layout, region, name, category), q)
+            )
+            raise ValueError(
+                f"scene `{scene.scene}`: no free spot for `{name}` in region `{region}` ({others})"
+            )
     d = layout.distractors
     count = int(rng.integers(d.count[0], d.count[1] + 1)) if d.count[1] > 0 else 0
     for i in range(count):

@@ -65,6 +65,10 @@ class ObjectModel:
         on_tolerance_m: xy distance within which another object counts as ``on`` this one.
         joint: The fixture's joint, if any.
         joint_name: What the joint's link is called in scenes (``bottom_drawer``, ``knob``).
+        spinning_friction: Torsional friction (m).
+        rolling_friction: Rolling friction (m).
+        com_m: Centre of mass in the object frame.
+        round_footprint: Whether layouts treat the footprint as a circle of radius ``max(half_footprint_m)``.
     """
 
     category: str
@@ -80,6 +84,7 @@ class ObjectModel:
     spinning_friction: float = 0.002
     rolling_friction: float = 0.0002
     com_m: Vec3 = field(default=(0.0, 0.0, 0.0))
+    round_footprint: bool = False
 
     @property
     def graspable_width_m(self) -> float:
@@ -121,7 +126,16 @@ def _can(category: str, radius: float, height: float, body: Rgba, band: Rgba, ma
         _cyl(radius, height * 0.35, height * 0.45, band),
         _cyl(radius, height * 0.20, height * 0.80, body),
     )
-    return ObjectModel(category, parts, mass, 0.9, (radius, radius), height, com_m=(0.0, 0.0, height / 2.0))
+    return ObjectModel(
+        category,
+        parts,
+        mass,
+        0.9,
+        (radius, radius),
+        height,
+        com_m=(0.0, 0.0, height / 2.0),
+        round_footprint=True,
+    )
 
 
 def _carton(category: str, half: Vec3, body: Rgba, band: Rgba, mass: float, cap: Rgba | None) -> ObjectModel:
@@ -161,6 +175,7 @@ def _mug(category: str, lower: Rgba, upper: Rgba) -> ObjectModel:
         h,
         inner_box_m=((-r_out + t, -r_out + t, 0.008), (r_out - t, r_out - t, h)),
         com_m=(0.004, 0.0, 0.040),
+        round_footprint=True,
     )
 
 
@@ -179,13 +194,24 @@ def _bowl() -> ObjectModel:
         0.052,
         inner_box_m=((-0.05, -0.05, 0.006), (0.05, 0.05, 0.052)),
         com_m=(0.0, 0.0, 0.02),
+        round_footprint=True,
     )
 
 
 def _plate() -> ObjectModel:
-    parts = [_cyl(0.075, 0.008, 0.0, WHITE)]
-    parts += _ring(0.075, 0.100, 0.004, 0.018, 0.004, WHITE, n=14)
-    return ObjectModel("plate", tuple(parts), 0.40, 0.9, (0.10, 0.10), 0.018, on_tolerance_m=0.05, com_m=(0, 0, 0.006))
+    parts = [_cyl(0.068, 0.008, 0.0, WHITE)]
+    parts += _ring(0.068, 0.090, 0.004, 0.018, 0.004, WHITE, n=14)
+    return ObjectModel(
+        "plate",
+        tuple(parts),
+        0.40,
+        0.9,
+        (0.092, 0.092),
+        0.018,
+        on_tolerance_m=0.05,
+        com_m=(0.0, 0.0, 0.006),
+        round_footprint=True,
+    )
 
 
 def _basket() -> ObjectModel:
@@ -224,7 +250,9 @@ def _moka_pot() -> ObjectModel:
         _box((0.006, 0.006, 0.024), (0.066, 0.0, 0.090), dark),
         _box((0.008, 0.004, 0.008), (-0.034, 0.0, 0.119), steel),
     )
-    return ObjectModel("moka_pot", parts, 0.45, 1.0, (0.036, 0.036), 0.139, com_m=(0.0, 0.0, 0.055))
+    return ObjectModel(
+        "moka_pot", parts, 0.45, 1.0, (0.036, 0.036), 0.139, com_m=(0.0, 0.0, 0.055), round_footprint=True
+    )
 
 
 def _stove() -> ObjectModel:
@@ -312,12 +340,33 @@ MODELS: dict[str, ObjectModel] = {
     for m in (
         _can("alphabet_soup", 0.033, 0.100, (0.80, 0.10, 0.10, 1.0), WHITE, 0.35),
         _can("tomato_sauce", 0.036, 0.085, (0.55, 0.07, 0.05, 1.0), (0.20, 0.55, 0.15, 1.0), 0.32),
-        _carton("cream_cheese", (0.045, 0.028, 0.018), (0.70, 0.75, 0.82, 1.0), (0.10, 0.25, 0.60, 1.0), 0.23, None),
+        _carton(
+            "cream_cheese",
+            (0.045, 0.028, 0.018),
+            (0.70, 0.75, 0.82, 1.0),
+            (0.10, 0.25, 0.60, 1.0),
+            0.23,
+            None,
+        ),
         _carton("butter", (0.055, 0.026, 0.018), (0.98, 0.85, 0.30, 1.0), WHITE, 0.25, None),
-        _carton("chocolate_pudding", (0.040, 0.030, 0.030), (0.40, 0.22, 0.10, 1.0), (0.85, 0.70, 0.45, 1.0), 0.15, None),
+        _carton(
+            "chocolate_pudding",
+            (0.040, 0.030, 0.030),
+            (0.40, 0.22, 0.10, 1.0),
+            (0.85, 0.70, 0.45, 1.0),
+            0.15,
+            None,
+        ),
         _carton("ketchup", (0.032, 0.020, 0.068), RED, WHITE, 0.40, WHITE),
         _carton("milk", (0.032, 0.032, 0.075), WHITE, (0.15, 0.35, 0.80, 1.0), 0.45, (0.15, 0.35, 0.80, 1.0)),
-        _carton("orange_juice", (0.032, 0.032, 0.075), (0.98, 0.55, 0.05, 1.0), WHITE, 0.45, (0.10, 0.55, 0.10, 1.0)),
+        _carton(
+            "orange_juice",
+            (0.032, 0.032, 0.075),
+            (0.98, 0.55, 0.05, 1.0),
+            WHITE,
+            0.45,
+            (0.10, 0.55, 0.10, 1.0),
+        ),
         _bowl(),
         _plate(),
         _basket(),
@@ -337,4 +386,6 @@ def model(category: str) -> ObjectModel:
     try:
         return MODELS[category]
     except KeyError:
-        raise KeyError(f"no object model for category `{category}` (known: {', '.join(sorted(MODELS))})") from None
+        raise KeyError(
+            f"no object model for category `{category}` (known: {', '.join(sorted(MODELS))})"
+        ) from None

@@ -25,7 +25,14 @@ from . import bodies, predicates
 from .camera import CameraConfig, RenderedView, camera_pose, render
 from .layout import Layout, parse_layout, sample_placements
 from .models import ObjectModel, model
-from .transforms import Array, matrix_to_pose, pose_to_matrix, rotation_angle_rad, rotvec_to_matrix, yaw_matrix
+from .transforms import (
+    Array,
+    matrix_to_pose,
+    pose_to_matrix,
+    rotation_angle_rad,
+    rotvec_to_matrix,
+    yaw_matrix,
+)
 
 PHYSICS_HZ = 240
 CONTROL_HZ = 20
@@ -90,7 +97,9 @@ class SimWorld:
         self.client_id: int = p.connect(p.GUI if use_gui else p.DIRECT)
         cid = self.client_id
         p.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
-        p.setPhysicsEngineParameter(fixedTimeStep=1.0 / PHYSICS_HZ, numSolverIterations=60, physicsClientId=cid)
+        p.setPhysicsEngineParameter(
+            fixedTimeStep=1.0 / PHYSICS_HZ, numSolverIterations=60, physicsClientId=cid
+        )
         self.simulated_time_s: float = 0.0
         self._shapes = bodies.ShapeCache(cid)
         table, floor = bodies.build_table(cid)
@@ -178,7 +187,9 @@ class SimWorld:
     def __enter__(self) -> SimWorld:
         return self
 
-    def __exit__(self, exc: type[BaseException] | None, val: BaseException | None, tb: TracebackType | None) -> None:
+    def __exit__(
+        self, exc: type[BaseException] | None, val: BaseException | None, tb: TracebackType | None
+    ) -> None:
         self.close()
 
     # -- state (oracle perception) ---------------------------------------------------------------------
@@ -198,7 +209,9 @@ class SimWorld:
         """``T_world_obj`` (4, 4): bottom centre, z up; a drawer's frame is its inner box's bottom centre."""
         e = self.entity(name)
         if e.link >= 0:
-            state = p.getLinkState(e.body_id, e.link, computeForwardKinematics=True, physicsClientId=self.client_id)
+            state = p.getLinkState(
+                e.body_id, e.link, computeForwardKinematics=True, physicsClientId=self.client_id
+            )
             return pose_to_matrix(state[4], state[5])
         pos, orn = p.getBasePositionAndOrientation(e.body_id, physicsClientId=self.client_id)
         return pose_to_matrix(pos, orn) @ np.linalg.inv(e.T_obj_com)
@@ -283,7 +296,9 @@ class SimWorld:
                 kw["linkIndexB"] = eb.link
         else:
             body_b = b
-        pts = p.getClosestPoints(ea.body_id, body_b, predicates.CONTACT_M, physicsClientId=self.client_id, **kw)
+        pts = p.getClosestPoints(
+            ea.body_id, body_b, predicates.CONTACT_M, physicsClientId=self.client_id, **kw
+        )
         return len(pts) > 0
 
     def _touches_finger(self, e: Entity, finger: int) -> bool:
@@ -299,7 +314,9 @@ class SimWorld:
             if not e.graspable:
                 continue
             if all(self._touches_finger(e, f) for f in self.finger_joint_indices):
-                others = [b for n, b in self.body_ids.items() if n != name] + list(self.fixed_body_ids.values())
+                others = [b for n, b in self.body_ids.items() if n != name] + list(
+                    self.fixed_body_ids.values()
+                )
                 if not any(self.touching(name, b) for b in set(others) - {e.body_id}):
                     return name
         return None
@@ -311,7 +328,9 @@ class SimWorld:
             v = p.getJointState(e.body_id, e.link, physicsClientId=self.client_id)[1]
             return abs(v) < predicates.REST_LIN_M_S
         lin, ang = p.getBaseVelocity(e.body_id, physicsClientId=self.client_id)
-        return bool(np.linalg.norm(lin) < predicates.REST_LIN_M_S and np.linalg.norm(ang) < predicates.REST_ANG_RAD_S)
+        return bool(
+            np.linalg.norm(lin) < predicates.REST_LIN_M_S and np.linalg.norm(ang) < predicates.REST_ANG_RAD_S
+        )
 
     def mark(self, name: str) -> None:
         """Record ``name``'s current height as the reference of ``lifted``/``rise_m`` (done at reset)."""
@@ -409,8 +428,14 @@ class SimWorld:
             self.robot_id, self.ee_link_index, pos, orn, maxNumIterations=100, residualThreshold=1e-5,
             physicsClientId=self.client_id,
         )  # fmt: skip
-        lo = [p.getJointInfo(self.robot_id, j, physicsClientId=self.client_id)[8] for j in self.arm_joint_indices]
-        hi = [p.getJointInfo(self.robot_id, j, physicsClientId=self.client_id)[9] for j in self.arm_joint_indices]
+        lo = [
+            p.getJointInfo(self.robot_id, j, physicsClientId=self.client_id)[8]
+            for j in self.arm_joint_indices
+        ]
+        hi = [
+            p.getJointInfo(self.robot_id, j, physicsClientId=self.client_id)[9]
+            for j in self.arm_joint_indices
+        ]
         return np.clip(np.asarray(q[:7], dtype=np.float64), lo, hi)
 
     def apply_action(self, action: Sequence[float] | Array) -> None:
@@ -429,7 +454,10 @@ class SimWorld:
         drot = drot * min(1.0, MAX_DROT_RAD / max(np.linalg.norm(drot), 1e-12))
         T_now = self.ee_pose()
         base = self._ee_target
-        if np.linalg.norm(base[:3, 3] - T_now[:3, 3]) > _RESYNC_M or rotation_angle_rad(base[:3, :3], T_now[:3, :3]) > 0.3:
+        if (
+            np.linalg.norm(base[:3, 3] - T_now[:3, 3]) > _RESYNC_M
+            or rotation_angle_rad(base[:3, :3], T_now[:3, :3]) > 0.3
+        ):
             base = T_now  # blocked by contact: do not wind up the target
         target = np.eye(4)
         target[:3, :3] = rotvec_to_matrix(drot) @ base[:3, :3]
@@ -442,7 +470,9 @@ class SimWorld:
             self._gripper_closed = closed
             self._command_gripper()
         for k in range(1, SUBSTEPS + 1):
-            self._command_arm(q_start + (q_goal - q_start) * k / SUBSTEPS, (q_goal - q_start) * CONTROL_HZ)
+            # Feed the step's joint velocity forward, except at its end, so a lone action does not overshoot.
+            qd = (q_goal - q_start) * CONTROL_HZ if k < SUBSTEPS else None
+            self._command_arm(q_start + (q_goal - q_start) * k / SUBSTEPS, qd)
             self.step()
 
     def release(self) -> None:
@@ -476,7 +506,9 @@ class SimWorld:
                 lookup[(e.body_id, -1)] = k + 1
         seg_names: dict[int, str | None] = {0: None} | {k + 1: n for k, n in enumerate(names)}
         T_world_cam = camera_pose(camera, self.hand_pose())
-        return render(self.client_id, self.camera_config, camera, T_world_cam, lookup, seg_names, self.robot_id)
+        return render(
+            self.client_id, self.camera_config, camera, T_world_cam, lookup, seg_names, self.robot_id
+        )
 
     # -- predicates --------------------------------------------------------------------------------------
     def evaluate(self, predicate: str, args: Sequence[str]) -> bool:
@@ -527,4 +559,3 @@ class SimWorld:
         a_lo, a_hi = self.object_aabb(a.name)
         side = 1.0 if predicate == "right_of" else -1.0
         return predicates.side_of(T_a[:2, 3], lo, hi, side, float(a_hi[1] - a_lo[1]) / 2.0)
-

@@ -9,9 +9,9 @@ objects:
 initial: []
 layout:
   regions:
-    basket_init: {centre_m: [0.00, 0.26], half_m: [0.01, 0.01]}
+    basket_init: {centre_m: [0.00, 0.29], half_m: [0.01, 0.01]}
     alphabet_soup_init: {centre_m: [0.05, -0.10]}
-    cream_cheese_init: {centre_m: [-0.15, 0.06], yaw_deg: [-5, 5]}
+    cream_cheese_init: {centre_m: [-0.15, 0.04], half_m: [0.02, 0.02], yaw_deg: [-5, 5]}
     tomato_sauce_init: {centre_m: [0.10, -0.20]}
     ketchup_init: {centre_m: [-0.20, -0.15], yaw_deg: [-5, 5]}
     distractor_front: {centre_m: [-0.17, -0.35], half_m: [0.03, 0.03]}

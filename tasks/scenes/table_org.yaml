@@ -18,13 +18,13 @@ layout:
     cabinet_init: {centre_m: [0.08, 0.42], half_m: [0.005, 0.005], yaw_deg: [180, 180]}
     basket_init: {centre_m: [-0.13, -0.33], half_m: [0.01, 0.01]}
     plate_init: {centre_m: [0.11, 0.14], half_m: [0.01, 0.01]}
-    bowl_1_init: {centre_m: [-0.17, 0.14], half_m: [0.01, 0.01]}
+    bowl_1_init: {centre_m: [-0.18, 0.16], half_m: [0.01, 0.01]}
     bowl_2_init: {centre_m: [0.21, -0.07], half_m: [0.01, 0.01]}
     tomato_sauce_1_init: {centre_m: [0.13, -0.28], half_m: [0.01, 0.01]}
-    tomato_sauce_2_init: {centre_m: [-0.02, -0.14], half_m: [0.01, 0.01]}
+    tomato_sauce_2_init: {centre_m: [-0.02, -0.15], half_m: [0.01, 0.01]}
     alphabet_soup_1_init: {centre_m: [-0.13, -0.12], half_m: [0.01, 0.01]}
     alphabet_soup_2_init: {centre_m: [-0.25, -0.10], half_m: [0.01, 0.01]}
-    cream_cheese_1_init: {centre_m: [-0.06, 0.04], half_m: [0.01, 0.01], yaw_deg: [-5, 5]}
+    cream_cheese_1_init: {centre_m: [-0.05, 0.02], half_m: [0.01, 0.01], yaw_deg: [-5, 5]}
     cream_cheese_2_init: {centre_m: [-0.25, 0.00], half_m: [0.01, 0.01], yaw_deg: [85, 95]}
   fixtures:
     cabinet_1: {category: cabinet, region: cabinet_init, drawer: bottom_drawer}

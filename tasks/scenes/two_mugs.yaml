@@ -11,7 +11,7 @@ layout:
   regions:
     plate_left: {centre_m: [0.00, -0.30]}
     plate_right: {centre_m: [0.00, 0.30]}
-    white_mug_init: {centre_m: [-0.10, -0.15], yaw_deg: [-30, 30]}
+    white_mug_init: {centre_m: [-0.12, -0.14], half_m: [0.015, 0.015], yaw_deg: [-30, 30]}
     yellow_white_mug_init: {centre_m: [-0.05, 0.10], yaw_deg: [-30, 30]}
     red_mug_init: {centre_m: [-0.20, 0.00], yaw_deg: [-30, 30]}
     distractor_back: {centre_m: [0.16, -0.05], half_m: [0.03, 0.05]}

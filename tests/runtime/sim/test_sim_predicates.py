@@ -1,0 +1,164 @@
+"""Predicates on constructed states: objects teleported into and next to each other, joints set."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+from sim_scripted import CLOSE, pick, servo
+
+from runtime.sim import SimWorld
+from runtime.sim.predicates import SIDE_BAND_M
+from runtime.sim.transforms import translation, yaw_matrix
+
+pytestmark = pytest.mark.sim
+Worlds = Callable[[str], SimWorld]
+
+
+def put(world: SimWorld, name: str, x_m: float, y_m: float, z_m: float, settle: bool = True) -> None:
+    world.set_object_pose(name, yaw_matrix(x_m, y_m, z_m, 0.0))
+    if settle:
+        assert world.settle(3.0)
+
+
+def test_in_basket(worlds: Worlds) -> None:
+    world = worlds("soup_cheese")
+    world.reset(0)
+    assert not world.evaluate("in", ["cream_cheese_1", "basket_1"])
+    B = world.object_pose("basket_1")
+    put(world, "cream_cheese_1", B[0, 3] + 0.06, B[1, 3] - 0.03, 0.03)
+    assert world.evaluate("in", ["cream_cheese_1", "basket_1"])
+    assert world.evaluate("settled", ["cream_cheese_1"])
+    assert not world.evaluate("in", ["alphabet_soup_1", "basket_1"])
+    put(world, "cream_cheese_1", B[0, 3] + 0.20, B[1, 3], 0.01)
+    assert not world.evaluate("in", ["cream_cheese_1", "basket_1"])
+
+
+def test_basket_holds_six_items(worlds: Worlds) -> None:
+    world = worlds("table_org")
+    world.reset(0)
+    B = world.object_pose("basket_1")
+    items = ["tomato_sauce_1", "tomato_sauce_2", "alphabet_soup_1", "alphabet_soup_2", "cream_cheese_1", "cream_cheese_2"]
+    spots = [(-0.09, -0.05), (-0.09, 0.05), (0.0, -0.05), (0.0, 0.05), (0.09, -0.05), (0.09, 0.05)]
+    for name, (dx, dy) in zip(items, spots, strict=True):
+        p = B @ np.array([dx, dy, 0.012, 1.0])
+        put(world, name, p[0], p[1], p[2], settle=False)
+    assert world.settle(3.0)
+    assert all(world.evaluate("in", [n, "basket_1"]) for n in items)
+
+
+def test_in_open_drawer_and_open_closed(worlds: Worlds) -> None:
+    world = worlds("table_org")
+    world.reset(0)
+    assert world.evaluate("open", ["bottom_drawer"]) and not world.evaluate("closed", ["bottom_drawer"])
+    D = world.object_pose("bottom_drawer")
+    # The exposed part of the open drawer is the half nearer the robot (world -x of its frame here).
+    spot = D @ np.array([-0.04, 0.0, 0.005, 1.0]) if D[0, 0] > 0 else D @ np.array([0.04, 0.0, 0.005, 1.0])
+    put(world, "black_bowl_1", spot[0], spot[1], spot[2])
+    assert world.evaluate("in", ["black_bowl_1", "bottom_drawer"])
+    assert not world.evaluate("in", ["black_bowl_2", "bottom_drawer"])
+    world.set_joint_state("bottom_drawer", 0.03)
+    assert not world.evaluate("open", ["bottom_drawer"]) and not world.evaluate("closed", ["bottom_drawer"])
+    world.set_joint_state("bottom_drawer", 0.0)
+    assert world.evaluate("closed", ["bottom_drawer"]) and not world.evaluate("open", ["bottom_drawer"])
+
+
+def test_on_plate_needs_xy_and_contact(worlds: Worlds) -> None:
+    world = worlds("two_mugs")
+    world.reset(0)
+    P = world.object_pose("plate_1")
+    put(world, "white_mug_1", P[0, 3] + 0.01, P[1, 3] + 0.01, 0.01)
+    assert world.evaluate("on", ["white_mug_1", "plate_1"])
+    assert not world.evaluate("on", ["white_mug_1", "plate_2"])
+    assert not world.evaluate("on", ["plate_1", "white_mug_1"]), "z order"
+    put(world, "white_mug_1", P[0, 3] + 0.01, P[1, 3] + 0.01, 0.06, settle=False)
+    assert not world.evaluate("on", ["white_mug_1", "plate_1"]), "in the air: no contact"
+    put(world, "white_mug_1", P[0, 3] + 0.07, P[1, 3], 0.02)
+    assert not world.evaluate("on", ["white_mug_1", "plate_1"]), "beyond the plate's 5 cm"
+
+
+def test_stacked_bowls(worlds: Worlds) -> None:
+    world = worlds("kitchen_org")
+    world.reset(0)
+    B2 = world.object_pose("black_bowl_2")
+    put(world, "black_bowl_3", B2[0, 3] + 0.01, B2[1, 3], 0.06)
+    assert world.evaluate("on", ["black_bowl_3", "black_bowl_2"])
+    assert not world.evaluate("on", ["black_bowl_2", "black_bowl_3"])
+    rise = world.object_pose("black_bowl_3")[2, 3] - B2[2, 3]
+    assert 0.003 < rise < 0.04, f"a stacked bowl nests ({rise * 1000:.0f} mm up)"
+
+
+def test_right_and_left_of_the_plate(worlds: Worlds) -> None:
+    world = worlds("mug_pudding")
+    world.reset(0)
+    P = world.object_pose("plate_1")
+    assert not world.evaluate("right_of", ["chocolate_pudding_1", "plate_1"])
+    put(world, "chocolate_pudding_1", P[0, 3], P[1, 3] + 0.16, 0.0)
+    assert world.evaluate("right_of", ["chocolate_pudding_1", "plate_1"])
+    assert not world.evaluate("left_of", ["chocolate_pudding_1", "plate_1"])
+    put(world, "chocolate_pudding_1", P[0, 3] + 0.02, P[1, 3] - 0.16, 0.0)
+    assert world.evaluate("left_of", ["chocolate_pudding_1", "plate_1"])
+    put(world, "chocolate_pudding_1", P[0, 3], P[1, 3] + 0.13 + SIDE_BAND_M, 0.0)
+    assert not world.evaluate("right_of", ["chocolate_pudding_1", "plate_1"]), "too far"
+    put(world, "chocolate_pudding_1", P[0, 3] - 0.2, P[1, 3] + 0.16, 0.0)
+    assert not world.evaluate("right_of", ["chocolate_pudding_1", "plate_1"]), "not beside it"
+
+
+def test_lifted_is_relative_to_the_mark(worlds: Worlds) -> None:
+    world = worlds("stove_moka")
+    world.reset(0)
+    T = world.object_pose("moka_pot_1")
+    world.set_object_pose("moka_pot_1", translation([0.0, 0.0, 0.02]) @ T)
+    assert not world.evaluate("lifted", ["moka_pot_1"])
+    world.set_object_pose("moka_pot_1", translation([0.0, 0.0, 0.04]) @ T)
+    assert world.evaluate("lifted", ["moka_pot_1"])
+    world.mark("moka_pot_1")
+    assert not world.evaluate("lifted", ["moka_pot_1"]) and world.rise_m("moka_pot_1") == pytest.approx(0.0)
+
+
+def test_knob_states(worlds: Worlds) -> None:
+    world = worlds("stove_moka")
+    world.reset(0)
+    assert world.evaluate("turned_off", ["stove_1"]) and not world.evaluate("turned_on", ["stove_1"])
+    world.set_joint_state("stove_1", 0.6)
+    assert world.evaluate("turned_on", ["stove_1"]) and not world.evaluate("turned_off", ["stove_1"])
+    world.step(240)
+    assert world.evaluate("turned_on", ["stove_1"]), "the knob stays where it was turned"
+
+
+def test_moka_pot_on_stove(worlds: Worlds) -> None:
+    world = worlds("stove_moka")
+    world.reset(0)
+    S = world.object_pose("stove_1")
+    assert not world.evaluate("on", ["moka_pot_1", "stove_1"])
+    put(world, "moka_pot_1", S[0, 3] + 0.02, S[1, 3] - 0.02, 0.035)
+    assert world.evaluate("on", ["moka_pot_1", "stove_1"]) and world.evaluate("settled", ["moka_pot_1"])
+
+
+def test_holding_settled_and_release(worlds: Worlds) -> None:
+    world = worlds("soup_cheese")
+    world.reset(1)
+    assert pick(world, "alphabet_soup_1", lift_m=0.05)
+    assert world.evaluate("holding", ["alphabet_soup_1"]) and not world.evaluate("holding", ["ketchup_1"])
+    assert not world.evaluate("settled", ["alphabet_soup_1"]), "in the hand"
+    T = world.ee_pose()
+    servo(world, T[:3, 3] - np.array([0.0, 0.0, 0.035]), T[:3, :3], CLOSE)
+    world.release()
+    assert world.holding() is None and world.ee_pose()[2, 3] > 0.15
+    assert world.settle(3.0)
+    assert world.evaluate("settled", ["alphabet_soup_1"]) and not world.evaluate("lifted", ["alphabet_soup_1"])
+
+
+def test_bad_predicates_are_errors(worlds: Worlds) -> None:
+    world = worlds("stove_moka")
+    with pytest.raises(ValueError, match="unknown predicate"):
+        world.evaluate("near", ["moka_pot_1"])
+    with pytest.raises(ValueError, match="takes 2"):
+        world.evaluate("on", ["moka_pot_1"])
+    with pytest.raises(KeyError, match="no object"):
+        world.evaluate("lifted", ["teapot_1"])
+    with pytest.raises(ValueError, match="needs a drawer"):
+        world.evaluate("open", ["stove_1"])
+    with pytest.raises(ValueError, match="needs a container"):
+        world.evaluate("in", ["moka_pot_1", "stove_1"])

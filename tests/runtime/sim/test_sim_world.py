@@ -1,0 +1,184 @@
+"""The world itself: scenes load and rest, the robot tracks trajectories and actions, cameras render,
+a scripted top-down grasp lifts every graspable category, the knob turns and the drawer closes."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+from conftest import SCENES
+from scipy.spatial.transform import Rotation
+from sim_scripted import CLOSE, OPEN, face_down, pick, servo, yaw_of
+
+from runtime.sim import CameraConfig, SimWorld
+from runtime.sim.bodies import HOME_Q_RAD
+from runtime.sim.world import MAX_DPOS_M
+
+pytestmark = pytest.mark.sim
+Worlds = Callable[[str], SimWorld]
+
+
+def test_the_nine_scenes_exist() -> None:
+    assert SCENES == sorted(
+        ["stove_moka", "soup_cheese", "soup_tomato", "cheese_butter", "two_mugs", "mug_pudding", "kitchen_org",
+         "cooking_prep", "table_org"]
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("scene", SCENES)
+def test_scene_loads_and_comes_to_rest(worlds: Worlds, scene: str) -> None:
+    world = worlds(scene)
+    world.reset(7)
+    for name in world.scene.objects:
+        assert name in world.object_names()
+    before = {n: world.object_pose(n)[:3, 3].copy() for n in world.object_names()}
+    t0 = world.simulated_time_s
+    world.step(2 * 240)
+    assert world.simulated_time_s - t0 == pytest.approx(2.0)
+    for name, p0 in before.items():
+        drift = np.linalg.norm(world.object_pose(name)[:3, 3] - p0)
+        assert drift < 0.005, f"{scene}: {name} drifted {drift * 1000:.1f} mm"
+    for name in world.object_names():
+        if world.category(name) not in ("drawer",):
+            assert abs(world.object_pose(name)[2, 3]) < 0.005, f"{name} does not stand on the table"
+
+
+def test_home_pose_is_face_down(worlds: Worlds) -> None:
+    world = worlds("stove_moka")
+    world.reset(0)
+    T = world.ee_pose()
+    assert T[:3, 2] @ np.array([0.0, 0.0, -1.0]) > 0.999
+    np.testing.assert_allclose(world.joint_positions(), HOME_Q_RAD, atol=0.01)
+    assert world.gripper_width_m() == pytest.approx(0.08, abs=0.002)
+    assert world.holding() is None
+
+
+def test_joint_trajectory_is_tracked(worlds: Worlds) -> None:
+    world = worlds("stove_moka")
+    world.reset(0)
+    q0 = world.joint_positions()
+    q1 = q0 + np.array([0.4, 0.2, -0.3, 0.3, 0.2, -0.2, 0.5])
+    t_s = np.linspace(0.0, 1.5, 31)
+    s = 0.5 - 0.5 * np.cos(np.pi * t_s / t_s[-1])
+    world.execute_joint_trajectory(t_s, q0 + s[:, None] * (q1 - q0))
+    assert np.max(np.abs(world.joint_positions() - q1)) < 0.01
+    with pytest.raises(ValueError, match="q_rad"):
+        world.execute_joint_trajectory(t_s, np.zeros((5, 7)))
+
+
+def test_actions_move_the_end_effector_and_are_clipped(worlds: Worlds) -> None:
+    world = worlds("stove_moka")
+    world.reset(0)
+    p0 = world.ee_pose()[:3, 3]
+    world.apply_action([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0])
+    world.step(24)
+    moved = world.ee_pose()[:3, 3] - p0
+    assert 0.8 * MAX_DPOS_M < moved[0] < 1.1 * MAX_DPOS_M
+    assert np.linalg.norm(moved[1:]) < 0.005
+    R0 = world.ee_pose()[:3, :3]
+    for _ in range(3):
+        world.apply_action([0.0, 0.0, 0.0, 0.0, 0.0, 0.2, -1.0])
+    world.step(24)
+    turned = Rotation.from_matrix(world.ee_pose()[:3, :3] @ R0.T).as_rotvec()
+    assert turned[2] == pytest.approx(0.6, abs=0.05)
+    world.apply_action([0.0] * 6 + [1.0])
+    world.step(60)
+    assert world.gripper_closed and world.gripper_width_m() < 0.005
+    with pytest.raises(ValueError, match="7 finite"):
+        world.apply_action([0.0] * 6)
+
+
+GRASP_CASES = [
+    ("soup_tomato", "alphabet_soup_1"),
+    ("soup_tomato", "cream_cheese_1"),
+    ("soup_tomato", "tomato_sauce_1"),
+    ("soup_tomato", "butter_1"),
+    ("soup_tomato", "ketchup_1"),
+    ("soup_tomato", "milk_1"),
+    ("soup_tomato", "orange_juice_1"),
+    ("mug_pudding", "chocolate_pudding_1"),
+    ("kitchen_org", "black_bowl_1"),
+    ("stove_moka", "moka_pot_1"),
+    ("mug_pudding", "white_mug_1"),
+    ("two_mugs", "yellow_white_mug_1"),
+    ("mug_pudding", "red_mug_1"),
+]
+
+
+def test_grasp_cases_cover_every_graspable_category(worlds: Worlds) -> None:
+    categories = {worlds(s).category(n) for s, n in GRASP_CASES}
+    graspable = {
+        o.category for s in SCENES for o in worlds(s).scene.objects.values() if "graspable" in o.kinds
+    }
+    assert graspable <= categories
+
+
+@pytest.mark.parametrize(("scene", "name"), GRASP_CASES)
+def test_scripted_top_down_grasp_lifts(worlds: Worlds, scene: str, name: str) -> None:
+    world = worlds(scene)
+    world.reset(2)
+    assert not world.evaluate("lifted", [name])
+    assert pick(world, name)
+    assert world.rise_m(name) >= 0.03
+    assert world.holding() == name
+    assert world.evaluate("lifted", [name]) and world.evaluate("holding", [name])
+    tilt_deg = np.degrees(np.arccos(np.clip(world.object_pose(name)[2, 2], -1.0, 1.0)))
+    assert tilt_deg < 20.0
+
+
+def test_knob_turns_on_with_a_twist(worlds: Worlds) -> None:
+    world = worlds("cooking_prep")
+    world.reset(0)
+    assert world.evaluate("turned_off", ["stove_1"])
+    K = world.switch_pose("stove_1")
+    R = face_down(yaw_of(K))
+    grasp = K[:3, 3] + np.array([0.0, 0.0, 0.025])
+    assert servo(world, grasp + np.array([0.0, 0.0, 0.1]), R, OPEN) and servo(world, grasp, R, OPEN)
+    world.set_gripper(True)
+    for k in range(1, 9):
+        servo(world, grasp, Rotation.from_rotvec([0.0, 0.0, 0.15 * k]).as_matrix() @ R, CLOSE, max_steps=10)
+    world.release()
+    assert world.evaluate("turned_on", ["stove_1"]) and world.evaluate("turned_off", ["stove_2"])
+    assert world.ee_pose()[2, 3] > grasp[2] + 0.08
+
+
+def test_drawer_closes_when_pushed(worlds: Worlds) -> None:
+    world = worlds("kitchen_org")
+    world.reset(0)
+    assert world.evaluate("open", ["bottom_drawer"])
+    D = world.object_pose("bottom_drawer")
+    lo, _ = world.object_aabb("bottom_drawer")
+    R = face_down(np.pi / 2.0)
+    world.set_gripper(True)
+    start = np.array([lo[0] - 0.03, D[1, 3], 0.05])
+    assert servo(world, start + np.array([0.0, 0.0, 0.1]), R, CLOSE)
+    servo(world, start, R, CLOSE)
+    for x in np.linspace(start[0], start[0] + 0.24, 12):
+        servo(world, np.array([x, D[1, 3], 0.05]), R, CLOSE, max_steps=6)
+    assert world.evaluate("closed", ["bottom_drawer"]) and not world.evaluate("open", ["bottom_drawer"])
+
+
+def test_render_both_cameras(worlds: Worlds) -> None:
+    world = worlds("two_mugs")
+    world.reset(0)
+    view = world.render("agentview")
+    assert view.rgb.shape == (128, 128, 3) and view.rgb.dtype == np.uint8
+    assert view.seg.shape == (128, 128) and view.seg.dtype == np.int32
+    visible = {view.seg_names[int(i)] for i in np.unique(view.seg)}
+    assert {"white_mug_1", "plate_1", "plate_2", None} <= visible
+    assert view.K[0, 0] > 0 and view.depth_m.min() > 0.0
+    wrist = world.render("wrist")
+    assert wrist.robot_mask.any(), "the fingers are in the wrist camera's view"
+    np.testing.assert_allclose(wrist.T_world_cam[:3, 3], world.hand_pose()[:3, 3], atol=0.1)
+    with pytest.raises(ValueError, match="unknown camera"):
+        world.render("top")
+
+
+def test_camera_size_is_configurable() -> None:
+    from conftest import SCENES_DIR
+
+    with SimWorld.from_manifest(SCENES_DIR / "stove_moka.yaml", camera=CameraConfig(64, 48)) as world:
+        view = world.render("wrist")
+        assert view.rgb.shape == (48, 64, 3) and view.seg.shape == (48, 64)
+    assert world.client_id == -1
