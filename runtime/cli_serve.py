@@ -15,9 +15,6 @@ import sys
 import threading
 from typing import Any
 
-EMBEDDED_POLICIES = {"scripted": "runtime.interaction.scripted:ScriptedPolicy"}
-"""Names ``--policy`` accepts besides ``module:callable``; each is a factory of a SkillPolicy."""
-
 DEFAULT_PORTS = {"openpi": 8000, "openvla-oft": 8777}
 """The upstream servers' default ports."""
 
@@ -29,13 +26,16 @@ def register(sub: Any) -> None:
     p = sub.add_parser("serve", help="serve an embedded skill policy over a VLA server's wire format")
     p.add_argument("--protocol", required=True, choices=sorted(DEFAULT_PORTS), help="wire format to speak")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default: loopback only)")
-    p.add_argument("--port", type=int, help="port to bind, 0 for any free one (default: the protocol's usual)")
+    p.add_argument(
+        "--port", type=int, help="port to bind, 0 for any free one (default: the protocol's usual)"
+    )
     p.add_argument(
         "--policy",
-        default="scripted",
+        default="embedded",
         metavar="NAME",
-        help=f"embedded policy ({', '.join(sorted(EMBEDDED_POLICIES))}) or module:callable returning one",
+        help="embedded, embedded:LEVEL (a noise level, as `lilo run`) or module:callable of a SkillPolicy",
     )
+    p.add_argument("--seed", type=int, default=0, help="seed of the embedded policy's noise")
     p.add_argument(
         "--checkpoint",
         default="lilo-embedded",
@@ -45,22 +45,24 @@ def register(sub: Any) -> None:
     p.set_defaults(func=run_serve)
 
 
-def _load_policy(name: str) -> Any:
+def _load_policy(name: str, seed: int) -> Any:
     from runtime.interaction.policy import SkillPolicy
-    from runtime.interaction.remote.errors import CheckpointError
+    from runtime.interaction.remote.errors import RemoteConfigError
 
-    target = EMBEDDED_POLICIES.get(name, name)
-    module_name, sep, attr = target.partition(":")
+    if name == "embedded" or name.startswith("embedded:"):
+        from runtime.embodied import make_policy
+
+        return make_policy(name, seed)[0]
+    module_name, sep, attr = name.partition(":")
     if not sep or not module_name or not attr:
-        known = ", ".join(sorted(EMBEDDED_POLICIES))
-        raise CheckpointError(f"--policy {name!r}: not an embedded policy ({known}) nor module:callable")
+        raise RemoteConfigError(f"--policy {name!r}: neither embedded[:LEVEL] nor module:callable")
     try:
         factory = getattr(importlib.import_module(module_name), attr)
     except (ImportError, AttributeError) as exc:
-        raise CheckpointError(f"--policy {name!r}: cannot load {target}: {exc}") from exc
+        raise RemoteConfigError(f"--policy {name!r}: cannot load it: {exc}") from exc
     policy = factory()
     if not isinstance(policy, SkillPolicy):
-        raise CheckpointError(f"--policy {name!r}: {target}() is not a SkillPolicy (reset, act)")
+        raise RemoteConfigError(f"--policy {name!r}: {name}() is not a SkillPolicy (reset, act)")
     return policy
 
 
@@ -70,7 +72,7 @@ def run_serve(args: argparse.Namespace) -> int:
     from runtime.interaction.remote.servers import make_server
 
     checkpoint = load_checkpoint(args.checkpoint)
-    policy = _load_policy(args.policy)
+    policy = _load_policy(args.policy, args.seed)
     port = DEFAULT_PORTS[args.protocol] if args.port is None else args.port
     if args.host not in ("127.0.0.1", "localhost", "::1"):
         print(f"lilo serve: warning: binding {args.host}, reachable beyond this machine", file=sys.stderr)

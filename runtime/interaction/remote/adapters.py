@@ -15,7 +15,7 @@ from scipy.spatial.transform import Rotation
 
 from runtime.interaction.policy import FloatArray, ImageArray, Observation
 from runtime.interaction.remote.checkpoints import STATE_WIDTHS, ActionSpec, Checkpoint, ImageSlot
-from runtime.interaction.remote.errors import CheckpointError, ProtocolError
+from runtime.interaction.remote.errors import ProtocolError, RemoteConfigError
 
 GRIPPER = 6
 """Index of the gripper command in a 7-D action."""
@@ -56,31 +56,46 @@ def _source_image(obs: Observation, slot: ImageSlot) -> ImageArray:
     return _check_image(obs.extras[name], f"Observation.extras[{name!r}]")
 
 
-def _state(layout: tuple[str, ...], T_obj_ee: FloatArray, gripper_m: float) -> FloatArray:
-    rotation = Rotation.from_matrix(T_obj_ee[:3, :3])
-    pieces = {
-        "ee_pos_obj_m": lambda: T_obj_ee[:3, 3],
-        "ee_axisangle_obj_rad": rotation.as_rotvec,
-        "ee_quat_xyzw_obj": rotation.as_quat,
-        "T_obj_ee_flat16": lambda: T_obj_ee.reshape(16),
-        "gripper_m": lambda: np.array([gripper_m]),
-        "gripper_qpos_m": lambda: np.array([gripper_m / 2.0, -gripper_m / 2.0]),
+def _pose_pieces(frame: str, T: FloatArray) -> dict[str, FloatArray]:
+    rotation = Rotation.from_matrix(T[:3, :3])
+    return {
+        f"ee_pos_{frame}_m": T[:3, 3],
+        f"ee_axisangle_{frame}_rad": rotation.as_rotvec(),
+        f"ee_quat_xyzw_{frame}": rotation.as_quat(),
+        f"T_{frame}_ee_flat16": T.reshape(16),
     }
-    return np.concatenate([pieces[c]() for c in layout]).astype(np.float64)
 
 
-def encode_observation(checkpoint: Checkpoint, obs: Observation, *, first_after_reset: bool) -> dict[str, Any]:
+def _check_pose(pose: Any, what: str) -> FloatArray:
+    T: FloatArray = np.asarray(pose, dtype=np.float64)
+    if T.shape != (4, 4) or not np.isfinite(T).all():
+        raise ProtocolError(f"{what} must be a finite (4, 4) pose, got shape {T.shape}")
+    return T
+
+
+def _state(layout: tuple[str, ...], obs: Observation) -> FloatArray:
+    pieces = _pose_pieces("obj", _check_pose(obs.T_obj_ee, "Observation.T_obj_ee"))
+    if any("world" in c for c in layout):
+        if obs.T_world_ee is None:
+            raise ProtocolError(f"state layout {list(layout)} needs Observation.T_world_ee, which is None")
+        pieces.update(_pose_pieces("world", _check_pose(obs.T_world_ee, "Observation.T_world_ee")))
+    g = float(obs.gripper)
+    if not np.isfinite(g):
+        raise ProtocolError(f"Observation.gripper must be finite, got {g}")
+    pieces["gripper_m"] = np.array([g])
+    pieces["gripper_qpos_m"] = np.array([g / 2.0, -g / 2.0])
+    return np.concatenate([pieces[c] for c in layout]).astype(np.float64)
+
+
+def encode_observation(
+    checkpoint: Checkpoint, obs: Observation, *, first_after_reset: bool
+) -> dict[str, Any]:
     """The request dict for ``obs`` in ``checkpoint``'s keys and conventions.
 
     Raises:
         ProtocolError: ``obs`` lacks something the checkpoint needs or has the wrong shape or dtype.
     """
     spec = checkpoint.observation
-    T_obj_ee = np.asarray(obs.T_obj_ee, dtype=np.float64)
-    if T_obj_ee.shape != (4, 4) or not np.isfinite(T_obj_ee).all():
-        raise ProtocolError(f"Observation.T_obj_ee must be a finite (4, 4) pose, got shape {T_obj_ee.shape}")
-    if not np.isfinite(obs.gripper):
-        raise ProtocolError(f"Observation.gripper must be finite, got {obs.gripper}")
     request: dict[str, Any] = {}
     for slot in spec.images:
         image = _source_image(obs, slot)
@@ -89,12 +104,15 @@ def encode_observation(checkpoint: Checkpoint, obs: Observation, *, first_after_
         if slot.resize_with_pad is not None:
             image = resize_with_pad(np.ascontiguousarray(image), *slot.resize_with_pad)
         request[slot.key] = image
-    request[spec.state_key] = _state(spec.state_layout, T_obj_ee, float(obs.gripper)).astype(spec.state_dtype)
+    request[spec.state_key] = _state(spec.state_layout, obs).astype(spec.state_dtype)
     request[spec.instruction_key] = obs.instruction
     if spec.skill_key:
         request[spec.skill_key] = obs.skill
     if spec.category_key:
         request[spec.category_key] = obs.category
+    if spec.world_pose_key:
+        world = obs.T_world_ee
+        request[spec.world_pose_key] = None if world is None else _check_pose(world, "Observation.T_world_ee")
     if spec.extras_key:
         image_extras = {s.source.removeprefix("extras.") for s in spec.images}
         request[spec.extras_key] = {k: v for k, v in obs.extras.items() if k not in image_extras}
@@ -103,16 +121,40 @@ def encode_observation(checkpoint: Checkpoint, obs: Observation, *, first_after_
     return request
 
 
-def check_servable(checkpoint: Checkpoint) -> None:
-    """Raise :class:`CheckpointError` unless a server can rebuild an Observation from its requests."""
-    layout = set(checkpoint.observation.state_layout)
-    has_pose = "T_obj_ee_flat16" in layout or (
-        "ee_pos_obj_m" in layout and bool(layout & {"ee_axisangle_obj_rad", "ee_quat_xyzw_obj"})
+def _has_pose(layout: set[str], frame: str) -> bool:
+    return f"T_{frame}_ee_flat16" in layout or (
+        f"ee_pos_{frame}_m" in layout
+        and bool(layout & {f"ee_axisangle_{frame}_rad", f"ee_quat_xyzw_{frame}"})
     )
-    if not has_pose or not layout & {"gripper_m", "gripper_qpos_m"}:
-        raise CheckpointError(f"{checkpoint.name}: its state layout does not determine T_obj_ee and the gripper")
+
+
+def _pose_from(parts: dict[str, FloatArray], frame: str) -> FloatArray | None:
+    """The (4, 4) pose in ``frame`` rebuilt from decoded state pieces, or None if they lack it."""
+    if f"T_{frame}_ee_flat16" in parts:
+        return parts[f"T_{frame}_ee_flat16"].reshape(4, 4).copy()
+    if not _has_pose(set(parts), frame):
+        return None
+    T = np.eye(4)
+    T[:3, 3] = parts[f"ee_pos_{frame}_m"]
+    rotvec = parts.get(f"ee_axisangle_{frame}_rad")
+    rotation = (
+        Rotation.from_rotvec(rotvec)
+        if rotvec is not None
+        else Rotation.from_quat(parts[f"ee_quat_xyzw_{frame}"])
+    )
+    T[:3, :3] = rotation.as_matrix()
+    return T
+
+
+def check_servable(checkpoint: Checkpoint) -> None:
+    """Raise :class:`RemoteConfigError` unless a server can rebuild an Observation from its requests."""
+    layout: set[str] = set(checkpoint.observation.state_layout)
+    if not _has_pose(layout, "obj") or not layout & {"gripper_m", "gripper_qpos_m"}:
+        raise RemoteConfigError(
+            f"{checkpoint.name}: its state layout does not determine T_obj_ee and the gripper"
+        )
     if not any(s.source == "wrist_rgb" for s in checkpoint.observation.images):
-        raise CheckpointError(f"{checkpoint.name}: no image slot carries the wrist image")
+        raise RemoteConfigError(f"{checkpoint.name}: no image slot carries the wrist image")
 
 
 def _field(request: Mapping[str, Any], key: str, kind: type | tuple[type, ...]) -> Any:
@@ -149,17 +191,14 @@ def decode_observation(checkpoint: Checkpoint, request: Any) -> tuple[Observatio
         width = STATE_WIDTHS[component]
         parts[component] = state[offset : offset + width].astype(np.float64)
         offset += width
-    if "T_obj_ee_flat16" in parts:
-        T_obj_ee = parts["T_obj_ee_flat16"].reshape(4, 4).copy()
-    else:
-        T_obj_ee = np.eye(4)
-        T_obj_ee[:3, 3] = parts["ee_pos_obj_m"]
-        rotation = (
-            Rotation.from_rotvec(parts["ee_axisangle_obj_rad"])
-            if "ee_axisangle_obj_rad" in parts
-            else Rotation.from_quat(parts["ee_quat_xyzw_obj"])
-        )
-        T_obj_ee[:3, :3] = rotation.as_matrix()
+    T_obj_ee = _pose_from(parts, "obj")
+    if T_obj_ee is None:
+        raise RemoteConfigError(f"{checkpoint.name}: its state layout does not determine T_obj_ee")
+    T_world_ee = _pose_from(parts, "world")
+    if spec.world_pose_key:
+        world = _field(request, spec.world_pose_key, (np.ndarray, type(None)))
+        if world is not None:
+            T_world_ee = _check_pose(world, f"request key {spec.world_pose_key!r}").copy()
     gripper = parts["gripper_m"][0] if "gripper_m" in parts else parts["gripper_qpos_m"][0] * 2.0
     extras: dict[str, Any] = dict(_field(request, spec.extras_key, dict)) if spec.extras_key else {}
     extras.update({s.removeprefix("extras."): img for s, img in images.items() if s != "wrist_rgb"})
@@ -171,6 +210,7 @@ def decode_observation(checkpoint: Checkpoint, request: Any) -> tuple[Observatio
         skill=_field(request, spec.skill_key, str) if spec.skill_key else "",
         category=_field(request, spec.category_key, str) if spec.category_key else "",
         extras=extras,
+        T_world_ee=T_world_ee,
     )
     return obs, bool(_field(request, spec.reset_key, bool)) if spec.reset_key else False
 
@@ -185,9 +225,13 @@ def check_chunk(spec: ActionSpec, actions: Any) -> FloatArray:
         raise ProtocolError(f"actions must be an array, got {type(actions).__name__}")
     if actions.dtype.kind != "f":
         raise ProtocolError(f"actions must be floating point, got dtype {actions.dtype}")
-    horizon_ok = 0 <= actions.shape[0] <= spec.horizon if spec.variable_horizon else actions.shape[0] == spec.horizon
+    horizon_ok = (
+        0 <= actions.shape[0] <= spec.horizon if spec.variable_horizon else actions.shape[0] == spec.horizon
+    )
     if actions.ndim != 2 or actions.shape[1] != spec.dim or not horizon_ok:
-        wanted = f"(0..{spec.horizon}, {spec.dim})" if spec.variable_horizon else f"({spec.horizon}, {spec.dim})"
+        wanted = (
+            f"(0..{spec.horizon}, {spec.dim})" if spec.variable_horizon else f"({spec.horizon}, {spec.dim})"
+        )
         raise ProtocolError(f"actions must have shape {wanted}, got {actions.shape}")
     if not np.isfinite(actions).all():
         raise ProtocolError("actions contain NaN or infinity")

@@ -1,4 +1,4 @@
-"""What one policy checkpoint expects on the wire, as validated data (``checkpoints/<name>.yaml``).
+"""What one policy checkpoint expects on the wire, as validated data (``checkpoint_specs/<name>.yaml``).
 
 A checkpoint description names the observation keys, how each image is prepared, the layout of the
 state vector, the action chunk's shape, how many of its steps to execute, and the post-processing that
@@ -16,19 +16,33 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from runtime.interaction.policy import ACTION_DIM
-from runtime.interaction.remote.errors import CheckpointError
+from runtime.interaction.remote.errors import RemoteConfigError
 
 Protocol = Literal["openpi", "openvla-oft"]
 
 StateComponent = Literal[
-    "ee_pos_obj_m", "ee_axisangle_obj_rad", "ee_quat_xyzw_obj", "T_obj_ee_flat16", "gripper_m", "gripper_qpos_m"
+    "ee_pos_obj_m",
+    "ee_axisangle_obj_rad",
+    "ee_quat_xyzw_obj",
+    "T_obj_ee_flat16",
+    "ee_pos_world_m",
+    "ee_axisangle_world_rad",
+    "ee_quat_xyzw_world",
+    "T_world_ee_flat16",
+    "gripper_m",
+    "gripper_qpos_m",
 ]
-"""Pieces of the state vector, all in the reference object's frame:
+"""Pieces of the state vector. In the reference object's frame (``Observation.T_obj_ee``, the LiLo
+paper's object-centric proprio):
 
 - ``ee_pos_obj_m`` (3): end-effector position, metres.
 - ``ee_axisangle_obj_rad`` (3): end-effector orientation as an axis-angle vector, radians.
 - ``ee_quat_xyzw_obj`` (4): the same orientation as a unit quaternion, xyzw.
-- ``T_obj_ee_flat16`` (16): the whole (4, 4) pose, row-major (the LiLo paper's object-frame proprio).
+- ``T_obj_ee_flat16`` (16): the whole (4, 4) pose, row-major.
+
+The same four with ``world`` in place of ``obj`` read ``Observation.T_world_ee`` (the robot's own
+proprio, what stock LIBERO checkpoints were trained on). And the gripper:
+
 - ``gripper_m`` (1): gripper opening, metres.
 - ``gripper_qpos_m`` (2): the two finger joints as LIBERO reports them, ``(+opening/2, -opening/2)``.
 """
@@ -38,6 +52,10 @@ STATE_WIDTHS: dict[str, int] = {
     "ee_axisangle_obj_rad": 3,
     "ee_quat_xyzw_obj": 4,
     "T_obj_ee_flat16": 16,
+    "ee_pos_world_m": 3,
+    "ee_axisangle_world_rad": 3,
+    "ee_quat_xyzw_world": 4,
+    "T_world_ee_flat16": 16,
     "gripper_m": 1,
     "gripper_qpos_m": 2,
 }
@@ -77,10 +95,12 @@ class ObservationMap(_Frozen):
     instruction_key: str = Field(min_length=1)
     skill_key: str | None = None
     category_key: str | None = None
+    world_pose_key: str | None = None
+    """Key under which ``Observation.T_world_ee`` travels whole as a (4, 4) array (nil when absent)."""
     extras_key: str | None = None
     """Key under which the non-image ``Observation.extras`` travel as a map, or None to leave them out."""
     reset_key: str | None = None
-    """Key of a bool that is true on the first request after ``reset``, or None (the protocol has no reset)."""
+    """Key of a bool, true on the first request after ``reset``; None where the protocol has no reset."""
 
     @property
     def state_width(self) -> int:
@@ -90,7 +110,8 @@ class ObservationMap(_Frozen):
     @model_validator(mode="after")
     def _keys_distinct(self) -> ObservationMap:
         keys = [s.key for s in self.images] + [self.state_key, self.instruction_key]
-        keys += [k for k in (self.skill_key, self.category_key, self.extras_key, self.reset_key) if k]
+        optional = (self.skill_key, self.category_key, self.world_pose_key, self.extras_key, self.reset_key)
+        keys += [k for k in optional if k]
         duplicated = sorted({k for k in keys if keys.count(k) > 1})
         if duplicated:
             raise ValueError(f"observation keys used twice: {duplicated}")
@@ -132,8 +153,8 @@ class Checkpoint(_Frozen):
 
 
 def shipped_checkpoints() -> list[str]:
-    """Names of the checkpoint descriptions shipped in ``checkpoints/``."""
-    folder = importlib.resources.files("runtime.interaction.remote") / "checkpoints"
+    """Names of the checkpoint descriptions shipped in ``checkpoint_specs/``."""
+    folder = importlib.resources.files("runtime.interaction.remote") / "checkpoint_specs"
     return sorted(p.name.removesuffix(".yaml") for p in folder.iterdir() if p.name.endswith(".yaml"))
 
 
@@ -141,7 +162,7 @@ def load_checkpoint(name_or_path: str) -> Checkpoint:
     """A shipped checkpoint by name (``openpi-pi05-libero``) or one described in a YAML file.
 
     Raises:
-        CheckpointError: no such checkpoint, unreadable YAML, or a description that fails validation
+        RemoteConfigError: no such checkpoint, unreadable YAML, or a description that fails validation
             (the message names the file and every offending field).
     """
     if name_or_path.endswith((".yaml", ".yml")) or "/" in name_or_path:
@@ -149,23 +170,27 @@ def load_checkpoint(name_or_path: str) -> Checkpoint:
         try:
             text = path.read_text(encoding="utf-8")
         except OSError as exc:
-            raise CheckpointError(f"{path}: cannot read checkpoint description: {exc.strerror}") from exc
+            raise RemoteConfigError(f"{path}: cannot read checkpoint description: {exc.strerror}") from exc
         where = str(path)
     else:
-        resource = importlib.resources.files("runtime.interaction.remote") / "checkpoints" / f"{name_or_path}.yaml"
+        resource = (
+            importlib.resources.files("runtime.interaction.remote")
+            / "checkpoint_specs"
+            / f"{name_or_path}.yaml"
+        )
         if not resource.is_file():
             known = ", ".join(shipped_checkpoints())
-            raise CheckpointError(f"unknown checkpoint {name_or_path!r} (shipped: {known})")
+            raise RemoteConfigError(f"unknown checkpoint {name_or_path!r} (shipped: {known})")
         text = resource.read_text(encoding="utf-8")
-        where = f"checkpoints/{name_or_path}.yaml"
+        where = f"checkpoint_specs/{name_or_path}.yaml"
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        raise CheckpointError(f"{where}: not valid YAML: {exc}") from exc
+        raise RemoteConfigError(f"{where}: not valid YAML: {exc}") from exc
     try:
         return Checkpoint.model_validate(data)
     except ValidationError as exc:
         problems = "; ".join(
             f"{'.'.join(str(p) for p in err['loc']) or '<root>'}: {err['msg']}" for err in exc.errors()
         )
-        raise CheckpointError(f"{where}: invalid checkpoint description: {problems}") from exc
+        raise RemoteConfigError(f"{where}: invalid checkpoint description: {problems}") from exc

@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import base64
 import binascii
-import functools
 import json
 import math
+import threading
 from typing import Any
 
 import msgpack
@@ -29,44 +29,52 @@ _JSON_REFUSED_KINDS = frozenset("VO")
 """dtype kinds whose json-numpy form would not be plain data."""
 
 
-@functools.lru_cache(maxsize=64)
-def _dtype(descr: str, refused: frozenset[str]) -> np.dtype[Any]:
+_MSGPACK_DTYPES: dict[str, np.dtype[Any]] = {}
+_JSON_DTYPES: dict[str, np.dtype[Any]] = {}
+"""Parsed wire descriptors per codec; few distinct ones travel, and parsing costs more than decoding."""
+
+
+def _dtype(descr: str, refused: frozenset[str], cache: dict[str, np.dtype[Any]]) -> np.dtype[Any]:
     """The numpy dtype for a wire descriptor such as ``"<f4"``, refusing the given kinds."""
+    dtype = cache.get(descr)
+    if dtype is not None:
+        return dtype
     try:
         dtype = np.dtype(descr)
     except (TypeError, ValueError) as exc:
         raise ProtocolError(f"unknown dtype descriptor {descr!r}") from exc
-    if dtype.kind in refused or dtype.fields is not None:
+    if dtype.kind in refused:
         raise ProtocolError(f"refused dtype {descr!r} (kind {dtype.kind!r})")
+    if len(cache) < 256:
+        cache[descr] = dtype
     return dtype
 
 
-def _shape(raw: Any) -> tuple[int, ...]:
-    """A validated shape from its wire form (a list of non-negative integers)."""
-    if not isinstance(raw, list | tuple) or not all(type(n) is int and n >= 0 for n in raw):
-        raise ProtocolError(f"array shape must be a list of non-negative integers, got {raw!r}")
-    return tuple(raw)
-
-
-def _from_bytes(data: bytes, dtype: np.dtype[Any], shape: tuple[int, ...]) -> np.ndarray[Any, Any]:
-    """A read-only array over ``data``, which must hold exactly ``shape`` elements of ``dtype``."""
+def _array(
+    data: Any, descr: Any, shape: Any, refused: frozenset[str], cache: dict[str, np.dtype[Any]]
+) -> Any:
+    """A read-only array over ``data`` (bytes), which must hold exactly ``shape`` elements of ``descr``."""
+    if type(descr) is not str:
+        raise ProtocolError(f"array dtype must be a descriptor string, got {descr!r}")
+    dtype = _dtype(descr, refused, cache)
+    if type(shape) is not list and type(shape) is not tuple:
+        raise ProtocolError(f"array shape must be a list of non-negative integers, got {shape!r}")
+    for n in shape:
+        if type(n) is not int or n < 0:
+            raise ProtocolError(f"array shape must be a list of non-negative integers, got {shape!r}")
     expected = math.prod(shape) * dtype.itemsize
     if len(data) != expected:
         raise ProtocolError(
-            f"array of shape {shape} and dtype {dtype.str!r} needs {expected} bytes, got {len(data)}"
+            f"array of shape {tuple(shape)} and dtype {descr!r} needs {expected} bytes, got {len(data)}"
         )
-    return np.frombuffer(data, dtype=dtype).reshape(shape)
-
-
-def _check_encodable(obj: np.ndarray[Any, Any] | np.generic, refused: frozenset[str]) -> None:
-    if obj.dtype.kind in refused or obj.dtype.fields is not None:
-        raise ValueError(f"cannot encode an array of dtype {obj.dtype} for the wire")
+    return np.ndarray(shape, dtype, buffer=data)
 
 
 def _json_default(obj: Any) -> Any:
     """json-numpy's object form of a numpy array or scalar; anything else is not JSON data."""
     if isinstance(obj, np.ndarray | np.generic):
-        _check_encodable(obj, _JSON_REFUSED_KINDS)
+        if obj.dtype.kind in _JSON_REFUSED_KINDS:
+            raise ValueError(f"cannot encode an array of dtype {obj.dtype} for the wire")
         arr = np.asarray(obj)
         if not arr.flags.c_contiguous:
             arr = arr.copy(order="C")
@@ -81,14 +89,14 @@ def _json_default(obj: Any) -> Any:
 def _json_hook(obj: dict[str, Any]) -> Any:
     if "__numpy__" not in obj:
         return obj
-    encoded, descr = obj["__numpy__"], obj.get("dtype")
-    if not isinstance(encoded, str) or not isinstance(descr, str):
-        raise ProtocolError("json-numpy object needs a base64 string '__numpy__' and a string 'dtype'")
+    encoded = obj["__numpy__"]
+    if not isinstance(encoded, str):
+        raise ProtocolError("json-numpy object needs a base64 string '__numpy__'")
     try:
         data = base64.b64decode(encoded, validate=True)
     except binascii.Error as exc:
         raise ProtocolError(f"json-numpy '__numpy__' is not valid base64: {exc}") from exc
-    arr = _from_bytes(data, _dtype(descr, _JSON_REFUSED_KINDS), _shape(obj.get("shape")))
+    arr = _array(data, obj.get("dtype"), obj.get("shape"), _JSON_REFUSED_KINDS, _JSON_DTYPES)
     # json-numpy decodes an empty shape to a numpy scalar.
     return arr[()] if arr.ndim == 0 else arr
 
@@ -118,32 +126,38 @@ def json_loads(text: str | bytes) -> Any:
 def _msgpack_default(obj: Any) -> Any:
     """openpi's map form of a numpy array or scalar (keys are msgpack bin, not str)."""
     if isinstance(obj, np.ndarray):
-        _check_encodable(obj, _MSGPACK_REFUSED_KINDS)
+        if obj.dtype.kind in _MSGPACK_REFUSED_KINDS:
+            raise ValueError(f"cannot encode an array of dtype {obj.dtype} for the wire")
         if not obj.flags.c_contiguous:
             obj = obj.copy(order="C")
         # A memoryview of a C-contiguous array packs as bin without the copy tobytes() would make.
         return {b"__ndarray__": True, b"data": obj.data, b"dtype": obj.dtype.str, b"shape": obj.shape}
     if isinstance(obj, np.generic):
-        _check_encodable(obj, _MSGPACK_REFUSED_KINDS)
+        if obj.dtype.kind in _MSGPACK_REFUSED_KINDS:
+            raise ValueError(f"cannot encode an array of dtype {obj.dtype} for the wire")
         return {b"__npgeneric__": True, b"data": obj.item(), b"dtype": obj.dtype.str}
     raise TypeError(f"object of type {type(obj).__name__} cannot be packed")
 
 
 def _msgpack_hook(obj: dict[Any, Any]) -> Any:
     if b"__ndarray__" in obj:
-        data, descr = obj.get(b"data"), obj.get(b"dtype")
-        if not isinstance(data, bytes) or not isinstance(descr, str):
-            raise ProtocolError("'__ndarray__' map needs bin 'data' and str 'dtype'")
-        return _from_bytes(data, _dtype(descr, _MSGPACK_REFUSED_KINDS), _shape(obj.get(b"shape")))
+        data = obj.get(b"data")
+        if type(data) is not bytes:
+            raise ProtocolError("'__ndarray__' map needs bin 'data'")
+        return _array(data, obj.get(b"dtype"), obj.get(b"shape"), _MSGPACK_REFUSED_KINDS, _MSGPACK_DTYPES)
     if b"__npgeneric__" in obj:
         descr, value = obj.get(b"dtype"), obj.get(b"data")
         if not isinstance(descr, str) or not isinstance(value, bool | int | float):
             raise ProtocolError("'__npgeneric__' map needs str 'dtype' and a numeric 'data'")
         try:
-            return _dtype(descr, _MSGPACK_REFUSED_KINDS).type(value)
+            return _dtype(descr, _MSGPACK_REFUSED_KINDS, _MSGPACK_DTYPES).type(value)
         except (OverflowError, ValueError, TypeError) as exc:
             raise ProtocolError(f"'__npgeneric__' value {value!r} does not fit dtype {descr!r}") from exc
     return obj
+
+
+_PACKERS = threading.local()
+"""One msgpack Packer per thread: building one per message costs more than packing a small reply."""
 
 
 def msgpack_packb(obj: Any) -> bytes:
@@ -153,7 +167,10 @@ def msgpack_packb(obj: Any) -> bytes:
         TypeError: ``obj`` holds something msgpack cannot pack.
         ValueError: an array has a void, object or complex dtype (openpi refuses those too).
     """
-    packed: bytes = msgpack.packb(obj, default=_msgpack_default)
+    packer = getattr(_PACKERS, "packer", None)
+    if packer is None:
+        packer = _PACKERS.packer = msgpack.Packer(default=_msgpack_default)
+    packed: bytes = packer.pack(obj)  # a failed pack leaves the packer's buffer empty
     return packed
 
 

@@ -25,5 +25,6 @@ class ProtocolError(PolicyError):
     """A message broke the wire contract: undecodable bytes, wrong keys, shapes or dtypes."""
 
 
-class CheckpointError(LiloError):
-    """A checkpoint description (``checkpoints/*.yaml`` or a user file) is missing or invalid."""
+class RemoteConfigError(LiloError):
+    """A checkpoint description (``checkpoint_specs/*.yaml`` or a user file), a policy address or a
+    served policy is missing or invalid."""

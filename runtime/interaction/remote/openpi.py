@@ -23,11 +23,11 @@ from runtime.interaction.remote.adapters import check_chunk, encode_observation,
 from runtime.interaction.remote.checkpoints import Checkpoint
 from runtime.interaction.remote.codecs import msgpack_packb, msgpack_unpackb
 from runtime.interaction.remote.errors import (
-    CheckpointError,
     PolicyServerError,
     PolicyTimeout,
     PolicyUnavailable,
     ProtocolError,
+    RemoteConfigError,
 )
 from runtime.interaction.remote.transport import ClientSettings, connect_with_retries
 
@@ -39,7 +39,7 @@ _RETRYABLE = (OSError, websockets.exceptions.InvalidMessage, websockets.exceptio
 
 
 class OpenPIClient:
-    """Skill policy over openpi's websocket protocol; one request, one reply, a fresh socket after any failure.
+    """Skill policy over openpi's websocket: one request, one reply, a fresh socket after any failure.
 
     ``reset`` only records that the next request starts a new skill execution (openpi itself has no
     reset message; checkpoints with a ``reset_key`` carry the flag in the request). The connection is
@@ -58,10 +58,10 @@ class OpenPIClient:
         """Prepare a client for ``uri`` (``ws://127.0.0.1:8000``); nothing is opened yet.
 
         Raises:
-            CheckpointError: the checkpoint is not described for the openpi protocol.
+            RemoteConfigError: the checkpoint is not described for the openpi protocol.
         """
         if "openpi" not in checkpoint.protocols:
-            raise CheckpointError(f"checkpoint {checkpoint.name!r} does not speak the openpi protocol")
+            raise RemoteConfigError(f"checkpoint {checkpoint.name!r} does not speak the openpi protocol")
         self.uri = uri
         self.checkpoint = checkpoint
         self.settings = settings or ClientSettings()
@@ -102,6 +102,7 @@ class OpenPIClient:
                 compression=None,
                 max_size=None,
                 additional_headers=self._headers,
+                legacy=True,  # websockets >= 17.1: a connection we manage ourselves, not a context manager
             )
         except websockets.exceptions.InvalidURI as exc:
             raise PolicyUnavailable(f"openpi server {self.uri}: invalid URI: {exc}") from exc
@@ -110,7 +111,9 @@ class OpenPIClient:
         try:
             frame = ws.recv(timeout=timeout_s)
             if isinstance(frame, str):
-                raise PolicyServerError(f"openpi server {self.uri} sent an error instead of metadata:\n{frame}")
+                raise PolicyServerError(
+                    f"openpi server {self.uri} sent an error instead of metadata:\n{frame}"
+                )
             metadata = msgpack_unpackb(frame)
             if not isinstance(metadata, dict):
                 raise ProtocolError(f"openpi metadata must be a map, got {type(metadata).__name__}")
@@ -159,9 +162,13 @@ class OpenPIClient:
         except websockets.exceptions.ConnectionClosed as exc:
             if exc.rcvd is not None and exc.rcvd.code == INTERNAL_ERROR:
                 raise PolicyServerError(f"openpi server {self.uri} failed: {exc.rcvd.reason}") from exc
-            raise PolicyUnavailable(f"openpi server {self.uri}: connection dropped mid-request ({exc})") from exc
+            raise PolicyUnavailable(
+                f"openpi server {self.uri}: connection dropped mid-request ({exc})"
+            ) from exc
         except OSError as exc:
-            raise PolicyUnavailable(f"openpi server {self.uri}: connection failed mid-request ({exc})") from exc
+            raise PolicyUnavailable(
+                f"openpi server {self.uri}: connection failed mid-request ({exc})"
+            ) from exc
         if isinstance(reply, str):
             raise PolicyServerError(f"openpi server {self.uri} reported an error:\n{reply}")
         result = msgpack_unpackb(reply)
@@ -175,7 +182,9 @@ class OpenPIClient:
         parts = urlsplit(self.uri)
         scheme = "https" if parts.scheme == "wss" else "http"
         try:
-            response = httpx.get(f"{scheme}://{parts.netloc}/healthz", timeout=self.settings.connect_timeout_s)
+            response = httpx.get(
+                f"{scheme}://{parts.netloc}/healthz", timeout=self.settings.connect_timeout_s
+            )
         except httpx.HTTPError:
             return False
         return response.status_code == 200

@@ -9,6 +9,7 @@ thrown away, so nothing of a failed exchange can be read later.
 
 from __future__ import annotations
 
+import ssl
 import time
 from collections.abc import Callable
 from typing import Any
@@ -21,11 +22,11 @@ from runtime.interaction.remote.adapters import check_chunk, encode_observation,
 from runtime.interaction.remote.checkpoints import Checkpoint
 from runtime.interaction.remote.codecs import json_dumps, json_loads
 from runtime.interaction.remote.errors import (
-    CheckpointError,
     PolicyServerError,
     PolicyTimeout,
     PolicyUnavailable,
     ProtocolError,
+    RemoteConfigError,
 )
 from runtime.interaction.remote.transport import ClientSettings, connect_with_retries
 
@@ -34,7 +35,7 @@ _SERVER_ERROR = "error"
 
 
 class OpenVLAOFTClient:
-    """Skill policy over OpenVLA-OFT's HTTP protocol; every call has a deadline and failures discard the client.
+    """Skill policy over OpenVLA-OFT's HTTP protocol: a deadline per call, a new client after any failure.
 
     The protocol has no reset; ``reset`` only marks the next request as the first of a skill execution
     (sent when the checkpoint has a ``reset_key``).
@@ -52,16 +53,17 @@ class OpenVLAOFTClient:
         """Prepare a client for ``url`` (``http://127.0.0.1:8777/act``); nothing is opened yet.
 
         Raises:
-            CheckpointError: the checkpoint is not described for the OpenVLA-OFT protocol.
+            RemoteConfigError: the checkpoint is not described for the OpenVLA-OFT protocol.
         """
         if "openvla-oft" not in checkpoint.protocols:
-            raise CheckpointError(f"checkpoint {checkpoint.name!r} does not speak the openvla-oft protocol")
+            raise RemoteConfigError(f"checkpoint {checkpoint.name!r} does not speak the openvla-oft protocol")
         self.url = url
         self.checkpoint = checkpoint
         self.settings = settings or ClientSettings()
         self.double_encode = double_encode
         self._sleep = sleep
         self._http: httpx.Client | None = None
+        self._ssl: ssl.SSLContext | None = None
         self._calls = 0
         self._first_after_reset = True
 
@@ -97,7 +99,12 @@ class OpenVLAOFTClient:
 
     def _client(self) -> httpx.Client:
         if self._http is None:
-            self._http = httpx.Client(headers={"Content-Type": "application/json"})
+            verify: ssl.SSLContext | bool = False  # plain http: no TLS, so skip loading the CA store
+            if self.url.startswith("https:"):
+                # Clients are thrown away after failures; the TLS context (slow to build) is kept.
+                self._ssl = self._ssl or ssl.create_default_context()
+                verify = self._ssl
+            self._http = httpx.Client(headers={"Content-Type": "application/json"}, verify=verify)
         return self._http
 
     def _post(self, body: bytes, timeout_s: float) -> bytes:
@@ -119,17 +126,23 @@ class OpenVLAOFTClient:
                 for part in response.iter_bytes():
                     parts.append(part)
                     if time.monotonic() > deadline:
-                        raise PolicyTimeout(f"OpenVLA-OFT server {self.url}: reply not complete in {timeout_s:g} s")
+                        raise PolicyTimeout(
+                            f"OpenVLA-OFT server {self.url}: reply not complete in {timeout_s:g} s"
+                        )
             finally:
                 response.close()
         except httpx.TimeoutException as exc:
             raise PolicyTimeout(f"OpenVLA-OFT server {self.url}: no reply within {timeout_s:g} s") from exc
         except httpx.TransportError as exc:
-            raise PolicyUnavailable(f"OpenVLA-OFT server {self.url}: connection failed mid-request ({exc})") from exc
+            raise PolicyUnavailable(
+                f"OpenVLA-OFT server {self.url}: connection failed mid-request ({exc})"
+            ) from exc
         content = b"".join(parts)
         if response.status_code != 200:
             excerpt = content[:200].decode("utf-8", "replace")
-            raise PolicyServerError(f"OpenVLA-OFT server {self.url} answered HTTP {response.status_code}: {excerpt}")
+            raise PolicyServerError(
+                f"OpenVLA-OFT server {self.url} answered HTTP {response.status_code}: {excerpt}"
+            )
         return content
 
     def _decode(self, content: bytes) -> FloatArray:
@@ -144,9 +157,13 @@ class OpenVLAOFTClient:
         if isinstance(reply, list):
             # The server's native form: H json-numpy arrays of shape (D,).
             if not all(isinstance(r, np.ndarray) and r.ndim == 1 and r.dtype.kind == "f" for r in reply):
-                raise ProtocolError("OpenVLA-OFT reply must be a list of 1-D floating-point json-numpy arrays")
+                raise ProtocolError(
+                    "OpenVLA-OFT reply must be a list of 1-D floating-point json-numpy arrays"
+                )
             if len({r.shape for r in reply}) > 1:
-                raise ProtocolError(f"OpenVLA-OFT reply rows differ in shape: {sorted({r.shape for r in reply})}")
+                raise ProtocolError(
+                    f"OpenVLA-OFT reply rows differ in shape: {sorted({r.shape for r in reply})}"
+                )
             reply = np.stack(reply) if reply else np.zeros((0, spec.dim))
         return check_chunk(spec, reply)
 

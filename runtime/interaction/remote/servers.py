@@ -25,9 +25,10 @@ from websockets.sync.server import Server, ServerConnection, serve
 
 from runtime.interaction.policy import FloatArray, SkillPolicy
 from runtime.interaction.remote.adapters import check_servable, decode_observation, wire_actions
-from runtime.interaction.remote.checkpoints import Checkpoint, Protocol as WireProtocol
+from runtime.interaction.remote.checkpoints import Checkpoint
+from runtime.interaction.remote.checkpoints import Protocol as WireProtocol
 from runtime.interaction.remote.codecs import json_dumps, json_loads, msgpack_packb, msgpack_unpackb
-from runtime.interaction.remote.errors import CheckpointError, ProtocolError
+from runtime.interaction.remote.errors import ProtocolError, RemoteConfigError
 
 LOG = logging.getLogger(__name__)
 
@@ -42,7 +43,7 @@ class PolicyHost:
         """Serve ``policy`` with ``checkpoint``'s keys and conventions.
 
         Raises:
-            CheckpointError: a server cannot rebuild an Observation from this checkpoint's requests.
+            RemoteConfigError: a server cannot rebuild an Observation from this checkpoint's requests.
         """
         check_servable(checkpoint)
         self.policy = policy
@@ -60,7 +61,9 @@ class PolicyHost:
         obs, reset = decode_observation(self.checkpoint, request)
         with self._lock:
             # Without a reset flag in the protocol, a new instruction is the only sign of a new skill.
-            new_instruction = self.checkpoint.observation.reset_key is None and obs.instruction != self._instruction
+            new_instruction = (
+                self.checkpoint.observation.reset_key is None and obs.instruction != self._instruction
+            )
             if reset or self._instruction is None or new_instruction:
                 self.policy.reset(obs.instruction)
             self._instruction = obs.instruction
@@ -79,7 +82,7 @@ class OpenPIServer:
         port: int = 0,
         metadata: Mapping[str, Any] | None = None,
     ) -> None:
-        """Listen on ``bind:port`` (0: any free port) at once; serve after :meth:`start` or :meth:`serve_forever`."""
+        """Bind ``bind:port`` (0: any free port) now; serve from :meth:`start` or :meth:`serve_forever`."""
         self.host = host
         self.metadata = dict(metadata or {})
         self._server: Server = serve(
@@ -119,7 +122,11 @@ class OpenPIServer:
                     server_timing = {"infer_ms": infer_ms}
                     if prev_total_ms is not None:
                         server_timing["prev_total_ms"] = prev_total_ms
-                    reply = {"actions": actions, "policy_timing": {"infer_ms": infer_ms}, "server_timing": server_timing}
+                    reply = {
+                        "actions": actions,
+                        "policy_timing": {"infer_ms": infer_ms},
+                        "server_timing": server_timing,
+                    }
                     ws.send(msgpack_packb(reply))
                 except websockets.exceptions.ConnectionClosed:
                     raise
@@ -198,7 +205,7 @@ class OpenVLAOFTServer:
     """OpenVLA-OFT-compatible HTTP server: ``POST /act`` with json-numpy, plain or double-encoded."""
 
     def __init__(self, host: PolicyHost, bind: str = "127.0.0.1", port: int = 0) -> None:
-        """Listen on ``bind:port`` (0: any free port) at once; serve after :meth:`start` or :meth:`serve_forever`."""
+        """Bind ``bind:port`` (0: any free port) now; serve from :meth:`start` or :meth:`serve_forever`."""
         self.host = host
         self._server = ThreadingHTTPServer((bind, port), _oft_handler(host))
         self._thread: threading.Thread | None = None
@@ -234,16 +241,20 @@ class OpenVLAOFTServer:
 
 
 def make_server(
-    protocol: WireProtocol, policy: SkillPolicy, checkpoint: Checkpoint, bind: str = "127.0.0.1", port: int = 0
+    protocol: WireProtocol,
+    policy: SkillPolicy,
+    checkpoint: Checkpoint,
+    bind: str = "127.0.0.1",
+    port: int = 0,
 ) -> OpenPIServer | OpenVLAOFTServer:
     """A server for ``policy`` speaking ``protocol`` with ``checkpoint``'s conventions, already listening.
 
     Raises:
-        CheckpointError: the checkpoint does not describe this protocol or cannot be served.
+        RemoteConfigError: the checkpoint does not describe this protocol or cannot be served.
         OSError: the address cannot be bound.
     """
     if protocol not in checkpoint.protocols:
-        raise CheckpointError(f"checkpoint {checkpoint.name!r} does not speak the {protocol} protocol")
+        raise RemoteConfigError(f"checkpoint {checkpoint.name!r} does not speak the {protocol} protocol")
     host = PolicyHost(policy, checkpoint)
     if protocol == "openpi":
         return OpenPIServer(host, bind, port, metadata={"lilo_checkpoint": checkpoint.name})
