@@ -6,9 +6,19 @@ Node equality and hashing ignore spans, so ``parse(fmt(p)) == parse(p)`` compare
 from __future__ import annotations
 
 from bisect import bisect_right
-from typing import Annotated, Any, Literal
+from collections.abc import Callable
+from typing import Annotated, Any, Literal, TypeVar
 
 from pydantic import BaseModel, ConfigDict, Field
+
+M = TypeVar("M", bound=BaseModel)
+
+
+def builder(model: type[M]) -> Callable[[dict[str, Any]], M]:
+    """A quick constructor of ``model`` from a dict of its fields: the model's own pydantic-core
+    validator, so the same validation as ``model(**fields)``, without ``BaseModel.__init__`` around it
+    (half the cost of building one small node, which matters for the thousands a program makes)."""
+    return model.__pydantic_validator__.validate_python
 
 
 class Span(BaseModel):
@@ -22,6 +32,9 @@ class Span(BaseModel):
     end_column: int
     start: int
     end: int
+
+
+_span = builder(Span)
 
 
 class SourceMap:
@@ -46,7 +59,16 @@ class SourceMap:
         """The :class:`Span` of the text between offsets ``start`` and ``end`` (exclusive)."""
         line, column = self.position(start)
         end_line, end_column = self.position(end) if end > start else (line, column + 1)
-        return Span(line=line, column=column, end_line=end_line, end_column=end_column, start=start, end=end)
+        return _span(
+            {
+                "line": line,
+                "column": column,
+                "end_line": end_line,
+                "end_column": end_column,
+                "start": start,
+                "end": end,
+            }
+        )
 
     def of(self, node: Node) -> Span:
         """The :class:`Span` of an AST node."""
@@ -69,7 +91,9 @@ class Node(BaseModel):
         return all(getattr(self, n) == getattr(other, n) for n in type(self).model_fields if n not in _SPAN)
 
     def __hash__(self) -> int:
-        return hash((type(self).__name__, *(getattr(self, n) for n in type(self).model_fields if n not in _SPAN)))
+        return hash(
+            (type(self).__name__, *(getattr(self, n) for n in type(self).model_fields if n not in _SPAN))
+        )
 
 
 _SPAN = frozenset({"start", "end"})
@@ -119,9 +143,7 @@ class TupleValue(Node):
     items: tuple[Value, ...]
 
 
-Value = Annotated[
-    NumberValue | StringValue | NameValue | BoolValue | TupleValue, Field(discriminator="kind")
-]
+Value = Annotated[NumberValue | StringValue | NameValue | BoolValue | TupleValue, Field(discriminator="kind")]
 
 
 class KwArg(Node):

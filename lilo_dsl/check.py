@@ -8,7 +8,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from difflib import get_close_matches
+from functools import cache
 from pathlib import Path
+from typing import TypeVar
 
 from . import ast
 from .diagnostics import Diagnostic, Edit, Suggestion, sort_key
@@ -45,6 +47,7 @@ BUDGET_ENTRIES = {
 }
 HEADER_WORD = {"task": "task", "scene": "scene", "skills": "skills", "goal": "goal", "budget": "budget"}
 _UNKNOWN = "<unknown>"
+N = TypeVar("N", int, float)
 
 
 @dataclass
@@ -68,9 +71,7 @@ class CheckResult:
 
 
 class _Checker:
-    def __init__(
-        self, file: str, source: ast.SourceMap, scene: Scene | None, library: SkillLibrary
-    ) -> None:
+    def __init__(self, file: str, source: ast.SourceMap, scene: Scene | None, library: SkillLibrary) -> None:
         self.file = file
         self.src = source
         self.scene = scene
@@ -115,18 +116,20 @@ class _Checker:
             "L201",
             f"unknown object `{ident.name}` in scene `{self.scene.scene}`",
             ident,
-            suggestions=[
-                self.replace(ident, c, f"did you mean `{c}`?", safe=len(close) == 1) for c in close
-            ],
-            help=None if close else f"the scene's objects are {', '.join(f'`{n}`' for n in self.scene.objects)}",
+            suggestions=[self.replace(ident, c, f"did you mean `{c}`?", safe=len(close) == 1) for c in close],
+            help=None
+            if close
+            else f"the scene's objects are {', '.join(f'`{n}`' for n in self.scene.objects)}",
         )
         return None
 
-    def kinds_fit(self, ident: ast.Ident, instance: str, kinds: tuple[str, ...], skill: str, param: str) -> bool:
+    def kinds_fit(
+        self, ident: ast.Ident, instance: str, kinds: tuple[str, ...], skill: str, param: str
+    ) -> bool:
         if self.scene is None:
             return True
         obj = self.scene.objects[instance]
-        if set(obj.kinds) & set(kinds):
+        if any(k in obj.kinds for k in kinds):
             return True
         have = ", ".join(obj.kinds) or "no kinds"
         need = " or ".join(kinds)
@@ -165,7 +168,11 @@ class _Checker:
             sugg = [self.replace(kw.value, fix, f"did you mean `{fix}`?", safe=True)] if fix else []
             self.emit("L103", f"bad value for `{name}`: {problem}", kw.value, suggestions=sugg)
             return None
-        if name in ("retries", "attempts") and isinstance(value, int) and value < (1 if name == "attempts" else 0):
+        if (
+            name in ("retries", "attempts")
+            and isinstance(value, int)
+            and value < (1 if name == "attempts" else 0)
+        ):
             self.emit("L103", f"`{name}` must be at least {1 if name == 'attempts' else 0}", kw.value)
             return None
         assert value is not None
@@ -196,9 +203,9 @@ class _Checker:
                 if typed:
                     values[typed[0]] = typed[1]
         if "retries" in values:
-            self.default_retries = int(values["retries"])
-        attempts = int(values.get("attempts", 5 * max(n_steps, 1)))
-        time_s = float(values["time"]) if "time" in values else None
+            self.default_retries = _number(values["retries"], int)
+        attempts = _number(values.get("attempts", 5 * max(n_steps, 1)), int)
+        time_s = _number(values["time"], float) if "time" in values else None
         return Budget(attempts=attempts, time_s=time_s)
 
     def goal(self, cond: ast.Cond) -> ast.Cond:
@@ -210,7 +217,9 @@ class _Checker:
                     "L104",
                     f"unknown predicate `{cond.predicate.name}`",
                     cond.predicate,
-                    suggestions=[self.replace(cond.predicate, close[0], f"did you mean `{close[0]}`?", safe=True)]
+                    suggestions=[
+                        self.replace(cond.predicate, close[0], f"did you mean `{close[0]}`?", safe=True)
+                    ]
                     if close
                     else [],
                     help="predicates are " + ", ".join(f"`{p}`" for p in self.lib.predicates),
@@ -222,15 +231,24 @@ class _Checker:
                     f" not {len(cond.args)}",
                     cond.predicate,
                 )
-            args = tuple(a.model_copy(update={"name": self.resolve(a) or a.name}) for a in cond.args)
-            return cond.model_copy(update={"args": args})
+            # Nodes are copied only where a reference resolved to another name (a category).
+            args = tuple(_renamed(a, self.resolve(a)) for a in cond.args)
+            same = all(new is old for new, old in zip(args, cond.args, strict=True))
+            return cond if same else cond.model_copy(update={"args": args})
         if isinstance(cond, ast.Not):
-            return cond.model_copy(update={"operand": self.goal(cond.operand)})
-        return cond.model_copy(update={"operands": tuple(self.goal(c) for c in cond.operands)})
+            operand = self.goal(cond.operand)
+            return cond if operand is cond.operand else cond.model_copy(update={"operand": operand})
+        operands = tuple(self.goal(c) for c in cond.operands)
+        same = all(new is old for new, old in zip(operands, cond.operands, strict=True))
+        return cond if same else cond.model_copy(update={"operands": operands})
 
     # steps ---------------------------------------------------------------------------------------
     def chain(
-        self, chain: ast.Chain, hand: str | None, source: int | None, groups: tuple[int, ...],
+        self,
+        chain: ast.Chain,
+        hand: str | None,
+        source: int | None,
+        groups: tuple[int, ...],
         alt: tuple[int, int] | None,
     ) -> tuple[SeqNode, str | None, int | None]:
         items: list[PlanNode] = []
@@ -240,7 +258,11 @@ class _Checker:
         return SeqNode(items=tuple(items)), hand, source
 
     def element(
-        self, el: ast.Element, hand: str | None, source: int | None, groups: tuple[int, ...],
+        self,
+        el: ast.Element,
+        hand: str | None,
+        source: int | None,
+        groups: tuple[int, ...],
         alt: tuple[int, int] | None,
     ) -> tuple[PlanNode, str | None, int | None]:
         if isinstance(el, ast.Call):
@@ -253,7 +275,7 @@ class _Checker:
             for kw in el.options:
                 typed = self.typed(kw, GROUP_OPTIONS, "group option", seen)
                 if typed:
-                    retries = int(typed[1])
+                    retries = _number(typed[1], int)
             body, hand, source = self.chain(el.body, hand, source, (*groups, gid), alt)
             return GroupNode(id=gid, retries=retries, body=body, span=self.src.of(el)), hand, source
         self.alt_ids += 1
@@ -277,7 +299,11 @@ class _Checker:
         return AltNode(id=aid, choices=tuple(choices)), outs[0][0], outs[0][1]
 
     def call(
-        self, call: ast.Call, hand: str | None, source: int | None, groups: tuple[int, ...],
+        self,
+        call: ast.Call,
+        hand: str | None,
+        source: int | None,
+        groups: tuple[int, ...],
         alt: tuple[int, int] | None,
     ) -> tuple[PlanNode, str | None, int | None]:
         index = self._next_index()
@@ -372,12 +398,17 @@ class _Checker:
         return decl.default
 
     def hand(
-        self, call: ast.Call, skill: SkillDef, resolved: dict[str, str], hand: str | None,
-        source: int | None, index: int,
+        self,
+        call: ast.Call,
+        skill: SkillDef,
+        resolved: dict[str, str],
+        hand: str | None,
+        source: int | None,
+        index: int,
     ) -> tuple[str | None, int | None, str | None]:
         """Apply the skill's hand rule; returns (hand after, step that filled it, object needed)."""
         before, after = skill.hand.before, skill.hand.after
-        needs_param = Hand.held(before)
+        needs_param = _held(before)
         needs = resolved.get(needs_param) if needs_param else None
         name = call.skill.name
         if hand != _UNKNOWN:
@@ -395,9 +426,9 @@ class _Checker:
                     "L301",
                     f"`{name}` needs the hand holding `{needs}`, but it is {state}",
                     call.skill,
-                    help=f"pick `{needs}` first: `pick({needs}) -> {self.src.text[call.start:call.end]}`",
+                    help=f"pick `{needs}` first: `pick({needs}) -> {self.src.text[call.start : call.end]}`",
                 )
-        held_param = Hand.held(after)
+        held_param = _held(after)
         if held_param is not None:
             return resolved.get(held_param, _UNKNOWN), index, needs
         if after == "empty":
@@ -405,9 +436,18 @@ class _Checker:
         return hand, source, needs
 
     def _plan_step(
-        self, call: ast.Call, index: int, skill: SkillDef, resolved: dict[str, str],
-        params: dict[str, ParamValue], opts: dict[str, ParamValue], hand: str | None,
-        hand_after: str | None, needs: str | None, source: int | None, groups: tuple[int, ...],
+        self,
+        call: ast.Call,
+        index: int,
+        skill: SkillDef,
+        resolved: dict[str, str],
+        params: dict[str, ParamValue],
+        opts: dict[str, ParamValue],
+        hand: str | None,
+        hand_after: str | None,
+        needs: str | None,
+        source: int | None,
+        groups: tuple[int, ...],
         alt: tuple[int, int] | None,
     ) -> PlanStep:
         objects = tuple(resolved[p.name] for p in skill.params)
@@ -421,37 +461,60 @@ class _Checker:
             words[p.name] = scene.objects[inst].words if scene else inst.replace("_", " ")
         for k, v in params.items():
             words[k] = self.lib.relation_words.get(str(v), str(v).replace("_", " "))
+        values = {k: str(v) for k, v in params.items()}
         success = tuple(
-            Check(
-                predicate=c.predicate.format(**{k: str(v) for k, v in params.items()}),
-                args=tuple(resolved[a] for a in c.args),
-                min_rise_m=c.min_rise_m,
-                settled=c.settled,
+            _new_check(
+                {
+                    "predicate": c.predicate.format(**values) if "{" in c.predicate else c.predicate,
+                    "args": tuple(resolved[a] for a in c.args),
+                    "min_rise_m": c.min_rise_m,
+                    "settled": c.settled,
+                }
             )
             for c in skill.success
         )
-        return PlanStep(
-            index=index,
-            text=self.src.text[call.start : call.end],
-            span=self.src.of(call),
-            skill=call.skill.name,
-            objects=objects,
-            categories=categories,
-            params=params,
-            retries=int(opts.get("retries", skill.retries if skill.retries is not None else self.default_retries)),
-            on_fail=str(opts.get("on_fail", "recover")),  # type: ignore[arg-type]
-            timeout_s=float(opts["timeout"]) if "timeout" in opts else None,
-            reference=reference,
-            approach_offset_m=skill.approach.offset(ref_category, dict(params)),
-            instruction=skill.instruction.format(**words),
-            success=success,
-            hand_before=None if hand == _UNKNOWN else hand,
-            hand_after=None if hand_after == _UNKNOWN else hand_after,
-            needs_held=needs,
-            backtrack_to=source if needs is not None else None,
-            groups=groups,
-            alternative=alt,
+        retries = opts.get("retries", skill.retries if skill.retries is not None else self.default_retries)
+        timeout = opts.get("timeout")
+        return _new_step(
+            {
+                "index": index,
+                "text": self.src.text[call.start : call.end],
+                "span": self.src.of(call),
+                "skill": call.skill.name,
+                "objects": objects,
+                "categories": categories,
+                "params": params,
+                "retries": retries,
+                "on_fail": opts.get("on_fail", "recover"),
+                "timeout_s": timeout,
+                "reference": reference,
+                "approach_offset_m": skill.approach.offset(ref_category, dict(params)),
+                "instruction": skill.instruction.format(**words),
+                "success": success,
+                "hand_before": None if hand == _UNKNOWN else hand,
+                "hand_after": None if hand_after == _UNKNOWN else hand_after,
+                "needs_held": needs,
+                "backtrack_to": source if needs is not None else None,
+                "groups": groups,
+                "alternative": alt,
+            }
         )
+
+
+_new_step = ast.builder(PlanStep)
+_new_check = ast.builder(Check)
+_held = cache(Hand.held)  # the hand rules of a library are a handful of strings, each parsed once
+
+
+def _number(value: ParamValue, kind: type[N]) -> N:
+    """A typed value that :func:`~lilo_dsl.values.type_value` checked to be a number of ``kind``."""
+    assert isinstance(value, int | float) and not isinstance(value, bool), value
+    return kind(value)
+
+
+def _renamed(ident: ast.Ident, name: str | None) -> ast.Ident:
+    """``ident`` naming ``name`` instead (itself when that changes nothing or ``name`` is None)."""
+    return ident if name is None or name == ident.name else ident.model_copy(update={"name": name})
 
 
 def _hand_words(state: str | None) -> str:
@@ -479,7 +542,9 @@ def check_text(
     """
     worlds = worlds or Worlds()
     parsed = parse(text, file)
-    result = CheckResult(file, text, parsed.source, parsed.program, None, list(parsed.diagnostics), parsed.comments)
+    result = CheckResult(
+        file, text, parsed.source, parsed.program, None, list(parsed.diagnostics), parsed.comments
+    )
     program = parsed.program
     if program is None:
         return result
@@ -488,12 +553,18 @@ def check_text(
     skills_header = program.header("skills")
     base = base_dir or Path.cwd()
     library, lib_diags = worlds.library(
-        skills_path, skills_header.name.name if skills_header else None, base, file,
+        skills_path,
+        skills_header.name.name if skills_header else None,
+        base,
+        file,
         parsed.source.of(skills_header.name) if skills_header else None,
     )
     diags.extend(lib_diags)
     scene, scene_diags = worlds.scene(
-        scene_path, scene_header.name.name if scene_header else None, base, file,
+        scene_path,
+        scene_header.name.name if scene_header else None,
+        base,
+        file,
         parsed.source.of(scene_header.name) if scene_header else None,
     )
     diags.extend(scene_diags)
@@ -537,7 +608,11 @@ def check_text(
 
 
 def check_file(
-    path: Path, *, worlds: Worlds | None = None, scene_path: Path | None = None, skills_path: Path | None = None
+    path: Path,
+    *,
+    worlds: Worlds | None = None,
+    scene_path: Path | None = None,
+    skills_path: Path | None = None,
 ) -> CheckResult:
     """Read and check a program file; an unreadable file is an E001 diagnostic."""
     try:

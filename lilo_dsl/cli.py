@@ -15,7 +15,7 @@ from typing import Any
 
 from .errors import LiloError
 
-BUILTIN = ("check", "fmt", "parse", "schema")
+BUILTIN = ("check", "fmt", "parse", "schema", "grammar", "convert", "prompt")
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
 
 
@@ -33,6 +33,8 @@ def cmd_check(args: argparse.Namespace) -> int:
     missing = False
     sources: dict[str, str] = {}
     for name in args.files:
+        if args.fix:
+            _fix(Path(name), args, worlds)
         result = check_file(Path(name), worlds=worlds, scene_path=args.scene, skills_path=args.skills)
         sources[result.file] = result.text
         all_diags.extend(result.diagnostics)
@@ -51,6 +53,21 @@ def cmd_check(args: argparse.Namespace) -> int:
     if missing:
         return EXIT_USAGE
     return EXIT_ERRORS if any(d.is_error for d in all_diags) else EXIT_OK
+
+
+def _fix(path: Path, args: argparse.Namespace, worlds: Any) -> None:
+    """Apply the safe fixes to ``path`` in place and say what changed (stderr)."""
+    from .planner.repair import repair
+
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return  # check_file reports it
+    result = repair(text, scene=args.scene, library=args.skills, base_dir=path.parent, file=str(path), worlds=worlds)
+    if result.text != text:
+        _atomic_write(path, result.text)
+    for c in result.changes:
+        print(f"fixed: {path}:{c.line}:{c.column}: {c.code}: {c.message} ({c.why})", file=sys.stderr)
 
 
 def _read(name: str) -> str | None:
@@ -119,6 +136,11 @@ def cmd_parse(args: argparse.Namespace) -> int:
 
 
 def cmd_schema(args: argparse.Namespace) -> int:
+    if args.planner:
+        from .planner.flat import planner_schema
+
+        print(json.dumps(planner_schema(), indent=2, ensure_ascii=False))
+        return EXIT_OK
     from .export import ast_schema
 
     print(json.dumps(ast_schema(), indent=2))
@@ -131,6 +153,7 @@ def _builtin(sub: Any) -> None:
     p.add_argument("--scene", type=Path, metavar="PATH", help="scene manifest (wins over the `scene` header)")
     p.add_argument("--skills", type=Path, metavar="PATH", help="skill library (wins over the `skills` header)")
     p.add_argument("--json", action="store_true", help="machine-readable diagnostics on stdout")
+    p.add_argument("--fix", action="store_true", help="apply the safe fixes in place first (see docs/planners.md)")
     p.set_defaults(func=cmd_check)
 
     p = sub.add_parser("fmt", help="print a program in canonical form")
@@ -146,7 +169,12 @@ def _builtin(sub: Any) -> None:
     p.set_defaults(func=cmd_parse)
 
     p = sub.add_parser("schema", help="print the JSON Schema of the AST")
+    p.add_argument("--planner", action="store_true", help="the flat schema for JSON-mode planners instead")
     p.set_defaults(func=cmd_schema)
+
+    from .planner.commands import add_commands
+
+    add_commands(sub)
 
 
 def _plugins(sub: Any, only: str | None) -> None:

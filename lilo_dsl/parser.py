@@ -7,7 +7,7 @@ reference for what is accepted. It also enforces the size, nesting and step limi
 from __future__ import annotations
 
 import re
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from functools import cache
 from typing import Any
@@ -69,16 +69,21 @@ class _Problem(Exception):
         self.code, self.message, self.start, self.end, self.help = code, message, start, end, help
 
 
+_new_ident = ast.builder(ast.Ident)
+_new_call = ast.builder(ast.Call)
+_new_atom = ast.builder(ast.Atom)
+
+
 def _ident(tok: Token) -> ast.Ident:
-    return ast.Ident(name=str(tok), start=tok.start_pos, end=tok.end_pos)
+    return _new_ident({"name": str(tok), "start": tok.start_pos, "end": tok.end_pos})
 
 
 def _first(item: Any) -> int:
-    return item.start if isinstance(item, ast.Node) else item.start_pos  # type: ignore[no-any-return]
+    return item.start if isinstance(item, ast.Node) else item.start_pos
 
 
 def _last(item: Any) -> int:
-    return item.end if isinstance(item, ast.Node) else item.end_pos  # type: ignore[no-any-return]
+    return item.end if isinstance(item, ast.Node) else item.end_pos
 
 
 def unescape(raw: str) -> str:
@@ -147,8 +152,7 @@ class _Build(lark.Transformer[Token, ast.Program]):
         return ast.SkillsHeader(name=_ident(c[1]), start=c[0].start_pos, end=c[1].end_pos)
 
     def goal_header(self, c: list[Any]) -> ast.GoalHeader:
-        cond = c[1] if isinstance(c[1], ast.Node) else c[1]
-        return ast.GoalHeader(cond=cond, start=c[0].start_pos, end=_last(c[-1]))
+        return ast.GoalHeader(cond=c[1], start=c[0].start_pos, end=_last(c[-1]))
 
     def budget_header(self, c: list[Any]) -> ast.BudgetHeader:
         return ast.BudgetHeader(entries=_kwargs(c), start=c[0].start_pos, end=c[-1].end_pos)
@@ -166,7 +170,7 @@ class _Build(lark.Transformer[Token, ast.Program]):
         nots = [t for t in c if isinstance(t, Token) and t.type == "NOT"]
         if len(nots) > MAX_NESTING:
             bad = nots[MAX_NESTING]
-            raise _Problem("L002", f"`not` nested more than {MAX_NESTING} deep", bad.start_pos, bad.end_pos)
+            raise _Problem("L002", f"`not` nested more than {MAX_NESTING} deep", _first(bad), _last(bad))
         inner: ast.Cond = c[len(nots)] if isinstance(c[len(nots)], ast.Node) else c[len(nots) + 1]
         end = _last(c[-1])
         for tok in reversed(nots):
@@ -175,7 +179,9 @@ class _Build(lark.Transformer[Token, ast.Program]):
 
     def atom(self, c: list[Any]) -> ast.Atom:
         args = tuple(_ident(t) for t in c[2:] if t.type == "NAME")
-        return ast.Atom(predicate=_ident(c[0]), args=args, start=c[0].start_pos, end=c[-1].end_pos)
+        return _new_atom(
+            {"predicate": _ident(c[0]), "args": args, "start": c[0].start_pos, "end": c[-1].end_pos}
+        )
 
     def chain(self, c: list[Any]) -> ast.Chain:
         elements = tuple(x for x in c if isinstance(x, ast.Node))
@@ -201,15 +207,13 @@ class _Build(lark.Transformer[Token, ast.Program]):
             for x in c[2:-1]
             if isinstance(x, ast.KwArg) or x.type == "NAME"
         )
-        return ast.Call(skill=_ident(c[0]), args=args, start=c[0].start_pos, end=c[-1].end_pos)
+        return _new_call({"skill": _ident(c[0]), "args": args, "start": c[0].start_pos, "end": c[-1].end_pos})
 
     def kwarg(self, c: list[Any]) -> ast.KwArg:
         return ast.KwArg(name=_ident(c[0]), value=_value(c[2]), start=c[0].start_pos, end=_last(c[2]))
 
     def tuple(self, c: list[Any]) -> ast.TupleValue:
-        items = tuple(
-            _value(x) for x in c[1:-1] if isinstance(x, ast.Node) or x.type not in ("COMMA",)
-        )
+        items = tuple(_value(x) for x in c[1:-1] if isinstance(x, ast.Node) or x.type not in ("COMMA",))
         return ast.TupleValue(items=items, start=c[0].start_pos, end=c[-1].end_pos)
 
 
@@ -225,18 +229,31 @@ def _flatten(c: list[Any], kind: type[ast.And] | type[ast.Or]) -> tuple[ast.Cond
 
 @dataclass(frozen=True)
 class Grammar:
-    """The loaded grammar: lark's LALR parser and the lexer tables derived from the same file."""
+    """The loaded grammar: lark's LALR(1) parser and tables, and the lexer derived from the same file.
+
+    ``master`` matches optional whitespace and then one token; ``kinds[i]`` names what group ``i``
+    matched (a terminal, or ``PUNCT`` for every literal). ``table`` is lark's action table in a form
+    that is quick to walk: a shift is the next state (an int), a reduce is (symbols popped, the rule's
+    symbol, lark's callback for the rule); the gotos of rule symbols are shifts.
+    """
 
     lark: lark.Lark
     master: re.Pattern[str]
+    kinds: tuple[str, ...]
+    space: re.Pattern[str]
     keywords: dict[str, str]
     punct: dict[str, str]
     literal: dict[str, str]
+    table: dict[int, dict[str, Any]]
+    start_state: int
+    end_state: int
 
 
 @cache
 def grammar() -> Grammar:
     """Load grammar/lilo.lark once per process (LALR, strict: conflicts and collisions are errors)."""
+    from lark.parsers.lalr_analysis import Shift
+
     from .resources import grammar_path
 
     parser = lark.Lark(
@@ -253,16 +270,49 @@ def grammar() -> Grammar:
     punct: dict[str, str] = {}
     literal: dict[str, str] = {}
     groups: list[str] = []
+    space = ""
     for term in parser.terminals:
         pat = term.pattern
         if pat.type == "str":
             literal[term.name] = pat.value
             (keywords if name_re.fullmatch(pat.value) else punct)[pat.value] = term.name
+        elif term.name == "WS":
+            space = pat.to_regexp()
         else:
             groups.append(f"(?P<{term.name}>{pat.to_regexp()})")
     # Longest punctuation first, so "->" is never read as "-".
     groups.append("(?P<PUNCT>" + "|".join(re.escape(p) for p in sorted(punct, key=len, reverse=True)) + ")")
-    return Grammar(parser, re.compile("|".join(groups)), keywords, punct, literal)
+    master = re.compile(f"(?:{space})?(?:" + "|".join(groups) + ")")
+    kinds: list[str] = [""] * (master.groups + 1)
+    for name, index in master.groupindex.items():
+        kinds[index] = name
+    lalr = parser.parser.parser.parser  # lark's _Parser: the LALR(1) table and the rule callbacks
+    build = _Build()
+    # A ?rule of one symbol passes its child up unchanged: it gets no callback (None) at all.
+    reducers = {
+        rule: _reducer(rule, build)
+        for rule in lalr.callbacks
+        if isinstance(rule, lark.grammar.Rule) and not (_inlined(rule) and len(rule.expansion) == 1)
+    }
+    table: dict[int, dict[str, Any]] = {
+        state: {
+            symbol: arg if action is Shift else (len(arg.expansion), arg.origin.name, reducers.get(arg))
+            for symbol, (action, arg) in actions.items()
+        }
+        for state, actions in lalr.parse_table.states.items()
+    }
+    return Grammar(
+        parser,
+        master,
+        tuple(kinds),
+        re.compile(space),
+        keywords,
+        punct,
+        literal,
+        table,
+        lalr.parse_table.start_states["start"],
+        lalr.parse_table.end_states["start"],
+    )
 
 
 def describe(terminal: str) -> str:
@@ -275,20 +325,34 @@ def describe(terminal: str) -> str:
 
 _HEADERS = {"TASK", "SCENE", "SKILLS", "GOAL", "BUDGET"}
 _VALUES = {"NUMBER", "STRING", "NAME", "TRUE", "FALSE", "LPAR"}
-_ORDER = ["NAME", "RPAR", "COMMA", "ARROW", "BAR", "LSQB", "RSQB", "RBRACE", "EQUAL", "LPAR", "AND", "OR", "NOT"]
+_ORDER = [
+    "NAME",
+    "RPAR",
+    "COMMA",
+    "ARROW",
+    "BAR",
+    "LSQB",
+    "RSQB",
+    "RBRACE",
+    "EQUAL",
+    "LPAR",
+    "AND",
+    "OR",
+    "NOT",
+]
 
 
 def describe_expected(terminals: set[str] | frozenset[str]) -> list[str]:
     """Group what the parser would accept into a short, ordered list of phrases."""
     names = set(terminals)
     phrases: list[str] = []
-    if _HEADERS <= names:
+    if names >= _HEADERS:
         names -= _HEADERS
         phrases.append("a header (`task`, `scene`, `skills`, `goal`, `budget`)")
     if {"NAME", "LBRACE"} <= names:
         names -= {"NAME", "LBRACE"}
         phrases.append("a step (a skill call or `{`)")
-    if _VALUES <= names:
+    if names >= _VALUES:
         names -= _VALUES
         phrases.append("a value (a number, a string, a name, `true`, `false` or a tuple)")
     rank = {n: i for i, n in enumerate(_ORDER)}
@@ -310,51 +374,145 @@ def _lex(text: str, comments: list[Comment]) -> list[Token]:
     """Tokens of ``text`` without whitespace and comments; raises :class:`_Problem` on a bad character
     or past a limit (nesting, steps)."""
     g = grammar()
-    keywords, punct = g.keywords, g.punct
+    kinds, keywords, punct = g.kinds, g.keywords, g.punct
     tokens: list[Token] = []
     append = tokens.append
+    new = str.__new__
+    # Brackets and calls cannot pass a limit unless the text has that many of them.
+    careful = text.count("(") + text.count("[") + text.count("{") > MAX_NESTING
+    depth = steps = 0
     pos = 0
-    depth = 0
-    steps = 0
-    prev = prev2 = ""
-    code_on_line = False
+    code_end = -1
     for m in g.master.finditer(text):
-        start, end = m.span()
-        if start != pos:
-            raise _bad_character(text, pos, tokens)
-        pos = end
-        kind: str = m.lastgroup  # type: ignore[assignment]
-        if kind == "WS":
-            if code_on_line and "\n" in m.group():
-                code_on_line = False
-            continue
-        if kind == "COMMENT":
-            comments.append(Comment(m.group().rstrip(), start, code_on_line))
-            continue
-        value = m.group()
+        if m.start() != pos:
+            break  # a character no token starts with; reported below
+        group = m.lastindex or 0
+        start, pos = m.span(group)
+        value = m.group(group)
+        kind = kinds[group]
         if kind == "NAME":
             kind = keywords.get(value, "NAME")
         elif kind == "PUNCT":
             kind = punct[value]
-            if kind in _OPEN:
+            if careful and kind in _OPEN:
                 depth += 1
                 if depth > MAX_NESTING:
-                    raise _Problem("L002", f"brackets nested more than {MAX_NESTING} deep", start, end)
-                if kind == "LPAR" and prev == "NAME" and prev2 not in _ATOM_LEADS:
+                    raise _Problem("L002", f"brackets nested more than {MAX_NESTING} deep", start, pos)
+                if kind == "LPAR" and _calls(tokens):
                     steps += 1
                     if steps > MAX_STEPS:
                         t = tokens[-1]
                         raise _Problem(
-                            "L002", f"the program has more than {MAX_STEPS:,} steps", t.start_pos, t.end_pos
+                            "L002", f"the program has more than {MAX_STEPS:,} steps", _first(t), _last(t)
                         )
-            elif kind in _CLOSERS and depth:
+            elif careful and kind in _CLOSERS and depth:
                 depth -= 1
-        append(Token(kind, value, start, end_pos=end))
-        prev2, prev = prev, kind
-        code_on_line = True
-    if pos != len(text):
-        raise _bad_character(text, pos, tokens)
+        elif kind == "COMMENT":
+            trailing = code_end >= 0 and "\n" not in text[code_end:start]
+            comments.append(Comment(value.rstrip(), start, trailing))
+            continue
+        # Token's own constructor is several times slower. Lines and columns come from the SourceMap
+        # when a diagnostic needs them; lark only copies them (as None).
+        tok = new(Token, value)
+        tok.type, tok.value, tok.start_pos, tok.end_pos, tok.line, tok.column = (
+            kind,
+            value,
+            start,
+            pos,
+            None,
+            None,
+        )
+        append(tok)
+        code_end = pos
+    blank = g.space.match(text, pos)
+    rest = blank.end() if blank is not None else pos
+    if rest != len(text):
+        raise _bad_character(text, rest, tokens)
     return tokens
+
+
+def _calls(tokens: list[Token]) -> bool:
+    """Whether a `(` after ``tokens`` opens a call (a name before it that does not start an atom)."""
+    return (
+        len(tokens) > 0
+        and tokens[-1].type == "NAME"
+        and (len(tokens) < 2 or tokens[-2].type not in _ATOM_LEADS)
+    )
+
+
+def _inlined(rule: lark.grammar.Rule) -> bool:
+    """Whether lark inlines the rule when it has one child (a ``?rule`` alternative without an alias)."""
+    return bool(rule.options.expand1 and not rule.alias)
+
+
+def _reducer(rule: lark.grammar.Rule, build: _Build) -> Callable[[list[Any]], Any]:
+    """The reduce callback of one grammar rule, with the semantics of lark's tree builder but no lark
+    trees: children from ``_rules`` (lark's helpers for ``*`` and ``+``) are spliced into the parent,
+    filtered-out tokens dropped, and a ``?rule`` left with one child is that child."""
+    keep = [
+        (i, not sym.is_term and sym.name.startswith("_"))
+        for i, sym in enumerate(rule.expansion)
+        if not (isinstance(sym, lark.grammar.Terminal) and sym.filter_out)
+    ]
+    name = rule.alias or rule.origin.name
+    node: Callable[[list[Any]], Any] | None = None if name.startswith("_") else getattr(build, name, None)
+    inline = _inlined(rule)
+    if node is None and not name.startswith("_") and not (inline and len(keep) == 1):
+        raise TypeError(f"the AST builder has no method for grammar rule `{name}`")
+    plain = len(keep) == len(rule.expansion) and not any(splice for _, splice in keep)
+    if plain and node is not None and not inline:
+        return node
+
+    def reduce(children: list[Any]) -> Any:
+        if not plain:
+            flat: list[Any] = []
+            for i, splice in keep:
+                if not splice:
+                    flat.append(children[i])
+                elif flat:
+                    flat.extend(children[i])
+                else:  # left recursion: grow the helper's list in place, so long repetitions stay linear
+                    flat = children[i]
+            children = flat
+        if inline and len(children) == 1:
+            return children[0]
+        return children if node is None else node(children)
+
+    return reduce
+
+
+def _drive(g: Grammar, tokens: list[Token], end: Token) -> Any:
+    """Run lark's LALR(1) table over ``tokens`` and ``end``, calling the rule callbacks; None when the
+    table rejects a token (the caller then replays the tokens through lark for the error)."""
+    table, end_state = g.table, g.end_state
+    stack = [g.start_state]
+    values: list[Any] = []
+    push_state, push_value = stack.append, values.append
+    for tok in (*tokens, end):
+        kind = tok.type
+        while True:
+            act = table[stack[-1]].get(kind)
+            if act.__class__ is int:
+                push_state(act)
+                push_value(tok)
+                break
+            if act is None:
+                return None
+            size, symbol, build = act
+            if build is None:  # a ?rule of one symbol: its child is its value
+                del stack[-1]
+            else:
+                if size:
+                    children = values[-size:]
+                    del stack[-size:], values[-size:]
+                else:
+                    children = []
+                push_value(build(children))
+            state = table[stack[-1]][symbol]
+            if state == end_state:
+                return values[-1]
+            push_state(state)
+    return None
 
 
 def _bad_character(text: str, pos: int, tokens: list[Token]) -> _Problem:
@@ -388,7 +546,7 @@ def _unexpected(e: UnexpectedToken, text: str, tokens: list[Token], index: int) 
         start = end = len(text)
         message = "unexpected end of the program"
     else:
-        start, end = tok.start_pos, tok.end_pos
+        start, end = _first(tok), _last(tok)
         kind = {"NAME": "name ", "NUMBER": "number ", "STRING": "string "}.get(tok.type, "")
         if str(tok) in RESERVED:
             kind = "keyword "
@@ -405,7 +563,9 @@ def _token_fixes(text: str, tokens: list[Token], index: int, accepts: set[str]) 
     """One-token edits that make the program parse (imported only on a syntax error)."""
     from .planner.syntax import token_fixes
 
-    return token_fixes(text, tokens, index, accepts, lambda: grammar().lark.parse_interactive(None).parser_state)
+    return token_fixes(
+        text, tokens, index, accepts, lambda: grammar().lark.parse_interactive(None).parser_state
+    )
 
 
 def _hint(tok: Token, accepts: set[str], tokens: list[Token], index: int) -> str | None:
@@ -445,14 +605,21 @@ def parse(text: str, file: str = "<input>") -> ParseResult:
     index = 0
     try:
         tokens = _lex(text, comments)
-        state = grammar().lark.parse_interactive(None).parser_state
-        feed = state.feed_token
-        for index, tok in enumerate(tokens):  # noqa: B007 - the index is read after a failure
-            feed(tok)
-        index = len(tokens)
-        program: ast.Program = feed(Token("$END", "", len(text), end_pos=len(text)), True)
+        end = Token("$END", "", len(text), end_pos=len(text))
+        g = grammar()
+        program: ast.Program | None = _drive(g, tokens, end)
+        if program is None:
+            # Rejected: replay through lark's own parser, whose UnexpectedToken says what it expected.
+            feed = g.lark.parse_interactive(None).parser_state.feed_token
+            for index, tok in enumerate(tokens):  # noqa: B007 - the index is read after a failure
+                feed(tok)
+            index = len(tokens)
+            feed(end, True)
+            raise AssertionError("lark accepted a program that the LALR table rejected")
     except UnexpectedToken as e:
-        return ParseResult(None, source, comments, [_diagnostic(_unexpected(e, text, tokens, index), file, source)])
+        return ParseResult(
+            None, source, comments, [_diagnostic(_unexpected(e, text, tokens, index), file, source)]
+        )
     except _Problem as p:
         return ParseResult(None, source, comments, [_diagnostic(p, file, source)])
     except lark.exceptions.VisitError as e:

@@ -1,0 +1,110 @@
+"""The planner commands of ``lilo``: ``grammar``, ``convert`` and ``prompt``.
+
+Registered by :mod:`lilo_dsl.cli`; this module imports nothing heavy, each handler imports what it
+needs. Exit codes as LANGUAGE.md §6: 0 ok, 1 the program (or JSON) has errors, 2 bad usage or a
+missing or invalid scene or library file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
+
+
+def _world(args: argparse.Namespace, need_scene: bool) -> tuple[Any, Any, int]:
+    """(scene or None, library, 0) or (None, None, exit code) after printing why."""
+    from ..diagnostics import render_text
+    from ..worlds import Worlds
+
+    worlds = Worlds()
+    here = Path.cwd()
+    library, diags = worlds.library(args.skills, None, here, "<cli>", None)
+    scene = None
+    if args.scene is not None:
+        scene, more = worlds.scene(args.scene, None, here, "<cli>", None)
+        diags += more
+    elif need_scene:
+        print("lilo: --scene PATH is required", file=sys.stderr)
+        return None, None, EXIT_USAGE
+    if diags:
+        print(render_text(diags, {}), file=sys.stderr, end="")
+        return None, None, EXIT_USAGE
+    return scene, library, EXIT_OK
+
+
+def cmd_grammar(args: argparse.Namespace) -> int:
+    from .emit import to_gbnf, to_lark
+    from .gmodel import generic
+    from .specialise import specialise
+
+    if args.scene is None and args.skills is None:
+        model = generic()
+    else:
+        scene, library, code = _world(args, need_scene=False)
+        if code:
+            return code
+        model = specialise(library, scene, hand=not args.free_hand)
+    sys.stdout.write(to_lark(model) if args.format == "lark" else to_gbnf(model))
+    return EXIT_OK
+
+
+def cmd_convert(args: argparse.Namespace) -> int:
+    from ..diagnostics import render_text
+    from .flat import FlatError, from_json_text, to_json_text
+
+    try:
+        text = Path(args.file).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        print(f"lilo: cannot read `{args.file}`: {getattr(e, 'strerror', None) or e}", file=sys.stderr)
+        return EXIT_USAGE
+    if args.to == "json":
+        out, diags = to_json_text(text)
+        if out is None:
+            print(render_text([d.model_copy(update={"file": args.file}) for d in diags], {args.file: text}),
+                  file=sys.stderr, end="")
+            return EXIT_ERRORS
+        print(out)
+        return EXIT_OK
+    try:
+        sys.stdout.write(from_json_text(text))
+    except FlatError as e:
+        print(f"lilo: {args.file}: {e}", file=sys.stderr)
+        return EXIT_ERRORS
+    return EXIT_OK
+
+
+def cmd_prompt(args: argparse.Namespace) -> int:
+    from .prompt import build_prompt
+
+    scene, library, code = _world(args, need_scene=True)
+    if code:
+        return code
+    sys.stdout.write(build_prompt(args.task, scene, library, shots=args.shots))
+    return EXIT_OK
+
+
+def add_commands(sub: Any) -> None:
+    """Add ``grammar``, ``convert`` and ``prompt`` to the ``lilo`` subcommands."""
+    p = sub.add_parser("grammar", help="print the grammar for constrained decoding (Lark or GBNF)")
+    p.add_argument("--format", choices=("lark", "gbnf"), default="lark")
+    p.add_argument("--scene", type=Path, metavar="PATH", help="specialise to this scene manifest")
+    p.add_argument("--skills", type=Path, metavar="PATH", help="specialise to this skill library")
+    p.add_argument("--free-hand", action="store_true",
+                   help="do not encode the hand rules (any chain of calls; pick/place pairing left to the checker)")
+    p.set_defaults(func=cmd_grammar)
+
+    p = sub.add_parser("convert", help="convert between program text and the flat planner JSON")
+    p.add_argument("file", metavar="FILE")
+    p.add_argument("--to", choices=("json", "lilo"), required=True, help="what to convert to")
+    p.set_defaults(func=cmd_convert)
+
+    p = sub.add_parser("prompt", help="print a planner prompt for a task in a scene")
+    p.add_argument("--scene", type=Path, metavar="PATH", required=True, help="scene manifest")
+    p.add_argument("--skills", type=Path, metavar="PATH", help="skill library (default: libero)")
+    p.add_argument("--task", required=True, help="the task, in words")
+    p.add_argument("--shots", type=int, default=2, help="example programs to include (default 2)")
+    p.set_defaults(func=cmd_prompt)
