@@ -43,7 +43,8 @@ class OpenPIClient:
 
     ``reset`` only records that the next request starts a new skill execution (openpi itself has no
     reset message; checkpoints with a ``reset_key`` carry the flag in the request). The connection is
-    opened by :meth:`connect` or lazily by the first :meth:`act`.
+    opened by :meth:`connect` or lazily by the first :meth:`act`. Not thread-safe: one client per
+    control loop.
     """
 
     def __init__(
@@ -69,6 +70,8 @@ class OpenPIClient:
         self._sleep = sleep
         self._ws: ClientConnection | None = None
         self._metadata: dict[str, Any] = {}
+        self.server_timing: dict[str, Any] = {}
+        """The ``server_timing`` map of the last reply (``infer_ms``, ``prev_total_ms``), for latency logs."""
         self._calls = 0
         self._first_after_reset = True
 
@@ -175,7 +178,10 @@ class OpenPIClient:
         if not isinstance(result, dict) or "actions" not in result:
             keys = sorted(map(str, result)) if isinstance(result, dict) else type(result).__name__
             raise ProtocolError(f"openpi reply must be a map with key 'actions', got {keys}")
-        return check_chunk(self.checkpoint.actions, result["actions"])
+        chunk = check_chunk(self.checkpoint.actions, result["actions"])
+        timing = result.get("server_timing")
+        self.server_timing = dict(timing) if isinstance(timing, dict) else {}
+        return chunk
 
     def health(self) -> bool:
         """Whether ``GET /healthz`` on the server's host and port answers 200 within the connect timeout."""

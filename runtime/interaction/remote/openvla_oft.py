@@ -38,7 +38,7 @@ class OpenVLAOFTClient:
     """Skill policy over OpenVLA-OFT's HTTP protocol: a deadline per call, a new client after any failure.
 
     The protocol has no reset; ``reset`` only marks the next request as the first of a skill execution
-    (sent when the checkpoint has a ``reset_key``).
+    (sent when the checkpoint has a ``reset_key``). Not thread-safe: one client per control loop.
     """
 
     def __init__(

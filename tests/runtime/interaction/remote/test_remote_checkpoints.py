@@ -240,3 +240,18 @@ def test_variable_horizon_accepts_short_and_empty_chunks() -> None:
     assert executed_rows(spec, check_chunk(spec, np.zeros((3, 7)))).shape == (3, 7)
     with pytest.raises(ProtocolError, match=r"\(0\.\.16, 7\)"):
         check_chunk(spec, np.zeros((17, 7)))
+
+
+def test_rotated_slots_travel_flipped_and_come_back_upright(tmp_path: Path) -> None:
+    images = [
+        {"key": "full_image", "source": "extras.agentview_rgb"},
+        {"key": "wrist_image", "source": "wrist_rgb", "rotate_180": True},
+    ]
+    ckpt = load_checkpoint(
+        _write(tmp_path, observation__images=images, observation__state_layout=OBJECT_AND_WORLD)
+    )
+    obs = observation(4, agentview_rgb=np.zeros((8, 8, 3), np.uint8))
+    request = encode_observation(ckpt, obs, first_after_reset=True)
+    np.testing.assert_array_equal(request["wrist_image"], obs.wrist_rgb[::-1, ::-1])
+    back, _ = decode_observation(ckpt, request)
+    np.testing.assert_array_equal(back.wrist_rgb, obs.wrist_rgb)

@@ -58,12 +58,14 @@ def test_serves_an_embedded_policy_end_to_end(embedded: Checkpoint) -> None:
     ):
         assert client.health()
         assert client.connect() == {"lilo_checkpoint": "lilo-embedded"}
+        assert client.server_timing == {}
         for execution in range(2):
             client.reset("pick up the black bowl")
             for call in (1, 2, 3):
                 obs = observation(10 * execution + call)
                 np.testing.assert_allclose(client.act(obs), expected_chunk(obs, call))
             assert client.act(observation(0)).shape == (0, 7)  # done
+            assert set(client.server_timing) == {"infer_ms", "prev_total_ms"}
     assert len(policy.resets) == 2  # one per execution, carried by the request's reset flag
     assert policy.observations[0].extras == {}
 
