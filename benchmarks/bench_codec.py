@@ -104,14 +104,14 @@ def main(argv: list[str] | None = None) -> int:
     for _ in range(args.repeats):
         times["lilo"].append(_time_per_exchange_us(ours, args.iterations))
         times["openpi-client"].append(_time_per_exchange_us(theirs, args.iterations))
-    lilo_us, theirs_us = (statistics.median(times[k]) for k in ("lilo", "openpi-client"))
-    ratio = lilo_us / theirs_us
+    ratio = statistics.median(times["lilo"]) / statistics.median(times["openpi-client"])
+    best_ratio = min(times["lilo"]) / min(times["openpi-client"])
     versions = f"python {sys.version.split()[0]}, numpy {np.__version__}, msgpack {msgpack.version}"
     print(f"{versions}; {args.repeats} x {args.iterations} exchanges (encode + decode, request + reply)")
     print(f"{'codec':<15}{'median us':>12}{'min us':>10}{'max us':>10}")
     for name, values in times.items():
         print(f"{name:<15}{statistics.median(values):>12.1f}{min(values):>10.1f}{max(values):>10.1f}")
-    print(f"ratio lilo / openpi-client: {ratio:.3f} (target <= 1.2)")
+    print(f"ratio lilo / openpi-client: {ratio:.3f} of medians, {best_ratio:.3f} of minima (target <= 1.2)")
     if args.max_ratio is not None and ratio > args.max_ratio:
         print(f"bench_codec: ratio {ratio:.3f} exceeds {args.max_ratio}", file=sys.stderr)
         return 1
