@@ -36,6 +36,7 @@ __all__ = [
     "assert_result",
     "format_trace",
     "run_symbolic",
+    "run_symbolic_file",
 ]
 
 
@@ -93,6 +94,19 @@ def run_symbolic(
         result.plan, backend, inject=schedule, clock=clock or time.monotonic, world_name="symbolic"
     )
     return interp.run(seed=seed)
+
+
+def run_symbolic_file(path: str | Path, **kw: Any) -> Trace:
+    """:func:`run_symbolic` on a program file; ``scene NAME`` is looked up beside it, as ``lilo run`` does.
+
+    Args:
+        path: the program file.
+        **kw: as for :func:`run_symbolic` (``fail``, ``fail_rate``, ``seed``, ``scene``, ...).
+    """
+    path = Path(path)
+    kw.setdefault("base_dir", path.parent)
+    kw.setdefault("file", str(path))
+    return run_symbolic(path.read_text(encoding="utf-8"), **kw)
 
 
 def format_trace(trace: Trace) -> str:
