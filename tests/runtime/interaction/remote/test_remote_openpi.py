@@ -12,7 +12,7 @@ import time
 import numpy as np
 import pytest
 from remote_doubles import EchoPolicy, expected_chunk, observation
-from remote_fakes import FakeOpenPIServer, SilentTcpServer, chunk, send_actions, send_metadata
+from remote_fakes import FakeOFTServer, FakeOpenPIServer, SilentTcpServer, chunk, send_actions, send_metadata
 from websockets.sync.server import ServerConnection
 
 from runtime.interaction.policy import FloatArray, Observation
@@ -282,3 +282,27 @@ def test_wrong_protocol_checkpoint_is_refused() -> None:
 def test_unencodable_observation_is_a_protocol_error(embedded: Checkpoint) -> None:
     with pytest.raises(ProtocolError, match="cannot encode the observation"):
         OpenPIClient("ws://127.0.0.1:1", embedded, FAST).act(observation(thing=object()))
+
+
+def test_api_key_travels_as_authorization_header(pi05: Checkpoint, libero_obs: Observation) -> None:
+    headers: list[str | None] = []
+
+    def record(index: int, ws: ServerConnection, stop: threading.Event) -> None:
+        assert ws.request is not None
+        headers.append(ws.request.headers.get("Authorization"))
+        send_metadata(ws)
+        ws.recv()
+        send_actions(ws, chunk(FRESH, 10))
+
+    with FakeOpenPIServer(record) as fake, OpenPIClient(fake.url, pi05, FAST, api_key="k3y") as client:
+        client.act(libero_obs)
+    assert headers == ["Api-Key k3y"]
+
+
+def test_wrong_server_or_address_is_unavailable(pi05: Checkpoint) -> None:
+    with FakeOFTServer(lambda *_: None) as http_only:  # answers the upgrade request with HTTP 501
+        url = http_only.url.replace("http://", "ws://")
+        with pytest.raises(PolicyUnavailable, match=r"handshake refused.*501"):
+            OpenPIClient(url, pi05, FAST).connect()
+    with pytest.raises(PolicyUnavailable, match="invalid URI"):
+        OpenPIClient("127.0.0.1:8000", pi05, FAST).connect()
