@@ -58,7 +58,7 @@ def run_command(args: argparse.Namespace) -> int:
     """Handle ``lilo run``; returns the exit code."""
     from lilo_dsl.check import check_file
     from lilo_dsl.diagnostics import render_json, render_text, summary_line
-    from runtime.interpreter import FailureSchedule, InjectionError, Interpreter
+    from runtime.interpreter import FailureSchedule, InjectionError, Interpreter, WorldError
     from runtime.interpreter.render import TextTrace, TraceFile, summary_lines
     from runtime.worlds import WorldRequest, WorldUnavailable, build_backend
 
@@ -94,6 +94,9 @@ def run_command(args: argparse.Namespace) -> int:
     except WorldUnavailable as e:
         _err(str(e))
         return EXIT_USAGE
+    except WorldError as e:
+        _err(f"the {args.world} world broke before the run: {e}")
+        return EXIT_WORLD
     listeners: list[Any] = [] if args.json else [TextTrace(sys.stdout)]
     trace_file = TraceFile(args.trace) if args.trace else None
     try:

@@ -80,6 +80,7 @@ class _Run:
         self.t0 = 0.0
 
     def go(self) -> Trace:
+        """Run from the first step until done, abort, the budget, or a broken world."""
         self.t0 = self.i.clock()
         if self.i.inject is not None:
             self.i.inject.reset()
@@ -99,6 +100,7 @@ class _Run:
             self.executions[current] += 1
             started = self.i.clock()
             released: str | None = None
+            self.phase = None
             try:
                 released = self.reconcile_hand(step)
                 held_before = self.world.holding()

@@ -242,3 +242,15 @@ def test_a_symbolic_run_imports_no_simulator_or_torch(program: Path) -> None:
     )
     assert "HEAVY [] 0" in done.stderr, done.stderr
     assert json.loads(done.stdout)["result"] == "success"
+
+
+def _unstartable(request: WorldRequest) -> Backend:
+    raise WorldError("no policy server answers at 127.0.0.1:8000")
+
+
+def test_a_world_that_cannot_start_exits_4(
+    program: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setitem(WORLDS, "unstartable", _unstartable)
+    assert main(lilo("run", program, "--world", "unstartable", "--scene", SCENE)) == 4
+    assert "no policy server answers at 127.0.0.1:8000" in capsys.readouterr().err
