@@ -96,10 +96,12 @@ class PlannedReacher:
         self.reacher = reacher
         self.timings = timings
 
-    def reach(self, world: World, T_world_target: FloatArray, step: PlanStep) -> Outcome:
-        """Plan from the current configuration to ``T_world_target`` and track the trajectory."""
+    def reach(self, world: World, T_world_obj: FloatArray, step: PlanStep) -> Outcome:
+        """Plan from the current configuration to the step's approach pose and track the trajectory."""
+        from .reaching.approach import approach_pose
         from .reaching.reacher import ReachFailure
 
+        T_world_target = approach_pose(T_world_obj, step.approach_offset_m)
         t0 = time.perf_counter()
         result = self.reacher.reach(self.sim.joint_positions(), T_world_target, held=self.sim.holding())
         self.timings.reach_plan_s += time.perf_counter() - t0
@@ -124,7 +126,7 @@ class PlannedReacher:
 class StayReacher:
     """The ``no-reaching`` ablation: the policy starts wherever the previous skill ended."""
 
-    def reach(self, world: World, T_world_target: FloatArray, step: PlanStep) -> Outcome:
+    def reach(self, world: World, T_world_obj: FloatArray, step: PlanStep) -> Outcome:
         """Do not move."""
         return Outcome.success("reach", "reaching disabled (ablation)")
 
