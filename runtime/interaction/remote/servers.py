@@ -48,7 +48,6 @@ class PolicyHost:
         check_servable(checkpoint)
         self.policy = policy
         self.checkpoint = checkpoint
-        self.requests_served = 0
         self._lock = threading.Lock()
         self._instruction: str | None = None
 
@@ -68,7 +67,6 @@ class PolicyHost:
                 self.policy.reset(obs.instruction)
             self._instruction = obs.instruction
             actions = self.policy.act(obs)
-            self.requests_served += 1
         return wire_actions(self.checkpoint.actions, actions)
 
 
