@@ -85,21 +85,39 @@ class ShapeCache:
     def shapes(self, key: tuple[str, str], parts: tuple[Part, ...], offset_m: Array) -> tuple[int, int]:
         """(collision id, visual id) for ``parts`` shifted by ``-offset_m`` (so the CoM is the link frame)."""
         if key not in self._shapes:
-            args = _shape_args(parts)
-            positions = [list(np.asarray(part.pos_m) - offset_m) for part in parts]
-            orns = [list(part.quat_xyzw) for part in parts]
-            col = p.createCollisionShapeArray(
-                **args, collisionFramePositions=positions, collisionFrameOrientations=orns, physicsClientId=self._cid
-            )
-            vis = p.createVisualShapeArray(
-                **args,
-                visualFramePositions=positions,
-                visualFrameOrientations=orns,
-                rgbaColors=[list(part.rgba) for part in parts],
-                physicsClientId=self._cid,
-            )
+            solid = tuple(q for q in parts if q.collide)
+            drawn = tuple(q for q in parts if q.visible)
+            col, vis = -1, -1
+            if solid:
+                col = p.createCollisionShapeArray(
+                    **_shape_args(solid),
+                    collisionFramePositions=[list(np.asarray(q.pos_m) - offset_m) for q in solid],
+                    collisionFrameOrientations=[list(q.quat_xyzw) for q in solid],
+                    physicsClientId=self._cid,
+                )
+            if drawn:
+                vis = p.createVisualShapeArray(
+                    **_shape_args(drawn),
+                    visualFramePositions=[list(np.asarray(q.pos_m) - offset_m) for q in drawn],
+                    visualFrameOrientations=[list(q.quat_xyzw) for q in drawn],
+                    rgbaColors=[list(q.rgba) for q in drawn],
+                    physicsClientId=self._cid,
+                )
             self._shapes[key] = (col, vis)
         return self._shapes[key]
+
+
+def _chunks(parts: tuple[Part, ...]) -> list[tuple[Part, ...]]:
+    """Split parts into links of at most 16 collision and 16 visual primitives each."""
+    chunks: list[list[Part]] = [[]]
+    for part in parts:
+        cur = chunks[-1]
+        n_col = sum(q.collide for q in cur) + part.collide
+        n_vis = sum(q.visible for q in cur) + part.visible
+        if n_col > MAX_PARTS_PER_LINK or n_vis > MAX_PARTS_PER_LINK:
+            chunks.append([])
+        chunks[-1].append(part)
+    return [tuple(c) for c in chunks]
 
 
 def build_object(cache: ShapeCache, m: ObjectModel, T_world_obj: Array, client_id: int) -> Built:
@@ -109,7 +127,7 @@ def build_object(cache: ShapeCache, m: ObjectModel, T_world_obj: Array, client_i
     base (fixed joints, after a fixture's joint link, which is always link 0).
     """
     com = np.asarray(m.com_m, dtype=np.float64)
-    chunks = [m.parts[i : i + MAX_PARTS_PER_LINK] for i in range(0, len(m.parts), MAX_PARTS_PER_LINK)]
+    chunks = _chunks(m.parts)
     col, vis = cache.shapes((m.category, "base"), chunks[0], com)
     pos, orn = matrix_to_pose(T_world_obj @ translation(com))
     links: dict[str, list[object]] = {k: [] for k in _LINK_KEYS}

@@ -7,7 +7,7 @@ the handle or long axis. Fixtures (stove, cabinet) have a fixed base and one joi
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 from .transforms import quat_from_euler
@@ -22,7 +22,8 @@ class Part:
     """One primitive of a model, in the frame of the link that carries it.
 
     ``size``: box → half extents (3,) m; cylinder → (radius, length) m, axis along the part's z; sphere →
-    (radius,) m.
+    (radius,) m. Contacts are computed for ``collide`` parts only and ``visible`` parts are drawn: colour
+    bands are visual only, and one simple solid stands in for them in the physics.
     """
 
     shape: Literal["box", "cylinder", "sphere"]
@@ -30,6 +31,8 @@ class Part:
     pos_m: Vec3
     rgba: Rgba
     quat_xyzw: tuple[float, float, float, float] = IDENTITY_QUAT
+    collide: bool = True
+    visible: bool = True
 
 
 @dataclass(frozen=True)
@@ -100,6 +103,16 @@ def _cyl(radius: float, length: float, z0: float, rgba: Rgba, xy: tuple[float, f
     return Part("cylinder", (radius, length), (xy[0], xy[1], z0 + length / 2.0), rgba)
 
 
+def _ghost(part: Part) -> Part:
+    """``part`` drawn but not touched: a colour band of a can, the fine facets of a mug."""
+    return replace(part, collide=False)
+
+
+def _solid(part: Part) -> Part:
+    """``part`` touched but not drawn: the simple stand-in of visual-only parts."""
+    return replace(part, visible=False)
+
+
 def _ring(
     r_bottom: float, r_top: float, z0: float, z1: float, thickness: float, rgba: Rgba, n: int = 14
 ) -> list[Part]:
@@ -122,9 +135,10 @@ WHITE: Rgba = (0.93, 0.93, 0.91, 1.0)
 
 def _can(category: str, radius: float, height: float, body: Rgba, band: Rgba, mass: float) -> ObjectModel:
     parts = (
-        _cyl(radius, height * 0.45, 0.0, body),
-        _cyl(radius, height * 0.35, height * 0.45, band),
-        _cyl(radius, height * 0.20, height * 0.80, body),
+        _ghost(_cyl(radius, height * 0.45, 0.0, body)),
+        _ghost(_cyl(radius, height * 0.35, height * 0.45, band)),
+        _ghost(_cyl(radius, height * 0.20, height * 0.80, body)),
+        _solid(_cyl(radius, height, 0.0, body)),
     )
     return ObjectModel(
         category,
@@ -141,9 +155,10 @@ def _can(category: str, radius: float, height: float, body: Rgba, band: Rgba, ma
 def _carton(category: str, half: Vec3, body: Rgba, band: Rgba, mass: float, cap: Rgba | None) -> ObjectModel:
     hx, hy, hz = half
     parts = [
-        _box((hx, hy, hz * 0.6), (0.0, 0.0, hz * 0.6), body),
-        _box((hx, hy, hz * 0.25), (0.0, 0.0, hz * 1.45), band),
-        _box((hx, hy, hz * 0.15), (0.0, 0.0, hz * 1.85), body),
+        _ghost(_box((hx, hy, hz * 0.6), (0.0, 0.0, hz * 0.6), body)),
+        _ghost(_box((hx, hy, hz * 0.25), (0.0, 0.0, hz * 1.45), band)),
+        _ghost(_box((hx, hy, hz * 0.15), (0.0, 0.0, hz * 1.85), body)),
+        _solid(_box((hx, hy, hz), (0.0, 0.0, hz), body)),
     ]
     height = 2.0 * hz
     if cap is not None:
@@ -156,15 +171,17 @@ def _mug(category: str, lower: Rgba, upper: Rgba) -> ObjectModel:
     r_out, h, t = 0.040, 0.090, 0.005
     parts = [_cyl(r_out - 0.002, 0.008, 0.0, lower)]
     if upper == lower:
-        parts += _ring(r_out - t, r_out - t, 0.004, h, t, lower, n=12)
+        parts += [_ghost(q) for q in _ring(r_out - t, r_out - t, 0.004, h, t, lower, n=12)]
     else:
-        parts += _ring(r_out - t, r_out - t, 0.004, h * 0.55, t, lower, n=12)
-        parts += _ring(r_out - t, r_out - t, h * 0.55, h, t, upper, n=12)
-    handle = upper if upper != lower else lower
+        parts += [_ghost(q) for q in _ring(r_out - t, r_out - t, 0.004, h * 0.55, t, lower, n=12)]
+        parts += [_ghost(q) for q in _ring(r_out - t, r_out - t, h * 0.55, h, t, upper, n=12)]
+    parts += [_solid(q) for q in _ring(r_out - t, r_out - t, 0.004, h, t, lower, n=10)]
+    handle = upper
     parts += [
-        _box((0.012, 0.006, 0.004), (r_out + 0.010, 0.0, 0.072), handle),
-        _box((0.012, 0.006, 0.004), (r_out + 0.010, 0.0, 0.022), handle),
-        _box((0.004, 0.006, 0.029), (r_out + 0.019, 0.0, 0.047), handle),
+        _ghost(_box((0.012, 0.006, 0.004), (r_out + 0.010, 0.0, 0.072), handle)),
+        _ghost(_box((0.012, 0.006, 0.004), (r_out + 0.010, 0.0, 0.022), handle)),
+        _ghost(_box((0.004, 0.006, 0.029), (r_out + 0.019, 0.0, 0.047), handle)),
+        _solid(_box((0.013, 0.006, 0.029), (r_out + 0.010, 0.0, 0.047), handle)),
     ]
     return ObjectModel(
         category,
@@ -200,7 +217,8 @@ def _bowl() -> ObjectModel:
 
 def _plate() -> ObjectModel:
     parts = [_cyl(0.068, 0.008, 0.0, WHITE)]
-    parts += _ring(0.068, 0.090, 0.004, 0.018, 0.004, WHITE, n=14)
+    parts += [_ghost(q) for q in _ring(0.068, 0.090, 0.004, 0.018, 0.004, WHITE, n=14)]
+    parts += [_solid(q) for q in _ring(0.068, 0.090, 0.004, 0.018, 0.004, WHITE, n=8)]
     return ObjectModel(
         "plate",
         tuple(parts),
