@@ -39,13 +39,31 @@ def rot_z(yaw_rad: float) -> FloatArray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+def _hat(w: FloatArray) -> FloatArray:
+    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+
+
 def exp_so3(rotvec_rad: npt.ArrayLike) -> FloatArray:
-    """The rotation matrix (3, 3) of an axis-angle vector (3,) in radians."""
-    out: FloatArray = Rotation.from_rotvec(np.asarray(rotvec_rad, dtype=np.float64)).as_matrix()
+    """The rotation matrix (3, 3) of an axis-angle vector (3,) in radians (Rodrigues' formula)."""
+    w = np.asarray(rotvec_rad, dtype=np.float64)
+    theta = float(np.linalg.norm(w))
+    W = _hat(w)
+    if theta < 1e-8:
+        return np.eye(3) + W + 0.5 * (W @ W)
+    out: FloatArray = np.eye(3) + np.sin(theta) / theta * W + (1.0 - np.cos(theta)) / theta**2 * (W @ W)
     return out
 
 
 def log_so3(R: FloatArray) -> FloatArray:
     """The axis-angle vector (3,) in radians of a rotation matrix (3, 3); its norm is at most pi."""
+    cos = float(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0))
+    theta = float(np.arccos(cos))
+    v: FloatArray = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]], dtype=np.float64)
+    if theta < 1e-6:
+        return 0.5 * v
+    if np.pi - theta > 1e-4:
+        scaled: FloatArray = theta / (2.0 * np.sin(theta)) * v
+        return scaled
+    # Near a half turn the antisymmetric part vanishes; scipy reads the axis from the symmetric part.
     out: FloatArray = Rotation.from_matrix(R).as_rotvec()
     return out

@@ -25,11 +25,15 @@ class Grasp:
             so z is the grasp height above the object's bottom; y is across the fingers).
         yaw_rad: gripper yaw about the object's z (0: the fingers close along the object's y).
         axisymmetric: the object looks the same at every yaw (a can, a bowl): any gripper yaw grasps it.
+        world_yaw_rad: for an axisymmetric object, the gripper yaw in the world (robot base) frame to
+            grasp at; None keeps the yaw the gripper arrives with. A bowl held by its rim is grasped on
+            the side facing the robot, the hand reaching along the robot's x, where there is room.
     """
 
     center_ee_m: Vec3
     yaw_rad: float = 0.0
     axisymmetric: bool = False
+    world_yaw_rad: float | None = None
 
     def tcp_in_object(self, R_obj_ee: FloatArray) -> FloatArray:
         """The tool-centre point (3,) in the object frame for a gripper orientation (3, 3) in that frame."""
@@ -46,7 +50,7 @@ GRASPS: dict[str, Grasp] = {
     "ketchup": Grasp((0.0, 0.0, 0.10)),
     "milk": Grasp((0.0, 0.0, 0.11)),
     "orange_juice": Grasp((0.0, 0.0, 0.11)),
-    "black_bowl": Grasp((0.0, 0.061, 0.040), axisymmetric=True),
+    "black_bowl": Grasp((0.0, 0.061, 0.040), axisymmetric=True, world_yaw_rad=float(np.pi / 2.0)),
     "moka_pot": Grasp((0.0, 0.0, 0.100)),
     "white_mug": Grasp((0.0, 0.0375, 0.072)),
     "yellow_white_mug": Grasp((0.0, 0.0375, 0.072)),
@@ -122,6 +126,8 @@ class Slide:
         max_travel_m: the farthest the motion goes; it ends earlier once the drawer stops moving.
         grip: grasp at the contact before moving (pulling) instead of pushing with closed fingers.
         yaw_rad: gripper yaw at the contact.
+        tilt_rad: tilt of the fingers toward the motion, about the horizontal axis across it, so the
+            wrist stays back from the cabinet while the fingertips push low.
     """
 
     contact_m: Vec3
@@ -129,9 +135,12 @@ class Slide:
     max_travel_m: float
     grip: bool = False
     yaw_rad: float = 0.0
+    tilt_rad: float = 0.0
 
 
-CLOSES: dict[str, Slide] = {"drawer": Slide((0.150, 0.0, 0.075), (-1.0, 0.0, 0.0), 0.26)}
+CLOSES: dict[str, Slide] = {
+    "drawer": Slide((0.165, 0.0, 0.050), (-1.0, 0.0, 0.0), 0.26, yaw_rad=float(np.pi), tilt_rad=0.6)
+}
 """Articulated category → how to push it closed."""
 
 OPENS: dict[str, Slide] = {

@@ -14,7 +14,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .frames import FloatArray, log_so3, rot_z
+from .frames import FloatArray, exp_so3, log_so3, rot_z
 from .grasps import CLOSES, DEFAULT_GRASP, GRASPS, KNOBS, OPENS, Slide, release_tcp
 from .policy import ACTION_DIM, CHUNK, Observation
 from .servo import (
@@ -210,14 +210,14 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
         ValueError: the skill or the category has no scripted controller.
     """
     skill, category, T = observation.skill, observation.category, observation.T_obj_ee
+    if observation.T_world_ee is None:
+        raise ValueError("the scripted policy needs T_world_ee (the robot's own pose) in the observation")
+    R_world_obj = world_rotation_of_reference(observation.T_world_ee, T)
     if skill == "pick":
-        return _pick(category, T, offset_m)
+        return _pick(category, T, R_world_obj, offset_m)
     if skill in ("place", "stack"):
         relation = str(observation.extras.get(EXTRA_RELATION, "on"))
         held = str(observation.extras.get(EXTRA_HELD, ""))
-        if observation.T_world_ee is None:
-            raise ValueError("placing beside a target needs T_world_ee (the robot's own pose)")
-        R_world_obj = world_rotation_of_reference(observation.T_world_ee, T)
         return _place(category, relation, held, T, R_world_obj, offset_m)
     if skill in ("turn_on", "turn_off"):
         knob = KNOBS.get(category)
@@ -236,9 +236,12 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
     raise ValueError(f"the embedded policy has no controller for skill `{skill}`")
 
 
-def _pick(category: str, T: FloatArray, offset_m: FloatArray) -> list[Phase]:
+def _pick(category: str, T: FloatArray, R_world_obj: FloatArray, offset_m: FloatArray) -> list[Phase]:
     grasp = GRASPS.get(category, DEFAULT_GRASP)
-    if grasp.axisymmetric:
+    if grasp.axisymmetric and grasp.world_yaw_rad is not None:
+        yaw_obj = grasp.world_yaw_rad - float(np.arctan2(R_world_obj[1, 0], R_world_obj[0, 0]))
+        R = face_down(yaw_obj)
+    elif grasp.axisymmetric:
         R = face_down(float(np.arctan2(T[1, 0], T[0, 0])))
     else:
         R = nearest_symmetric(T[:3, :3], face_down(grasp.yaw_rad))
@@ -282,7 +285,9 @@ def _twist(point: FloatArray, yaw_from: float, turn_rad: float, T: FloatArray) -
 
 
 def _slide(slide: Slide, T: FloatArray) -> list[Phase]:
-    R = nearest_symmetric(T[:3, :3], face_down(slide.yaw_rad))
+    direction = np.array(slide.direction)
+    axis = np.cross(direction, [0.0, 0.0, 1.0])
+    R = exp_so3(slide.tilt_rad * axis / max(float(np.linalg.norm(axis)), 1e-9)) @ face_down(slide.yaw_rad)
     contact = np.array(slide.contact_m)
     end = contact + slide.max_travel_m * np.array(slide.direction)
     fingers = OPEN if slide.grip else CLOSE
@@ -292,7 +297,6 @@ def _slide(slide: Slide, T: FloatArray) -> list[Phase]:
     ]
     if slide.grip:
         phases.append(Phase("grip", contact, R, CLOSE, hold_steps=10))
-    direction = np.array(slide.direction)
     phases += [
         Phase("slide", end, R, CLOSE, speed_m=0.008, max_steps=60, stall=True),
         Phase("release", np.zeros(3), R, OPEN, hold_steps=6, relative=True),

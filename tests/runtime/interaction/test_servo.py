@@ -61,3 +61,16 @@ def test_face_down_points_the_gripper_down() -> None:
     R = face_down(0.7)
     assert np.allclose(R[:, 2], [0, 0, -1])
     assert np.allclose(R, rot_z(0.7) @ np.diag([1.0, -1.0, -1.0]))
+
+
+@settings(max_examples=100, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), scale=st.sampled_from([1e-9, 1e-3, 1.0, 3.0, np.pi - 1e-6]))
+def test_so3_exp_log_round_trip(seed: int, scale: float) -> None:
+    rng = np.random.default_rng(seed)
+    axis = rng.normal(size=3)
+    w = scale * axis / np.linalg.norm(axis)
+    R = exp_so3(w)
+    assert np.allclose(R @ R.T, np.eye(3)) and np.isclose(np.linalg.det(R), 1.0)
+    assert np.allclose(exp_so3(log_so3(R)), R, atol=1e-9)
+    if scale < np.pi - 1e-3:
+        assert np.allclose(log_so3(R), w, atol=1e-9)

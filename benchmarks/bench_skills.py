@@ -1,0 +1,225 @@
+"""Benchmark the embedded skill policy on the 22 atomic skills of the skill library's catalogue.
+
+Each skill runs ``--trials`` trials from its canonical approach pose and as many from perturbed starts
+(``T_approach · exp(ξ^)`` with |v| = 2 cm and |ω| = 5° in a random direction), in the simulated world,
+success judged by the library's checks. Targets: >= 95 % per skill canonical, >= 90 % perturbed.
+
+``--levels`` instead sweeps noise levels of the policy (canonical starts only) and prints the average
+atomic success of each, the calibration behind the ``embedded:noisy-80`` level.
+
+    .venv/bin/python benchmarks/bench_skills.py --trials 20 --jobs 2 --json runs/bench_skills.json
+    .venv/bin/python benchmarks/bench_skills.py --trials 10 --levels 0.5,1,1.5 --jobs 2
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from collections import Counter
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+CANONICAL_TARGET = 0.95
+PERTURBED_TARGET = 0.90
+PERTURBED_SEED_OFFSET = 1000
+
+
+@dataclass(frozen=True)
+class Unit:
+    """One batch of trials: a skill, canonical or perturbed starts, a policy name."""
+
+    skill: str
+    perturbed: bool
+    policy: str
+    trials: int
+    seed: int
+    render: bool
+
+
+@dataclass
+class Tally:
+    """The outcome of one batch."""
+
+    unit: Unit
+    successes: int = 0
+    failures: Counter[str] = field(default_factory=Counter)
+    steps: list[int] = field(default_factory=list)
+    wall_s: list[float] = field(default_factory=list)
+
+
+_WORLD: dict[str, Any] = {}
+_CASES: dict[str, Any] = {}
+
+
+def _world(scene: str) -> Any:
+    """The worker's world for a scene; one at a time (the previous one is closed)."""
+    from lilo_dsl.worlds import shipped_scene
+    from runtime.sim import SimWorld
+
+    if scene not in _WORLD:
+        for old in _WORLD.values():
+            old.close()
+        _WORLD.clear()
+        _WORLD[scene] = SimWorld.from_manifest(shipped_scene(scene))
+    return _WORLD[scene]
+
+
+def run_unit(unit: Unit) -> Tally:
+    """Run one batch of trials in this process."""
+    from runtime.interaction.embedded import embedded_policy
+    from runtime.interaction.trials import Perturbation, load_cases, run_trial
+
+    if not _CASES:
+        _CASES.update({c.id: c for c in load_cases()})
+    case = _CASES[unit.skill]
+    world = _world(case.scene)
+    tally = Tally(unit)
+    for k in range(unit.trials):
+        seed = unit.seed + k + (PERTURBED_SEED_OFFSET if unit.perturbed else 0)
+        policy = embedded_policy(unit.policy, seed=seed)
+        outcome = run_trial(
+            world,
+            case,
+            policy,
+            seed=seed,
+            perturbation=Perturbation() if unit.perturbed else None,
+            render=unit.render,
+        )
+        tally.successes += outcome.success
+        if outcome.failed is not None:
+            tally.failures[outcome.failed] += 1
+        if outcome.result is not None:
+            tally.steps.append(outcome.result.steps)
+        tally.wall_s.append(outcome.wall_s)
+    return tally
+
+
+def _run_all(units: list[Unit], jobs: int) -> list[Tally]:
+    if jobs <= 1:
+        return [run_unit(u) for u in units]
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        return list(pool.map(run_unit, units))
+
+
+def _rate(t: Tally) -> float:
+    return t.successes / max(t.unit.trials, 1)
+
+
+def _mean(xs: list[float] | list[int]) -> float:
+    return sum(xs) / len(xs) if xs else float("nan")
+
+
+def _skill_table(tallies: list[Tally], titles: dict[str, str]) -> tuple[str, bool]:
+    by = {(t.unit.skill, t.unit.perturbed): t for t in tallies}
+    lines = [
+        "| id | skill | canonical | perturbed (2 cm, 5°) | steps (mean) | s / trial | failures |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    ok = True
+    for sid in titles:
+        canon, pert = by.get((sid, False)), by.get((sid, True))
+        if canon is None or pert is None:
+            continue
+        ok &= _rate(canon) >= CANONICAL_TARGET and _rate(pert) >= PERTURBED_TARGET
+        fails = (canon.failures + pert.failures).most_common(2)
+        rates = f"{canon.successes}/{canon.unit.trials} | {pert.successes}/{pert.unit.trials}"
+        cost = f"{_mean(canon.steps + pert.steps):.0f} | {_mean(canon.wall_s + pert.wall_s):.2f}"
+        why = "; ".join(f"{k} ×{v}" for k, v in fails) or "-"
+        lines.append(f"| {sid} | {titles[sid]} | {rates} | {cost} | {why} |")
+    canon_all = [t for t in tallies if not t.unit.perturbed]
+    pert_all = [t for t in tallies if t.unit.perturbed]
+    averages = f"{_mean([_rate(t) for t in canon_all]):.1%} | {_mean([_rate(t) for t in pert_all]):.1%}"
+    lines.append(f"| | **average** | {averages} | | | |")
+    return "\n".join(lines), ok
+
+
+def _level_table(tallies: list[Tally], titles: dict[str, str], levels: list[str]) -> str:
+    by = {(t.unit.skill, t.unit.policy): t for t in tallies}
+    lines = ["| id | " + " | ".join(levels) + " |", "|---|" + "---|" * len(levels)]
+    for sid in titles:
+        cells = [f"{by[(sid, lv)].successes}/{by[(sid, lv)].unit.trials}" for lv in levels if (sid, lv) in by]
+        lines.append(f"| {sid} | " + " | ".join(cells) + " |")
+    avg = [_mean([_rate(t) for t in tallies if t.unit.policy == lv]) for lv in levels]
+    lines.append("| **average** | " + " | ".join(f"{a:.1%}" for a in avg) + " |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the benchmark; exit 0 when every skill meets its targets (or in calibration mode), else 1."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--trials", type=int, default=20, help="trials per skill and start kind (default 20)")
+    parser.add_argument("--skills", default="", help="comma-separated skill ids (default: all)")
+    parser.add_argument("--policy", default="embedded", help="embedded policy name (default: embedded)")
+    parser.add_argument("--levels", default="", help="comma-separated noise levels to sweep (calibration)")
+    parser.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
+    parser.add_argument("--seed", type=int, default=0, help="first trial seed (default 0)")
+    parser.add_argument("--render", action="store_true", help="render the masked wrist image every step")
+    parser.add_argument("--json", type=Path, help="write the raw tallies here")
+    args = parser.parse_args(argv)
+
+    from runtime.interaction.embedded import PolicyNameError, noise_level
+    from runtime.interaction.trials import load_cases
+
+    titles = {c.id: c.title for c in load_cases()}
+    wanted = [s for s in args.skills.split(",") if s] or list(titles)
+    unknown = [s for s in wanted if s not in titles]
+    if unknown:
+        print(
+            f"bench_skills: unknown skill ids {', '.join(unknown)} (known: {', '.join(titles)})",
+            file=sys.stderr,
+        )
+        return 2
+    titles = {s: titles[s] for s in wanted}
+    levels = [f"embedded:{lv}" for lv in args.levels.split(",") if lv]
+    try:
+        for name in [args.policy, *levels]:
+            noise_level(name)
+    except PolicyNameError as e:
+        print(f"bench_skills: {e}", file=sys.stderr)
+        return 2
+    if levels:
+        units = [Unit(s, False, lv, args.trials, args.seed, args.render) for lv in levels for s in wanted]
+    else:
+        units = [
+            Unit(s, p, args.policy, args.trials, args.seed, args.render)
+            for s in wanted
+            for p in (False, True)
+        ]
+    start = time.perf_counter()
+    tallies = _run_all(units, args.jobs)
+    elapsed = time.perf_counter() - start
+    if levels:
+        print(_level_table(tallies, titles, levels))
+        ok = True
+    else:
+        table, ok = _skill_table(tallies, titles)
+        print(f"policy `{args.policy}`, {args.trials} trials per skill and start kind\n")
+        print(table)
+        targets = f">= {CANONICAL_TARGET:.0%} canonical, >= {PERTURBED_TARGET:.0%} perturbed"
+        print(f"\ntargets ({targets}): {'met' if ok else 'NOT met'}")
+    print(f"{len(units) * args.trials} trials in {elapsed:.0f} s with {args.jobs} jobs")
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        raw = [
+            {
+                "skill": t.unit.skill,
+                "perturbed": t.unit.perturbed,
+                "policy": t.unit.policy,
+                "trials": t.unit.trials,
+                "successes": t.successes,
+                "failures": dict(t.failures),
+                "mean_steps": _mean(t.steps),
+                "mean_wall_s": _mean(t.wall_s),
+            }
+            for t in tallies
+        ]
+        args.json.write_text(json.dumps(raw, indent=2) + "\n", encoding="utf-8")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

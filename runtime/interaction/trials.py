@@ -1,0 +1,248 @@
+"""Atomic-skill trials in the simulated world: set a skill up, start at its approach pose, run, verify.
+
+A trial resets the scene, runs the skill's setup (for a place: the pick that puts the object in the
+hand) with the clean scripted policy, brings the end effector to the canonical approach pose (or a
+perturbed one, ``T_init = T_approach · exp(ξ^)``), runs the policy under test through
+:func:`~runtime.interaction.runner.run_skill`, and checks the skill's success conditions with the
+world's predicates. Used by ``benchmarks/bench_skills.py`` and the simulator tests.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from lilo_dsl.check import check_text
+from lilo_dsl.plan import PlanStep
+from lilo_dsl.skills import load_library
+from lilo_dsl.worlds import shipped_library, shipped_scene
+from runtime.reaching.approach import approach_pose, yaw_twins
+from runtime.reaching.se3 import se3_exp
+
+from .frames import FloatArray, log_so3
+from .policy import SkillPolicy
+from .runner import SkillResult, run_skill
+from .scripted import EXTRA_HELD, EXTRA_RELATION, ScriptedPolicy
+
+if TYPE_CHECKING:
+    from runtime.sim import SimWorld
+
+MAX_STEPS = 300
+"""The step budget of one skill execution (15 s at 20 Hz)."""
+_IK_TOL_M = 0.003
+_IK_TOL_RAD = 0.02
+
+
+@dataclass(frozen=True)
+class SkillCase:
+    """One benchmark skill: its id, title, scene, and the resolved setup steps and skill step."""
+
+    id: str
+    title: str
+    scene: str
+    setup: tuple[PlanStep, ...]
+    step: PlanStep
+
+
+@dataclass(frozen=True)
+class Perturbation:
+    """A start-pose perturbation of fixed size in a random direction: ``|v| = pos_m``, ``|ω| = rot_rad``."""
+
+    pos_m: float = 0.02
+    rot_rad: float = float(np.deg2rad(5.0))
+
+    def sample(self, rng: np.random.Generator) -> FloatArray:
+        """A twist ξ (6,) = (v (m), ω (rad)) in the approach frame."""
+        v, w = rng.normal(size=3), rng.normal(size=3)
+        return np.concatenate([self.pos_m * v / np.linalg.norm(v), self.rot_rad * w / np.linalg.norm(w)])
+
+
+@dataclass(frozen=True)
+class TrialOutcome:
+    """The result of one trial.
+
+    Attributes:
+        success: every success check of the skill held.
+        failed: the first check that did not hold (``on(mug_1, plate_1)``), or why the trial did not run.
+        result: the skill execution (None when the setup failed).
+        wall_s: wall-clock time of the whole trial.
+    """
+
+    success: bool
+    failed: str | None
+    result: SkillResult | None
+    wall_s: float
+
+
+_CALL = re.compile(r"\s*\w+\s*\(.*\)\s*")
+
+
+def load_cases(library: Path | None = None, scenes: Path | None = None) -> list[SkillCase]:
+    """The benchmark skills of a library's ``catalogue``, resolved against their scenes by the checker.
+
+    Args:
+        library: the skill library (default: the shipped ``libero``).
+        scenes: the directory of scene manifests (default: the shipped scenes).
+
+    Raises:
+        ValueError: a catalogue entry does not check clean (its text and the diagnostics say why).
+    """
+    library = library or shipped_library("libero")
+    cases = []
+    for sid, entry in load_library(library).catalogue.items():
+        scene_path = (scenes / f"{entry.scene}.yaml") if scenes else shipped_scene(entry.scene)
+        calls = [c for c in (entry.setup, entry.call) if c]
+        if not all(_CALL.fullmatch(c) for c in calls):
+            raise ValueError(f"catalogue {sid}: `{' -> '.join(calls)}` is not a chain of calls")
+        result = check_text(
+            " -> ".join(calls), f"<catalogue {sid}>", scene_path=scene_path, skills_path=library
+        )
+        if result.plan is None:
+            problems = "; ".join(d.message for d in result.diagnostics)
+            raise ValueError(f"catalogue {sid} does not check against {scene_path}: {problems}")
+        steps = result.plan.steps
+        cases.append(SkillCase(sid, entry.title, entry.scene, tuple(steps[:-1]), steps[-1]))
+    return cases
+
+
+def _reference(step: PlanStep) -> str:
+    if step.reference is None:
+        raise ValueError(f"step `{step.text}` has no reference object")
+    return step.reference
+
+
+def approach_of(world: SimWorld, step: PlanStep) -> FloatArray:
+    """The canonical approach pose (4, 4) of a step, of the yaw twins the one nearer the robot's heading."""
+    T = approach_pose(world.object_pose(_reference(step)), step.approach_offset_m)
+    T_ee = world.ee_pose()
+    heading = np.arctan2(T_ee[1, 0], T_ee[0, 0])  # a face-down frame's heading is its x axis's
+    twins = yaw_twins(T)
+    costs = [abs(np.angle(np.exp(1j * (np.arctan2(t[1, 0], t[0, 0]) - heading)))) for t in twins]
+    out: FloatArray = twins[int(np.argmin(costs))]
+    return out
+
+
+def teleport_to(world: SimWorld, T_world_ee: FloatArray, gripper_closed: bool = False) -> bool:
+    """Put the arm at rest at an end-effector pose by iterated IK; whether it got within 3 mm / 1°."""
+    for _ in range(6):
+        world.set_robot_joints(world.ik(T_world_ee), gripper_closed=gripper_closed)
+        if _pose_error(world.ee_pose(), T_world_ee) <= (_IK_TOL_M, _IK_TOL_RAD):
+            return True
+    pos, rot = _pose_error(world.ee_pose(), T_world_ee)
+    return pos <= _IK_TOL_M and rot <= _IK_TOL_RAD
+
+
+def carry_to(world: SimWorld, T_world_ee: FloatArray, max_step_m: float = 0.02) -> None:
+    """Move the end effector, gripper closed, up to a safe height, across, and down to a pose."""
+    T_now = world.ee_pose()
+    high = max(T_now[2, 3], T_world_ee[2, 3])
+    waypoints = [(T_now[:3, 3].copy(), T_now[:3, :3])]
+    waypoints[0][0][2] = high
+    above = T_world_ee[:3, 3].copy()
+    above[2] = high
+    waypoints += [(above, T_world_ee[:3, :3]), (T_world_ee[:3, 3], T_world_ee[:3, :3])]
+    for p_goal, R_goal in waypoints:
+        for _ in range(200):
+            T_now = world.ee_pose()
+            dp = p_goal - T_now[:3, 3]
+            dr = log_so3(R_goal @ T_now[:3, :3].T)
+            if np.linalg.norm(dp) < 0.002 and np.linalg.norm(dr) < 0.01:
+                break
+            dp *= min(1.0, max_step_m / max(float(np.linalg.norm(dp)), 1e-9))
+            dr *= min(1.0, 0.1 / max(float(np.linalg.norm(dr)), 1e-9))
+            world.apply_action(np.concatenate([dp, dr, [1.0]]))
+
+
+def _pose_error(T_a: FloatArray, T_b: FloatArray) -> tuple[float, float]:
+    return float(np.linalg.norm(T_a[:3, 3] - T_b[:3, 3])), float(
+        np.linalg.norm(log_so3(T_a[:3, :3] @ T_b[:3, :3].T))
+    )
+
+
+def execute(
+    world: SimWorld,
+    step: PlanStep,
+    policy: SkillPolicy,
+    *,
+    render: bool = False,
+    masking: bool = True,
+    max_steps: int = MAX_STEPS,
+) -> SkillResult:
+    """Run one resolved step's skill from wherever the robot is, with the step's instruction and extras."""
+    reference = _reference(step)
+    held = step.hand_before
+    extras: dict[str, object] = {}
+    if "relation" in step.params:
+        extras[EXTRA_RELATION] = step.params["relation"]
+    if held is not None:
+        extras[EXTRA_HELD] = world.category(held)
+    return run_skill(
+        world,
+        policy,
+        skill=step.skill,
+        reference=reference,
+        category=world.category(reference),
+        target_objects=[held] if held else [],
+        instruction=step.instruction,
+        max_steps=max_steps,
+        masking=masking,
+        render=render,
+        extras=extras,
+    )
+
+
+def check(world: SimWorld, step: PlanStep) -> str | None:
+    """The first of the step's success checks that fails (as text), or None when all hold."""
+    if any(c.settled for c in step.success):
+        world.settle(1.0)
+    for c in step.success:
+        if not world.evaluate(c.predicate, c.args):
+            return f"{c.predicate}({', '.join(c.args)})"
+        if c.min_rise_m is not None and world.rise_m(c.args[0]) < c.min_rise_m:
+            return f"rise({c.args[0]}) >= {c.min_rise_m:g} m"
+        if c.settled and not world.evaluate("settled", c.args[:1]):
+            return f"settled({c.args[0]})"
+    return None
+
+
+def run_trial(
+    world: SimWorld,
+    case: SkillCase,
+    policy: SkillPolicy,
+    *,
+    seed: int,
+    perturbation: Perturbation | None = None,
+    render: bool = False,
+    masking: bool = True,
+) -> TrialOutcome:
+    """One trial of a benchmark skill: reset by ``seed``, set up, start (perturbed or not), run, check."""
+    start = time.perf_counter()
+    rng = np.random.default_rng(seed)
+    world.reset(seed)
+    for setup in case.setup:
+        if not teleport_to(world, approach_of(world, setup)):
+            return TrialOutcome(
+                False, f"setup: approach of `{setup.text}` unreachable", None, time.perf_counter() - start
+            )
+        execute(world, setup, ScriptedPolicy())
+        failed = check(world, setup)
+        if failed is not None:
+            return TrialOutcome(
+                False, f"setup: `{setup.text}` failed {failed}", None, time.perf_counter() - start
+            )
+    T_start = approach_of(world, case.step)
+    if perturbation is not None:
+        T_start = T_start @ se3_exp(perturbation.sample(rng))
+    if case.step.hand_before is None:
+        if not teleport_to(world, T_start):
+            return TrialOutcome(False, "start pose unreachable", None, time.perf_counter() - start)
+    else:
+        carry_to(world, T_start)
+    result = execute(world, case.step, policy, render=render, masking=masking)
+    failed = check(world, case.step)
+    return TrialOutcome(failed is None, failed, result, time.perf_counter() - start)

@@ -1,0 +1,109 @@
+"""The skill runner and the trial harness in the pybullet world: real skills, masking, budgets."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from lilo_dsl.worlds import shipped_scene
+from runtime.interaction.observation import build_observation
+from runtime.interaction.policy import Observation
+from runtime.interaction.runner import PolicyError, StopReason, run_skill
+from runtime.interaction.scripted import ScriptedPolicy
+from runtime.interaction.trials import (
+    Perturbation,
+    SkillCase,
+    approach_of,
+    load_cases,
+    run_trial,
+    teleport_to,
+)
+from runtime.sim import SimWorld
+
+pytestmark = pytest.mark.sim
+
+
+@pytest.fixture(scope="module")
+def cases() -> dict[str, SkillCase]:
+    return {c.id: c for c in load_cases()}
+
+
+@pytest.fixture(scope="module")
+def world() -> SimWorld:
+    w = SimWorld.from_manifest(shipped_scene("soup_cheese"))
+    yield w
+    w.close()
+
+
+class Fixed:
+    """A scripted test double: answers the same chunk every time, and records what it saw."""
+
+    def __init__(self, chunk: np.ndarray) -> None:
+        self.chunk = chunk
+        self.seen: list[Observation] = []
+
+    def reset(self, instruction: str) -> None:
+        self.seen.clear()
+
+    def act(self, observation: Observation) -> np.ndarray:
+        self.seen.append(observation)
+        return self.chunk
+
+
+def test_catalogue_has_the_22_skills(cases: dict[str, SkillCase]) -> None:
+    assert list(cases) == [f"S{i}" for i in range(1, 23)]
+    assert cases["S2"].setup[0].skill == "pick" and cases["S2"].step.skill == "place"
+    assert cases["S14"].step.skill == "turn_on" and not cases["S14"].setup
+
+
+def test_pick_and_place_succeed_from_canonical_and_perturbed_starts(
+    world: SimWorld, cases: dict[str, SkillCase]
+) -> None:
+    pick = run_trial(world, cases["S3"], ScriptedPolicy(), seed=1)
+    assert pick.success, pick.failed
+    assert pick.result is not None and pick.result.stopped is StopReason.DONE
+    place = run_trial(world, cases["S2"], ScriptedPolicy(), seed=2, perturbation=Perturbation())
+    assert place.success, place.failed
+    assert world.evaluate("in", ["alphabet_soup_1", "basket_1"])
+
+
+def test_masked_wrist_image_hides_other_objects(world: SimWorld, cases: dict[str, SkillCase]) -> None:
+    world.reset(3)
+    step = cases["S1"].step
+    assert teleport_to(world, approach_of(world, step) @ _up(0.15))  # high enough to see the neighbours
+    frame = world.render("wrist")
+    obs = build_observation(
+        world,
+        T_world_ref=world.object_pose("alphabet_soup_1"),
+        keep={"alphabet_soup_1"},
+        instruction=step.instruction,
+        skill="pick",
+        category="alphabet_soup",
+    )
+    names = {v: k for k, v in frame.seg_names.items() if v is not None}
+    target = frame.seg == names["alphabet_soup_1"]
+    others = (frame.seg > 0) & ~target
+    assert target.any() and others.any(), "the test view should show the target and another object"
+    assert np.array_equal(obs.wrist_rgb[target], frame.rgb[target])
+    assert np.all(obs.wrist_rgb[others & ~frame.robot_mask] == 0)
+    assert np.array_equal(obs.wrist_rgb[frame.robot_mask], frame.rgb[frame.robot_mask])
+    assert np.allclose(obs.T_obj_ee, np.linalg.inv(world.object_pose("alphabet_soup_1")) @ world.ee_pose())
+
+
+def _up(dz: float) -> np.ndarray:
+    T = np.eye(4)
+    T[2, 3] = -dz  # the end effector's z points down
+    return T
+
+
+def test_runner_stops_at_the_budget_and_on_an_empty_chunk(world: SimWorld) -> None:
+    world.reset(0)
+    hold = Fixed(np.tile([0, 0, 0, 0, 0, 0, -1.0], (8, 1)))
+    kw = {"skill": "pick", "reference": "cream_cheese_1", "category": "cream_cheese", "instruction": "x"}
+    result = run_skill(world, hold, max_steps=13, render=True, target_objects=[], **kw)
+    assert (result.stopped, result.steps, result.chunks) == (StopReason.BUDGET, 13, 2)
+    assert hold.seen[0].wrist_rgb.shape == (128, 128, 3)
+    done = run_skill(world, Fixed(np.zeros((0, 7))), max_steps=13, render=False, target_objects=[], **kw)
+    assert (done.stopped, done.steps) == (StopReason.DONE, 0)
+    with pytest.raises(PolicyError, match=r"\(8, 6\)"):
+        run_skill(world, Fixed(np.zeros((8, 6))), max_steps=13, render=False, target_objects=[], **kw)
