@@ -145,6 +145,8 @@ class PolicyExecutor:
 
     def run(self, world: World, step: PlanStep) -> Outcome:
         """Drive the policy until it says done or the step budget runs out; verification follows."""
+        from .interaction.remote.errors import PolicyServerError, PolicyTimeout
+        from .interaction.remote.errors import PolicyError as RemotePolicyError
         from .interaction.runner import PolicyError, StopReason, run_skill
 
         if step.reference is None:
@@ -172,7 +174,11 @@ class PolicyExecutor:
                 render=self.render,
                 extras=extras,
             )
-        except PolicyError as e:
+        except (PolicyTimeout, PolicyServerError) as e:
+            # A late or failed answer: no action of it was executed; recovery may try again.
+            return Outcome.fail(FailureKind.SKILL_FAILED, f"policy server: {e}", "interact")
+        except (PolicyError, RemotePolicyError) as e:
+            # Unreachable server or answers of the wrong shape: retrying cannot help.
             raise WorldError(str(e)) from e
         self.timings.skill_s += result.wall_s
         self.timings.policy_s += result.policy_s
