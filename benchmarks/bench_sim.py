@@ -42,12 +42,15 @@ def main() -> int:
     ap.add_argument("--size", type=int, default=128, help="square image size in pixels")
     args = ap.parse_args()
     t0 = time.perf_counter()
-    world = SimWorld.from_manifest(SCENES_DIR / f"{args.scene}.yaml", camera=CameraConfig(args.size, args.size))
+    world = SimWorld.from_manifest(
+        SCENES_DIR / f"{args.scene}.yaml", camera=CameraConfig(args.size, args.size)
+    )
     build_s = time.perf_counter() - t0
     t0 = time.perf_counter()
     world.reset(1)
     reset_s = time.perf_counter() - t0
-    print(f"scene {args.scene}: {len(world.object_names())} objects, build {build_s:.2f} s, reset {reset_s:.2f} s")
+    n = len(world.object_names())
+    print(f"scene {args.scene}: {n} objects, build {build_s:.2f} s, reset {reset_s:.2f} s")
     sim_s = args.seconds
     wall, cpu, _, _ = drive(world, sim_s, render=False)
     print(f"no rendering:       real-time factor {sim_s / wall:5.1f} wall, {sim_s / cpu:5.1f} CPU")

@@ -182,7 +182,9 @@ def build_table(client_id: int) -> tuple[int, int]:
     """The table slab (top at ``TABLE_TOP_Z_M``) and a floor plane; returns (table id, floor id)."""
     half = list(TABLE_HALF_M)
     col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=client_id)
-    vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[0.55, 0.42, 0.30, 1.0], physicsClientId=client_id)
+    vis = p.createVisualShape(
+        p.GEOM_BOX, halfExtents=half, rgbaColor=[0.55, 0.42, 0.30, 1.0], physicsClientId=client_id
+    )
     centre = [TABLE_CENTRE_M[0], TABLE_CENTRE_M[1], TABLE_TOP_Z_M - TABLE_HALF_M[2]]
     table = p.createMultiBody(0.0, col, vis, basePosition=centre, physicsClientId=client_id)
     p.changeDynamics(table, -1, lateralFriction=0.8, physicsClientId=client_id)
@@ -201,6 +203,10 @@ def build_panda(client_id: int) -> int:
     robot = int(p.loadURDF(PANDA_URDF, [0.0, 0.0, 0.0], useFixedBase=True, physicsClientId=client_id))
     for link in FINGER_JOINTS:
         p.changeDynamics(
-            robot, link, lateralFriction=FINGER_FRICTION, spinningFriction=FINGER_SPINNING_FRICTION, physicsClientId=client_id
+            robot,
+            link,
+            lateralFriction=FINGER_FRICTION,
+            spinningFriction=FINGER_SPINNING_FRICTION,
+            physicsClientId=client_id,
         )
     return robot

@@ -95,7 +95,9 @@ def camera_pose(camera: str, T_world_hand: Array) -> Array:
         return look_at(AGENTVIEW_EYE_M, AGENTVIEW_TARGET_M, np.array([0.0, 0.0, 1.0]))
     if camera == "wrist":
         R, t = T_world_hand[:3, :3], T_world_hand[:3, 3]
-        return look_at(R @ WRIST_EYE_IN_HAND_M + t, R @ WRIST_TARGET_IN_HAND_M + t, R @ np.array([1.0, 0.0, 0.0]))
+        return look_at(
+            R @ WRIST_EYE_IN_HAND_M + t, R @ WRIST_TARGET_IN_HAND_M + t, R @ np.array([1.0, 0.0, 0.0])
+        )
     raise ValueError(f"unknown camera `{camera}` (cameras: {', '.join(CAMERAS)})")
 
 

@@ -1,4 +1,4 @@
-"""Homogeneous transforms for the simulator: pybullet (position, ``quat_xyzw``) pairs to and from 4x4 matrices."""
+"""Homogeneous transforms for the simulator: pybullet (position, ``quat_xyzw``) pairs and 4x4 arrays."""
 
 from __future__ import annotations
 

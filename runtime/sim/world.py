@@ -332,7 +332,7 @@ class SimWorld:
         e = self.entity(name)
         if e.link >= 0:
             v = p.getJointState(e.body_id, e.link, physicsClientId=self.client_id)[1]
-            return abs(v) < predicates.REST_LIN_M_S
+            return bool(abs(v) < predicates.REST_LIN_M_S)
         lin, ang = p.getBaseVelocity(e.body_id, physicsClientId=self.client_id)
         return bool(
             np.linalg.norm(lin) < predicates.REST_LIN_M_S and np.linalg.norm(ang) < predicates.REST_ANG_RAD_S
@@ -456,8 +456,8 @@ class SimWorld:
         if a.shape != (7,) or not np.all(np.isfinite(a)):
             raise ValueError(f"an action is 7 finite numbers; got {a.shape} {a}")
         dpos, drot = a[:3], a[3:6]
-        dpos = dpos * min(1.0, MAX_DPOS_M / max(np.linalg.norm(dpos), 1e-12))
-        drot = drot * min(1.0, MAX_DROT_RAD / max(np.linalg.norm(drot), 1e-12))
+        dpos = dpos * min(1.0, MAX_DPOS_M / max(float(np.linalg.norm(dpos)), 1e-12))
+        drot = drot * min(1.0, MAX_DROT_RAD / max(float(np.linalg.norm(drot)), 1e-12))
         T_now = self.ee_pose()
         base = self._ee_target
         if (
@@ -517,7 +517,9 @@ class SimWorld:
         for link in hidden:
             p.changeVisualShape(self.robot_id, link, rgbaColor=[1, 1, 1, 0], physicsClientId=self.client_id)
         try:
-            return render(self.client_id, self.camera_config, camera, T_world_cam, lookup, seg_names, self.robot_id)
+            return render(
+                self.client_id, self.camera_config, camera, T_world_cam, lookup, seg_names, self.robot_id
+            )
         finally:
             for link in hidden:
                 rgba = self._robot_rgba.get(link, (1.0, 1.0, 1.0, 1.0))
@@ -564,8 +566,8 @@ class SimWorld:
         if predicate == "in":
             if b.model.inner_box_m is None:
                 raise ValueError(f"`in` needs a container, `{b.name}` is a {b.category}")
-            lo, hi = b.model.inner_box_m
-            return predicates.in_box(T_a, T_b, (np.asarray(lo), np.asarray(hi)))
+            box_lo, box_hi = b.model.inner_box_m
+            return predicates.in_box(T_a, T_b, (np.asarray(box_lo), np.asarray(box_hi)))
         if predicate == "on":
             return predicates.on_xy(T_a, T_b, b.model.on_tolerance_m) and self.touching(a.name, b.name)
         lo, hi = self.object_aabb(b.name)

@@ -1,4 +1,4 @@
-"""Layouts: seeded placements inside their regions, reproducible, not overlapping; bad layouts name the line."""
+"""Layouts: seeded placements inside their regions, reproducible, apart; bad layouts name the line."""
 
 from __future__ import annotations
 
@@ -42,7 +42,9 @@ def test_suite_one_scenes_get_distractors() -> None:
     for scene in ("stove_moka", "soup_cheese", "soup_tomato", "cheese_butter", "two_mugs", "mug_pudding"):
         s = load_scene(SCENES_DIR / f"{scene}.yaml")
         layout = parse_layout(s, scene)
-        counts = {sum(p.name.startswith("distractor_") for p in sample_placements(s, layout, k)) for k in range(20)}
+        counts = {
+            sum(p.name.startswith("distractor_") for p in sample_placements(s, layout, k)) for k in range(20)
+        }
         assert counts == {1, 2}, scene
 
 
@@ -89,6 +91,8 @@ def test_an_unknown_region_names_the_line(tmp_path: Path) -> None:
 
 def test_no_layout_is_an_error(tmp_path: Path) -> None:
     path = tmp_path / "bare.yaml"
-    path.write_text("scene: bare\nobjects:\n  plate_1: {category: plate, kinds: [surface]}\n", encoding="utf-8")
+    path.write_text(
+        "scene: bare\nobjects:\n  plate_1: {category: plate, kinds: [surface]}\n", encoding="utf-8"
+    )
     with pytest.raises(ConfigError, match="no `layout:`"):
         SimWorld.from_manifest(path)

@@ -39,7 +39,14 @@ def test_basket_holds_six_items(worlds: Worlds) -> None:
     world = worlds("table_org")
     world.reset(0)
     B = world.object_pose("basket_1")
-    items = ["tomato_sauce_1", "tomato_sauce_2", "alphabet_soup_1", "alphabet_soup_2", "cream_cheese_1", "cream_cheese_2"]
+    items = [
+        "tomato_sauce_1",
+        "tomato_sauce_2",
+        "alphabet_soup_1",
+        "alphabet_soup_2",
+        "cream_cheese_1",
+        "cream_cheese_2",
+    ]
     spots = [(-0.09, -0.05), (-0.09, 0.05), (0.0, -0.05), (0.0, 0.05), (0.09, -0.05), (0.09, 0.05)]
     for name, (dx, dy) in zip(items, spots, strict=True):
         p = B @ np.array([dx, dy, 0.012, 1.0])
@@ -147,7 +154,9 @@ def test_holding_settled_and_release(worlds: Worlds) -> None:
     world.release()
     assert world.holding() is None and world.ee_pose()[2, 3] > 0.15
     assert world.settle(3.0)
-    assert world.evaluate("settled", ["alphabet_soup_1"]) and not world.evaluate("lifted", ["alphabet_soup_1"])
+    assert world.evaluate("settled", ["alphabet_soup_1"]) and not world.evaluate(
+        "lifted", ["alphabet_soup_1"]
+    )
 
 
 def test_bad_predicates_are_errors(worlds: Worlds) -> None:

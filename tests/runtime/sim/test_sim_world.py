@@ -19,11 +19,13 @@ pytestmark = pytest.mark.sim
 Worlds = Callable[[str], SimWorld]
 
 
+NINE = (
+    "stove_moka soup_cheese soup_tomato cheese_butter two_mugs mug_pudding kitchen_org cooking_prep table_org"
+)
+
+
 def test_the_nine_scenes_exist() -> None:
-    assert SCENES == sorted(
-        ["stove_moka", "soup_cheese", "soup_tomato", "cheese_butter", "two_mugs", "mug_pudding", "kitchen_org",
-         "cooking_prep", "table_org"]
-    )  # fmt: skip
+    assert sorted(NINE.split()) == SCENES
 
 
 @pytest.mark.parametrize("scene", SCENES)
