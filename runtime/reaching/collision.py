@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+from contextlib import AbstractContextManager
 from typing import Protocol
 
 import numpy as np
@@ -14,8 +15,13 @@ from runtime.reaching.se3 import FloatArray
 class CollisionChecker(Protocol):
     """Answers whether arm configurations are free of collisions with the scene and with the arm itself.
 
-    Checks never change the world: any state a check moves is put back before it returns.
+    Checks never change the world: any state a check moves is put back before it returns, or, inside
+    a :meth:`session`, when the session ends (the world must not be stepped during a session).
     """
+
+    def session(self) -> AbstractContextManager[None]:
+        """A context in which many checks run without restoring the world between them (faster)."""
+        ...
 
     def is_free(self, q_rad: FloatArray) -> bool:
         """Whether the configuration ``q_rad (7,)`` (and a held object, if attached) is collision-free."""
@@ -23,6 +29,10 @@ class CollisionChecker(Protocol):
 
     def are_free(self, q_rad: FloatArray) -> NDArray[np.bool_]:
         """Per-configuration :meth:`is_free` for ``q_rad (N, 7)``, shape ``(N,)``."""
+        ...
+
+    def all_free(self, q_rad: FloatArray) -> bool:
+        """Whether every configuration of ``q_rad (N, 7)`` is free; stops at the first collision."""
         ...
 
     def explain(self, q_rad: FloatArray) -> str | None:
@@ -35,4 +45,12 @@ class CollisionChecker(Protocol):
 
     def detach(self) -> None:
         """Stop treating any object as held; it becomes an obstacle again."""
+        ...
+
+
+class IkSeeder(Protocol):
+    """Produces extra IK seeds (the IK solver of record still decides), e.g. from a simulator's own IK."""
+
+    def __call__(self, q_start_rad: FloatArray, T_world_targets: FloatArray) -> FloatArray:
+        """Seeds ``(S, 7)`` for reaching targets ``(G, 4, 4)`` from ``q_start_rad (7,)``."""
         ...

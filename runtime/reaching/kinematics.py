@@ -12,12 +12,11 @@ from dataclasses import dataclass, field
 from functools import cache
 
 import numpy as np
-import pybullet_data  # type: ignore[import-untyped]
+import pybullet_data
 import pytorch_kinematics as pk
 import torch
-from pytorch_kinematics.urdf_parser_py.xml_reflection import core as _urdf_core
-
 from numpy.typing import NDArray
+from pytorch_kinematics.urdf_parser_py.xml_reflection import core as _urdf_core
 
 from runtime.reaching.se3 import FloatArray, invert_T
 
@@ -67,12 +66,14 @@ class JointLimits:
 
     def contains(self, q_rad: FloatArray, tol_rad: float = 0.0) -> NDArray[np.bool_]:
         """Whether configurations ``q_rad (..., 7)`` lie within the position limits (± ``tol_rad``)."""
-        return np.all((q_rad >= self.q_min_rad - tol_rad) & (q_rad <= self.q_max_rad + tol_rad), axis=-1)
+        inside = (q_rad >= self.q_min_rad - tol_rad) & (q_rad <= self.q_max_rad + tol_rad)
+        return np.asarray(np.all(inside, axis=-1))
 
 
 @dataclass(frozen=True)
 class IkConfig:
-    """Settings of the batched IK solve (pytorch-kinematics ``PseudoInverseIK``).
+    """Settings of the batched IK solve (pytorch-kinematics ``PseudoInverseIK``); the defaults are the
+    fast first try of a reach, :data:`THOROUGH_IK` its fallback.
 
     Attributes:
         n_random_seeds: uniform random seeds drawn afresh on every call, besides the given ones.
@@ -86,10 +87,16 @@ class IkConfig:
 
     n_random_seeds: int = 11
     max_iterations: int = 20
-    limit_refinement_iterations: int = 2
+    limit_refinement_iterations: int = 0
     stop_at_first_converged: bool = True
     pos_tolerance_m: float = 1e-3
     rot_tolerance_rad: float = 1e-2
+
+
+THOROUGH_IK = IkConfig(
+    n_random_seeds=31, max_iterations=40, limit_refinement_iterations=5, stop_at_first_converged=False
+)
+"""The fallback when the fast solve finds no usable solution: more seeds, every seed run to the end."""
 
 
 @dataclass(frozen=True)
@@ -154,7 +161,7 @@ class PandaKinematics:
         chain.high = torch.as_tensor(self.limits.q_max_rad, dtype=self._dtype)
         self.chain = chain
         self._generator = torch.Generator().manual_seed(seed)
-        self._solvers: dict[int, pk.PseudoInverseIK] = {}
+        self._solvers: dict[tuple[int, IkConfig], pk.PseudoInverseIK] = {}
         self.ik(self.fk(Q_HOME_RAD), Q_HOME_RAD[None])
 
     def fk(self, q_rad: FloatArray) -> FloatArray:
@@ -168,40 +175,88 @@ class PandaKinematics:
             T_base_ee = self.chain.forward_kinematics(q).get_matrix().numpy()
         return np.asarray(self.T_world_base @ T_base_ee)
 
-    def _solver(self, n_seeds: int) -> pk.PseudoInverseIK:
-        if n_seeds not in self._solvers:
-            c = self.config
-            self._solvers[n_seeds] = pk.PseudoInverseIK(
+    def _solver(self, n_seeds: int, config: IkConfig) -> pk.PseudoInverseIK:
+        key = (n_seeds, config)
+        if key not in self._solvers:
+            self._solvers[key] = pk.PseudoInverseIK(
                 self.chain,
                 retry_configs=torch.zeros(n_seeds, 7, dtype=self._dtype),
-                max_iterations=c.max_iterations,
-                num_limit_refinement_iterations=c.limit_refinement_iterations,
-                early_stopping_any_converged=c.stop_at_first_converged,
-                pos_tolerance=c.pos_tolerance_m,
-                rot_tolerance=c.rot_tolerance_rad,
+                max_iterations=config.max_iterations,
+                num_limit_refinement_iterations=config.limit_refinement_iterations,
+                early_stopping_any_converged=config.stop_at_first_converged,
+                pos_tolerance=config.pos_tolerance_m,
+                rot_tolerance=config.rot_tolerance_rad,
                 lr=1.0,
             )
-        return self._solvers[n_seeds]
+        return self._solvers[key]
 
     def random_configurations(self, n: int) -> FloatArray:
         """``n`` configurations ``(n, 7)`` drawn uniformly within the limits from this object's generator."""
         u = torch.rand(n, 7, generator=self._generator, dtype=self._dtype).numpy()
         return np.asarray(self.limits.q_min_rad + u * (self.limits.q_max_rad - self.limits.q_min_rad))
 
-    def ik(self, T_world_targets: FloatArray, q_seeds_rad: FloatArray) -> IkSolutions:
+    def twins(self, q_rad: FloatArray) -> tuple[FloatArray, NDArray[np.int64]]:
+        """Half-turn twins of configurations ``q_rad (S, 7)``: joint 7 turned by π, within the limits.
+
+        The grasp frame's z axis is joint 7's axis, so a twin reaches ``T · Rz(π)`` (the same grasp for
+        a parallel gripper) with every other joint unchanged. At most one of ``q7 ± π`` fits the
+        limits; configurations with neither have no twin.
+
+        Returns:
+            The twins ``(S', 7)`` and the index of the configuration each comes from ``(S',)``.
+        """
+        q = np.atleast_2d(q_rad)
+        lo, hi = self.limits.q_min_rad[6], self.limits.q_max_rad[6]
+        shifted = np.where(q[:, 6] - np.pi >= lo, q[:, 6] - np.pi, q[:, 6] + np.pi)
+        has_twin = (shifted >= lo) & (shifted <= hi)
+        twins = q[has_twin].copy()
+        twins[:, 6] = shifted[has_twin]
+        return twins, np.nonzero(has_twin)[0]
+
+    def ik_grasp(
+        self, T_world_target: FloatArray, q_seeds_rad: FloatArray, config: IkConfig | None = None
+    ) -> IkSolutions:
+        """IK for a grasp pose and its half-turn twin ``T · Rz(π)`` in one single-goal solve.
+
+        The given seeds are used as they are and as twins (aimed at the twin pose); every solution's
+        twin is added. ``goal_index`` is 0 for solutions of ``T_world_target`` and 1 for its twin.
+
+        Args:
+            T_world_target: the grasp pose ``(4, 4)`` in the world frame.
+            q_seeds_rad: given seeds ``(K, 7)``, the current configuration first.
+            config: IK settings for this call; this object's own when ``None``.
+        """
+        seeds = np.atleast_2d(q_seeds_rad)
+        twin_seeds, _ = self.twins(seeds)
+        solved = self.ik(np.asarray(T_world_target)[None], np.concatenate([seeds, twin_seeds]), config)
+        twins, source = self.twins(solved.q_rad)
+        return IkSolutions(
+            q_rad=np.concatenate([solved.q_rad, twins]),
+            goal_index=np.concatenate(
+                [np.zeros(len(solved), dtype=np.int64), np.ones(len(source), dtype=np.int64)]
+            ),
+        )
+
+    def ik(
+        self, T_world_targets: FloatArray, q_seeds_rad: FloatArray, config: IkConfig | None = None
+    ) -> IkSolutions:
         """Solve IK for every target from every seed in one batch.
 
         Args:
             T_world_targets: targets ``(G, 4, 4)`` in the world frame.
             q_seeds_rad: given seeds ``(K, 7)`` (put the current configuration here); fresh random
                 seeds are added.
+            config: IK settings for this call; this object's own when ``None``.
 
         Returns:
             The converged solutions within the joint limits, with the target each one reaches.
         """
-        seeds = np.concatenate([np.atleast_2d(q_seeds_rad), self.random_configurations(self.config.n_random_seeds)])
+        config = config or self.config
+        seeds = np.concatenate(
+            [np.atleast_2d(q_seeds_rad), self.random_configurations(config.n_random_seeds)]
+        )
         seeds = np.clip(seeds, self.limits.q_min_rad, self.limits.q_max_rad)
-        solver = self._solver(seeds.shape[0])
+        solver = self._solver(seeds.shape[0], config)
         solver.initial_config = torch.as_tensor(seeds, dtype=self._dtype)
         T_base_targets = torch.as_tensor(self._T_base_world @ np.asarray(T_world_targets), dtype=self._dtype)
         with torch.no_grad():

@@ -84,7 +84,9 @@ def so3_log(R: FloatArray) -> FloatArray:
     R = np.asarray(R, dtype=np.float64)
     cos = np.clip((np.trace(R, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
     theta = np.arccos(cos)
-    vee = np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], -1)
+    vee = np.stack(
+        [R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], -1
+    )
     small = theta < 1e-4
     near_pi = theta > np.pi - 1e-3
     safe_sin = np.where(small | near_pi, 1.0, np.sin(theta))
@@ -136,4 +138,3 @@ def quat_xyzw_from_matrix(R: FloatArray) -> FloatArray:
     theta = float(np.linalg.norm(rotvec))
     axis = rotvec / theta if theta > _EPS else np.zeros(3)
     return np.concatenate([axis * np.sin(theta / 2.0), [np.cos(theta / 2.0)]])
-

@@ -1,7 +1,10 @@
 """Collision checking of Panda configurations against a pybullet world, for the reaching module.
 
 Uses pybullet's distance queries (``getClosestPoints``) on the world's own bodies, so no geometry is
-copied: the arm is posed with ``resetJointState`` for a check and put back afterwards. Self-collision
+copied: the arm is posed with ``resetJointStatesMultiDof`` for a check and put back afterwards. Exact
+queries run only for link pairs whose bounding boxes overlap (the obstacles' boxes are read once per
+session). pybullet's own contact pass (``performCollisionDetection``) is not used: it recomputes every
+resting contact in the scene on each call, which costs more than the queries themselves. Self-collision
 uses an explicit list of link pairs, because pybullet reports a permanent contact between
 ``panda_link7`` and ``panda_hand`` (they overlap by design) and filter pairs do not affect
 ``getClosestPoints``.
@@ -40,10 +43,10 @@ def _overlap(lo_a: FloatArray, hi_a: FloatArray, lo_b: FloatArray, hi_b: FloatAr
 class PybulletCollisionChecker:
     """:class:`runtime.reaching.collision.CollisionChecker` over the bodies of a pybullet client.
 
-    Every body other than the robot is an obstacle, except a held object, which moves with the grasp
-    frame and is checked against the obstacles and the arm links outside the gripper. A contact
-    counts when the signed distance is below ``-tolerance_m`` (touching is not a collision). Exact
-    distance queries run only for link/body pairs whose bounding boxes overlap.
+    Every link of every body other than the robot (present when the checker is built) is an obstacle,
+    except a held object, which moves with the grasp frame and is checked against the obstacles and
+    the arm links outside the gripper. A contact counts when the signed distance is below
+    ``-tolerance_m`` (touching is not a collision).
     """
 
     def __init__(
@@ -85,6 +88,18 @@ class PybulletCollisionChecker:
         self._self_pairs = pairs
         self._pair_rows = (np.array([row[a] for a, _ in pairs]), np.array([row[b] for _, b in pairs]))
         self._base_aabb = np.array(p.getAABB(robot_id, BASE_LINK, physicsClientId=cid))
+        self._held_rows = np.array([row[j] for j in shaped if j not in GRIPPER_LINKS])
+        parts = []
+        for i in range(p.getNumBodies(physicsClientId=cid)):
+            body = p.getBodyUniqueId(i, physicsClientId=cid)
+            if body == robot_id:
+                continue
+            for link in range(-1, p.getNumJoints(body, physicsClientId=cid)):
+                if p.getCollisionShapeData(body, link, physicsClientId=cid):
+                    parts.append((body, link))
+        self._part_body = np.array([b for b, _ in parts], dtype=int)
+        self._part_link = np.array([k for _, k in parts], dtype=int)
+        self._part_aabbs = np.zeros((len(parts), 2, 3))
         self._held: int | None = None
         self._T_ee_held = np.eye(4)
         self._depth = 0
@@ -123,8 +138,8 @@ class PybulletCollisionChecker:
 
     @contextmanager
     def session(self) -> Iterator[None]:
-        """Save the arm's joint states and the held object's state and restore them when the outermost
-        session ends; checks inside a session skip their own saving."""
+        """Save the arm's joint states and the held object's state, read the obstacles' boxes, and
+        restore the saved state when the outermost session ends; checks inside a session skip all that."""
         if self._depth > 0:
             self._depth += 1
             try:
@@ -141,6 +156,8 @@ class PybulletCollisionChecker:
                 p.getBasePositionAndOrientation(held, physicsClientId=cid),
                 p.getBaseVelocity(held, physicsClientId=cid),
             )
+        for i, (body, link) in enumerate(zip(self._part_body, self._part_link, strict=True)):
+            self._part_aabbs[i] = p.getAABB(int(body), int(link), physicsClientId=cid)
         self._depth = 1
         try:
             yield
@@ -165,7 +182,9 @@ class PybulletCollisionChecker:
         if self._held is not None:
             T = self._ee_pose() @ self._T_ee_held
             quat = quat_xyzw_from_matrix(T[:3, :3])
-            p.resetBasePositionAndOrientation(self._held, T[:3, 3].tolist(), quat.tolist(), physicsClientId=cid)
+            p.resetBasePositionAndOrientation(
+                self._held, T[:3, 3].tolist(), quat.tolist(), physicsClientId=cid
+            )
 
     def _hits(self, body_a: int, body_b: int, link_a: int, link_b: int) -> bool:
         points = p.getClosestPoints(
@@ -174,38 +193,60 @@ class PybulletCollisionChecker:
         return any(pt[8] < -self.tolerance_m for pt in points)
 
     def _first_contact(self) -> str | None:
-        """The first contact at the current pose, described, or ``None``.
-
-        Contacts with the scene come from pybullet's own collision pass (its broadphase keeps this
-        cheap); self-collision is checked on :data:`PANDA_SELF_PAIRS` whose boxes overlap.
-        """
-        cid, robot, held, tol = self.client_id, self.robot_id, self._held, self.tolerance_m
-        p.performCollisionDetection(physicsClientId=cid)
-        for pt in p.getContactPoints(bodyA=robot, physicsClientId=cid):
-            if pt[8] >= -tol:
-                continue
-            other, link = (pt[2], pt[3]) if pt[1] == robot else (pt[1], pt[4])
-            if other == robot or link == BASE_LINK or (other == held and link in GRIPPER_LINKS):
-                continue
-            if other == held:
-                return f"held {self._name(other)} hits {self._link_names[link]}"
-            return f"{self._link_names[link]} hits {self._name(other)}"
-        if held is not None:
-            for pt in p.getContactPoints(bodyA=held, physicsClientId=cid):
-                other = pt[2] if pt[1] == held else pt[1]
-                if pt[8] < -tol and other != robot:
-                    return f"held {self._name(held)} hits {self._name(other)}"
-        boxes = np.array([self._base_aabb, *(p.getAABB(robot, j, physicsClientId=cid) for j in self._moving_links)])
+        """The first contact at the current pose, described, or ``None``."""
+        cid, robot, held = self.client_id, self.robot_id, self._held
+        boxes = np.array(
+            [self._base_aabb, *(p.getAABB(robot, j, physicsClientId=cid) for j in self._moving_links)]
+        )
+        active = self._part_body != (-2 if held is None else held)
+        parts_lo, parts_hi = self._part_aabbs[:, 0], self._part_aabbs[:, 1]
+        near = _overlap(boxes[1:, None, 0], boxes[1:, None, 1], parts_lo[None], parts_hi[None]) & active[None]
+        for li, pi in zip(*np.nonzero(near), strict=True):
+            link, body, part = self._moving_links[li], int(self._part_body[pi]), int(self._part_link[pi])
+            if self._hits(robot, body, link, part):
+                return f"{self._link_names[link]} hits {self._name(body, part)}"
         rows_a, rows_b = self._pair_rows
         near_pairs = _overlap(boxes[rows_a, 0], boxes[rows_a, 1], boxes[rows_b, 0], boxes[rows_b, 1])
         for k in np.nonzero(near_pairs)[0]:
             a, b = self._self_pairs[k]
             if self._hits(robot, robot, a, b):
                 return f"{self._link_names[a]} hits {self._link_names[b]}"
+        if held is not None:
+            lo, hi = np.array(p.getAABB(held, BASE_LINK, physicsClientId=cid))
+            for pi in np.nonzero(_overlap(lo, hi, parts_lo, parts_hi) & active)[0]:
+                body, part = int(self._part_body[pi]), int(self._part_link[pi])
+                if self._hits(held, body, BASE_LINK, part):
+                    return f"held {self._name(held)} hits {self._name(body, part)}"
+            rows = self._held_rows
+            for k in np.nonzero(_overlap(lo, hi, boxes[rows, 0], boxes[rows, 1]))[0]:
+                link = self._moving_links[int(rows[k]) - 1]
+                if self._hits(held, robot, BASE_LINK, link):
+                    return f"held {self._name(held)} hits {self._link_names[link]}"
         return None
 
-    def _name(self, body: int) -> str:
-        return self._names.get(body, f"body {body}")
+    def _name(self, body: int, link: int = BASE_LINK) -> str:
+        name = self._names.get(body, f"body {body}")
+        return name if link == BASE_LINK else f"{name} (link {link})"
+
+    def ik_seeds(self, q_start_rad: FloatArray, T_world_targets: FloatArray) -> FloatArray:
+        """Seeds for the IK solver of record: pybullet's iterative IK from ``q_start_rad`` towards each
+        target ``(G, 4, 4)``; returns ``(G, 7)``, not checked against limits or collisions."""
+        cid = self.client_id
+        seeds = []
+        with self.session():
+            for T in np.asarray(T_world_targets):
+                self._set(np.asarray(q_start_rad, dtype=np.float64))
+                q = p.calculateInverseKinematics(
+                    self.robot_id,
+                    self.ee_link,
+                    T[:3, 3].tolist(),
+                    quat_xyzw_from_matrix(T[:3, :3]).tolist(),
+                    maxNumIterations=100,
+                    residualThreshold=1e-4,
+                    physicsClientId=cid,
+                )
+                seeds.append(q[: len(self.arm_joints)])
+        return np.array(seeds, dtype=np.float64)
 
     def is_free(self, q_rad: FloatArray) -> bool:
         """Whether ``q_rad (7,)`` is collision-free."""
@@ -225,7 +266,7 @@ class PybulletCollisionChecker:
         return out
 
     def all_free(self, q_rad: FloatArray) -> bool:
-        """Whether every configuration of ``q_rad (N, 7)`` is free, checked in order; stops at the first hit."""
+        """Whether every configuration of ``q_rad (N, 7)`` is free, checked in order (stops at a hit)."""
         with self.session():
             for qi in np.atleast_2d(np.asarray(q_rad, dtype=np.float64)):
                 self._set(qi)

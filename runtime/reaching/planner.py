@@ -1,0 +1,216 @@
+"""Joint-space path planning: the direct segment when it is free, else OMPL RRT-Connect with path
+simplification. Paths are densified so that consecutive configurations are at most ``max_step_rad``
+apart (L2 over the seven joints) and every densified configuration is checked."""
+
+from __future__ import annotations
+
+import enum
+import itertools
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from ompl import base as ob
+from ompl import geometric as og
+from ompl import util as ou
+
+from runtime.reaching.collision import CollisionChecker
+from runtime.reaching.kinematics import DATASHEET_Q_MAX_RAD, DATASHEET_Q_MIN_RAD
+from runtime.reaching.se3 import FloatArray
+
+DOF = 7
+
+
+def drop_duplicates(waypoints_rad: FloatArray, tol_rad: float = 1e-6) -> FloatArray:
+    """Waypoints ``(K, 7)`` without consecutive repeats (closer than ``tol_rad``); the first is kept."""
+    w = np.atleast_2d(np.asarray(waypoints_rad, dtype=np.float64))
+    keep = np.ones(len(w), dtype=bool)
+    keep[1:] = np.linalg.norm(np.diff(w, axis=0), axis=1) > tol_rad
+    return w[keep]
+
+
+def densify(waypoints_rad: FloatArray, max_step_rad: float) -> FloatArray:
+    """Linear interpolation of a polyline ``(K, 7)`` so that steps are at most ``max_step_rad`` (L2).
+
+    Every waypoint is kept. Returns ``(M, 7)`` with ``M ≥ K``.
+    """
+    w = drop_duplicates(waypoints_rad)
+    parts = [w[:1]]
+    for a, b in itertools.pairwise(w):
+        n = max(1, int(np.ceil(np.linalg.norm(b - a) / max_step_rad)))
+        s = np.arange(1, n + 1)[:, None] / n
+        parts.append(a + s * (b - a))
+    return np.concatenate(parts)
+
+
+def coarse_to_fine(n: int) -> list[int]:
+    """Indices ``0..n-1`` in bisection order (ends, middle, quarters, …): collisions show up early."""
+    order, seen = [], set()
+    level = [0, n - 1]
+    while level:
+        nxt: list[int] = []
+        for i in level:
+            if i not in seen:
+                seen.add(i)
+                order.append(i)
+        for a, b in zip(sorted(seen)[:-1], sorted(seen)[1:], strict=True):
+            if b - a > 1:
+                nxt.append((a + b) // 2)
+        level = nxt
+    return order
+
+
+class PlanStatus(enum.Enum):
+    """How a planning call ended."""
+
+    FOUND = "found"
+    NO_PATH = "no_path"
+    TIMED_OUT = "timed_out"
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """Settings of the path planner.
+
+    Attributes:
+        max_step_rad: densification and collision-check resolution (L2 over the joints).
+        direct_candidates: how many goal configurations get a direct-segment try before RRT-Connect.
+        rrt_goals: how many goal configurations RRT-Connect may connect to.
+        rrt_range_rad: RRT-Connect's extension step.
+        simplify_time_s: time given to OMPL's path simplification.
+    """
+
+    max_step_rad: float = 0.05
+    direct_candidates: int = 3
+    rrt_goals: int = 4
+    rrt_range_rad: float = 0.6
+    simplify_time_s: float = 0.05
+
+
+@dataclass(frozen=True)
+class PlannedPath:
+    """A planning result.
+
+    Attributes:
+        status: whether a path was found, and why not.
+        message: what happened, for people.
+        waypoints_rad: ``(K, 7)`` polyline vertices from start to goal (empty unless found).
+        dense_rad: ``(M, 7)`` the densified, collision-checked polyline (empty unless found).
+        goal_index: which goal configuration the path reaches (-1 unless found).
+        method: ``"direct"`` or ``"rrt_connect"``.
+    """
+
+    status: PlanStatus
+    message: str
+    waypoints_rad: FloatArray
+    dense_rad: FloatArray
+    goal_index: int = -1
+    method: str = ""
+
+
+def _failed(status: PlanStatus, message: str) -> PlannedPath:
+    empty = np.zeros((0, DOF))
+    return PlannedPath(status, message, empty, empty)
+
+
+class PathPlanner:
+    """Plans collision-free joint-space paths with a :class:`CollisionChecker`.
+
+    The state space is bounded by the datasheet joint limits. OMPL's random generator is seeded
+    once per process by the first planner built (``seed``), so runs are reproducible.
+    """
+
+    _seeded = False
+
+    def __init__(self, checker: CollisionChecker, config: PlannerConfig | None = None, seed: int = 0) -> None:
+        """Set up the OMPL state space.
+
+        Args:
+            checker: the collision checker.
+            config: planner settings.
+            seed: OMPL's random seed (takes effect for the first planner in a process).
+        """
+        self.checker = checker
+        self.config = config or PlannerConfig()
+        ou.setLogLevel(ou.LogLevel.LOG_WARN)
+        if not PathPlanner._seeded:
+            ou.RNG.setSeed(seed + 1)  # OMPL rejects 0
+            PathPlanner._seeded = True
+        self._space = ob.RealVectorStateSpace(DOF)
+        bounds = ob.RealVectorBounds(DOF)
+        for i in range(DOF):
+            bounds.setLow(i, float(DATASHEET_Q_MIN_RAD[i]))
+            bounds.setHigh(i, float(DATASHEET_Q_MAX_RAD[i]))
+        self._space.setBounds(bounds)
+        self._space.setLongestValidSegmentFraction(self.config.max_step_rad / self._space.getMaximumExtent())
+
+    def segment_free(self, q_a_rad: FloatArray, q_b_rad: FloatArray) -> bool:
+        """Whether the straight segment between two configurations is free at the check resolution."""
+        dense = densify(np.stack([q_a_rad, q_b_rad]), self.config.max_step_rad)
+        return self.checker.all_free(dense[coarse_to_fine(len(dense))])
+
+    def plan(self, q_start_rad: FloatArray, q_goals_rad: FloatArray, deadline_s: float) -> PlannedPath:
+        """Find a path from a (free) start to any of the (free) goals, best goal first.
+
+        Args:
+            q_start_rad: the start configuration ``(7,)``.
+            q_goals_rad: goal configurations ``(C, 7)``, in order of preference.
+            deadline_s: ``time.perf_counter()`` value by which planning must end.
+
+        Returns:
+            The path, or why there is none.
+        """
+        cfg = self.config
+        for i, goal in enumerate(q_goals_rad[: cfg.direct_candidates]):
+            if self.segment_free(q_start_rad, goal):
+                waypoints = np.stack([q_start_rad, goal])
+                return PlannedPath(
+                    PlanStatus.FOUND,
+                    "direct segment",
+                    waypoints,
+                    densify(waypoints, cfg.max_step_rad),
+                    i,
+                    "direct",
+                )
+        return self._rrt_connect(q_start_rad, q_goals_rad[: cfg.rrt_goals], deadline_s)
+
+    def _state(self, q_rad: FloatArray) -> ob.State:
+        state = self._space.allocState()
+        for i in range(DOF):
+            state[i] = float(q_rad[i])
+        return state
+
+    def _rrt_connect(
+        self, q_start_rad: FloatArray, q_goals_rad: FloatArray, deadline_s: float
+    ) -> PlannedPath:
+        cfg = self.config
+        setup = og.SimpleSetup(self._space)
+        checker = self.checker
+        setup.setStateValidityChecker(lambda s: checker.is_free(np.array([s[i] for i in range(DOF)])))
+        info = setup.getSpaceInformation()
+        planner = og.RRTConnect(info)
+        planner.setRange(cfg.rrt_range_rad)
+        setup.setPlanner(planner)
+        setup.setStartState(self._state(q_start_rad))
+        goals = ob.GoalStates(info)
+        for q in q_goals_rad:
+            goals.addState(self._state(q))
+        setup.setGoal(goals)
+        budget_s = deadline_s - time.perf_counter() - cfg.simplify_time_s
+        if budget_s <= 0.0:
+            return _failed(PlanStatus.TIMED_OUT, "no time left for RRT-Connect")
+        setup.solve(budget_s)
+        if not setup.haveExactSolutionPath():
+            return _failed(PlanStatus.TIMED_OUT, f"RRT-Connect found no path in {budget_s:.3f} s")
+        setup.simplifySolution(cfg.simplify_time_s)
+        path = setup.getSolutionPath()
+        waypoints = drop_duplicates(
+            np.array([[path.getState(k)[i] for i in range(DOF)] for k in range(path.getStateCount())])
+        )
+        reached = int(np.argmin(np.linalg.norm(q_goals_rad - waypoints[-1], axis=1)))
+        dense = densify(waypoints, cfg.max_step_rad)
+        if not checker.all_free(dense[coarse_to_fine(len(dense))]):
+            return _failed(
+                PlanStatus.NO_PATH, "the simplified RRT-Connect path collides at the check resolution"
+            )
+        return PlannedPath(PlanStatus.FOUND, "RRT-Connect", waypoints, dense, reached, "rrt_connect")
