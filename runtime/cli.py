@@ -47,7 +47,28 @@ def register_run(sub: Any) -> None:
         metavar="P",
         help="make each execution fail with probability P",
     )
+    p.add_argument(
+        "--policy",
+        default="embedded",
+        metavar="POLICY",
+        help="skill policy of the sim world: embedded, embedded:LEVEL (clean, vla80 or a number), "
+        "openpi://HOST:PORT or http://HOST:PORT (default: embedded)",
+    )
+    p.add_argument("--gui", action="store_true", help="open a simulator window (where a display exists)")
+    p.add_argument(
+        "--record", type=Path, metavar="PATH", help="write a GIF or MP4 of the third-person and wrist views"
+    )
     p.set_defaults(func=run_command)
+
+
+def time_split(timings: Any, total_s: float) -> str:
+    """Where the time of an embodied run went: planning, arm motion, skills (and policy inference)."""
+    rest = max(0.0, total_s - timings.reach_plan_s - timings.reach_move_s - timings.skill_s)
+    return (
+        f"time: reach planning {timings.reach_plan_s:.1f} s ({timings.reaches} reaches), arm motion "
+        f"{timings.reach_move_s:.1f} s, skills {timings.skill_s:.1f} s ({timings.skills}; policy "
+        f"{timings.policy_s:.1f} s), other {rest:.1f} s"
+    )
 
 
 def _err(message: str) -> None:
@@ -88,16 +109,31 @@ def run_command(args: argparse.Namespace) -> int:
     import time
 
     try:
-        backend = build_backend(
-            args.world, WorldRequest(plan, result.scene, result.library, args.seed, time.monotonic)
+        recorder = None
+        if args.record is not None:
+            if args.world != "sim":
+                _err("--record needs --world sim")
+                return EXIT_USAGE
+            from runtime.embodied import Recorder
+
+            recorder = Recorder(args.record)
+
+        def attach(world: Any) -> None:
+            if recorder is not None:
+                world.step_listeners.append(recorder)
+
+        request = WorldRequest(
+            plan, result.scene, result.library, args.seed, time.monotonic,
+            policy=args.policy, gui=args.gui, attach=attach,
         )
+        backend = build_backend(args.world, request)
     except WorldUnavailable as e:
         _err(str(e))
         return EXIT_USAGE
     except WorldError as e:
         _err(f"the {args.world} world broke before the run: {e}")
         return EXIT_WORLD
-    listeners: list[Any] = [] if args.json else [TextTrace(sys.stdout)]
+    listeners: list[Any] = [] if args.json else [TextTrace(sys.stdout, elapsed=args.world != "symbolic")]
     trace_file = TraceFile(args.trace) if args.trace else None
     try:
         if trace_file is not None:
@@ -114,10 +150,17 @@ def run_command(args: argparse.Namespace) -> int:
     finally:
         if trace_file is not None:
             trace_file.__exit__(None, None, None)
+        if recorder is not None:
+            recorder.close()
     if args.json:
         print(json.dumps(trace.contract(), indent=2, ensure_ascii=False))
     else:
         print("\n".join(summary_lines(trace)))
+        timings = getattr(backend.executor, "timings", None)
+        if timings is not None:
+            print(time_split(timings, trace.duration_s))
+        if recorder is not None:
+            print(f"recorded {recorder.frames} frames to {args.record}")
     if trace.reason == "world":
         _err(trace.message)
         return EXIT_WORLD

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from lilo_dsl.plan import PlanStep
+from lilo_dsl.scene import Scene
 
 from .interpreter.protocols import Backend, FailureKind, FloatArray, Outcome, World, WorldError
 
@@ -218,7 +219,7 @@ NOISE_LEVELS: dict[str, float] = {"clean": 0.0, "vla80": 1.0}
 
 
 def sim_backend(
-    scene_path: Path,
+    scene: Scene | Path,
     *,
     seed: int = 0,
     policy: str = "embedded",
@@ -229,7 +230,7 @@ def sim_backend(
     from .reaching.reacher import Reacher
     from .sim.world import SimWorld
 
-    sim = SimWorld.from_manifest(scene_path, seed=seed, gui=gui)
+    sim = SimWorld.from_manifest(scene, seed=seed, gui=gui) if isinstance(scene, Path) else SimWorld(scene, seed=seed, gui=gui)
     timings = Timings()
     skill_policy, needs_pixels = make_policy(policy, seed)
     reacher = StayReacher() if ablation == "no-reaching" else PlannedReacher(sim, Reacher.from_world(sim, seed=seed), timings)
@@ -237,3 +238,55 @@ def sim_backend(
         sim, skill_policy, timings, masking=ablation != "no-masking", render=needs_pixels
     )
     return Backend(SimWorldAdapter(sim), reacher, executor), timings, sim
+
+
+class Recorder:
+    """Writes the third-person and wrist views side by side to a GIF or MP4 as the world steps.
+
+    Frames are taken every ``1 / fps`` seconds of simulated time and streamed to the file, so a long
+    run does not hold its video in memory.
+    """
+
+    def __init__(self, path: Path, fps: float = 10.0, scale: int = 2) -> None:
+        suffix = path.suffix.lower()
+        if suffix not in (".gif", ".mp4"):
+            raise WorldError(f"--record writes .gif or .mp4 files, not `{path.name}`")
+        self.path = path
+        self.fps = fps
+        self.scale = scale
+        self.frames = 0
+        self._next_s = 0.0
+        self._writer: Any = None
+        self._suffix = suffix
+
+    def _open(self) -> Any:
+        import imageio.v2 as imageio
+
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            if self._suffix == ".gif":
+                return imageio.get_writer(self.path, mode="I", duration=1000.0 / self.fps, loop=0)
+            return imageio.get_writer(self.path, fps=self.fps, macro_block_size=1)
+        except (ImportError, ValueError, OSError) as e:
+            raise WorldError(f"cannot write `{self.path}`: {e}") from e
+
+    def __call__(self, sim: SimWorld) -> None:
+        if sim.simulated_time_s + 1e-9 < self._next_s:
+            return
+        self._next_s = sim.simulated_time_s + 1.0 / self.fps
+        import cv2
+
+        views = [sim.render("agentview").rgb, sim.render("wrist").rgb]
+        frame = np.concatenate(views, axis=1)
+        if self.scale > 1:
+            frame = cv2.resize(frame, None, fx=self.scale, fy=self.scale, interpolation=cv2.INTER_NEAREST)
+        if self._writer is None:
+            self._writer = self._open()
+        self._writer.append_data(frame)
+        self.frames += 1
+
+    def close(self) -> None:
+        """Finish the file."""
+        if self._writer is not None:
+            self._writer.close()
+            self._writer = None

@@ -4,7 +4,8 @@ only when chosen, so a symbolic run never imports the simulator."""
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 from lilo_dsl.errors import LiloError
 from lilo_dsl.plan import Plan
@@ -27,6 +28,10 @@ class WorldRequest:
         library: its skill library.
         seed: the run's seed.
         clock: the run's clock (seconds).
+        policy: the skill policy (``embedded``, ``embedded:LEVEL`` or a server address).
+        gui: open a simulator window where a display exists.
+        ablation: ``no-reaching`` or ``no-masking`` (``no-recovery`` is a change of the plan).
+        attach: called with the built world object of worlds that have one (a recorder hooks in).
     """
 
     plan: Plan
@@ -34,6 +39,10 @@ class WorldRequest:
     library: SkillLibrary
     seed: int
     clock: Callable[[], float]
+    policy: str = "embedded"
+    gui: bool = False
+    ablation: str | None = None
+    attach: Callable[[Any], None] | None = field(default=None, compare=False)
 
 
 WorldFactory = Callable[[WorldRequest], Backend]
@@ -46,9 +55,16 @@ def _symbolic(request: WorldRequest) -> Backend:
 
 
 def _sim(request: WorldRequest) -> Backend:
-    raise WorldUnavailable(
-        "the simulated world is not wired to `lilo run` yet (issue 7); use `--world symbolic` for a dry run"
+    if request.scene is None:
+        raise WorldUnavailable("the simulated world needs a scene: add a `scene NAME` header or pass --scene PATH")
+    from runtime.embodied import sim_backend
+
+    backend, _timings, sim = sim_backend(
+        request.scene, seed=request.seed, policy=request.policy, gui=request.gui, ablation=request.ablation
     )
+    if request.attach is not None:
+        request.attach(sim)
+    return backend
 
 
 WORLDS: dict[str, WorldFactory] = {"sim": _sim, "symbolic": _symbolic}

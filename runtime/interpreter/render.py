@@ -48,13 +48,18 @@ def summary_lines(trace: Trace) -> list[str]:
 
 
 class TextTrace:
-    """Writes :func:`event_line` for each event to a stream as it happens."""
+    """Writes :func:`event_line` for each event to a stream as it happens, optionally after the
+    run's elapsed time at the end of the execution (for embodied runs, where steps take seconds)."""
 
-    def __init__(self, stream: IO[str]) -> None:
+    def __init__(self, stream: IO[str], *, elapsed: bool = False) -> None:
         self.stream = stream
+        self.elapsed = elapsed
 
     def __call__(self, event: Event) -> None:
-        print(event_line(event), file=self.stream, flush=True)
+        line = event_line(event)
+        if self.elapsed:
+            line = f"[{event.started_s + event.duration_s:7.1f} s] {line}"
+        print(line, file=self.stream, flush=True)
 
 
 class TraceFile:

@@ -9,7 +9,7 @@ points down. Physics runs at 240 Hz; ``apply_action`` is one 20 Hz control step.
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
@@ -129,6 +129,8 @@ class SimWorld:
                 self._add(name, obj.category, "object", graspable="graspable" in obj.kinds)
         self._marks: dict[str, float] = {}
         self._gripper_closed = False
+        self.step_listeners: list[Callable[[SimWorld], None]] = []
+        """Called after every :meth:`step` with the world (used by ``lilo run --record``)."""
         self._q_target = np.array(bodies.HOME_Q_RAD)
         self._ee_target = np.eye(4)
         self.reset(seed)
@@ -348,10 +350,13 @@ class SimWorld:
 
     # -- acting ----------------------------------------------------------------------------------------
     def step(self, n: int = 1) -> None:
-        """Advance the physics by ``n`` ticks of 1/240 s with the current motor targets."""
+        """Advance the physics by ``n`` ticks of 1/240 s with the current motor targets; then call the
+        step listeners (a recorder) with the world."""
         for _ in range(n):
             p.stepSimulation(physicsClientId=self.client_id)
         self.simulated_time_s += n / PHYSICS_HZ
+        for listener in self.step_listeners:
+            listener(self)
 
     def set_robot_joints(self, q_rad: Array, gripper_closed: bool = False) -> None:
         """Teleport the arm to ``q_rad`` (7,) at rest and the fingers open/closed; targets follow."""
