@@ -111,7 +111,14 @@ class _Checker:
                 help=f"name one instance: {listed}",
             )
             return None
-        close = get_close_matches(ident.name, self.names, n=3, cutoff=0.6)
+        # A category and its only instance name one object: suggest it once.
+        close: list[str] = []
+        named: set[str] = set()
+        for candidate in get_close_matches(ident.name, self.names, n=6, cutoff=0.6):
+            instance = self._instance(candidate)
+            if instance not in named and len(close) < 3:
+                named.add(instance)
+                close.append(candidate)
         self.emit(
             "L201",
             f"unknown object `{ident.name}` in scene `{self.scene.scene}`",
@@ -122,6 +129,13 @@ class _Checker:
             else f"the scene's objects are {', '.join(f'`{n}`' for n in self.scene.objects)}",
         )
         return None
+
+    def _instance(self, name: str) -> str:
+        """The instance ``name`` resolves to (itself when it is an instance or an ambiguous category)."""
+        instances = self.categories.get(name)
+        if self.scene is None or name in self.scene.objects or not instances or len(instances) > 1:
+            return name
+        return instances[0]
 
     def kinds_fit(
         self, ident: ast.Ident, instance: str, kinds: tuple[str, ...], skill: str, param: str
@@ -422,11 +436,14 @@ class _Checker:
                 )
             elif needs_param is not None and needs is not None and hand != needs:
                 state = "empty" if hand is None else f"holding `{hand}`"
+                first = (
+                    f"pick `{needs}` first" if hand is None else f"place `{hand}` and pick `{needs}` first"
+                )
                 self.emit(
                     "L301",
                     f"`{name}` needs the hand holding `{needs}`, but it is {state}",
                     call.skill,
-                    help=f"pick `{needs}` first: `pick({needs}) -> {self.src.text[call.start : call.end]}`",
+                    help=f"{first}: `pick({needs}) -> {self.src.text[call.start : call.end]}`",
                 )
         held_param = _held(after)
         if held_param is not None:

@@ -142,15 +142,13 @@ def _render_one(d: Diagnostic, source: str | None) -> str:
     lines = source.split("\n") if source else []
     if 1 <= d.line <= len(lines):
         text = lines[d.line - 1].rstrip("\r").expandtabs(1)
-        if len(text) > 200:
-            start = max(0, d.column - 60)
-            text = text[start : start + 200]
-            col = d.column - start
-        else:
-            col = d.column
+        # A long line is shown as a 200-character window around the column, carets shifted with it.
+        start = max(0, d.column - 60) if len(text) > 200 else 0
+        text = text[start : start + 200]
+        col = d.column - start
         gutter = str(d.line)
         pad = " " * len(gutter)
-        end = d.end_column if d.end_line == d.line else len(text) + 1
+        end = d.end_column - start if d.end_line == d.line else len(text) + 1
         width = max(1, min(end, len(text) + 2) - col)
         out.append(f"{pad} |")
         out.append(f"{gutter} | {text}")
