@@ -25,7 +25,8 @@ EE_LINK = 11
 HOME_Q_RAD: tuple[float, ...] = (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785)
 ARM_FORCE_N_M: tuple[float, ...] = (87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0)
 FINGER_OPEN_M = 0.04
-FINGER_FORCE_N = 40.0
+FINGER_FORCE_N = 70.0
+"""Grip force per finger; the Franka Hand holds 70 N continuously."""
 FINGER_FRICTION = 1.2
 FINGER_SPINNING_FRICTION = 0.05
 """Torsional friction of the finger pads (m), which keeps rim-grasped bowls and mugs from pivoting."""

@@ -20,8 +20,8 @@ CAMERAS: tuple[str, ...] = ("wrist", "agentview")
 # offset along hand x and looking down the fingers, so the fingertips show at the bottom of the image.
 WRIST_EYE_IN_HAND_M = np.array([0.07, 0.0, 0.04])
 WRIST_TARGET_IN_HAND_M = np.array([0.0, 0.0, 0.16])
-AGENTVIEW_EYE_M = np.array([1.45, 0.0, 1.00])
-AGENTVIEW_TARGET_M = np.array([0.40, 0.0, 0.0])
+AGENTVIEW_EYE_M = np.array([1.22, 0.0, 0.80])
+AGENTVIEW_TARGET_M = np.array([0.42, 0.0, 0.0])
 
 
 @dataclass(frozen=True)
@@ -40,7 +40,7 @@ class CameraConfig:
     width_px: int = 128
     height_px: int = 128
     wrist_fov_deg: float = 75.0
-    agentview_fov_deg: float = 55.0
+    agentview_fov_deg: float = 60.0
     near_m: float = 0.01
     far_m: float = 4.0
 

@@ -293,7 +293,7 @@ def _stove() -> ObjectModel:
         friction=0.05,
     )
     return ObjectModel(
-        "stove", parts, 0.0, 0.9, (0.12, 0.12), top, on_tolerance_m=0.05, joint=knob, joint_name="knob"
+        "stove", parts, 0.0, 0.9, (0.18, 0.12), top, on_tolerance_m=0.05, joint=knob, joint_name="knob"
     )
 
 

@@ -59,3 +59,16 @@ def pick(world: SimWorld, name: str, lift_m: float = 0.10) -> bool:
     ok = servo(world, above, R, OPEN) and servo(world, pos, R, OPEN)
     world.set_gripper(True)
     return servo(world, pos + np.array([0.0, 0.0, lift_m]), R, CLOSE) and ok
+
+
+def place_at(world: SimWorld, name: str, xy_m: Array, bottom_z_m: float, carry_z_m: float = 0.25) -> bool:
+    """Carry the held ``name`` over ``xy_m`` (2,), lower its bottom to ``bottom_z_m``, open, retreat."""
+    T_ee, T_obj = world.ee_pose(), world.object_pose(name)
+    drop = T_ee[:3, 3] - T_obj[:3, 3]  # the object hangs below the hand by this much
+    R = T_ee[:3, :3]
+    goal = np.array([xy_m[0], xy_m[1], bottom_z_m]) + drop
+    ok = servo(world, np.array([T_ee[0, 3], T_ee[1, 3], carry_z_m]), R, CLOSE)
+    ok = servo(world, np.array([goal[0], goal[1], carry_z_m]), R, CLOSE) and ok
+    ok = servo(world, goal, R, CLOSE) and ok
+    world.release()
+    return ok
