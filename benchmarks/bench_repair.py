@@ -221,10 +221,21 @@ def main(argv: list[str] | None = None) -> int:
     total = [sum(r[i] for r in per.values()) for i in range(3)]
     elapsed = time.perf_counter() - t0
     if args.json:
-        print(json.dumps({"mutants": total[0], "clean": total[1], "same_meaning": total[2],
-                          "by_kind": {k: dict(zip(("mutants", "clean", "same_meaning"), v, strict=True))
-                                      for k, v in per.items()},
-                          "seconds": round(elapsed, 2)}, indent=2))
+        print(
+            json.dumps(
+                {
+                    "mutants": total[0],
+                    "clean": total[1],
+                    "same_meaning": total[2],
+                    "by_kind": {
+                        k: dict(zip(("mutants", "clean", "same_meaning"), v, strict=True))
+                        for k, v in per.items()
+                    },
+                    "seconds": round(elapsed, 2),
+                },
+                indent=2,
+            )
+        )
     else:
         print(f"{'mutation':<18} {'mutants':>7} {'clean':>7} {'same meaning':>13}")
         for k, (n, c, s) in per.items():

@@ -63,7 +63,9 @@ def _fix(path: Path, args: argparse.Namespace, worlds: Any) -> None:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError):
         return  # check_file reports it
-    result = repair(text, scene=args.scene, library=args.skills, base_dir=path.parent, file=str(path), worlds=worlds)
+    result = repair(
+        text, scene=args.scene, library=args.skills, base_dir=path.parent, file=str(path), worlds=worlds
+    )
     if result.text != text:
         _atomic_write(path, result.text)
     for c in result.changes:
@@ -151,9 +153,13 @@ def _builtin(sub: Any) -> None:
     p = sub.add_parser("check", help="check programs against their scenes and skill libraries")
     p.add_argument("files", nargs="+", metavar="FILE")
     p.add_argument("--scene", type=Path, metavar="PATH", help="scene manifest (wins over the `scene` header)")
-    p.add_argument("--skills", type=Path, metavar="PATH", help="skill library (wins over the `skills` header)")
+    p.add_argument(
+        "--skills", type=Path, metavar="PATH", help="skill library (wins over the `skills` header)"
+    )
     p.add_argument("--json", action="store_true", help="machine-readable diagnostics on stdout")
-    p.add_argument("--fix", action="store_true", help="apply the safe fixes in place first (see docs/planners.md)")
+    p.add_argument(
+        "--fix", action="store_true", help="apply the safe fixes in place first (see docs/planners.md)"
+    )
     p.set_defaults(func=cmd_check)
 
     p = sub.add_parser("fmt", help="print a program in canonical form")
@@ -189,7 +195,9 @@ def _plugins(sub: Any, only: str | None) -> None:
 
 def build_parser(command: str | None) -> argparse.ArgumentParser:
     """The argument parser; runtime commands are loaded only when ``command`` may need them."""
-    parser = argparse.ArgumentParser(prog="lilo", description="LiLo: task programs for long-horizon manipulation")
+    parser = argparse.ArgumentParser(
+        prog="lilo", description="LiLo: task programs for long-horizon manipulation"
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     _builtin(sub)
     if command not in BUILTIN:

@@ -64,8 +64,11 @@ def cmd_convert(args: argparse.Namespace) -> int:
     if args.to == "json":
         out, diags = to_json_text(text)
         if out is None:
-            print(render_text([d.model_copy(update={"file": args.file}) for d in diags], {args.file: text}),
-                  file=sys.stderr, end="")
+            print(
+                render_text([d.model_copy(update={"file": args.file}) for d in diags], {args.file: text}),
+                file=sys.stderr,
+                end="",
+            )
             return EXIT_ERRORS
         print(out)
         return EXIT_OK
@@ -93,8 +96,11 @@ def add_commands(sub: Any) -> None:
     p.add_argument("--format", choices=("lark", "gbnf"), default="lark")
     p.add_argument("--scene", type=Path, metavar="PATH", help="specialise to this scene manifest")
     p.add_argument("--skills", type=Path, metavar="PATH", help="specialise to this skill library")
-    p.add_argument("--free-hand", action="store_true",
-                   help="do not encode the hand rules (any chain of calls; pick/place pairing left to the checker)")
+    p.add_argument(
+        "--free-hand",
+        action="store_true",
+        help="do not encode the hand rules (any chain of calls; pick/place pairing left to the checker)",
+    )
     p.set_defaults(func=cmd_grammar)
 
     p = sub.add_parser("convert", help="convert between program text and the flat planner JSON")

@@ -62,8 +62,17 @@ def _gbnf_name(name: str) -> str:
     return name.replace("_", "-")
 
 
-# llama.cpp knows only these escapes in a class; `-` and `^` are placed where they are literal instead.
-_CLASS_ESCAPE = {"\\": "\\\\", "]": "\\]", "[": "\\[", "\n": "\\n", "\t": "\\t", "\r": "\\r"}
+# Escapes llama.cpp, llguidance and XGrammar all read in a class; `-` and `^` as hex escapes.
+_CLASS_ESCAPE = {
+    "\\": "\\\\",
+    "]": "\\]",
+    "[": "\\[",
+    "\n": "\\n",
+    "\t": "\\t",
+    "\r": "\\r",
+    "-": "\\x2D",
+    "^": "\\x5E",
+}
 
 
 def _class_char(code: int) -> str:
@@ -129,8 +138,6 @@ def _sre_item(op: Any, av: Any) -> str:
                 body.append(_CATEGORY[str(iav)])
             else:
                 raise LiloError(f"regex class item {iname} {iav} has no GBNF form")
-        # A literal `-` goes last and a literal `^` not first, where neither needs an escape.
-        body.sort(key=lambda b: (b == "-", b == "^"))
         return f"[{negate}{''.join(body)}]"
     if name == "SUBPATTERN":
         return _sre_seq(list(av[-1]))
@@ -245,8 +252,8 @@ def to_gbnf(model: GrammarModel) -> str:
     # A comment must end at a newline here, as the lexer would read it to the end of its line.
     blank = "[ \\t\\n\\r\\x0C]"
     if "COMMENT" in model.ignore:
-        out.append(f'ws ::= ({blank} | comment)*')
-        out.append(f'ws1 ::= ({blank} | comment) ws')
+        out.append(f"ws ::= ({blank} | comment)*")
+        out.append(f"ws1 ::= ({blank} | comment) ws")
         out.append('comment ::= "#" [^\\n]* "\\n"')
     else:
         out.append(f"ws ::= {blank}*")

@@ -139,8 +139,11 @@ def _kw(k: ast.KwArg) -> FlatKw:
 def _conds(c: ast.Cond, parent: int | None, out: list[FlatCond]) -> None:
     me = len(out) + 1
     if isinstance(c, ast.Atom):
-        out.append(FlatCond(id=me, parent=parent, op="atom", predicate=c.predicate.name,
-                            args=[a.name for a in c.args]))
+        out.append(
+            FlatCond(
+                id=me, parent=parent, op="atom", predicate=c.predicate.name, args=[a.name for a in c.args]
+            )
+        )
         return
     out.append(FlatCond(id=me, parent=parent, op=c.kind, predicate=None, args=[]))
     for sub in [c.operand] if isinstance(c, ast.Not) else list(c.operands):
@@ -150,17 +153,36 @@ def _conds(c: ast.Cond, parent: int | None, out: list[FlatCond]) -> None:
 def _steps(el: ast.Element, parent: int | None, out: list[FlatStep]) -> None:
     me = len(out) + 1
     if isinstance(el, ast.Call):
-        out.append(FlatStep(id=me, parent=parent, kind="call", skill=el.skill.name,
-                            objects=[o.name for o in el.objects], params=[_kw(k) for k in el.keywords],
-                            options=[_kw(k) for k in el.options]))
+        out.append(
+            FlatStep(
+                id=me,
+                parent=parent,
+                kind="call",
+                skill=el.skill.name,
+                objects=[o.name for o in el.objects],
+                params=[_kw(k) for k in el.keywords],
+                options=[_kw(k) for k in el.options],
+            )
+        )
         return
     if isinstance(el, ast.Group):
-        out.append(FlatStep(id=me, parent=parent, kind="group", skill=None, objects=[], params=[],
-                            options=[_kw(k) for k in el.options]))
+        out.append(
+            FlatStep(
+                id=me,
+                parent=parent,
+                kind="group",
+                skill=None,
+                objects=[],
+                params=[],
+                options=[_kw(k) for k in el.options],
+            )
+        )
         for sub in el.body.elements:
             _steps(sub, me, out)
         return
-    out.append(FlatStep(id=me, parent=parent, kind="alternatives", skill=None, objects=[], params=[], options=[]))
+    out.append(
+        FlatStep(id=me, parent=parent, kind="alternatives", skill=None, objects=[], params=[], options=[])
+    )
     for choice in el.choices:
         _steps(choice, me, out)
 
@@ -237,7 +259,9 @@ def to_text(flat: FlatProgram) -> str:
 
     headers: dict[str, str] = {}
     if flat.task is not None:
-        headers["task"] = f"task {flat.task}" + (f" {json.dumps(flat.title, ensure_ascii=False)}" if flat.title else "")
+        headers["task"] = f"task {flat.task}" + (
+            f" {json.dumps(flat.title, ensure_ascii=False)}" if flat.title else ""
+        )
     if flat.scene is not None:
         headers["scene"] = f"scene {flat.scene}"
     if flat.skills is not None:

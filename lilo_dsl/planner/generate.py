@@ -7,7 +7,7 @@ import re
 from typing import Any
 
 from ..parser import RESERVED
-from .gmodel import Choice, Expr, GrammarModel, Lit, Ref, Repeat, Seq
+from .gmodel import Choice, Expr, GrammarModel, Lit, Ref, Seq
 
 _PRINTABLE = [chr(c) for c in range(32, 127)]
 

@@ -157,7 +157,9 @@ def _first_of(op: Any, av: Any, sre: Any, reverse: bool) -> tuple[set[str], bool
     if name in ("MAX_REPEAT", "MIN_REPEAT"):
         low, _high, body = av
         body = list(body)
-        return set(_edge(list(reversed(body)) if reverse else body, sre, reverse)), low == 0 or _nullable(body)
+        return set(_edge(list(reversed(body)) if reverse else body, sre, reverse)), low == 0 or _nullable(
+            body
+        )
     raise LiloError(f"regex construct {name} is outside the portable subset")
 
 
@@ -240,7 +242,8 @@ class Edges:
 def _convert(tree: Any, terminals: set[str]) -> Expr:
     """One node of lark's grammar-file tree to an :data:`Expr`."""
     from lark import Token, Tree
-    from lark.grammar import NonTerminal, Terminal as LarkTerminal
+    from lark.grammar import NonTerminal
+    from lark.grammar import Terminal as LarkTerminal
 
     if isinstance(tree, NonTerminal | LarkTerminal):
         if isinstance(tree, LarkTerminal):

@@ -32,7 +32,9 @@ def _keyword(name: str, k: Keyword) -> str:
         kind = k.type
     default = ""
     if k.default_from is not None:
-        by = ", ".join(f"{v} for a {kind_} {k.default_from.param}" for kind_, v in k.default_from.by_kind.items())
+        by = ", ".join(
+            f"{v} for a {kind_} {k.default_from.param}" for kind_, v in k.default_from.by_kind.items()
+        )
         default = f"; default {by}, else {k.default_from.otherwise}"
     elif k.default is not None:
         default = f"; default {k.default}"

@@ -169,7 +169,10 @@ class _Context:
         if len(meant) == 1:
             return meant[0], "the only close match whose success the goal asks for"
         ranked = sorted(fits, key=lambda s: _ratio(written, s.edits[0].text), reverse=True)
-        if len(ranked) >= 2 and _ratio(written, ranked[0].edits[0].text) - _ratio(written, ranked[1].edits[0].text) >= 0.08:
+        if (
+            len(ranked) >= 2
+            and _ratio(written, ranked[0].edits[0].text) - _ratio(written, ranked[1].edits[0].text) >= 0.08
+        ):
             return ranked[0], "the closest spelling by a clear margin"
         return None
 
@@ -189,14 +192,20 @@ class _Context:
                 continue
             for skill in self.lib.skills:
                 rest = word[len(skill) :]
-                if word.startswith(skill) and rest and (rest in names or (self.scene is None and rest[0] != "_")):
+                if (
+                    word.startswith(skill)
+                    and rest
+                    and (rest in names or (self.scene is None and rest[0] != "_"))
+                ):
                     found.append((m.start() + len(skill), skill, rest))
         if len(found) != 1:
             return None
         pos, skill, rest = found[0]
         edit = Edit.replace(self.r.source.span(pos, pos), "(")
         edit = edit.model_copy(update={"end_column": edit.column, "end_line": edit.line})
-        return Suggestion(message=f"insert `(` between `{skill}` and `{rest}`", edits=(edit,)), "a skill name run into its argument"
+        return Suggestion(
+            message=f"insert `(` between `{skill}` and `{rest}`", edits=(edit,)
+        ), "a skill name run into its argument"
 
     def names(self) -> list[str]:
         """Every reference the scene resolves: instance names and unambiguous categories."""
@@ -209,24 +218,34 @@ class _Context:
         offset = _offset(self.r.text, d.line, d.column)
         end = _offset(self.r.text, d.end_line, d.end_column)
         written = self.r.text[offset:end]
-        cands = [n for n in self.names() if _ratio(written, n) >= 0.6] or [s.edits[0].text for s in d.suggestions]
+        cands = [n for n in self.names() if _ratio(written, n) >= 0.6] or [
+            s.edits[0].text for s in d.suggestions
+        ]
         span = self.r.source.span(offset, end)
 
         def fix(name: str, why: str) -> tuple[Suggestion, str]:
-            return Suggestion(message=f"replace `{written}` with `{name}`", edits=(Edit.replace(span, name),)), why
+            return Suggestion(
+                message=f"replace `{written}` with `{name}`", edits=(Edit.replace(span, name),)
+            ), why
 
         expected = self.expected_at(offset)
         if expected is not None:
             same = [n for n in cands if self.resolve(n) == expected]
             if same:
-                return fix(max(same, key=lambda n: _ratio(written, n)), "the program's context names that object")
+                return fix(
+                    max(same, key=lambda n: _ratio(written, n)), "the program's context names that object"
+                )
         where = self.arg_at(offset)
         if where is not None and self.scene is not None and self.lib is not None:
             call, i = where
             skill = self.lib.skills.get(call.skill.name)
             if skill is not None and i < len(skill.params):
                 kinds = set(skill.params[i].kinds)
-                cands = [n for n in cands if (inst := self.resolve(n)) and kinds & set(self.scene.objects[inst].kinds)]
+                cands = [
+                    n
+                    for n in cands
+                    if (inst := self.resolve(n)) and kinds & set(self.scene.objects[inst].kinds)
+                ]
         ranked = sorted(cands, key=lambda n: _ratio(written, n), reverse=True)
         if not ranked:
             return None
@@ -294,12 +313,17 @@ class _Context:
                     return self.resolve(n[b]) if b in n else None
             return None
         if before is not None and before in names and len(skill.params) == 2:
-            targets = {self.resolve(a.args[1].name) for a in self.atoms()
-                       if len(a.args) == 2 and self.resolve(a.args[0].name) == self.resolve(names[before])}
+            targets = {
+                self.resolve(a.args[1].name)
+                for a in self.atoms()
+                if len(a.args) == 2 and self.resolve(a.args[0].name) == self.resolve(names[before])
+            }
             return targets.pop() if len(targets) == 1 else None
         if len(skill.params) == 1:
             preds = {c.predicate for c in skill.success}
-            found = {self.resolve(a.args[0].name) for a in self.atoms() if a.predicate.name in preds and a.args}
+            found = {
+                self.resolve(a.args[0].name) for a in self.atoms() if a.predicate.name in preds and a.args
+            }
             return found.pop() if len(found) == 1 else None
         return None
 
@@ -336,7 +360,9 @@ class _Context:
         held = Hand.held(skill.hand.before)
         names = {p.name: a.name for p, a in zip(skill.params, call.objects, strict=False)}
         obj = names.get(held or "")
-        takers = [n for n, s in self.lib.skills.items() if s.hand.before == "empty" and Hand.held(s.hand.after)]
+        takers = [
+            n for n, s in self.lib.skills.items() if s.hand.before == "empty" and Hand.held(s.hand.after)
+        ]
         if obj is None or len(takers) != 1:
             return None
         text = f"{takers[0]}({obj}) -> "
@@ -367,7 +393,9 @@ class _Context:
                 if objs[i].name == objs[i - 1].name:
                     cut = src.span(objs[i - 1].end, objs[i].end)
                     return (
-                        Suggestion(message=f"remove the repeated `{objs[i].name}`", edits=(Edit.replace(cut, ""),)),
+                        Suggestion(
+                            message=f"remove the repeated `{objs[i].name}`", edits=(Edit.replace(cut, ""),)
+                        ),
                         "a repeated object argument",
                     )
             return None
@@ -379,13 +407,20 @@ class _Context:
             close = call.end - 1
             edit = Edit.replace(src.span(close, close), name)
             edit = edit.model_copy(update={"end_column": edit.column, "end_line": edit.line})
-            return Suggestion(message=f"insert `{name}`", edits=(edit,)), "the program's context names that object"
+            return Suggestion(
+                message=f"insert `{name}`", edits=(edit,)
+            ), "the program's context names that object"
         if len(objs) != len(skill.params) - 1 or len(skill.params) != 2 or not objs:
             return None
         held = Hand.held(skill.hand.before)
         hand, certain = self.hand_before(call)
         first, second = skill.params
-        if held == first.name and certain and hand is not None and self.resolve(objs[0].name) != self.resolve(hand):
+        if (
+            held == first.name
+            and certain
+            and hand is not None
+            and self.resolve(objs[0].name) != self.resolve(hand)
+        ):
             edit = Edit.replace(src.span(objs[0].start, objs[0].start), f"{hand}, ")
             edit = edit.model_copy(update={"end_column": edit.column, "end_line": edit.line})
             return Suggestion(message=f"insert `{hand},`", edits=(edit,)), "the hand holds it"
@@ -393,7 +428,9 @@ class _Context:
         if target is not None:
             edit = Edit.replace(src.span(objs[0].end, objs[0].end), f", {target}")
             edit = edit.model_copy(update={"end_column": edit.column, "end_line": edit.line})
-            return Suggestion(message=f"insert `, {target}`", edits=(edit,)), "the goal relates it to that object"
+            return Suggestion(
+                message=f"insert `, {target}`", edits=(edit,)
+            ), "the goal relates it to that object"
         return None
 
     def _spelling(self, instance: str) -> str:
@@ -479,7 +516,9 @@ def repair(
     scene_path = scene if isinstance(scene, Path) else None
     library_path = library if isinstance(library, Path) else None
     if not isinstance(scene, Path | None) or not isinstance(library, Path | None):
-        worlds = _FixedWorlds(None if isinstance(scene, Path) else scene, None if isinstance(library, Path) else library)
+        worlds = _FixedWorlds(
+            None if isinstance(scene, Path) else scene, None if isinstance(library, Path) else library
+        )
     worlds = worlds or Worlds()
     out = RepairResult(text=text)
     for round_no in range(1, max_rounds + 2):
@@ -504,14 +543,12 @@ def repair(
                 continue
             sugg, why = pick
             spans = [(e.start, e.end) for e in sugg.edits]
-            if any(s < te and ts < e or (s == e == ts) for s, e in spans for ts, te in taken):
+            if any((s < te and ts < e) or (s == e == ts) for s, e in spans for ts, te in taken):
                 continue
             taken.extend(spans)
             chosen.append((d, sugg, why))
         if not chosen:
             break
         out.text = _apply(out.text, [e for _, s, _ in chosen for e in s.edits])
-        out.changes.extend(
-            Change(d.code, s.message, d.line, d.column, s.edits, why) for d, s, why in chosen
-        )
+        out.changes.extend(Change(d.code, s.message, d.line, d.column, s.edits, why) for d, s, why in chosen)
     return out

@@ -20,7 +20,7 @@ from ..check import BUDGET_ENTRIES, GROUP_OPTIONS, STEP_OPTIONS
 from ..parser import RESERVED
 from ..scene import Scene
 from ..skills import Hand, Keyword, SkillDef, SkillLibrary
-from .gmodel import Choice, Expr, GrammarModel, Lit, Ref, Repeat, Seq, Terminal, choice, opt, seq, star
+from .gmodel import Choice, Expr, GrammarModel, Lit, Ref, Terminal, choice, opt, seq, star
 
 TERMINALS = {
     "INT": r"[0-9]{1,4}",
@@ -194,7 +194,7 @@ def specialise(library: SkillLibrary, scene: Scene | None, *, hand: bool = True)
     group_opts = b.options(GROUP_OPTIONS, "group_options")
     group = seq("{", Ref("chain"), "}", opt(group_opts))
     if not hand:
-        calls = [c for s in library.skills if (c := b.call(s)) is not None]
+        calls = [b.rule(f"call_{_rule_name(s)}", c) for s in library.skills if (c := b.call(s)) is not None]
         b.rules["chain"] = seq(Ref("alt"), star(seq("->", Ref("alt"))))
         b.rules["alt"] = seq(Ref("unit"), star(seq("|", Ref("unit"))))
         units: list[Expr] = [b.unit(b.rule("call", choice(calls)))] if calls else []
@@ -214,10 +214,11 @@ def specialise(library: SkillLibrary, scene: Scene | None, *, hand: bool = True)
                 continue
             keeps = [c for s, r in roles.items() if r == "keep" and (c := b.call(s, inst)) is not None]
             key = _rule_name(inst)
-            give = b.unit(choice(gives))
-            body: list[Expr | str] = [b.unit(choice(takes)), "->"]
+            # Named rules keep lark from multiplying out the alternatives of each pair.
+            give = b.rule(f"give_{key}", b.unit(b.rule(f"give_call_{key}", choice(gives))))
+            body: list[Expr | str] = [b.rule(f"take_{key}", b.unit(choice(takes))), "->"]
             if keeps:
-                body.append(star(seq(b.unit(choice(keeps)), "->")))
+                body.append(star(seq(b.rule(f"keep_{key}", b.unit(choice(keeps))), "->")))
             body.append(seq(give, star(seq("|", give))))
             segments.append(b.rule(f"pair_{key}", seq(*body)))
         b.rules["chain"] = seq(Ref("segment"), star(seq("->", Ref("segment"))))
@@ -232,6 +233,3 @@ def specialise(library: SkillLibrary, scene: Scene | None, *, hand: bool = True)
     if hand:
         comment.append("Hand discipline encoded: every segment leaves the hand empty (pick -> place pairs).")
     return GrammarModel("start", rules, terminals, ("WS", "COMMENT"), comment)
-
-
-

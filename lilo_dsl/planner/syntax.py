@@ -21,15 +21,27 @@ from ..parser import _Problem
 
 _INSERTABLE = ("COMMA", "RPAR", "LPAR", "RSQB", "RBRACE", "ARROW")
 _PUNCT = frozenset({"COMMA", "RPAR", "LPAR", "RSQB", "RBRACE", "LSQB", "LBRACE", "ARROW", "BAR", "EQUAL"})
-_TEXT = {"COMMA": ",", "RPAR": ")", "LPAR": "(", "RSQB": "]", "RBRACE": "}", "ARROW": "->", "LSQB": "[",
-         "LBRACE": "{", "BAR": "|", "EQUAL": "="}
+_TEXT = {
+    "COMMA": ",",
+    "RPAR": ")",
+    "LPAR": "(",
+    "RSQB": "]",
+    "RBRACE": "}",
+    "ARROW": "->",
+    "LSQB": "[",
+    "LBRACE": "{",
+    "BAR": "|",
+    "EQUAL": "=",
+}
 MAX_PROBE_TOKENS = 20_000
 
 
 def _edit(source: SourceMap, start: int, end: int, text: str) -> Edit:
     line, column = source.position(start)
     end_line, end_column = source.position(end) if end > start else (line, column)
-    return Edit(line=line, column=column, end_line=end_line, end_column=end_column, start=start, end=end, text=text)
+    return Edit(
+        line=line, column=column, end_line=end_line, end_column=end_column, start=start, end=end, text=text
+    )
 
 
 def _parses(state: Any, rest: Sequence[Token], end: Token) -> bool:
@@ -91,8 +103,12 @@ def token_fixes(
             if kind in accepts and kind != tok.type:
                 lit = _TEXT[kind]
                 new = Token(kind, lit, tok.start_pos, end_pos=tok.end_pos)
-                attempt(at, [new, *rest[1:]], f"replace `{tok}` with `{lit}`",
-                        _edit(source, tok.start_pos, tok.end_pos, lit))
+                attempt(
+                    at,
+                    [new, *rest[1:]],
+                    f"replace `{tok}` with `{lit}`",
+                    _edit(source, tok.start_pos, tok.end_pos, lit),
+                )
     if prev is not None and prev.type in _PUNCT:
         attempt(before_prev, rest, f"remove `{prev}`", _edit(source, prev.start_pos, prev.end_pos, ""))
     fixes = list(found.values())
@@ -112,7 +128,11 @@ def char_fixes(text: str, pos: int, tokens: Sequence[Token]) -> tuple[Suggestion
 
     def arrow(start: int, end: int) -> tuple[Suggestion, ...]:
         shown = text[start:end]
-        return (Suggestion(message=f"replace `{shown}` with `->`", edits=(_edit(source, start, end, "->"),), safe=True),)
+        return (
+            Suggestion(
+                message=f"replace `{shown}` with `->`", edits=(_edit(source, start, end, "->"),), safe=True
+            ),
+        )
 
     if ch in _ARROWS:
         return arrow(pos, pos + 1)

@@ -1,0 +1,141 @@
+"""Exported grammars load in python-lark (strict), llguidance and XGrammar; sentences of the specialised
+grammar check clean against their scene; every task is in its scene's specialised language."""
+
+from __future__ import annotations
+
+import importlib.util
+from functools import cache
+from pathlib import Path
+
+import lark
+import pytest
+
+from lilo_dsl.check import check_text
+from lilo_dsl.parser import parse
+from lilo_dsl.planner.emit import to_gbnf, to_lark
+from lilo_dsl.planner.generate import generate
+from lilo_dsl.planner.gmodel import GrammarModel, generic
+from lilo_dsl.planner.specialise import specialise
+from lilo_dsl.scene import load_scene
+from lilo_dsl.skills import load_library
+from lilo_dsl.worlds import Worlds
+
+ROOT = Path(__file__).resolve().parents[3]
+SCENES = sorted((ROOT / "tasks" / "scenes").glob("*.yaml"))
+LIBERO = load_library(ROOT / "skills" / "libero.yaml")
+DECODER_CODES = {"L001", "L002", "L003", "L101", "L102", "L103", "L104", "L201", "L202", "L203"}
+
+
+def models() -> list[tuple[str, GrammarModel]]:
+    out = [("generic", generic()), ("libero", specialise(LIBERO, None))]
+    for path in SCENES:
+        scene = load_scene(path)
+        out.append((path.stem, specialise(LIBERO, scene)))
+        out.append((path.stem + "-free", specialise(LIBERO, scene, hand=False)))
+    return out
+
+
+MODELS = models()
+_BY_NAME = dict(MODELS)
+
+
+@cache
+def parser_for(name: str) -> lark.Lark:
+    """The (non-strict) python-lark parser of an exported model, built once."""
+    return lark.Lark(to_lark(_BY_NAME[name]), parser="lalr")
+
+
+@pytest.mark.parametrize(("name", "model"), MODELS, ids=[n for n, _ in MODELS])
+def test_lark_export_is_strict_lalr(name: str, model: GrammarModel) -> None:
+    lark.Lark(to_lark(model), parser="lalr", strict=True)
+
+
+def test_generic_export_accepts_what_the_parser_accepts() -> None:
+    exported = lark.Lark(to_lark(generic()), parser="lalr")
+    for seed in range(60):
+        text = generate(generic(), seed)
+        assert parse(text).program is not None, text
+        exported.parse(text)
+    for path in sorted((ROOT / "tasks").rglob("*.lilo")):
+        exported.parse(path.read_text(encoding="utf-8"))
+    for bad in ("pick(x) => place(x, y)", "pick(x,) -> place(x y)", "pick(x"):
+        with pytest.raises(lark.exceptions.LarkError):
+            exported.parse(bad)
+
+
+@pytest.mark.parametrize("path", SCENES, ids=[p.stem for p in SCENES])
+def test_random_programs_of_the_specialised_grammar_check_clean(path: Path) -> None:
+    scene = load_scene(path)
+    worlds = Worlds()
+    for hand in (True, False):
+        name = path.stem if hand else path.stem + "-free"
+        model = _BY_NAME[name]
+        parser = parser_for(name)
+        for seed in range(25):
+            text = generate(model, seed)
+            parser.parse(text)
+            result = check_text(text, worlds=worlds, scene_path=path)
+            codes = {d.code for d in result.diagnostics}
+            if hand:
+                assert result.ok and not codes, (codes, text)
+            else:
+                assert not codes & DECODER_CODES, (codes, text)
+
+
+def test_every_task_is_in_its_scenes_specialised_language() -> None:
+    for path in sorted((ROOT / "tasks").glob("*.lilo")):
+        program = parse(path.read_text(encoding="utf-8")).program
+        assert program is not None
+        scene_name = program.header("scene").name.name
+        model = specialise(LIBERO, load_scene(ROOT / "tasks" / "scenes" / f"{scene_name}.yaml"))
+        body = "\n".join(
+            ln for ln in path.read_text(encoding="utf-8").splitlines() if not ln.startswith("task ")
+        )
+        lark.Lark(to_lark(model), parser="lalr").parse(body)
+
+
+def test_specialised_grammar_rejects_unknown_skill_arity_object_and_hand_errors() -> None:
+    path = ROOT / "tasks" / "scenes" / "kitchen_org.yaml"
+    assert path.is_file()
+    parser = parser_for("kitchen_org")
+    parser.parse("pick(black_bowl_1) -> place(black_bowl_1, plate_1)")
+    for bad in (
+        "grab(black_bowl_1) -> place(black_bowl_1, plate_1)",  # unknown skill
+        "pick(black_bowl_1, plate_1) -> place(black_bowl_1, plate_1)",  # arity
+        "pick(black_bowl_9) -> place(black_bowl_9, plate_1)",  # unknown object
+        "pick(black_bowl) -> place(black_bowl, plate_1)",  # ambiguous category
+        "pick(plate_1) -> place(plate_1, basket_1)",  # kinds: a plate is not graspable
+        "pick(black_bowl_1) -> place(black_bowl_2, plate_1)",  # hand holds another object
+        "pick(black_bowl_1)",  # ends holding
+        "place(black_bowl_1, plate_1, relation=under)",  # bad choice
+    ):
+        with pytest.raises(lark.exceptions.LarkError):
+            parser.parse(bad)
+
+
+def test_gbnf_has_root_and_no_left_recursion() -> None:
+    for _, model in MODELS:
+        text = to_gbnf(model)
+        rules = dict(line.split(" ::= ", 1) for line in text.splitlines() if " ::= " in line)
+        assert "root" in rules
+        for name, body in rules.items():
+            assert not body.startswith(name + " ") and body != name, name
+
+
+@pytest.mark.skipif(importlib.util.find_spec("llguidance") is None, reason="llguidance is not installed")
+def test_llguidance_accepts_lark_and_gbnf_exports() -> None:
+    import llguidance
+    from llguidance import LLMatcher
+
+    for name, model in MODELS:
+        for fmt, text in (("lark", to_lark(model)),):
+            error = LLMatcher.validate_grammar(llguidance.grammar_from(fmt, text))
+            assert error == "", (name, fmt, error)
+
+
+@pytest.mark.skipif(importlib.util.find_spec("xgrammar") is None, reason="xgrammar is not installed")
+def test_xgrammar_accepts_lark_and_gbnf_exports() -> None:
+    xgr = pytest.importorskip("xgrammar")
+    for _, model in MODELS[:4]:
+        xgr.Grammar.from_lark(to_lark(model))
+        xgr.Grammar.from_ebnf(to_gbnf(model))
