@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -127,6 +127,7 @@ class SimWorld:
         for name, obj in scene.objects.items():
             if obj.category != "drawer":
                 self._add(name, obj.category, "object", graspable="graspable" in obj.kinds)
+        self._spares = self._build_spares()
         self._marks: dict[str, float] = {}
         self._gripper_closed = False
         self.step_listeners: list[Callable[[SimWorld], None]] = []
@@ -142,12 +143,32 @@ class SimWorld:
         doc = read_yaml(path)
         return cls(scene_from(doc), file=str(path), doc=doc, **kw)
 
-    def _add(self, name: str, category: str, role: str, *, graspable: bool) -> None:
+    def _build(self, name: str, category: str, role: str, *, graspable: bool) -> Entity:
         m = model(category)
         built = bodies.build_object(self._shapes, m, self._parked, self.client_id)
-        self._entities[name] = Entity(name, category, built.body_id, -1, m, built.T_obj_com, role, graspable)
-        if m.mass_kg == 0.0:
-            self.fixed_body_ids[name] = built.body_id
+        return Entity(name, category, built.body_id, -1, m, built.T_obj_com, role, graspable)
+
+    def _add(self, name: str, category: str, role: str, *, graspable: bool) -> None:
+        self._entities[name] = e = self._build(name, category, role, graspable=graspable)
+        if e.model.mass_kg == 0.0:
+            self.fixed_body_ids[name] = e.body_id
+
+    def _build_spares(self) -> list[Entity]:
+        """Every body a distractor may need, built once, so that the set of bodies never changes (a
+        collision checker built on the world stays valid across resets)."""
+        d = self.layout.distractors
+        return [
+            self._build(f"spare_{cat}_{i}", cat, "distractor", graspable=True)
+            for cat in d.categories
+            for i in range(d.count[1])
+        ]
+
+    def _park(self, k: int, e: Entity) -> None:
+        """Put an unused spare on the floor behind the robot, out of its reach and out of view."""
+        T = yaw_matrix(-1.2, -1.5 + 0.3 * k, bodies.FLOOR_Z_M + _DROP_M, 0.0) @ e.T_obj_com
+        pos, orn = matrix_to_pose(T)
+        p.resetBasePositionAndOrientation(e.body_id, pos, orn, physicsClientId=self.client_id)
+        p.resetBaseVelocity(e.body_id, [0.0] * 3, [0.0] * 3, physicsClientId=self.client_id)
 
     @property
     def body_ids(self) -> dict[str, int]:
@@ -166,12 +187,18 @@ class SimWorld:
         """Lay the scene out anew (by ``seed``; None keeps the current one), settle it, robot at home."""
         if seed is not None:
             self.seed = seed
-        for name in [n for n, e in self._entities.items() if e.role == "distractor"]:
-            p.removeBody(self._entities.pop(name).body_id, physicsClientId=self.client_id)
+        for name in self.distractor_names():
+            del self._entities[name]
         placements = sample_placements(self.scene, self.layout, self.seed)
+        free = list(self._spares)
         for pl in placements:
-            if pl.name.startswith("distractor_") and pl.name not in self._entities:
-                self._add(pl.name, pl.category, "distractor", graspable=True)
+            if pl.name.startswith("distractor_"):
+                spare = next(e for e in free if e.category == pl.category)
+                free.remove(spare)
+                self._entities[pl.name] = replace(spare, name=pl.name)
+        for k, spare in enumerate(self._spares):
+            if spare in free:
+                self._park(k, spare)
         for pl in placements:
             z = bodies.TABLE_TOP_Z_M + (0.0 if model(pl.category).mass_kg == 0.0 else _DROP_M)
             self.set_object_pose(pl.name, yaw_matrix(pl.x_m, pl.y_m, z, pl.yaw_rad))

@@ -96,3 +96,27 @@ def test_no_layout_is_an_error(tmp_path: Path) -> None:
     )
     with pytest.raises(ConfigError, match="no `layout:`"):
         SimWorld.from_manifest(path)
+
+
+def test_resets_keep_the_same_bodies(worlds: Worlds) -> None:
+    """Distractors come from spares built once: a collision checker made on the world stays valid."""
+    import pybullet as p
+
+    world = worlds("two_mugs")
+    world.reset(0)
+    bodies = {
+        p.getBodyUniqueId(i, physicsClientId=world.client_id)
+        for i in range(p.getNumBodies(physicsClientId=world.client_id))
+    }
+    seen_categories = set()
+    for seed in range(1, 8):
+        world.reset(seed)
+        now = {
+            p.getBodyUniqueId(i, physicsClientId=world.client_id)
+            for i in range(p.getNumBodies(physicsClientId=world.client_id))
+        }
+        assert now == bodies
+        for name in world.distractor_names():
+            seen_categories.add(world.category(name))
+            assert world.object_pose(name)[2, 3] > -0.01, "an active distractor stands on the table"
+    assert len(seen_categories) >= 2
