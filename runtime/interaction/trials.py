@@ -128,13 +128,22 @@ def approach_of(world: SimWorld, step: PlanStep) -> FloatArray:
 
 
 def teleport_to(world: SimWorld, T_world_ee: FloatArray, gripper_closed: bool = False) -> bool:
-    """Put the arm at rest at an end-effector pose by iterated IK; whether it got within 3 mm / 1°."""
-    for _ in range(6):
-        world.set_robot_joints(world.ik(T_world_ee), gripper_closed=gripper_closed)
-        if _pose_error(world.ee_pose(), T_world_ee) <= (_IK_TOL_M, _IK_TOL_RAD):
-            return True
-    pos, rot = _pose_error(world.ee_pose(), T_world_ee)
-    return pos <= _IK_TOL_M and rot <= _IK_TOL_RAD
+    """Put the arm at rest at an end-effector pose by iterated IK; whether it got within 3 mm / 1°.
+
+    IK starts from the current configuration, then, if that fails, from a few random ones.
+    """
+    rng = np.random.default_rng(0)
+    q_now = world.joint_positions()
+    for attempt in range(4):
+        if attempt:
+            q_now = q_now + rng.normal(0.0, 0.5, 7)
+            world.set_robot_joints(q_now, gripper_closed=gripper_closed)
+        for _ in range(6):
+            world.set_robot_joints(world.ik(T_world_ee), gripper_closed=gripper_closed)
+            pos, rot = _pose_error(world.ee_pose(), T_world_ee)
+            if pos <= _IK_TOL_M and rot <= _IK_TOL_RAD:
+                return True
+    return False
 
 
 def carry_to(world: SimWorld, T_world_ee: FloatArray, max_step_m: float = 0.02) -> None:
