@@ -106,7 +106,7 @@ def m_missing_comma(text: str, toks: list[Token], rng: random.Random) -> str | N
 
 
 def m_extra_comma(text: str, toks: list[Token], rng: random.Random) -> str | None:
-    _, s, e = _pick(toks, rng, lambda t: t in (",", ")"))
+    _, s, _ = _pick(toks, rng, lambda t: t in (",", ")"))
     return _splice(text, s, s, ",")
 
 
@@ -116,7 +116,7 @@ def m_missing_paren(text: str, toks: list[Token], rng: random.Random) -> str | N
 
 
 def m_extra_paren(text: str, toks: list[Token], rng: random.Random) -> str | None:
-    t, s, e = _pick(toks, rng, lambda t: t in ("(", ")"))
+    t, s, _ = _pick(toks, rng, lambda t: t in ("(", ")"))
     return _splice(text, s, s, t)
 
 

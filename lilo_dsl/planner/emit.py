@@ -59,7 +59,8 @@ def _regex_source(pattern: str) -> str:
 
 
 def _gbnf_name(name: str) -> str:
-    return name.replace("_", "-")
+    # `start` is renamed: converters to Lark (llguidance's) turn `root` into `start`.
+    return "program" if name == "start" else name.replace("_", "-")
 
 
 # Escapes llama.cpp, llguidance and XGrammar all read in a class; `-` and `^` as hex escapes.

@@ -8,6 +8,7 @@ The specialised model (``specialise.py``) is built directly in the same types.
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cache
 from typing import Any
@@ -71,7 +72,7 @@ def seq(*items: Expr | str) -> Expr:
     return parts[0] if len(parts) == 1 else Seq(parts)
 
 
-def choice(items: list[Expr] | tuple[Expr, ...]) -> Expr:
+def choice(items: Sequence[Expr]) -> Expr:
     """A choice; a single item stands for itself."""
     return items[0] if len(items) == 1 else Choice(tuple(items))
 
@@ -275,8 +276,8 @@ def _convert(tree: Any, terminals: set[str]) -> Expr:
         if op == "?":
             return opt(item)
         if op == "~":
-            low = int(kids[2])
-            high = int(kids[3]) if len(kids) > 3 else low
+            low = int(str(kids[2]))
+            high = int(str(kids[3])) if len(kids) > 3 else low
             return Repeat(item, low, high)
     raise LiloError(f"grammar construct `{kind}` in grammar/lilo.lark has no export")
 

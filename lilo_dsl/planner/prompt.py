@@ -26,10 +26,7 @@ Names are [A-Za-z_][A-Za-z0-9_]*; numbers take units (12cm, 30deg, 2s); `#` star
 
 
 def _keyword(name: str, k: Keyword) -> str:
-    if k.type == "choice":
-        kind = " | ".join(k.choices)
-    else:
-        kind = k.type
+    kind = " | ".join(k.choices) if k.type == "choice" else k.type
     default = ""
     if k.default_from is not None:
         by = ", ".join(

@@ -342,9 +342,9 @@ class _Context:
                     found.add(self.resolve(target))
                 if i == 0 and self.resolve(target) == self.resolve(atom.args[1].name):
                     found.add(self.resolve(held))
-            if len(atom.args) == 1 and len(skill.params) == 1:
-                if atom.predicate.name in {s.predicate for s in skill.success}:
-                    found.add(self.resolve(c.objects[0].name))
+            unary = len(atom.args) == 1 and len(skill.params) == 1
+            if unary and atom.predicate.name in {s.predicate for s in skill.success}:
+                found.add(self.resolve(c.objects[0].name))
         return found.pop() if len(found) == 1 else None
 
     def _missing_pick(self, offset: int) -> tuple[Suggestion, str] | None:
@@ -414,7 +414,7 @@ class _Context:
             return None
         held = Hand.held(skill.hand.before)
         hand, certain = self.hand_before(call)
-        first, second = skill.params
+        first = skill.params[0]
         if (
             held == first.name
             and certain

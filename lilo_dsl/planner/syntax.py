@@ -44,6 +44,12 @@ def _edit(source: SourceMap, start: int, end: int, text: str) -> Edit:
     )
 
 
+def _span(tok: Token) -> tuple[int, int]:
+    """A token's (start, end) offsets (our lexer always sets them)."""
+    assert tok.start_pos is not None and tok.end_pos is not None
+    return tok.start_pos, tok.end_pos
+
+
 def _parses(state: Any, rest: Sequence[Token], end: Token) -> bool:
     try:
         for tok in rest:
@@ -73,14 +79,14 @@ def token_fixes(
     source = SourceMap(text)
     end = Token("$END", "", len(text), end_pos=len(text))
     before_prev = new_state()
-    for tok in tokens[: max(index - 1, 0)]:
-        before_prev.feed_token(tok)
+    for t in tokens[: max(index - 1, 0)]:
+        before_prev.feed_token(t)
     at = before_prev.copy(deepcopy_values=False)
     if index > 0:
         at.feed_token(tokens[index - 1])
     prev = tokens[index - 1] if index > 0 else None
     tok = tokens[index] if index < len(tokens) else None
-    here = tok.start_pos if tok is not None else len(text)
+    here = _span(tok)[0] if tok is not None else len(text)
     rest = list(tokens[index:])
     found: dict[str, Suggestion] = {}
 
@@ -93,24 +99,26 @@ def token_fixes(
         if kind not in accepts:
             continue
         lit = _TEXT[kind]
-        pos = prev.end_pos if (prev is not None and kind != "LPAR") else here
+        pos = _span(prev)[1] if (prev is not None and kind != "LPAR") else here
         new = Token(kind, lit, pos, end_pos=pos)
         shown = " ->" if kind == "ARROW" else lit
         attempt(at, [new, *rest], f"insert `{lit}`", _edit(source, pos, pos, shown))
     if tok is not None and tok.type in _PUNCT:
-        attempt(at, rest[1:], f"remove `{tok}`", _edit(source, tok.start_pos, tok.end_pos, ""))
+        t0, t1 = _span(tok)
+        attempt(at, rest[1:], f"remove `{tok}`", _edit(source, t0, t1, ""))
         for kind in _INSERTABLE:
             if kind in accepts and kind != tok.type:
                 lit = _TEXT[kind]
-                new = Token(kind, lit, tok.start_pos, end_pos=tok.end_pos)
+                new = Token(kind, lit, t0, end_pos=t1)
                 attempt(
                     at,
                     [new, *rest[1:]],
                     f"replace `{tok}` with `{lit}`",
-                    _edit(source, tok.start_pos, tok.end_pos, lit),
+                    _edit(source, t0, t1, lit),
                 )
     if prev is not None and prev.type in _PUNCT:
-        attempt(before_prev, rest, f"remove `{prev}`", _edit(source, prev.start_pos, prev.end_pos, ""))
+        p0, p1 = _span(prev)
+        attempt(before_prev, rest, f"remove `{prev}`", _edit(source, p0, p1, ""))
     fixes = list(found.values())
     if len(fixes) == 1:
         return (fixes[0].model_copy(update={"safe": True}),)
@@ -138,7 +146,7 @@ def char_fixes(text: str, pos: int, tokens: Sequence[Token]) -> tuple[Suggestion
         return arrow(pos, pos + 1)
     if ch == ">":
         if prev is not None and prev.end_pos == pos and str(prev) == "=":
-            return arrow(prev.start_pos, pos + 1)
+            return arrow(_span(prev)[0], pos + 1)
         if prev is not None and prev.end_pos == pos and prev.type == "ARROW":
             return (Suggestion(message="remove `>`", edits=(_edit(source, pos, pos + 1, ""),), safe=True),)
         return arrow(pos, pos + 1)

@@ -65,7 +65,6 @@ def test_generic_export_accepts_what_the_parser_accepts() -> None:
 
 @pytest.mark.parametrize("path", SCENES, ids=[p.stem for p in SCENES])
 def test_random_programs_of_the_specialised_grammar_check_clean(path: Path) -> None:
-    scene = load_scene(path)
     worlds = Worlds()
     for hand in (True, False):
         name = path.stem if hand else path.stem + "-free"
@@ -128,14 +127,32 @@ def test_llguidance_accepts_lark_and_gbnf_exports() -> None:
     from llguidance import LLMatcher
 
     for name, model in MODELS:
-        for fmt, text in (("lark", to_lark(model)),):
+        for fmt, text in (("lark", to_lark(model)), ("gbnf", to_gbnf(model))):
             error = LLMatcher.validate_grammar(llguidance.grammar_from(fmt, text))
             assert error == "", (name, fmt, error)
 
 
 @pytest.mark.skipif(importlib.util.find_spec("xgrammar") is None, reason="xgrammar is not installed")
-def test_xgrammar_accepts_lark_and_gbnf_exports() -> None:
+def test_xgrammar_reads_the_exports_and_accepts_what_the_checker_accepts() -> None:
     xgr = pytest.importorskip("xgrammar")
-    for _, model in MODELS[:4]:
-        xgr.Grammar.from_lark(to_lark(model))
-        xgr.Grammar.from_ebnf(to_gbnf(model))
+    from xgrammar.testing import _is_grammar_accept_string as accepts
+
+    generic_gbnf = xgr.Grammar.from_ebnf(to_gbnf(generic()))
+    generic_lark = xgr.Grammar.from_lark(to_lark(generic()))
+    for path in sorted((ROOT / "tasks").rglob("*.lilo"))[:6]:
+        text = path.read_text(encoding="utf-8")
+        assert accepts(generic_gbnf, text), path
+        # XGrammar 0.2.9 reads Lark's %ignore only between tokens, not before the first one.
+        body = "\n".join(ln for ln in text.splitlines() if not ln.startswith("#")).lstrip()
+        assert accepts(generic_lark, body), path
+    for seed in range(10):
+        text = generate(generic(), seed)
+        assert accepts(generic_gbnf, text), text
+    assert not accepts(generic_gbnf, "pick(x) -> place(x basket)")
+    name = "kitchen_org"
+    special = xgr.Grammar.from_ebnf(to_gbnf(_BY_NAME[name]))
+    for seed in range(10):
+        assert accepts(special, generate(_BY_NAME[name], seed))
+    assert accepts(special, "pick(black_bowl_1) -> place(black_bowl_1, plate_1)")
+    assert not accepts(special, "pick(black_bowl_1) -> place(black_bowl_2, plate_1)")
+    assert not accepts(special, "pick(plate_1) -> place(plate_1, basket_1)")
