@@ -1,12 +1,16 @@
 """Pulling a program out of an LLM's reply: the last fenced ``lilo`` block, else the last fenced block
-that parses, else the longest span of the text that parses as a program with at least one step."""
+that parses, else the longest span of the text that parses as a program with at least one step
+(found in one pass of the LALR parser from each place a program could start)."""
 
 from __future__ import annotations
 
 import re
 from dataclasses import dataclass
 
-from ..parser import parse
+from lark.exceptions import UnexpectedInput, VisitError
+from lark.lexer import Token
+
+from ..parser import _Problem, grammar, parse
 
 _FENCE = re.compile(r"```[ \t]*([A-Za-z0-9_+-]*)[^\n]*\n(.*?)```", re.DOTALL)
 _START = re.compile(r"(?m)^[ \t]*(?:task|scene|skills|goal|budget)\b|[A-Za-z_][A-Za-z0-9_]*[ \t]*\(|\{")
@@ -44,24 +48,56 @@ def _is_program(text: str) -> bool:
     return result.program is not None and result.program.chain is not None
 
 
+_LEX = re.compile(
+    r"(?P<WS>[ \t\f\r\n]+)|(?P<COMMENT>#[^\n]*)|(?P<STRING>\"(?:[^\"\\\n]|\\.)*\")"
+    r"|(?P<NUMBER>-?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?[A-Za-z_]*)|(?P<NAME>[A-Za-z_][A-Za-z0-9_]*)"
+    r"|(?P<PUNCT>->|[(){}\[\],=|])"
+)
+_ENDERS = frozenset({"RPAR", "RBRACE", "RSQB", "NAME", "STRING", "NUMBER", "TRUE", "FALSE"})
+
+
+def _longest_prefix(reply: str, start: int) -> int | None:
+    """The end of the longest program starting at ``start`` (one pass of the LALR parser), or None."""
+    g = grammar()
+    state = g.lark.parse_interactive(None).parser_state
+    pos, best = start, None
+    while pos < len(reply):
+        m = _LEX.match(reply, pos)
+        if m is None:
+            break
+        kind = m.lastgroup or ""
+        pos = m.end()
+        if kind in ("WS", "COMMENT"):
+            continue
+        value = m.group()
+        kind = g.keywords.get(value, "NAME") if kind == "NAME" else g.punct.get(value, kind)
+        try:
+            state.feed_token(Token(kind, value, m.start(), end_pos=m.end()))
+        except (UnexpectedInput, VisitError, _Problem):
+            break
+        if kind in _ENDERS:
+            try:
+                program = state.copy(deepcopy_values=False).feed_token(_END, True)
+            except (UnexpectedInput, VisitError, _Problem):
+                continue
+            if program is not None and program.chain is not None:
+                best = pos
+    return best
+
+
+_END = Token("$END", "", 0, end_pos=0)
+
+
 def _longest_span(reply: str) -> Extraction | None:
-    """The longest parsing span: from each plausible start, the longest prefix ending at a line end
-    or a closing bracket that parses."""
-    ends = sorted({m.end() for m in re.finditer(r"[)\]}]|\n|$", reply)})
+    """The longest span that parses as a program with at least one step."""
     best: tuple[int, int] | None = None
-    covered = -1
     for m in _START.finditer(reply):
         start = m.start() + (len(m.group()) - len(m.group().lstrip(" \t")))
-        if start < covered:
+        if best is not None and start < best[1]:
             continue
-        for end in reversed([e for e in ends if e > start]):
-            if best is not None and end - start <= best[1] - best[0]:
-                break
-            if _is_program(reply[start:end]):
-                best = (start, end)
-                covered = end
-                break
+        end = _longest_prefix(reply, start)
+        if end is not None and (best is None or end - start > best[1] - best[0]):
+            best = (start, end)
     if best is None:
         return None
-    text = reply[best[0] : best[1]].strip()
-    return Extraction(text, best[0], best[1], "longest parsing span")
+    return Extraction(reply[best[0] : best[1]], best[0], best[1], "longest parsing span")

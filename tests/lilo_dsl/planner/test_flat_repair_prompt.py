@@ -96,6 +96,9 @@ def test_extract_prefers_the_lilo_fence_then_the_longest_span() -> None:
     found = extract(prose)
     assert found is not None and found.text == "pick(a) -> place(a, b)"
     assert extract("no program here.") is None
+    noise = "We could pick(the) cup, or (maybe) place it; see step(3). " * 200
+    found = extract(noise + "\nscene s\npick(a) -> place(a, b) -> turn_on(s)\n" + noise)
+    assert found is not None and found.text == "scene s\npick(a) -> place(a, b) -> turn_on(s)"
 
 
 def test_prompt_examples_check_and_come_from_other_scenes() -> None:
