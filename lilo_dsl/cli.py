@@ -139,10 +139,12 @@ def cmd_parse(args: argparse.Namespace) -> int:
 
 def cmd_schema(args: argparse.Namespace) -> int:
     if args.planner:
-        from .planner.flat import planner_schema
+        from .planner.commands import planner_schema_for
 
-        print(json.dumps(planner_schema(), indent=2, ensure_ascii=False))
-        return EXIT_OK
+        return planner_schema_for(args)
+    if args.scene is not None or args.skills is not None:
+        _err("--scene and --skills need --planner")
+        return EXIT_USAGE
     from .export import ast_schema
 
     print(json.dumps(ast_schema(), indent=2))
@@ -176,6 +178,8 @@ def _builtin(sub: Any) -> None:
 
     p = sub.add_parser("schema", help="print the JSON Schema of the AST")
     p.add_argument("--planner", action="store_true", help="the flat schema for JSON-mode planners instead")
+    p.add_argument("--scene", type=Path, metavar="PATH", help="with --planner: object names as enums")
+    p.add_argument("--skills", type=Path, metavar="PATH", help="with --planner: skill names as enums")
     p.set_defaults(func=cmd_schema)
 
     from .planner.commands import add_commands

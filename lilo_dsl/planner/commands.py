@@ -90,6 +90,30 @@ def cmd_prompt(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def planner_schema_for(args: argparse.Namespace) -> int:
+    """``lilo schema --planner [--scene PATH] [--skills PATH]``: the flat schema, vocabularies closed
+    to the library (and the scene's object references) when either is given."""
+    import json
+
+    from .flat import planner_schema, specialise_schema
+
+    schema = planner_schema()
+    if args.scene is not None or args.skills is not None:
+        scene, library, code = _world(args, need_scene=False)
+        if code:
+            return code
+        objects: list[str] = []
+        if scene is not None:
+            cats = scene.by_category()
+            objects = [
+                *scene.objects,
+                *(c for c, i in cats.items() if len(i) == 1 and c not in scene.objects),
+            ]
+        specialise_schema(schema, list(library.skills), list(library.predicates), objects)
+    print(json.dumps(schema, indent=2, ensure_ascii=False))
+    return EXIT_OK
+
+
 def add_commands(sub: Any) -> None:
     """Add ``grammar``, ``convert`` and ``prompt`` to the ``lilo`` subcommands."""
     p = sub.add_parser("grammar", help="print the grammar for constrained decoding (Lark or GBNF)")

@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import jsonschema
+import pytest
 
 from lilo_dsl.check import check_text
 from lilo_dsl.cli import main
@@ -34,6 +35,18 @@ def test_flat_schema_validates_every_task_and_round_trips() -> None:
         assert data is not None and not diags
         jsonschema.validate(json.loads(data), schema)
         assert parse(from_json_text(data)).program == parse(source).program, path
+
+
+def test_specialised_schema_closes_the_vocabularies(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["schema", "--planner", "--scene", str(SCENE)]) == 0
+    schema = json.loads(capsys.readouterr().out)
+    data, _ = to_json_text((ROOT / "tasks" / "kitchen_org.lilo").read_text(encoding="utf-8"))
+    assert data is not None
+    jsonschema.validate(json.loads(data), schema)
+    bad = json.loads(data)
+    bad["steps"][0]["objects"] = ["black_bowl_9"]
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(bad, schema)
 
 
 def test_flat_round_trip_of_groups_alternatives_and_header_order() -> None:

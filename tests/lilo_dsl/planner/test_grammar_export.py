@@ -81,16 +81,24 @@ def test_random_programs_of_the_specialised_grammar_check_clean(path: Path) -> N
                 assert not codes & DECODER_CODES, (codes, text)
 
 
+@cache
+def task_parser(scene: Path, library: str) -> lark.Lark:
+    """The parser of the grammar specialised to ``scene`` and ``skills/<library>.yaml``."""
+    lib = load_library(ROOT / "skills" / f"{library}.yaml")
+    return lark.Lark(to_lark(specialise(lib, load_scene(scene))), parser="lalr")
+
+
 def test_every_task_is_in_its_scenes_specialised_language() -> None:
-    for path in sorted((ROOT / "tasks").glob("*.lilo")):
-        program = parse(path.read_text(encoding="utf-8")).program
+    paths = sorted((ROOT / "tasks").rglob("*.lilo"))
+    assert len(paths) >= 21
+    for path in paths:
+        text = path.read_text(encoding="utf-8")
+        program = parse(text).program
         assert program is not None
-        scene_name = program.header("scene").name.name
-        model = specialise(LIBERO, load_scene(ROOT / "tasks" / "scenes" / f"{scene_name}.yaml"))
-        body = "\n".join(
-            ln for ln in path.read_text(encoding="utf-8").splitlines() if not ln.startswith("task ")
-        )
-        lark.Lark(to_lark(model), parser="lalr").parse(body)
+        skills = program.header("skills")
+        scene = path.parent / "scenes" / f"{program.header('scene').name.name}.yaml"
+        body = "\n".join(ln for ln in text.splitlines() if not ln.startswith("task "))
+        task_parser(scene, skills.name.name if skills else "libero").parse(body)
 
 
 def test_specialised_grammar_rejects_unknown_skill_arity_object_and_hand_errors() -> None:
