@@ -184,9 +184,7 @@ def main(argv: list[str] | None = None) -> int:
         "--min-reaches", type=int, default=200, help="stop after the layout that reaches this"
     )
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--threads", type=int, default=1, help="torch intra-op threads (default 1)")
     args = parser.parse_args(argv)
-    torch.set_num_threads(args.threads)
     torch.manual_seed(args.seed)
     t0 = time.perf_counter()
     samples = run(args.layouts, args.seed, args.min_reaches)

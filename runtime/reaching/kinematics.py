@@ -8,6 +8,8 @@ so the kinematics object is built with ``T_world_base``. Joint limits are Franka
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import cache
 
@@ -115,6 +117,21 @@ class IkSolutions:
         return int(self.q_rad.shape[0])
 
 
+@contextmanager
+def single_torch_thread() -> Iterator[None]:
+    """Run torch on one intra-op thread for a while (restored afterwards).
+
+    IK batches are a few dozen 7-DoF configurations: a second thread gains nothing and, on a
+    two-core machine, its spinning starves pybullet and OMPL (measured: a 0.3 s solve took 2.7 s).
+    """
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(threads)
+
+
 @cache
 def _panda_urdf_bytes() -> bytes:
     with open(PANDA_URDF, "rb") as f:
@@ -189,6 +206,30 @@ class PandaKinematics:
                 lr=1.0,
             )
         return self._solvers[key]
+
+    def lifted(self, q_rad: FloatArray, dz_m: float, steps: int = 2) -> FloatArray:
+        """Configurations that raise the grasp frame by about ``dz_m`` along world z, orientation kept.
+
+        A few damped-least-squares steps along the Jacobian, clipped to the limits: good enough for a
+        detour's via point (which is collision-checked like any other), not for a goal.
+
+        Args:
+            q_rad: configurations ``(N, 7)``.
+            dz_m: height to gain, metres.
+            steps: Jacobian steps (each moves ``dz_m / steps``).
+
+        Returns:
+            Configurations ``(N, 7)``.
+        """
+        q = torch.as_tensor(np.atleast_2d(q_rad), dtype=self._dtype)
+        dx = torch.zeros(6, 1, dtype=self._dtype)
+        dx[:3, 0] = torch.as_tensor(self._T_base_world[:3, 2] * (dz_m / steps), dtype=self._dtype)
+        damping = 1e-4 * torch.eye(6, dtype=self._dtype)
+        with torch.no_grad():
+            for _ in range(steps):
+                J = self.chain.jacobian(q)
+                q = q + (J.transpose(1, 2) @ torch.linalg.solve(J @ J.transpose(1, 2) + damping, dx))[..., 0]
+        return np.asarray(np.clip(q.numpy(), self.limits.q_min_rad, self.limits.q_max_rad))
 
     def random_configurations(self, n: int) -> FloatArray:
         """``n`` configurations ``(n, 7)`` drawn uniformly within the limits from this object's generator."""

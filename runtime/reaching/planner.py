@@ -1,12 +1,14 @@
-"""Joint-space path planning: the direct segment when it is free, else OMPL RRT-Connect with path
-simplification. Paths are densified so that consecutive configurations are at most ``max_step_rad``
-apart (L2 over the seven joints) and every densified configuration is checked."""
+"""Joint-space path planning: the direct segment when it is free, else a lift-and-go detour through
+via points above the start and the goal, else OMPL RRT-Connect with path simplification. Paths are
+densified so that consecutive configurations are at most ``max_step_rad`` apart (L2 over the seven
+joints) and every densified configuration is checked."""
 
 from __future__ import annotations
 
 import enum
 import itertools
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -74,7 +76,9 @@ class PlannerConfig:
 
     Attributes:
         max_step_rad: densification and collision-check resolution (L2 over the joints).
-        direct_candidates: how many goal configurations get a direct-segment try before RRT-Connect.
+        direct_candidates: how many goal configurations get a direct-segment (and a detour) try
+            before RRT-Connect.
+        lift_m: height of the detour's via points above the start and the goal.
         rrt_goals: how many goal configurations RRT-Connect may connect to.
         rrt_range_rad: RRT-Connect's extension step.
         simplify_time_s: time given to OMPL's path simplification.
@@ -82,6 +86,7 @@ class PlannerConfig:
 
     max_step_rad: float = 0.05
     direct_candidates: int = 3
+    lift_m: float = 0.2
     rrt_goals: int = 4
     rrt_range_rad: float = 0.6
     simplify_time_s: float = 0.05
@@ -97,7 +102,7 @@ class PlannedPath:
         waypoints_rad: ``(K, 7)`` polyline vertices from start to goal (empty unless found).
         dense_rad: ``(M, 7)`` the densified, collision-checked polyline (empty unless found).
         goal_index: which goal configuration the path reaches (-1 unless found).
-        method: ``"direct"`` or ``"rrt_connect"``.
+        method: ``"direct"``, ``"detour"`` or ``"rrt_connect"``.
     """
 
     status: PlanStatus
@@ -122,15 +127,24 @@ class PathPlanner:
 
     _seeded = False
 
-    def __init__(self, checker: CollisionChecker, config: PlannerConfig | None = None, seed: int = 0) -> None:
+    def __init__(
+        self,
+        checker: CollisionChecker,
+        config: PlannerConfig | None = None,
+        seed: int = 0,
+        lift: Callable[[FloatArray, float], FloatArray] | None = None,
+    ) -> None:
         """Set up the OMPL state space.
 
         Args:
             checker: the collision checker.
             config: planner settings.
             seed: OMPL's random seed (takes effect for the first planner in a process).
+            lift: maps configurations ``(N, 7)`` and a height in metres to configurations that raise
+                the gripper by about that much (:meth:`PandaKinematics.lifted`); no detours without it.
         """
         self.checker = checker
+        self.lift = lift
         self.config = config or PlannerConfig()
         ou.setLogLevel(ou.LogLevel.LOG_WARN)
         if not PathPlanner._seeded:
@@ -161,18 +175,25 @@ class PathPlanner:
             The path, or why there is none.
         """
         cfg = self.config
-        for i, goal in enumerate(q_goals_rad[: cfg.direct_candidates]):
+        goals = q_goals_rad[: cfg.direct_candidates]
+        for i, goal in enumerate(goals):
             if self.segment_free(q_start_rad, goal):
-                waypoints = np.stack([q_start_rad, goal])
-                return PlannedPath(
-                    PlanStatus.FOUND,
-                    "direct segment",
-                    waypoints,
-                    densify(waypoints, cfg.max_step_rad),
-                    i,
-                    "direct",
-                )
+                return self._found(np.stack([q_start_rad, goal]), i, "direct")
+        if self.lift is not None:
+            lifted = self.lift(np.concatenate([q_start_rad[None], goals]), cfg.lift_m)
+            for i, goal in enumerate(goals):
+                for waypoints in (
+                    np.stack([q_start_rad, lifted[0], goal]),
+                    np.stack([q_start_rad, lifted[0], lifted[i + 1], goal]),
+                ):
+                    if all(self.segment_free(a, b) for a, b in itertools.pairwise(waypoints)):
+                        return self._found(waypoints, i, "detour")
         return self._rrt_connect(q_start_rad, q_goals_rad[: cfg.rrt_goals], deadline_s)
+
+    def _found(self, waypoints: FloatArray, goal_index: int, method: str) -> PlannedPath:
+        waypoints = drop_duplicates(waypoints)
+        dense = densify(waypoints, self.config.max_step_rad)
+        return PlannedPath(PlanStatus.FOUND, method, waypoints, dense, goal_index, method)
 
     def _state(self, q_rad: FloatArray) -> ob.State:
         state = self._space.allocState()

@@ -18,7 +18,13 @@ import numpy as np
 
 from runtime.reaching.approach import yaw_twins
 from runtime.reaching.collision import CollisionChecker, IkSeeder
-from runtime.reaching.kinematics import THOROUGH_IK, IkConfig, JointLimits, PandaKinematics
+from runtime.reaching.kinematics import (
+    THOROUGH_IK,
+    IkConfig,
+    JointLimits,
+    PandaKinematics,
+    single_torch_thread,
+)
 from runtime.reaching.planner import PathPlanner, PlannerConfig, PlanStatus, densify
 from runtime.reaching.se3 import FloatArray, rotation_angle
 from runtime.reaching.timing import (
@@ -65,7 +71,7 @@ class ReachResult:
         message: what happened, for people and logs.
         trajectory: the timed motion (``None`` on failure); starts at the start configuration.
         q_goal_rad: the chosen goal configuration ``(7,)`` (``None`` on failure).
-        method: ``"already_there"``, ``"direct"`` or ``"rrt_connect"`` (empty on failure).
+        method: ``"already_there"``, ``"direct"``, ``"detour"`` or ``"rrt_connect"`` (empty on failure).
         times: per-phase wall-clock times.
     """
 
@@ -144,7 +150,7 @@ class Reacher:
         self.check_limits = JointLimits(
             full.q_min_rad, full.q_max_rad, self.limits.qd_max, self.limits.qdd_max, self.limits.qddd_max
         )
-        self.planner = PathPlanner(checker, self.config.planner, seed=seed)
+        self.planner = PathPlanner(checker, self.config.planner, seed=seed, lift=kinematics.lifted)
         quiet_toppra()
 
     @classmethod
@@ -196,7 +202,7 @@ class Reacher:
         if held is not None:
             self.checker.attach(held)
         try:
-            with self.checker.session():
+            with self.checker.session(), single_torch_thread():
                 return self._reach(q_start, np.asarray(T_world_target, dtype=np.float64), t0, deadline)
         finally:
             if held is not None:

@@ -133,8 +133,20 @@ def matrix_from_quat_xyzw(quat_xyzw: FloatArray) -> FloatArray:
 
 
 def quat_xyzw_from_matrix(R: FloatArray) -> FloatArray:
-    """Pybullet-order quaternion ``(x, y, z, w)`` of a rotation matrix ``(3, 3)`` (w ≥ 0)."""
-    rotvec = so3_log(np.asarray(R, dtype=np.float64))
-    theta = float(np.linalg.norm(rotvec))
-    axis = rotvec / theta if theta > _EPS else np.zeros(3)
-    return np.concatenate([axis * np.sin(theta / 2.0), [np.cos(theta / 2.0)]])
+    """Pybullet-order quaternion ``(x, y, z, w)`` of a rotation matrix ``(3, 3)`` (Shepperd's method)."""
+    m = np.asarray(R, dtype=np.float64)
+    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    if tr > 0.0:
+        s = 2.0 * np.sqrt(tr + 1.0)
+        q = [(m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, 0.25 * s]
+    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
+        s = 2.0 * np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
+        q = [0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s, (m[2, 1] - m[1, 2]) / s]
+    elif m[1, 1] > m[2, 2]:
+        s = 2.0 * np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
+        q = [(m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s, (m[0, 2] - m[2, 0]) / s]
+    else:
+        s = 2.0 * np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
+        q = [(m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s, (m[1, 0] - m[0, 1]) / s]
+    out = np.array(q)
+    return out if out[3] >= 0.0 else -out

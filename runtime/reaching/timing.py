@@ -1,11 +1,11 @@
 """Time parameterisation of joint-space paths within the Panda's limits, and the limit check that
 every produced trajectory passes.
 
-A single straight segment is timed with ruckig (jerk-limited, phase-synchronised so the motion stays
-on the checked line); a multi-segment path with TOPP-RA's constant-acceleration parametriser over a
-chord-length cubic spline through the densified path. Ruckig's community build ignores position
-limits and sends waypoint problems to a cloud service, so only state-to-state problems are given to
-it and positions are checked here.
+A single straight segment is timed with ruckig (jerk-limited, along the segment's path parameter so
+the motion stays on the checked line); a multi-segment path with TOPP-RA's constant-acceleration
+parametriser over a chord-length cubic spline through the densified path. Ruckig's community build
+ignores position limits and sends waypoint problems to a cloud service, so only state-to-state
+problems are given to it and positions are checked here.
 """
 
 from __future__ import annotations
@@ -75,28 +75,36 @@ def _sample_times(duration_s: float, dt_s: float) -> FloatArray:
 def time_segment(q_a_rad: FloatArray, q_b_rad: FloatArray, limits: JointLimits, dt_s: float) -> Trajectory:
     """Rest-to-rest, jerk-limited, straight-line motion between two configurations (ruckig).
 
+    Ruckig's phase synchronisation falls back to time synchronisation (which leaves the line) when the
+    joints' limits do not allow it, so the motion is planned as one degree of freedom instead: the
+    path parameter ``s ∈ [0, 1]`` of ``q = q_a + s·(q_b − q_a)``, under the tightest of the joints'
+    limits scaled by their share of the displacement. Every joint then keeps within its limits and
+    every sample lies on the checked segment.
+
     Raises:
-        RuntimeError: if ruckig rejects the problem (a bug: the inputs are always a valid rest-to-rest
-            problem).
+        RuntimeError: if ruckig rejects the problem (a bug: it is always a valid rest-to-rest problem).
     """
-    otg = ruckig.Ruckig(DOF)
-    inp = ruckig.InputParameter(DOF)
-    inp.current_position = [float(v) for v in q_a_rad]
-    inp.target_position = [float(v) for v in q_b_rad]
-    inp.max_velocity = limits.qd_max.tolist()
-    inp.max_acceleration = limits.qdd_max.tolist()
-    inp.max_jerk = limits.qddd_max.tolist()
-    inp.synchronization = ruckig.Synchronization.Phase
-    traj = ruckig.Trajectory(DOF)
+    q_a, q_b = np.asarray(q_a_rad, dtype=np.float64), np.asarray(q_b_rad, dtype=np.float64)
+    d = q_b - q_a
+    moving = np.abs(d) > 1e-12
+    if not moving.any():
+        return Trajectory.stationary(q_a)
+    span = np.abs(d[moving])
+    otg = ruckig.Ruckig(1)
+    inp = ruckig.InputParameter(1)
+    inp.current_position = [0.0]
+    inp.target_position = [1.0]
+    inp.max_velocity = [float(np.min(limits.qd_max[moving] / span))]
+    inp.max_acceleration = [float(np.min(limits.qdd_max[moving] / span))]
+    inp.max_jerk = [float(np.min(limits.qddd_max[moving] / span))]
+    traj = ruckig.Trajectory(1)
     result = otg.calculate(inp, traj)
     if result not in (ruckig.Result.Working, ruckig.Result.Finished):
         raise RuntimeError(f"ruckig rejected a rest-to-rest problem: {result}")
     t = _sample_times(traj.duration, dt_s)
-    states = [traj.at_time(float(ti)) for ti in t]
-    q = np.array([s[0] for s in states])
-    qd = np.array([s[1] for s in states])
-    qdd = np.array([s[2] for s in states])
-    return Trajectory(t, q, qd, qdd)
+    states = np.array([[values[0] for values in traj.at_time(float(ti))] for ti in t])
+    s_, sd, sdd = states[:, 0], states[:, 1], states[:, 2]
+    return Trajectory(t, q_a + s_[:, None] * d, sd[:, None] * d, sdd[:, None] * d)
 
 
 def time_path(dense_rad: FloatArray, limits: JointLimits, config: TimingConfig) -> Trajectory | None:

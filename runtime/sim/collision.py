@@ -37,7 +37,7 @@ GRIPPER_LINKS = frozenset({LINK7, 7, HAND, LEFT_FINGER, RIGHT_FINGER, 11})
 
 def _overlap(lo_a: FloatArray, hi_a: FloatArray, lo_b: FloatArray, hi_b: FloatArray) -> NDArray[np.bool_]:
     """Whether axis-aligned boxes overlap, broadcasting over leading axes; corners ``(..., 3)``."""
-    return np.asarray(np.all((lo_a <= hi_b) & (lo_b <= hi_a), axis=-1))
+    return np.asarray(((lo_a <= hi_b) & (lo_b <= hi_a)).all(axis=-1))
 
 
 class PybulletCollisionChecker:

@@ -1,0 +1,45 @@
+"""Approach poses: yaw-only object frame, face-down grasp, skill offset, yaw twins."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from runtime.reaching.approach import R_FACE_DOWN, approach_pose, face_down, object_yaw, yaw_twins
+from runtime.reaching.se3 import make_T, rot_z, se3_exp
+
+
+@pytest.mark.parametrize("yaw", [0.0, 0.7, -2.5, np.pi])
+def test_offset_is_applied_in_the_yawed_object_frame(yaw: float) -> None:
+    T_obj = make_T(rot_z(yaw), np.array([0.5, -0.1, 0.02]))
+    T = approach_pose(T_obj, (0.1, 0.0, 0.2))
+    expected = np.array([0.5, -0.1, 0.22]) + 0.1 * np.array([np.cos(yaw), np.sin(yaw), 0.0])
+    assert np.allclose(T[:3, 3], expected)
+    assert np.allclose(T[:3, :3], rot_z(yaw) @ R_FACE_DOWN)
+    assert np.allclose(T[:3, 2], [0.0, 0.0, -1.0])
+
+
+def test_a_tilted_object_does_not_tilt_the_gripper() -> None:
+    tilt = se3_exp(np.array([0.0, 0.0, 0.0, 0.3, -0.2, 0.0]))
+    T_obj = make_T(rot_z(0.4), np.array([0.4, 0.2, 0.0])) @ tilt
+    T = approach_pose(T_obj, (0.0, 0.0, 0.15))
+    assert np.allclose(T[:3, 2], [0.0, 0.0, -1.0])
+    assert np.isclose(T[2, 3], T_obj[2, 3] + 0.15)
+    assert abs(object_yaw(T_obj) - 0.4) < 0.1
+
+
+def test_object_lying_on_its_side_still_has_a_yaw() -> None:
+    # x axis vertical: the heading comes from y.
+    R = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]])
+    yaw = object_yaw(make_T(R, np.zeros(3)))
+    assert np.isfinite(yaw)
+    assert np.allclose(rot_z(yaw)[:, 1][:2], R[:2, 1] / np.linalg.norm(R[:2, 1]), atol=1e-9)
+
+
+def test_yaw_twins_are_the_same_grasp_half_a_turn_apart() -> None:
+    T = face_down(np.array([0.5, 0.0, 0.3]), 0.3)
+    twins = yaw_twins(T)
+    assert twins.shape == (2, 4, 4)
+    assert np.allclose(twins[0], T)
+    assert np.allclose(twins[1][:3, 3], T[:3, 3])
+    assert np.allclose(twins[1][:3, :3], face_down(np.zeros(3), 0.3 + np.pi)[:3, :3])
