@@ -72,14 +72,17 @@ class _Builder:
             if name not in RESERVED and (kinds is None or set(obj.kinds) & set(kinds))
         ]
 
-    def objects(self, kinds: Sequence[str] | None) -> Expr | None:
-        """An object reference whose instance has one of ``kinds`` (any object for None)."""
+    def objects(self, kinds: Sequence[str] | None, but: str | None = None) -> Expr | None:
+        """A reference to an object with one of ``kinds`` (any object for None), other than ``but``."""
         if self.scene is None:
             return self.term("NAME")
-        names = [n for inst in self.instances(kinds) for n in self.names_of(inst)]
+        insts = self.instances(kinds)
+        names = [n for inst in insts if inst != but for n in self.names_of(inst)]
         if not names:
             return None
         key = "obj_" + ("_".join(sorted(kinds)) if kinds is not None else "any")
+        if but is not None and but in insts:
+            key += f"_not_{_rule_name(but)}"
         return self.rule(key, choice([Lit(n) for n in names]))
 
     # values --------------------------------------------------------------------------------------
@@ -122,7 +125,7 @@ class _Builder:
                     return None
                 arg: Expr | None = choice([Lit(n) for n in self.names_of(held)])
             else:
-                arg = self.objects(p.kinds)
+                arg = self.objects(p.kinds, but=held)  # an object is never its own target
             if arg is None:
                 return None
             parts.append(arg)
