@@ -75,8 +75,13 @@ class _Printer:
         self.lines: list[_Line] = []
         self.comment_starts = [c.start for c in comments]
 
-    def _has_comment(self, node: ast.Node) -> bool:
-        return any(node.start < s < node.end for s in self.comment_starts)
+    def _needs_lines(self, el: ast.Group | ast.Alternatives) -> bool:
+        """Whether a comment sits between the lines ``el`` would be broken into: before the start of
+        its last choice, or of its body's last element. A later one ends up after that line's code
+        either way, where the one-line form puts it too; counting it would make formatting twice
+        differ from formatting once."""
+        last = el.body.elements[-1].start if isinstance(el, ast.Group) else el.choices[-1].start
+        return any(el.start < s < last for s in self.comment_starts)
 
     def chain(self, chain: ast.Chain, depth: int) -> None:
         for i, el in enumerate(chain.elements):
@@ -85,7 +90,7 @@ class _Printer:
     def element(self, el: ast.Element, depth: int, prefix: str, line_depth: int) -> None:
         text = prefix + _inline(el)
         block = isinstance(el, ast.Group | ast.Alternatives) and (
-            len(INDENT * line_depth + text) > MAX_INLINE or self._has_comment(el)
+            len(INDENT * line_depth + text) > MAX_INLINE or self._needs_lines(el)
         )
         if not block:
             self.lines.append(_Line(line_depth, text, el.start))
@@ -94,7 +99,9 @@ class _Printer:
             self.lines.append(_Line(line_depth, prefix + "{", el.start))
             self.chain(el.body, line_depth + 1)
             tail = "}" + (f" [{_kwargs(el.options)}]" if el.options else "")
-            self.lines.append(_Line(line_depth, tail, el.body.end))
+            # The line of `}` starts at the `}` (or inside its options): a comment before it stays
+            # with the body's last line, one after it with this line, however often it is formatted.
+            self.lines.append(_Line(line_depth, tail, el.options[0].start if el.options else el.end - 1))
             return
         assert isinstance(el, ast.Alternatives)
         for i, choice in enumerate(el.choices):
@@ -117,8 +124,14 @@ class _Printer:
         for c in comments:
             if c.trailing:
                 target = max((i for i, ln in enumerate(lines) if ln.src < c.start), default=None)
-                if target is not None:
-                    trailing.setdefault(target, []).append(c.text)
+                if target is not None and target not in trailing:
+                    trailing[target] = [c.text]
+                    continue
+                if target is not None:  # a line ends in one comment; the next gets a line of its own
+                    if target + 1 < len(lines):
+                        leading.setdefault(target + 1, []).append(c.text)
+                    else:
+                        tail.append(c.text)
                     continue
             target = next((i for i, ln in enumerate(lines) if ln.src >= c.start), None)
             if target is None:
