@@ -84,6 +84,8 @@ def test_random_programs_of_the_specialised_grammar_check_clean(path: Path) -> N
 @cache
 def task_parser(scene: Path, library: str) -> lark.Lark:
     """The parser of the grammar specialised to ``scene`` and ``skills/<library>.yaml``."""
+    if library == "libero" and scene.stem in _BY_NAME:
+        return parser_for(scene.stem)
     lib = load_library(ROOT / "skills" / f"{library}.yaml")
     return lark.Lark(to_lark(specialise(lib, load_scene(scene))), parser="lalr")
 
