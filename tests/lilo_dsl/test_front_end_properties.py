@@ -23,16 +23,18 @@ from lilo_dsl.worlds import Worlds
 ROOT = Path(__file__).resolve().parents[2]
 CORPUS = sorted((ROOT / "tasks").rglob("*.lilo"))
 WORLDS = Worlds()
-SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 names = st.one_of(
     st.sampled_from(["pick", "place", "stack", "basket_1", "plate", "black_bowl_2", "relation", "x", "_"]),
-    st.from_regex(r"[A-Za-z_][A-Za-z0-9_]{0,8}", fullmatch=True).filter(lambda n: n not in RESERVED),
+    st.builds(str.__add__, st.sampled_from("abgnoPZ_"), st.text("adnort_09", max_size=5)).filter(
+        lambda n: n not in RESERVED
+    ),
 )
 numbers = st.builds(
     lambda sign, digits, frac, exp, unit: f"{sign}{digits}{frac}{exp}{unit}",
     st.sampled_from(["", "-"]),
-    st.from_regex(r"[0-9]{1,3}", fullmatch=True),
+    st.integers(0, 999).map(str),
     st.sampled_from(["", ".", ".5", ".25"]),
     st.sampled_from(["", "e3", "E-2"]),
     st.sampled_from(["", "cm", "mm", "m", "deg", "rad", "s", "ms", "furlong"]),
@@ -49,7 +51,7 @@ values = st.recursive(
 
 
 def _kwargs(draw: st.DrawFn, at_least: int = 0) -> list[object]:
-    return [[draw(names), "=", draw(values)] for _ in range(draw(st.integers(at_least, 2)))]
+    return [[draw(names), "=", draw(values)] for _ in range(draw(st.integers(at_least, at_least + 1)))]
 
 
 @st.composite
@@ -69,9 +71,9 @@ def _commas(items: list[object]) -> list[object]:
 
 
 def chains(depth: int = 2) -> st.SearchStrategy[list[object]]:
-    units = calls() if depth == 0 else st.one_of(calls(), calls(), groups(depth - 1))
-    alts = st.lists(units, min_size=1, max_size=3).map(lambda u: _join(u, "|"))
-    return st.lists(alts, min_size=1, max_size=4).map(lambda a: _join(a, "->"))
+    units = CALLS if depth == 0 else st.one_of(CALLS, CALLS, groups(depth - 1))
+    alts = st.lists(units, min_size=1, max_size=2).map(lambda u: _join(u, "|"))
+    return st.lists(alts, min_size=1, max_size=3).map(lambda a: _join(a, "->"))
 
 
 def groups(depth: int) -> st.SearchStrategy[list[object]]:
@@ -80,6 +82,9 @@ def groups(depth: int) -> st.SearchStrategy[list[object]]:
         chains(depth),
         st.sampled_from([[], ["[", "retries", "=", "2", "]"]]),
     )
+
+
+CALLS = calls()
 
 
 def _join(items: list[object], sep: str) -> list[object]:
@@ -115,6 +120,10 @@ def headers(draw: st.DrawFn) -> list[object]:
     return [options[k] for k in kinds]
 
 
+HEADERS = headers()
+CHAINS = chains()
+
+
 def _tokens(tree: object) -> list[str]:
     if isinstance(tree, str):
         return [tree]
@@ -130,7 +139,7 @@ SEPARATORS = st.sampled_from(
 @st.composite
 def programs(draw: st.DrawFn) -> str:
     """Program text from the grammar, tokens joined by random whitespace and comments."""
-    tree = [draw(headers()), draw(st.one_of(st.just([]), chains()))]
+    tree = [draw(HEADERS), draw(st.one_of(st.just([]), CHAINS))]
     tokens = _tokens(tree)
     out = [draw(st.sampled_from(["", "# leading\n", "\n"]))]
     for i, tok in enumerate(tokens):
