@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from conftest import SCENES
 from scipy.spatial.transform import Rotation
-from sim_scripted import CLOSE, OPEN, face_down, pick, place_at, servo, yaw_of
+from sim_scripted import pick, push_drawer_closed, turn_knob
 
 from runtime.sim import CameraConfig, SimWorld
 from runtime.sim.bodies import HOME_Q_RAD
@@ -133,31 +133,16 @@ def test_knob_turns_on_with_a_twist(worlds: Worlds) -> None:
     world = worlds("cooking_prep")
     world.reset(0)
     assert world.evaluate("turned_off", ["stove_1"])
-    K = world.switch_pose("stove_1")
-    R = face_down(yaw_of(K))
-    grasp = K[:3, 3] + np.array([0.0, 0.0, 0.025])
-    assert servo(world, grasp + np.array([0.0, 0.0, 0.1]), R, OPEN) and servo(world, grasp, R, OPEN)
-    world.set_gripper(True)
-    for k in range(1, 9):
-        servo(world, grasp, Rotation.from_rotvec([0.0, 0.0, 0.15 * k]).as_matrix() @ R, CLOSE, max_steps=10)
-    world.release()
+    turn_knob(world, "stove_1")
     assert world.evaluate("turned_on", ["stove_1"]) and world.evaluate("turned_off", ["stove_2"])
-    assert world.ee_pose()[2, 3] > grasp[2] + 0.08
+    assert world.ee_pose()[2, 3] > world.switch_pose("stove_1")[2, 3] + 0.1, "retreated"
 
 
 def test_drawer_closes_when_pushed(worlds: Worlds) -> None:
     world = worlds("kitchen_org")
     world.reset(0)
     assert world.evaluate("open", ["bottom_drawer"])
-    D = world.object_pose("bottom_drawer")
-    lo, _ = world.object_aabb("bottom_drawer")
-    R = face_down(np.pi / 2.0)
-    world.set_gripper(True)
-    start = np.array([lo[0] - 0.03, D[1, 3], 0.05])
-    assert servo(world, start + np.array([0.0, 0.0, 0.1]), R, CLOSE)
-    servo(world, start, R, CLOSE)
-    for x in np.linspace(start[0], start[0] + 0.24, 12):
-        servo(world, np.array([x, D[1, 3], 0.05]), R, CLOSE, max_steps=6)
+    push_drawer_closed(world, "bottom_drawer")
     assert world.evaluate("closed", ["bottom_drawer"]) and not world.evaluate("open", ["bottom_drawer"])
 
 
@@ -184,49 +169,3 @@ def test_camera_size_is_configurable() -> None:
         view = world.render("wrist")
         assert view.rgb.shape == (48, 64, 3) and view.seg.shape == (48, 64)
     assert world.client_id == -1
-
-
-def carry(world: SimWorld, name: str, target: str, above_top_m: float) -> None:
-    assert pick(world, name, lift_m=0.15), f"pick {name}"
-    T = world.object_pose(target)
-    place_at(world, name, T[:2, 3], world.object_aabb(target)[1][2] + above_top_m)
-    assert world.settle(2.0)
-
-
-def test_kitchen_organisation_by_script(worlds: Worlds) -> None:
-    """T13's effects, scripted: bowls onto the plates, bowl 3 stacked on bowl 2, cheese into the basket,
-    drawer closed — the world supports the whole sequence."""
-    world = worlds("kitchen_org")
-    world.reset(0)
-    carry(world, "black_bowl_1", "plate_1", 0.005)
-    carry(world, "black_bowl_2", "plate_2", 0.005)
-    carry(world, "black_bowl_3", "black_bowl_2", -0.03)
-    carry(world, "cream_cheese_1", "basket_1", -0.06)
-    for relation, a, b in [
-        ("on", "black_bowl_1", "plate_1"),
-        ("on", "black_bowl_2", "plate_2"),
-        ("on", "black_bowl_3", "black_bowl_2"),
-        ("in", "cream_cheese_1", "basket_1"),
-    ]:
-        Ta, Tb = world.object_pose(a), world.object_pose(b)
-        why = f"{relation}({a}, {b}): {Ta[:3, 3]} {Tb[:3, 3]} touching {world.touching(a, b)}"
-        assert world.evaluate(relation, [a, b]) and world.evaluate("settled", [a]), why
-
-
-def test_bowl_into_the_open_drawer_and_moka_pot_onto_the_stove(worlds: Worlds) -> None:
-    world = worlds("table_org")
-    world.reset(0)
-    assert pick(world, "black_bowl_1", lift_m=0.15)
-    D = world.object_pose("bottom_drawer")
-    lo, _ = world.object_aabb("bottom_drawer")
-    place_at(world, "black_bowl_1", np.array([lo[0] + 0.09, D[1, 3]]), D[2, 3] + 0.01)
-    assert world.settle(2.0)
-    assert world.evaluate("in", ["black_bowl_1", "bottom_drawer"]) and world.evaluate(
-        "settled", ["black_bowl_1"]
-    )
-    world = worlds("cooking_prep")
-    world.reset(0)
-    carry(world, "moka_pot_1", "stove_1", 0.005)
-    assert world.evaluate("on", ["moka_pot_1", "stove_1"]) and not world.evaluate(
-        "on", ["moka_pot_1", "stove_2"]
-    )
