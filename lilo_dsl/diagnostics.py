@@ -153,10 +153,12 @@ def _render_one(d: Diagnostic, source: str | None) -> str:
         out.append(f"{pad} |")
         out.append(f"{gutter} | {text}")
         out.append(f"{pad} | {' ' * (col - 1)}{'^' * width}")
+    # `=` lines up under the gutter's `|`, as rustc does.
+    note = " " * (len(str(d.line)) + 1) if 1 <= d.line <= len(lines) else "  "
     for s in d.suggestions:
-        out.append(f"  = help: {s.message}")
+        out.append(f"{note}= help: {s.message}")
     if d.help:
-        out.append(f"  = help: {d.help}")
+        out.append(f"{note}= help: {d.help}")
     return "\n".join(out) + "\n"
 
 
