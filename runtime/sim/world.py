@@ -164,8 +164,9 @@ class SimWorld:
         ]
 
     def _park(self, k: int, e: Entity) -> None:
-        """Put an unused spare on the floor behind the robot, out of its reach and out of view."""
-        T = yaw_matrix(-1.2, -1.5 + 0.3 * k, bodies.FLOOR_Z_M + _DROP_M, 0.0) @ e.T_obj_com
+        """Put an unused spare on the floor under the table: out of the robot's reach and out of view."""
+        x, y = 0.30 + 0.18 * (k % 4), -0.45 + 0.18 * (k // 4)
+        T = yaw_matrix(x, y, bodies.FLOOR_Z_M + _DROP_M, 0.0) @ e.T_obj_com
         pos, orn = matrix_to_pose(T)
         p.resetBasePositionAndOrientation(e.body_id, pos, orn, physicsClientId=self.client_id)
         p.resetBaseVelocity(e.body_id, [0.0] * 3, [0.0] * 3, physicsClientId=self.client_id)
