@@ -12,9 +12,10 @@ from lilo_dsl.errors import LiloError
 
 from .scripted import Noise, ScriptedPolicy
 
-LEVELS: dict[str, float] = {"clean": 0.0, "noisy-80": 1.0}
-"""Named noise levels. ``noisy-80`` is calibrated with ``benchmarks/bench_skills.py`` to about 80 %
-average atomic success over the 22 skills (the paper's figure for its VLA)."""
+LEVELS: dict[str, float] = {"clean": 0.0, "noisy-80": 2.0}
+"""Named noise levels. ``noisy-80`` is calibrated with ``benchmarks/bench_skills.py --levels`` to about
+80 % average atomic success over the 22 skills from canonical starts (the paper's figure for its VLA):
+levels 0.4 / 0.7 / 1 / 2 / 3 / 4 gave 100 / 97 / 95.5 / 81 / 68 / 48.5 % (6 trials per skill each)."""
 
 
 class PolicyNameError(LiloError):

@@ -81,7 +81,10 @@ def _start(T_world_obj: np.ndarray, offset_m: tuple[float, float, float], yaw_ra
 def test_pick_descends_closes_and_lifts_in_the_object_frame() -> None:
     T_obj = make_pose(rot_z(0.4), (0.5, 0.1, 0.0))
     robot = KinematicRobot(_start(T_obj, (0.0, 0.0, 0.15)))
-    path = _run(ScriptedPolicy(), robot, T_obj, "pick", "cream_cheese")
+    policy = ScriptedPolicy()
+    assert policy.phase is None
+    path = _run(policy, robot, T_obj, "pick", "cream_cheese")
+    assert policy.phase is None  # every phase done
     z = np.array([T[2, 3] for T in path])
     grasp_z = GRASPS["cream_cheese"].center_ee_m[2]
     closing = [i for i, g in enumerate(robot.gripper) if g > 0]
