@@ -2,11 +2,14 @@
 
 Targets (issue 2): at least 2,000 T19 programs/s on one core, and the `lilo check tasks/table_org.lilo`
 process under 0.5 s. Run: ``.venv/bin/python benchmarks/bench_check.py [--seconds S] [--runs N]``.
+Both are printed per wall second and per CPU second: on a machine that other work shares, wall time
+counts the waits for a core and CPU time does not.
 """
 
 from __future__ import annotations
 
 import argparse
+import resource
 import shutil
 import statistics
 import subprocess
@@ -19,34 +22,40 @@ ROOT = Path(__file__).resolve().parents[1]
 T19 = ROOT / "tasks" / "table_org.lilo"
 
 
-def throughput(work: Callable[[], object], seconds: float) -> float:
-    """Calls of ``work`` per second over about ``seconds`` of wall time (best of three rounds)."""
+def throughput(work: Callable[[], object], seconds: float) -> tuple[float, float]:
+    """Calls of ``work`` per second of wall time and per second of this process's CPU time, best of
+    three rounds of about ``seconds / 3`` each. On a machine shared with other work the CPU figure is
+    the one-core rate; on an idle machine the two agree."""
     work()
-    rates = []
+    wall_rates, cpu_rates = [], []
     for _ in range(3):
-        n, start = 0, time.perf_counter()
-        while (elapsed := time.perf_counter() - start) < seconds / 3:
+        n, wall0, cpu0 = 0, time.perf_counter(), time.process_time()
+        while (wall := time.perf_counter() - wall0) < seconds / 3:
             for _ in range(50):
                 work()
             n += 50
-        rates.append(n / elapsed)
-    return max(rates)
+        wall_rates.append(n / wall)
+        cpu_rates.append(n / (time.process_time() - cpu0))
+    return max(wall_rates), max(cpu_rates)
 
 
-def process_times(runs: int) -> list[float]:
-    """Wall times in seconds of ``lilo check tasks/table_org.lilo`` as a fresh process, ``runs`` times."""
+def process_times(runs: int) -> tuple[list[float], list[float]]:
+    """Wall and CPU (user + system) seconds of ``lilo check tasks/table_org.lilo`` as a fresh process."""
     script = Path(sys.executable).with_name("lilo")
     command = [str(script)] if script.exists() else [shutil.which("lilo") or "lilo"]
     command += ["check", str(T19.relative_to(ROOT))]
     subprocess.run(command, cwd=ROOT, check=True, capture_output=True)  # warm the grammar cache
-    times = []
+    walls, cpus = [], []
     for _ in range(runs):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         start = time.perf_counter()
         done = subprocess.run(command, cwd=ROOT, capture_output=True, text=True)
-        times.append(time.perf_counter() - start)
+        walls.append(time.perf_counter() - start)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpus.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
         if done.returncode != 0:
             raise SystemExit(f"bench: `{' '.join(command)}` failed:\n{done.stderr}")
-    return times
+    return walls, cpus
 
 
 def main() -> int:
@@ -65,21 +74,22 @@ def main() -> int:
     result = check_text(text, str(T19), worlds=worlds, base_dir=T19.parent)
     if not result.ok or result.plan is None or len(result.plan.steps) != 16:
         raise SystemExit(f"bench: {T19} does not check clean into 16 steps")
-    parse_rate = throughput(lambda: parse(text, str(T19)), args.seconds)
-    check_rate = throughput(
+    parse_wall, parse_cpu = throughput(lambda: parse(text, str(T19)), args.seconds)
+    check_wall, check_cpu = throughput(
         lambda: check_text(text, str(T19), worlds=worlds, base_dir=T19.parent), args.seconds
     )
-    print(f"T19 ({len(text)} chars, 16 steps), one core, in process:")
-    print(f"  parse          {parse_rate:8.0f} programs/s  ({1e3 / parse_rate:.3f} ms each)")
+    print(f"T19 ({len(text)} chars, 16 steps), one core, in process (per CPU second; per wall second):")
     print(
-        f"  parse+check    {check_rate:8.0f} programs/s  ({1e3 / check_rate:.3f} ms each)  target >= 2000/s"
+        f"  parse          {parse_cpu:6.0f} programs/s ({1e3 / parse_cpu:.3f} ms);  wall {parse_wall:6.0f}/s"
     )
-    times = process_times(args.runs)
-    print(f"`lilo check {T19.relative_to(ROOT)}` as a process, {args.runs} runs:")
     print(
-        f"  median {statistics.median(times):.3f} s, min {min(times):.3f} s, max {max(times):.3f} s"
-        "  target < 0.5 s"
+        f"  parse+check    {check_cpu:6.0f} programs/s ({1e3 / check_cpu:.3f} ms);  wall {check_wall:6.0f}/s"
+        "   target >= 2000/s"
     )
+    walls, cpus = process_times(args.runs)
+    print(f"`lilo check {T19.relative_to(ROOT)}` as a process, {args.runs} runs (median, min):")
+    print(f"  wall {statistics.median(walls):.3f} s, {min(walls):.3f} s   target < 0.5 s")
+    print(f"  CPU  {statistics.median(cpus):.3f} s, {min(cpus):.3f} s   (user + system)")
     return 0
 
 
