@@ -1,7 +1,9 @@
-"""Program text to typed AST: a regex lexer built from grammar/lilo.lark feeding lark's LALR(1) parser.
+"""Program text to typed AST: a regex lexer built from grammar/lilo.lark feeding lark's LALR(1) tables.
 
 The lexer reads its token patterns from the grammar file itself, so the grammar stays the one
 reference for what is accepted. It also enforces the size, nesting and step limits before any parsing.
+Tokens go through lark's LALR(1) action table in a short loop here that builds the AST directly (no
+lark trees); a rejected program is replayed through lark's own parser, whose error says what it expected.
 """
 
 from __future__ import annotations
@@ -234,7 +236,8 @@ class Grammar:
     ``master`` matches optional whitespace and then one token; ``kinds[i]`` names what group ``i``
     matched (a terminal, or ``PUNCT`` for every literal). ``table`` is lark's action table in a form
     that is quick to walk: a shift is the next state (an int), a reduce is (symbols popped, the rule's
-    symbol, lark's callback for the rule); the gotos of rule symbols are shifts.
+    symbol, its :func:`_reducer`, or None for a ``?rule`` that passes its one child up); the gotos of
+    rule symbols are shifts.
     """
 
     lark: lark.Lark
