@@ -36,7 +36,9 @@ class PlanStep(Frozen):
     span: ast.Span
     skill: str
     objects: tuple[str, ...] = Field(description="Resolved instance names of the object arguments.")
-    categories: tuple[str | None, ...] = Field(description="Categories of the objects (None without a scene).")
+    categories: tuple[str | None, ...] = Field(
+        description="Categories of the objects (None without a scene)."
+    )
     params: dict[str, ParamValue] = Field(description="Keyword parameters, defaults filled in.")
     retries: int
     on_fail: OnFail = "recover"

@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
+from typing import TypeVar
 
 from .ast import Span
 from .diagnostics import Diagnostic
 from .resources import resource_dir
 from .scene import Scene, scene_from
 from .skills import SkillLibrary
-from .yamlio import ConfigError, read_yaml, validate
+from .yamlio import ConfigError, Located, read_yaml, validate
 
 DEFAULT_LIBRARY = "libero"
+T = TypeVar("T", Scene, SkillLibrary)
 _START = Span(line=1, column=1, end_line=1, end_column=2, start=0, end=0)
 
 
@@ -38,13 +41,18 @@ class Worlds:
         """The scene for ``--scene PATH`` or a ``scene NAME`` header (beside the program, then shipped)."""
         if path is None and name is None:
             return None, []
-        candidates = [path] if path is not None else [base / "scenes" / f"{name}.yaml", shipped_scene(name or "")]
+        candidates = (
+            [path] if path is not None else [base / "scenes" / f"{name}.yaml", shipped_scene(name or "")]
+        )
+        candidates = list(dict.fromkeys(c.resolve() if c.exists() else c for c in candidates))
         found = next((c for c in candidates if c.is_file()), None)
         if found is None:
             what = f"scene manifest `{path}`" if path else f"scene `{name}`"
             looked = ", ".join(f"`{c}`" for c in candidates)
-            return None, [Diagnostic.at(file, "E001", f"cannot find the {what} (looked for {looked})", where or _START)]
-        return self._load(self._scenes, found, lambda doc: scene_from(doc), "E002")
+            return None, [
+                Diagnostic.at(file, "E001", f"cannot find the {what} (looked for {looked})", where or _START)
+            ]
+        return self._load(self._scenes, found, scene_from, "E002")
 
     def library(
         self, path: Path | None, name: str | None, base: Path, file: str, where: Span | None
@@ -61,11 +69,18 @@ class Worlds:
         if found is None:
             what = f"skill library `{path}`" if path else f"skill library `{name or DEFAULT_LIBRARY}`"
             looked = ", ".join(f"`{c}`" for c in candidates)
-            return None, [Diagnostic.at(file, "E001", f"cannot find the {what} (looked for {looked})", where or _START)]
-        return self._load(self._libraries, found, lambda doc: validate(SkillLibrary, doc), "E003")
+            return None, [
+                Diagnostic.at(file, "E001", f"cannot find the {what} (looked for {looked})", where or _START)
+            ]
+        return self._load(self._libraries, found, _library_from, "E003")
 
     @staticmethod
-    def _load(cache, found, build, code):  # type: ignore[no-untyped-def]
+    def _load(
+        cache: dict[tuple[Path, float], T | ConfigError],
+        found: Path,
+        build: Callable[[Located], T],
+        code: str,
+    ) -> tuple[T | None, list[Diagnostic]]:
         try:
             key = (found.resolve(), found.stat().st_mtime)
         except OSError as e:
@@ -80,9 +95,19 @@ class Worlds:
         if isinstance(item, ConfigError):
             return None, [
                 Diagnostic(
-                    file=item.file, code=code, severity="error", message=msg, line=line, column=col,
-                    end_line=line, end_column=col + 1,
+                    file=item.file,
+                    code=code,
+                    severity="error",
+                    message=msg,
+                    line=line,
+                    column=col,
+                    end_line=line,
+                    end_column=col + 1,
                 )
                 for line, col, msg in item.problems
             ]
         return item, []
+
+
+def _library_from(doc: Located) -> SkillLibrary:
+    return validate(SkillLibrary, doc)

@@ -13,6 +13,8 @@ from .errors import LiloError
 
 Loc = tuple[str | int, ...]
 M = TypeVar("M", bound=BaseModel)
+# libyaml's loader where it is built in (about 8x faster); both keep the marks of every node.
+_LOADER: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
 class ConfigError(LiloError):
@@ -42,7 +44,9 @@ class Located:
         return self.marks.get((), (1, 1))
 
 
-def _walk(node: yaml.Node, loc: Loc, marks: dict[Loc, tuple[int, int]], dupes: list[tuple[int, int, str]]) -> None:
+def _walk(
+    node: yaml.Node, loc: Loc, marks: dict[Loc, tuple[int, int]], dupes: list[tuple[int, int, str]]
+) -> None:
     marks.setdefault(loc, (node.start_mark.line + 1, node.start_mark.column + 1))
     if isinstance(node, yaml.MappingNode):
         seen: set[str] = set()
@@ -61,7 +65,7 @@ def _walk(node: yaml.Node, loc: Loc, marks: dict[Loc, tuple[int, int]], dupes: l
 def load_yaml(text: str, file: str) -> Located:
     """Parse YAML text with the safe loader (no tags that build objects) and record key positions."""
     try:
-        loader = yaml.SafeLoader(text)
+        loader = _LOADER(text)
         try:
             node = loader.get_single_node()
             data = loader.construct_document(node) if node is not None else None

@@ -123,8 +123,14 @@ def run_command(args: argparse.Namespace) -> int:
                 world.step_listeners.append(recorder)
 
         request = WorldRequest(
-            plan, result.scene, result.library, args.seed, time.monotonic,
-            policy=args.policy, gui=args.gui, attach=attach,
+            plan,
+            result.scene,
+            result.library,
+            args.seed,
+            time.monotonic,
+            policy=args.policy,
+            gui=args.gui,
+            attach=attach,
         )
         backend = build_backend(args.world, request)
     except WorldUnavailable as e:

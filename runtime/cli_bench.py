@@ -14,11 +14,15 @@ ABLATIONS = ("no-recovery", "no-reaching", "no-masking")
 def register(sub: Any) -> None:
     """Add the ``bench`` subcommand."""
     p = sub.add_parser("bench", help="run benchmark tasks and print the paper's Table 1")
-    p.add_argument("tasks", nargs="*", metavar="TASK", help="task ids (T1…T21) or program files; default: all 21")
+    p.add_argument(
+        "tasks", nargs="*", metavar="TASK", help="task ids (T1…T21) or program files; default: all 21"
+    )
     p.add_argument("--trials", type=int, default=10, help="episodes per task (default 10)")
     p.add_argument("--seed", type=int, default=0, help="base seed of the episodes' layouts (default 0)")
     p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
-    p.add_argument("--out", type=Path, default=Path("runs/bench"), help="results directory (default runs/bench)")
+    p.add_argument(
+        "--out", type=Path, default=Path("runs/bench"), help="results directory (default runs/bench)"
+    )
     p.add_argument("--world", choices=("sim", "symbolic"), default="sim")
     p.add_argument("--policy", default="embedded", help="skill policy: embedded[:LEVEL] or a server URL")
     p.add_argument("--ablation", choices=ABLATIONS, default=None)
@@ -51,8 +55,8 @@ def _bench(args: argparse.Namespace) -> int:
     def progress(record: dict[str, Any], finished: int, total: int) -> None:
         ok = "success" if record.get("sr") else f"failure ({record.get('reason')})"
         print(
-            f"[{finished}/{total}] {record['task']} trial {record['trial']}: {ok}, AP {float(record['ap']):.2f},"
-            f" {float(record.get('wall_s', 0)):.1f} s",
+            f"[{finished}/{total}] {record['task']} trial {record['trial']}: {ok},"
+            f" AP {float(record['ap']):.2f}, {float(record.get('wall_s', 0)):.1f} s",
             flush=True,
         )
 
@@ -71,6 +75,8 @@ def _bench(args: argparse.Namespace) -> int:
     bar_chart(rows, args.out / "table1.png")
     print()
     print(table)
-    print(f"{len(records)} episodes ({len(mine)} in {args.out / 'results.jsonl'} for this configuration), "
-          f"{wall:.0f} s wall; table in {args.out / 'table1.md'}, chart in {args.out / 'table1.png'}")
+    print(
+        f"{len(records)} episodes ({len(mine)} in {args.out / 'results.jsonl'} for this configuration), "
+        f"{wall:.0f} s wall; table in {args.out / 'table1.md'}, chart in {args.out / 'table1.png'}"
+    )
     return 0

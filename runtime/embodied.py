@@ -120,7 +120,11 @@ class PlannedReacher:
         self.timings.reach_move_s += time.perf_counter() - t1
         error = float(np.linalg.norm(self.sim.ee_pose()[:3, 3] - T_world_target[:3, 3]))
         if error > ARRIVAL_TOLERANCE_M:
-            return Outcome.fail(FailureKind.NO_PATH, f"the arm stopped {error * 100:.1f} cm short of the approach pose", "reach")
+            return Outcome.fail(
+                FailureKind.NO_PATH,
+                f"the arm stopped {error * 100:.1f} cm short of the approach pose",
+                "reach",
+            )
         return Outcome.success("reach", result.message)
 
 
@@ -146,8 +150,8 @@ class PolicyExecutor:
 
     def run(self, world: World, step: PlanStep) -> Outcome:
         """Drive the policy until it says done or the step budget runs out; verification follows."""
-        from .interaction.remote.errors import PolicyServerError, PolicyTimeout
         from .interaction.remote.errors import PolicyError as RemotePolicyError
+        from .interaction.remote.errors import PolicyServerError, PolicyTimeout
         from .interaction.runner import PolicyError, StopReason, run_skill
 
         if step.reference is None:
@@ -201,13 +205,15 @@ def make_policy(spec: str, seed: int) -> tuple[SkillPolicy, bool]:
 
     if spec == "embedded" or spec.startswith("embedded:"):
         level_text = spec.partition(":")[2]
-        level = NOISE_LEVELS.get(level_text, None) if level_text else 0.0
+        level = NOISE_LEVELS.get(level_text) if level_text else 0.0
         if level is None:
             try:
                 level = float(level_text)
             except ValueError:
                 names = ", ".join(NOISE_LEVELS)
-                raise WorldError(f"unknown policy level `{level_text}` (a number or one of {names})") from None
+                raise WorldError(
+                    f"unknown policy level `{level_text}` (a number or one of {names})"
+                ) from None
         return ScriptedPolicy(Noise.at_level(level), rng=np.random.default_rng(seed)), False
     from .interaction.remote.factory import remote_policy
 
@@ -230,10 +236,18 @@ def sim_backend(
     from .reaching.reacher import Reacher
     from .sim.world import SimWorld
 
-    sim = SimWorld.from_manifest(scene, seed=seed, gui=gui) if isinstance(scene, Path) else SimWorld(scene, seed=seed, gui=gui)
+    sim = (
+        SimWorld.from_manifest(scene, seed=seed, gui=gui)
+        if isinstance(scene, Path)
+        else SimWorld(scene, seed=seed, gui=gui)
+    )
     timings = Timings()
     skill_policy, needs_pixels = make_policy(policy, seed)
-    reacher = StayReacher() if ablation == "no-reaching" else PlannedReacher(sim, Reacher.from_world(sim, seed=seed), timings)
+    reacher = (
+        StayReacher()
+        if ablation == "no-reaching"
+        else PlannedReacher(sim, Reacher.from_world(sim, seed=seed), timings)
+    )
     executor = PolicyExecutor(
         sim, skill_policy, timings, masking=ablation != "no-masking", render=needs_pixels
     )
@@ -279,7 +293,10 @@ class Recorder:
         views = [sim.render("agentview").rgb, sim.render("wrist").rgb]
         frame = np.concatenate(views, axis=1)
         if self.scale > 1:
-            frame = cv2.resize(frame, None, fx=self.scale, fy=self.scale, interpolation=cv2.INTER_NEAREST)
+            frame = np.asarray(
+                cv2.resize(frame, None, fx=self.scale, fy=self.scale, interpolation=cv2.INTER_NEAREST),
+                dtype=np.uint8,
+            )
         if self._writer is None:
             self._writer = self._open()
         self._writer.append_data(frame)

@@ -56,7 +56,9 @@ def _symbolic(request: WorldRequest) -> Backend:
 
 def _sim(request: WorldRequest) -> Backend:
     if request.scene is None:
-        raise WorldUnavailable("the simulated world needs a scene: add a `scene NAME` header or pass --scene PATH")
+        raise WorldUnavailable(
+            "the simulated world needs a scene: add a `scene NAME` header or pass --scene PATH"
+        )
     from runtime.embodied import sim_backend
 
     backend, _timings, sim = sim_backend(

@@ -7,7 +7,7 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
-from lilo_dsl.check import check_file
+from lilo_dsl.check import CheckResult, check_file
 from lilo_dsl.plan import Plan
 
 from .runner import EpisodeSpec
@@ -19,19 +19,21 @@ def without_recovery(plan: Plan) -> Plan:
 
 
 @cache
-def _checked(file: str) -> Plan:
+def _checked(file: str) -> CheckResult:
     result = check_file(Path(file))
-    if result.plan is None:
+    if result.plan is None or result.library is None:
         problems = "; ".join(f"{d.code} {d.message}" for d in result.diagnostics if d.is_error)
         raise ValueError(f"{file} does not check: {problems}")
-    return result.plan
+    return result
 
 
 def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
     """Run one episode and return its record (metrics, reason, time split)."""
     from runtime.interpreter import Interpreter
 
-    plan = _checked(spec.file)
+    checked = _checked(spec.file)
+    assert checked.plan is not None and checked.library is not None
+    plan = checked.plan
     if spec.ablation == "no-recovery":
         plan = without_recovery(plan)
     t0 = time.perf_counter()
@@ -39,7 +41,7 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
     if spec.world == "symbolic":
         from runtime.symbolic import symbolic_backend
 
-        backend = symbolic_backend(plan, None, None)
+        backend = symbolic_backend(plan, checked.scene, checked.library)
     else:
         backend, timing = _sim_backend(plan, spec)
         timing.reset()
@@ -68,7 +70,7 @@ _WORLDS: dict[tuple[str, str, str | None], Any] = {}
 def _sim_backend(plan: Plan, spec: EpisodeSpec) -> Any:
     """A worker keeps one world per (scene, policy, ablation) and only re-seeds it between episodes."""
     from lilo_dsl.worlds import shipped_scene
-    from runtime.embodied import make_policy, sim_backend
+    from runtime.embodied import PolicyExecutor, make_policy, sim_backend
 
     assert plan.scene is not None
     key = (plan.scene, spec.policy, spec.ablation)
@@ -79,6 +81,7 @@ def _sim_backend(plan: Plan, spec: EpisodeSpec) -> Any:
         cached = sim_backend(path, seed=spec.seed, policy=spec.policy, ablation=spec.ablation)
         _WORLDS[key] = cached
     backend, timing, _sim = cached
-    policy, _ = make_policy(spec.policy, spec.seed)
-    backend.executor.policy = policy
+    executor = backend.executor
+    assert isinstance(executor, PolicyExecutor)
+    executor.policy, _ = make_policy(spec.policy, spec.seed)
     return backend, timing

@@ -31,7 +31,9 @@ class EpisodeSpec:
     @property
     def config(self) -> str:
         """The configuration as a stable string (part of the episode's key)."""
-        return json.dumps({"world": self.world, "policy": self.policy, "ablation": self.ablation}, sort_keys=True)
+        return json.dumps(
+            {"world": self.world, "policy": self.policy, "ablation": self.ablation}, sort_keys=True
+        )
 
 
 def episode_seed(base: int, task: str, trial: int) -> int:
@@ -98,7 +100,7 @@ def _guarded(episode_fn: EpisodeFn, spec: EpisodeSpec) -> Record:
     start = time.perf_counter()
     try:
         record = episode_fn(spec)
-    except Exception as e:  # noqa: BLE001 - one broken episode must not lose the others
+    except Exception as e:
         record = {"result": "failure", "reason": "world", "sr": 0, "ap": 0.0, "goal": None, "error": repr(e)}
     base: dict[str, Any] = {**asdict(spec), "config": spec.config}
     base.update(record)

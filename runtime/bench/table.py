@@ -60,20 +60,25 @@ def _mean(xs: list[float]) -> float | None:
     return sum(xs) / len(xs) if xs else None
 
 
-def aggregate(records: Iterable[dict[str, Any]], tasks: dict[str, BenchTask]) -> list[tuple[float, float] | None]:
+def aggregate(
+    records: Iterable[dict[str, Any]], tasks: dict[str, BenchTask]
+) -> list[tuple[float, float] | None]:
     """SR and AP (percent) per Table 1 column; the averages are over the columns' task means."""
     per_task: dict[str, list[tuple[float, float]]] = defaultdict(list)
     for r in records:
         per_task[str(r["task"])].append((float(r["sr"]), float(r["ap"])))
     task_means = {
-        t: (sum(s for s, _ in v) / len(v) * 100, sum(a for _, a in v) / len(v) * 100) for t, v in per_task.items()
+        t: (sum(s for s, _ in v) / len(v) * 100, sum(a for _, a in v) / len(v) * 100)
+        for t, v in per_task.items()
     }
     cells: list[tuple[float, float] | None] = []
     for suite, column, _ in COLUMNS:
         if column in ("avg", "overall"):
             members = [t for t in task_means if t in tasks and (suite == "all" or tasks[t].suite == suite)]
         else:
-            members = [t for t in task_means if t in tasks and tasks[t].suite == suite and tasks[t].column == column]
+            members = [
+                t for t in task_means if t in tasks and tasks[t].suite == suite and tasks[t].column == column
+            ]
         sr = _mean([task_means[t][0] for t in members])
         ap = _mean([task_means[t][1] for t in members])
         cells.append(None if sr is None or ap is None else (sr, ap))
@@ -93,8 +98,8 @@ def markdown(rows: dict[str, list[tuple[float, float] | None]]) -> str:
     lines = [header, sep]
     for name, cells in rows.items():
         lines.append(f"| **{name}** (lilo) | " + " | ".join(_cell(c) for c in cells) + " |")
-    for name, cells in PAPER.items():
-        lines.append(f"| {name} (paper) | " + " | ".join(_cell(c) for c in cells) + " |")
+    for name, paper in PAPER.items():
+        lines.append(f"| {name} (paper) | " + " | ".join(_cell(c) for c in paper) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -119,8 +124,8 @@ def bar_chart(rows: dict[str, list[tuple[float, float] | None]], path: Path) -> 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    series = {f"{k} (lilo)": v for k, v in rows.items()}
-    series["LiLo-VLA (paper)"] = PAPER["LiLo-VLA"]  # type: ignore[assignment]
+    series: dict[str, list[tuple[float, float] | None]] = {f"{k} (lilo)": v for k, v in rows.items()}
+    series["LiLo-VLA (paper)"] = list(PAPER["LiLo-VLA"])
     fig, axes = plt.subplots(1, 2, figsize=(13, 4.2), sharey=True)
     labels = [label for _, _, label in COLUMNS]
     width = 0.8 / max(len(series), 1)

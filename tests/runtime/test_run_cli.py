@@ -191,9 +191,20 @@ def test_a_missing_file_is_a_usage_error(tmp_path: Path, capsys: pytest.CaptureF
     assert "cannot read" in capsys.readouterr().err
 
 
-def test_the_sim_world_says_it_is_not_wired_yet(program: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(lilo("run", program, "--world", "sim", "--scene", SCENE)) == 2
-    assert "not wired" in capsys.readouterr().err
+def test_the_sim_world_needs_a_scene(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bare = tmp_path / "bare.lilo"
+    bare.write_text("pick(a) -> place(a, b)\n")
+    assert main(lilo("run", bare, "--world", "sim")) == 2
+    assert "needs a scene" in capsys.readouterr().err
+
+
+def test_record_needs_the_sim_world(
+    program: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "run.gif"
+    assert main(lilo("run", program, "--world", "symbolic", "--scene", SCENE, "--record", out)) == 2
+    assert "--record needs --world sim" in capsys.readouterr().err
+    assert not out.exists()
 
 
 def test_an_unwritable_trace_file_is_a_usage_error(
