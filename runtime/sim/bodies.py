@@ -23,6 +23,12 @@ FINGER_JOINTS: tuple[int, int] = (9, 10)
 HAND_LINK = 8
 EE_LINK = 11
 HOME_Q_RAD: tuple[float, ...] = (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785)
+Q_MIN_RAD: tuple[float, ...] = (-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973)
+Q_MAX_RAD: tuple[float, ...] = (2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973)
+"""The Panda datasheet's joint limits, narrower than the URDF's."""
+LIMIT_MARGIN_RAD = 0.01
+"""The world's joint limits lie this far inside the datasheet's, so that a joint pressed against its
+stop still reads inside them (the limit constraint is soft)."""
 ARM_FORCE_N_M: tuple[float, ...] = (87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0)
 FINGER_OPEN_M = 0.04
 FINGER_FORCE_N = 70.0
@@ -199,9 +205,13 @@ def build_table(client_id: int) -> tuple[int, int]:
 
 
 def build_panda(client_id: int) -> int:
-    """Load the Panda from ``pybullet_data`` with its base at the world origin, fingers with grip friction."""
+    """Load the Panda from ``pybullet_data`` with its base at the world origin, the datasheet's joint
+    limits and fingers with grip friction."""
     p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=client_id)
     robot = int(p.loadURDF(PANDA_URDF, [0.0, 0.0, 0.0], useFixedBase=True, physicsClientId=client_id))
+    for j, lo, hi in zip(ARM_JOINTS, Q_MIN_RAD, Q_MAX_RAD, strict=True):
+        lo, hi = lo + LIMIT_MARGIN_RAD, hi - LIMIT_MARGIN_RAD
+        p.changeDynamics(robot, j, jointLowerLimit=lo, jointUpperLimit=hi, physicsClientId=client_id)
     for link in FINGER_JOINTS:
         p.changeDynamics(
             robot,

@@ -48,6 +48,10 @@ KNOB_ON_INIT_RAD = 1.0
 _DROP_M = 0.002
 _ARM_LINKS_BEHIND_WRIST = (-1, 0, 1, 2, 3, 4, 5, 6, 7)
 _RESYNC_M = 0.03
+_LIMIT_MARGIN_RAD = bodies.LIMIT_MARGIN_RAD + 0.005
+_POSTURE_GAIN = 0.02
+"""Per action, this fraction of the way to the home posture is taken in the arm's null space (elbow
+self-motion), so a long stream of delta actions does not drift the arm into its joint limits."""
 
 
 @dataclass(frozen=True)
@@ -461,21 +465,30 @@ class SimWorld:
 
     def ik(self, T_world_ee: Array) -> Array:
         """Joint positions (7,) reaching ``T_world_ee`` from the current configuration (pybullet's iterative
-        IK, no collision check), clipped to the joint limits."""
+        IK, no collision check), clipped to 15 mrad inside the datasheet's joint limits."""
         pos, orn = matrix_to_pose(T_world_ee)
         q = p.calculateInverseKinematics(
             self.robot_id, self.ee_link_index, pos, orn, maxNumIterations=100, residualThreshold=1e-5,
             physicsClientId=self.client_id,
         )  # fmt: skip
-        lo = [
-            p.getJointInfo(self.robot_id, j, physicsClientId=self.client_id)[8]
-            for j in self.arm_joint_indices
-        ]
-        hi = [
-            p.getJointInfo(self.robot_id, j, physicsClientId=self.client_id)[9]
-            for j in self.arm_joint_indices
-        ]
+        lo = np.array(bodies.Q_MIN_RAD) + _LIMIT_MARGIN_RAD
+        hi = np.array(bodies.Q_MAX_RAD) - _LIMIT_MARGIN_RAD
         return np.clip(np.asarray(q[:7], dtype=np.float64), lo, hi)
+
+    def _towards_posture(self, q_rad: Array) -> Array:
+        """``q_rad`` (7,) moved a little towards home in the null space of the end-effector Jacobian."""
+        q_all = [*map(float, q_rad), bodies.FINGER_OPEN_M, bodies.FINGER_OPEN_M]
+        zeros = [0.0] * len(q_all)
+        lin, ang = p.calculateJacobian(
+            self.robot_id, self.ee_link_index, [0.0, 0.0, 0.0], q_all, zeros, zeros,
+            physicsClientId=self.client_id,
+        )  # fmt: skip
+        J = np.vstack([np.asarray(lin)[:, :7], np.asarray(ang)[:, :7]])
+        null = np.eye(7) - np.linalg.pinv(J) @ J
+        q: Array = q_rad + null @ (_POSTURE_GAIN * (np.array(bodies.HOME_Q_RAD) - q_rad))
+        return np.clip(
+            q, np.array(bodies.Q_MIN_RAD) + _LIMIT_MARGIN_RAD, np.array(bodies.Q_MAX_RAD) - _LIMIT_MARGIN_RAD
+        )
 
     def apply_action(self, action: Sequence[float] | Array) -> None:
         """One 20 Hz control step (12 physics ticks) of a 7-D delta end-effector action.
@@ -502,7 +515,7 @@ class SimWorld:
         target[:3, :3] = rotvec_to_matrix(drot) @ base[:3, :3]
         target[:3, 3] = base[:3, 3] + dpos
         self._ee_target = target
-        q_goal = self.ik(target)
+        q_goal = self._towards_posture(self.ik(target))
         q_start = self._q_target
         closed = bool(a[6] > 0.0)
         if closed != self._gripper_closed:

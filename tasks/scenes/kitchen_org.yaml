@@ -12,7 +12,7 @@ objects:
 initial: [open(bottom_drawer)]
 layout:
   regions:
-    cabinet_init: {centre_m: [0.08, 0.40], half_m: [0.005, 0.005], yaw_deg: [180, 180]}
+    cabinet_init: {centre_m: [0.08, 0.45], half_m: [0.005, 0.005], yaw_deg: [180, 180]}
     plate_1_init: {centre_m: [-0.15, 0.05], half_m: [0.01, 0.01]}
     plate_2_init: {centre_m: [0.11, 0.11], half_m: [0.01, 0.01]}
     bowl_1_init: {centre_m: [0.20, -0.10], half_m: [0.01, 0.01]}

@@ -15,7 +15,7 @@ objects:
 initial: [open(bottom_drawer)]
 layout:
   regions:
-    cabinet_init: {centre_m: [0.08, 0.42], half_m: [0.005, 0.005], yaw_deg: [180, 180]}
+    cabinet_init: {centre_m: [0.08, 0.46], half_m: [0.005, 0.005], yaw_deg: [180, 180]}
     basket_init: {centre_m: [-0.13, -0.33], half_m: [0.01, 0.01]}
     plate_init: {centre_m: [0.11, 0.14], half_m: [0.01, 0.01]}
     bowl_1_init: {centre_m: [-0.18, 0.16], half_m: [0.01, 0.01]}
