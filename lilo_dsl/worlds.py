@@ -44,7 +44,7 @@ class Worlds:
         candidates = (
             [path] if path is not None else [base / "scenes" / f"{name}.yaml", shipped_scene(name or "")]
         )
-        candidates = list(dict.fromkeys(c.resolve() if c.exists() else c for c in candidates))
+        candidates = _distinct(candidates)
         found = next((c for c in candidates if c.is_file()), None)
         if found is None:
             what = f"scene manifest `{path}`" if path else f"scene `{name}`"
@@ -111,3 +111,15 @@ class Worlds:
 
 def _library_from(doc: Located) -> SkillLibrary:
     return validate(SkillLibrary, doc)
+
+
+def _distinct(paths: list[Path]) -> list[Path]:
+    """``paths`` without repeats of the same file (``tasks/scenes`` is both beside and shipped)."""
+    seen: set[Path] = set()
+    out: list[Path] = []
+    for path in paths:
+        key = path.resolve()
+        if key not in seen:
+            seen.add(key)
+            out.append(path)
+    return out
