@@ -51,7 +51,7 @@ def register_run(sub: Any) -> None:
         "--policy",
         default="embedded",
         metavar="POLICY",
-        help="skill policy of the sim world: embedded, embedded:LEVEL (clean, vla80 or a number), "
+        help="skill policy of the sim world: embedded, embedded:LEVEL (clean, noisy-80 or a number), "
         "openpi://HOST:PORT or http://HOST:PORT (default: embedded)",
     )
     p.add_argument("--gui", action="store_true", help="open a simulator window (where a display exists)")

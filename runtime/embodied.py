@@ -198,30 +198,19 @@ def make_policy(spec: str, seed: int) -> tuple[SkillPolicy, bool]:
     """The skill policy named by ``--policy``, and whether it needs the wrist image rendered.
 
     ``embedded`` is the clean scripted policy; ``embedded:LEVEL`` adds the imperfection of a learned
-    policy at a noise level (a number, or a named level of :data:`NOISE_LEVELS`); ``openpi://HOST:PORT``
+    policy (``embedded:noisy-80`` is calibrated to about 80% atomic success); ``openpi://HOST:PORT``
     and ``http://HOST:PORT`` reach an openpi or OpenVLA-OFT server.
     """
-    from .interaction.scripted import Noise, ScriptedPolicy
+    from .interaction.embedded import PolicyNameError, embedded_policy
 
     if spec == "embedded" or spec.startswith("embedded:"):
-        level_text = spec.partition(":")[2]
-        level = NOISE_LEVELS.get(level_text) if level_text else 0.0
-        if level is None:
-            try:
-                level = float(level_text)
-            except ValueError:
-                names = ", ".join(NOISE_LEVELS)
-                raise WorldError(
-                    f"unknown policy level `{level_text}` (a number or one of {names})"
-                ) from None
-        return ScriptedPolicy(Noise.at_level(level), rng=np.random.default_rng(seed)), False
+        try:
+            return embedded_policy(spec, seed), False
+        except PolicyNameError as e:
+            raise WorldError(str(e)) from e
     from .interaction.remote.factory import remote_policy
 
     return remote_policy(spec), True
-
-
-NOISE_LEVELS: dict[str, float] = {"clean": 0.0, "vla80": 1.0}
-"""Named noise levels of the embedded policy; ``vla80`` is calibrated to about 80% atomic success."""
 
 
 def sim_backend(

@@ -54,8 +54,8 @@ skills:
       offset_m: [0.0, 0.0, 0.25]
       by_keyword:
         relation:
-          right_of: [0.0, -0.15, 0.22]
-          left_of: [0.0, 0.15, 0.22]
+          right_of: [0.0, 0.15, 0.22]
+          left_of: [0.0, -0.15, 0.22]
       categories:
         basket: [0.0, 0.0, 0.30]
         drawer: [0.0, 0.0, 0.26]

@@ -160,12 +160,12 @@ def _skill_observations() -> list[Observation]:
 
 def test_serve_openvla_oft_embedded_policy_matches_in_process() -> None:
     proc = _lilo(
-        "serve", "--protocol", "openvla-oft", "--port", "0", "--policy", "embedded:vla80", "--seed", "3"
+        "serve", "--protocol", "openvla-oft", "--port", "0", "--policy", "embedded:noisy-80", "--seed", "3"
     )
     try:
         url = _serving_url(proc)
         assert url.startswith("http://127.0.0.1:") and url.endswith("/act")
-        local, _ = make_policy("embedded:vla80", 3)
+        local, _ = make_policy("embedded:noisy-80", 3)
         local.reset("pick up the black bowl")
         with OpenVLAOFTClient(url, load_checkpoint("lilo-embedded"), SETTINGS) as client:
             client.reset("pick up the black bowl")
