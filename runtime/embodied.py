@@ -105,6 +105,10 @@ class PlannedReacher:
         T_world_target = approach_pose(T_world_obj, step.approach_offset_m)
         t0 = time.perf_counter()
         result = self.reacher.reach(self.sim.joint_positions(), T_world_target, held=self.sim.holding())
+        if not result.ok and self.sim.holding() is None and self._in_contact():
+            # A failed grasp can leave the fingers touching the object: back straight off, plan again.
+            self.sim.release()
+            result = self.reacher.reach(self.sim.joint_positions(), T_world_target, held=None)
         self.timings.reach_plan_s += time.perf_counter() - t0
         self.timings.reaches += 1
         if not result.ok or result.trajectory is None:
@@ -119,6 +123,11 @@ class PlannedReacher:
             self.sim.execute_joint_trajectory(traj.t_s, traj.q_rad)
         self.timings.reach_move_s += time.perf_counter() - t1
         error = float(np.linalg.norm(self.sim.ee_pose()[:3, 3] - T_world_target[:3, 3]))
+        if error > ARRIVAL_TOLERANCE_M and self._in_contact():
+            self.sim.release()
+            return Outcome.fail(
+                FailureKind.NO_PATH, f"the arm was stopped {error * 100:.1f} cm short by a contact", "reach"
+            )
         if error > ARRIVAL_TOLERANCE_M:
             return Outcome.fail(
                 FailureKind.NO_PATH,
@@ -126,6 +135,10 @@ class PlannedReacher:
                 "reach",
             )
         return Outcome.success("reach", result.message)
+
+    def _in_contact(self) -> bool:
+        """Whether the arm, as it stands, touches something (the collision checker's view)."""
+        return self.reacher.checker.explain(self.sim.joint_positions()) is not None
 
 
 class StayReacher:
