@@ -7,9 +7,12 @@ hand. A skill's end is emulated without physics: after a pick the gripper is at 
 lifted 5 cm, with the object teleported between the fingers; after any other skill the gripper is a
 few centimetres above the approach pose's footprint and what it placed sits on the target.
 
-Targets are kept only when reachable: a thorough IK (64 seeds) finds a collision-free solution.
+Targets are kept only when reachable: a reach that fails as unreachable is dropped when a thorough
+IK (64 seeds, every seed to 60 iterations) finds no collision-free solution either, and counted as a
+failure otherwise.
 Prints the success rate, the median and 95th percentile of the phase times (IK, planning, timing,
-whole reach) and the mean trajectory duration.
+whole reach; wall clock) and the mean trajectory duration; also each reach's CPU time and the load
+average, since wall-clock times on a shared machine include waiting for a core.
 
 Run: ``.venv/bin/python benchmarks/bench_reach.py`` (``--help`` for options).
 """
@@ -17,6 +20,7 @@ Run: ``.venv/bin/python benchmarks/bench_reach.py`` (``--help`` for options).
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from collections import Counter
@@ -27,9 +31,9 @@ import numpy as np
 import torch
 
 from lilo_dsl.check import check_file
-from runtime.reaching import IkConfig, PandaKinematics, Reacher, ReachResult
+from runtime.reaching import IkConfig, PandaKinematics, Reacher, ReachFailure, ReachResult
 from runtime.reaching.approach import approach_pose, face_down, object_yaw, yaw_twins
-from runtime.reaching.kinematics import Q_HOME_RAD
+from runtime.reaching.kinematics import Q_HOME_RAD, THOROUGH_IK
 from runtime.reaching.se3 import make_T
 from runtime.sim.world import SimWorld
 
@@ -45,11 +49,11 @@ class Sample:
     step: str
     held: str | None
     result: ReachResult
+    cpu_s: float
 
 
 def skill_end(
     world: SimWorld,
-    oracle: PandaKinematics,
     reacher: Reacher,
     q_goal: np.ndarray,
     T_goal: np.ndarray,
@@ -68,7 +72,7 @@ def skill_end(
         T_end = face_down(
             T_goal[:3, 3] + np.append(rng.uniform(-0.02, 0.02, 2), -rng.uniform(0.0, 0.06)), yaw
         )
-    sols = oracle.ik(yaw_twins(T_end), q_goal[None])
+    sols = reacher.kinematics.ik_grasp(T_end, q_goal[None], THOROUGH_IK)
     q_end = q_goal
     if len(sols):
         order = np.argsort(np.linalg.norm(sols.q_rad - q_goal, axis=1))
@@ -82,7 +86,7 @@ def skill_end(
     world.set_robot_joints(q_end, gripper_closed=skill == "pick")
     if skill == "pick" and obj is not None:
         lo, hi = world.object_aabb(obj)
-        T_ee = oracle.fk(q_end)[0]
+        T_ee = reacher.kinematics.fk(q_end)[0]
         world.set_object_pose(obj, T_ee @ make_T(R_X_PI, np.array([0.0, 0.0, (hi[2] - lo[2]) / 2.0])))
     return np.asarray(q_end)
 
@@ -127,17 +131,17 @@ def run(layouts: int, seed: int, min_reaches: int) -> list[Sample]:
                     continue
                 T = approach_pose(world.object_pose(step.reference), step.approach_offset_m)
                 held = step.hand_before
-                if not reachable(oracle, reacher, T, held):
+                cpu0 = time.thread_time()
+                result = reacher.reach(q, T, held=held)
+                cpu_s = time.thread_time() - cpu0
+                if result.failure is ReachFailure.UNREACHABLE and not reachable(oracle, reacher, T, held):
                     skipped += 1
                     continue
-                result = reacher.reach(q, T, held=held)
-                samples.append(Sample(task.stem, step.text, held, result))
+                samples.append(Sample(task.stem, step.text, held, result, cpu_s))
                 if not result.ok or result.q_goal_rad is None:
                     break
                 obj = step.objects[0] if step.objects else None
-                q = skill_end(
-                    world, oracle, reacher, result.q_goal_rad, T, step.skill, obj, step.reference, rng
-                )
+                q = skill_end(world, reacher, result.q_goal_rad, T, step.skill, obj, step.reference, rng)
         if len(samples) >= min_reaches:
             break
     for world, _, _ in worlds.values():
@@ -166,6 +170,7 @@ def report(samples: list[Sample]) -> None:
     print(f"timing    {stats([s.result.times.timing_s for s in ok])}")
     print(f"whole     {stats([s.result.times.total_s for s in ok])}")
     print(f"whole, all reaches incl. failures  {stats([s.result.times.total_s for s in samples])}")
+    print(f"whole, CPU time of this thread     {stats([s.cpu_s for s in samples])}")
     durations = [s.result.trajectory.duration_s for s in moving if s.result.trajectory is not None]
     print(f"mean trajectory duration: {np.mean(durations):.2f} s (over {len(durations)} moving reaches)")
     for s in samples:
@@ -187,9 +192,11 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     torch.manual_seed(args.seed)
     t0 = time.perf_counter()
+    load_before = os.getloadavg()
     samples = run(args.layouts, args.seed, args.min_reaches)
     report(samples)
-    print(f"bench wall time {time.perf_counter() - t0:.1f} s")
+    print(f"bench wall time {time.perf_counter() - t0:.1f} s on {os.cpu_count()} CPUs")
+    print(f"load average (1, 5, 15 min) before {load_before}, after {os.getloadavg()}")
     return 0
 
 

@@ -83,20 +83,27 @@ class IkConfig:
         limit_refinement_iterations: clamped iterations after wrapping into the joint limits.
         stop_at_first_converged: end a goal's iterations once any of its seeds converged (faster,
             fewer alternatives to choose from).
+        enforce_limits: let pytorch-kinematics wrap and clamp the solutions into the limits (one more
+            solver pass); without it, solutions outside the limits are simply dropped.
         pos_tolerance_m: position tolerance for convergence.
         rot_tolerance_rad: rotation tolerance for convergence.
     """
 
-    n_random_seeds: int = 11
+    n_random_seeds: int = 5
     max_iterations: int = 20
     limit_refinement_iterations: int = 0
     stop_at_first_converged: bool = True
+    enforce_limits: bool = False
     pos_tolerance_m: float = 1e-3
     rot_tolerance_rad: float = 1e-2
 
 
 THOROUGH_IK = IkConfig(
-    n_random_seeds=31, max_iterations=40, limit_refinement_iterations=5, stop_at_first_converged=False
+    enforce_limits=True,
+    n_random_seeds=31,
+    max_iterations=40,
+    limit_refinement_iterations=5,
+    stop_at_first_converged=False,
 )
 """The fallback when the fast solve finds no usable solution: more seeds, every seed run to the end."""
 
@@ -201,6 +208,7 @@ class PandaKinematics:
                 max_iterations=config.max_iterations,
                 num_limit_refinement_iterations=config.limit_refinement_iterations,
                 early_stopping_any_converged=config.stop_at_first_converged,
+                enforce_joint_limits=config.enforce_limits,
                 pos_tolerance=config.pos_tolerance_m,
                 rot_tolerance=config.rot_tolerance_rad,
                 lr=1.0,

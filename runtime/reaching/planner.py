@@ -101,7 +101,6 @@ class PlannedPath:
         message: what happened, for people.
         waypoints_rad: ``(K, 7)`` polyline vertices from start to goal (empty unless found).
         dense_rad: ``(M, 7)`` the densified, collision-checked polyline (empty unless found).
-        goal_index: which goal configuration the path reaches (-1 unless found).
         method: ``"direct"``, ``"detour"`` or ``"rrt_connect"``.
     """
 
@@ -109,7 +108,6 @@ class PlannedPath:
     message: str
     waypoints_rad: FloatArray
     dense_rad: FloatArray
-    goal_index: int = -1
     method: str = ""
 
 
@@ -176,9 +174,9 @@ class PathPlanner:
         """
         cfg = self.config
         goals = q_goals_rad[: cfg.direct_candidates]
-        for i, goal in enumerate(goals):
+        for goal in goals:
             if self.segment_free(q_start_rad, goal):
-                return self._found(np.stack([q_start_rad, goal]), i, "direct")
+                return self._found(np.stack([q_start_rad, goal]), "direct")
         if self.lift is not None:
             lifted = self.lift(np.concatenate([q_start_rad[None], goals]), cfg.lift_m)
             for i, goal in enumerate(goals):
@@ -187,13 +185,13 @@ class PathPlanner:
                     np.stack([q_start_rad, lifted[0], lifted[i + 1], goal]),
                 ):
                     if all(self.segment_free(a, b) for a, b in itertools.pairwise(waypoints)):
-                        return self._found(waypoints, i, "detour")
+                        return self._found(waypoints, "detour")
         return self._rrt_connect(q_start_rad, q_goals_rad[: cfg.rrt_goals], deadline_s)
 
-    def _found(self, waypoints: FloatArray, goal_index: int, method: str) -> PlannedPath:
+    def _found(self, waypoints: FloatArray, method: str) -> PlannedPath:
         waypoints = drop_duplicates(waypoints)
         dense = densify(waypoints, self.config.max_step_rad)
-        return PlannedPath(PlanStatus.FOUND, method, waypoints, dense, goal_index, method)
+        return PlannedPath(PlanStatus.FOUND, method, waypoints, dense, method)
 
     def _state(self, q_rad: FloatArray) -> ob.State:
         state = self._space.allocState()
@@ -228,10 +226,9 @@ class PathPlanner:
         waypoints = drop_duplicates(
             np.array([[path.getState(k)[i] for i in range(DOF)] for k in range(path.getStateCount())])
         )
-        reached = int(np.argmin(np.linalg.norm(q_goals_rad - waypoints[-1], axis=1)))
         dense = densify(waypoints, cfg.max_step_rad)
         if not checker.all_free(dense[coarse_to_fine(len(dense))]):
             return _failed(
                 PlanStatus.NO_PATH, "the simplified RRT-Connect path collides at the check resolution"
             )
-        return PlannedPath(PlanStatus.FOUND, "RRT-Connect", waypoints, dense, reached, "rrt_connect")
+        return PlannedPath(PlanStatus.FOUND, "RRT-Connect", waypoints, dense, "rrt_connect")

@@ -1,10 +1,12 @@
 """The Reaching Module: bring the grasp frame collision-free from the current configuration to a
 target pose (the next skill's approach pose), within the arm's limits.
 
-One reach is: IK over both yaw twins of the target from the current and fresh random seeds; the
-collision-free solutions ordered by distance from the start; a direct segment or an RRT-Connect path;
-ruckig or TOPP-RA timing; a check of the trajectory against the limits. Expected failures are
-values (:class:`ReachFailure` with a message).
+One reach is: one batched IK solve for the target and its half-turn twin, seeded with the current
+configuration, pybullet's IK and fresh random seeds (a thorough second solve if that finds nothing
+usable); the collision-free solutions ordered by distance from the start; a direct segment, else a
+lift-and-go detour, else an RRT-Connect path; ruckig (straight segments) or TOPP-RA timing; a check
+of the trajectory against the limits. Expected failures are values (:class:`ReachFailure` with a
+message).
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from runtime.reaching.kinematics import (
     single_torch_thread,
 )
 from runtime.reaching.planner import PathPlanner, PlannerConfig, PlanStatus, densify
-from runtime.reaching.se3 import FloatArray, rotation_angle
+from runtime.reaching.se3 import FloatArray
 from runtime.reaching.timing import (
     TimingConfig,
     Trajectory,
@@ -93,16 +95,12 @@ class ReacherConfig:
         ik_fallback: IK settings of the second try, when the first finds no collision-free solution.
         planner: path-planning settings.
         timing: time-parameterisation settings.
-        goal_tolerance_m: position tolerance for "already there".
-        goal_tolerance_rad: rotation tolerance for "already there".
     """
 
     ik: IkConfig = field(default_factory=IkConfig)
     ik_fallback: IkConfig = THOROUGH_IK
     planner: PlannerConfig = field(default_factory=PlannerConfig)
     timing: TimingConfig = field(default_factory=TimingConfig)
-    goal_tolerance_m: float = 1e-3
-    goal_tolerance_rad: float = 1e-2
 
 
 def _unique_rows(q_rad: FloatArray, tol_rad: float = 1e-3) -> FloatArray:
@@ -118,7 +116,7 @@ class Reacher:
     """Plans reaches for the Panda in one world.
 
     Build it once per world (the IK solver is warmed at construction) and call :meth:`reach` before
-    every skill.
+    every skill. A reach runs torch on one thread (see :func:`single_torch_thread`).
     """
 
     def __init__(
@@ -126,7 +124,6 @@ class Reacher:
         kinematics: PandaKinematics,
         checker: CollisionChecker,
         config: ReacherConfig | None = None,
-        limits: JointLimits | None = None,
         seed: int = 0,
         seeder: IkSeeder | None = None,
     ) -> None:
@@ -136,8 +133,6 @@ class Reacher:
             kinematics: FK/IK with the robot's base pose.
             checker: the collision checker over the world.
             config: settings.
-            limits: planning limits (datasheet with a margin by default); trajectories are checked
-                against the same rates and the full datasheet position range.
             seed: OMPL's random seed.
             seeder: extra IK seeds near the start (besides the start itself and random seeds).
         """
@@ -145,7 +140,9 @@ class Reacher:
         self.config = config or ReacherConfig()
         self.kinematics = kinematics
         self.checker = checker
-        self.limits = limits or kinematics.limits
+        # Plans use the kinematics' limits; trajectories are checked against the same rates and the
+        # full datasheet position range.
+        self.limits = kinematics.limits
         full = JointLimits.panda(margin_rad=0.0)
         self.check_limits = JointLimits(
             full.q_min_rad, full.q_max_rad, self.limits.qd_max, self.limits.qdd_max, self.limits.qddd_max
@@ -215,25 +212,10 @@ class Reacher:
         contact = self.checker.explain(q_start)
         if contact is not None:
             return self._fail(ReachFailure.NO_PATH, f"start configuration collides: {contact}", t0)
-        targets = yaw_twins(T_world_target)
-        T_world_ee = self.kinematics.fk(q_start)[0]
-        pos_err = np.linalg.norm(targets[:, :3, 3] - T_world_ee[:3, 3], axis=1)
-        rot_err = rotation_angle(targets[:, :3, :3], T_world_ee[None, :3, :3])
-        if np.any((pos_err < cfg.goal_tolerance_m) & (rot_err < cfg.goal_tolerance_rad)):
-            return ReachResult(
-                True,
-                None,
-                "already at the target",
-                Trajectory.stationary(q_start),
-                q_start,
-                "already_there",
-                PhaseTimes(total_s=time.perf_counter() - t0),
-            )
-
         t_ik = time.perf_counter()
         seeds = q_start[None]
         if self.seeder is not None:
-            seeds = np.concatenate([seeds, self.seeder(q_start, targets)])
+            seeds = np.concatenate([seeds, self.seeder(q_start, yaw_twins(T_world_target))])
         candidates, free = self._goal_configurations(T_world_target, seeds, q_start, cfg.ik)
         if len(free) == 0:
             candidates, free = self._goal_configurations(T_world_target, seeds, q_start, cfg.ik_fallback)
@@ -244,6 +226,18 @@ class Reacher:
                 first = self.checker.explain(candidates[0])
                 why = f"all {len(candidates)} IK solutions collide (first: {first})"
             return self._fail(ReachFailure.UNREACHABLE, f"target unreachable: {why}", t0, ik_s=ik_s)
+        if np.abs(free[0] - q_start).max() < 1e-9:
+            # The start seed converged where it was: the start already reaches the target (or its twin)
+            # within the IK tolerances.
+            return ReachResult(
+                True,
+                None,
+                "already at the target",
+                Trajectory.stationary(q_start),
+                q_start,
+                "already_there",
+                PhaseTimes(ik_s=ik_s, total_s=time.perf_counter() - t0),
+            )
         if time.perf_counter() >= deadline:
             return self._fail(ReachFailure.TIMED_OUT, "time budget spent in IK", t0, ik_s=ik_s)
 

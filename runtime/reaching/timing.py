@@ -145,24 +145,25 @@ def time_path(dense_rad: FloatArray, limits: JointLimits, config: TimingConfig) 
         return None
     duration = float(traj.duration)
     fine = np.linspace(0.0, duration, 4 * int(np.ceil(duration / config.dt_s)) + 1)
-    k = _slowdown(limits, traj(fine, 1), traj(fine, 2), 1.0)
-    while True:
+    k = _slowdown(limits, traj(fine, 1), traj(fine, 2))
+    for _ in range(10):  # converges in one or two rounds; the caller checks the limits anyway
         t = _sample_times(k * duration, config.dt_s)
         u = np.minimum(t / k, duration)
         qd, qdd = np.asarray(traj(u, 1)) / k, np.asarray(traj(u, 2)) / k**2
-        extra = _slowdown(limits, qd, qdd, 1.0)
+        extra = _slowdown(limits, qd, qdd)
         if extra <= 1.0:
-            return Trajectory(t, np.asarray(traj(u)), qd, qdd)
+            break
         k *= extra
+    return Trajectory(t, np.asarray(traj(u)), qd, qdd)
 
 
-def _slowdown(limits: JointLimits, qd: FloatArray, qdd: FloatArray, k: float) -> float:
-    """The time-scaling factor ``≥ k`` (``t → k·t``) that brings velocities ``qd`` and accelerations
-    ``qdd`` within the limits, with a hair of slack; ``k`` itself when they already are."""
+def _slowdown(limits: JointLimits, qd: FloatArray, qdd: FloatArray) -> float:
+    """The time-scaling factor ``k ≥ 1`` (``t → k·t``) that brings velocities ``qd`` and accelerations
+    ``qdd`` within the limits, with a hair of slack; 1 when they already are."""
     vel_ratio = float((np.abs(qd) / limits.qd_max).max())
     acc_ratio = float((np.abs(qdd) / limits.qdd_max).max())
     need = max(vel_ratio, float(np.sqrt(acc_ratio)))
-    return k if need <= 1.0 else k * need * (1.0 + 1e-4)
+    return 1.0 if need <= 1.0 else need * (1.0 + 1e-4)
 
 
 def time_polyline(waypoints_rad: FloatArray, limits: JointLimits, dt_s: float) -> Trajectory:
