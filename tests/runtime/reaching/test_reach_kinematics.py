@@ -13,6 +13,7 @@ from runtime.reaching.kinematics import DATASHEET_Q_MAX_RAD, DATASHEET_Q_MIN_RAD
 from runtime.reaching.se3 import make_T, matrix_from_quat_xyzw, rot_z, rotation_angle
 
 
+@pytest.mark.sim
 def test_fk_matches_pybullet_with_a_moved_base(scene: Scene) -> None:
     T_world_base = make_T(rot_z(0.7), np.array([0.1, -0.2, 0.3]))
     kin = PandaKinematics(T_world_base, seed=1)
