@@ -64,13 +64,26 @@ DEFAULT_GRASP = Grasp((0.0, 0.0, 0.04))
 
 @dataclass(frozen=True)
 class Release:
-    """Where a placed object's origin (its bottom centre) goes, in the target's frame, before letting go."""
+    """Where a placed object's origin (its bottom centre) goes, in the target's frame, before letting go.
+
+    Attributes:
+        point_m: the release point of the held object's origin.
+        rim_m: for a container narrower than the open hand, the height of its rim: the fingertips are
+            let go above it (:data:`FINGERTIP_BELOW_TCP_M`, :data:`RIM_CLEARANCE_M`), so a release spot
+            near a wall does not drive a finger into it.
+    """
 
     point_m: Vec3
+    rim_m: float | None = None
 
+
+FINGERTIP_BELOW_TCP_M = 0.011
+"""How far the fingertips reach below the tool-centre point (the Panda's ``panda_grasptarget``)."""
+RIM_CLEARANCE_M = 0.01
+"""Height of the fingertips over a container's rim at release."""
 
 RELEASES: dict[tuple[str, str], Release] = {
-    ("basket", "in"): Release((0.0, 0.0, 0.035)),
+    ("basket", "in"): Release((0.0, 0.0, 0.035), rim_m=0.080),
     ("plate", "on"): Release((0.0, 0.0, 0.030)),
     ("stove", "on"): Release((0.0, 0.0, 0.045)),
     ("black_bowl", "on"): Release((0.0, 0.0, 0.035)),
@@ -150,7 +163,12 @@ OPENS: dict[str, Slide] = {
 
 
 def release_tcp(
-    target_category: str, relation: str, held_category: str, R_obj_ee: FloatArray, R_world_obj: FloatArray
+    target_category: str,
+    relation: str,
+    held_category: str,
+    R_obj_ee: FloatArray,
+    R_world_obj: FloatArray,
+    spot_m: FloatArray | None = None,
 ) -> FloatArray:
     """The tool-centre point (3,) in the target frame that puts the held object at its release point.
 
@@ -160,7 +178,10 @@ def release_tcp(
         held_category: the held object's category (how it sits in the gripper).
         R_obj_ee: (3, 3) the gripper orientation at release, in the target frame.
         R_world_obj: (3, 3) the target frame's orientation in the world (sides are world directions).
+        spot_m: (3,) an offset of the release point in the target frame (a free spot in a container
+            that already holds something); None releases at the category's point.
     """
+    rim_m: float | None = None
     if relation in SIDE_RELATIONS:
         beside = BESIDE.get(target_category, DEFAULT_BESIDE)
         side_obj = R_world_obj.T @ np.array([0.0, SIDE_RELATIONS[relation], 0.0])
@@ -170,6 +191,11 @@ def release_tcp(
     else:
         release = RELEASES.get((target_category, relation))
         point = np.array(release.point_m if release else (0.0, 0.0, DEFAULT_RELEASE_CLEARANCE_M))
+        rim_m = release.rim_m if release else None
+    if spot_m is not None:
+        point = point + np.asarray(spot_m, dtype=np.float64)
     grasp = GRASPS.get(held_category, DEFAULT_GRASP)
     out: FloatArray = point - R_obj_ee @ np.asarray(grasp.center_ee_m)
+    if rim_m is not None:
+        out[2] = max(float(out[2]), rim_m + FINGERTIP_BELOW_TCP_M + RIM_CLEARANCE_M)
     return out

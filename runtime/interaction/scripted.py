@@ -32,6 +32,9 @@ EXTRA_RELATION = "relation"
 """Observation extra: the relation a ``place`` must make true (``in``, ``on``, ``right_of``, ``left_of``)."""
 EXTRA_HELD = "held_category"
 """Observation extra: the category of the object in the hand (``place``, ``stack``)."""
+EXTRA_RELEASE_OFFSET = "release_offset_m"
+"""Observation extra: (3,) where to let go relative to the target's usual release point, in the target's
+frame, metres (a free spot in a container that already holds something)."""
 
 PREGRASP_DZ_M = 0.06
 LIFT_DZ_M = 0.10
@@ -218,7 +221,9 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
     if skill in ("place", "stack"):
         relation = str(observation.extras.get(EXTRA_RELATION, "on"))
         held = str(observation.extras.get(EXTRA_HELD, ""))
-        return _place(category, relation, held, T, R_world_obj, offset_m)
+        spot = observation.extras.get(EXTRA_RELEASE_OFFSET)
+        spot_m = None if spot is None else np.asarray(spot, dtype=np.float64).reshape(3)
+        return _place(category, relation, held, T, R_world_obj, offset_m, spot_m)
     if skill in ("turn_on", "turn_off"):
         knob = KNOBS.get(category)
         if knob is None:
@@ -255,12 +260,18 @@ def _pick(category: str, T: FloatArray, R_world_obj: FloatArray, offset_m: Float
 
 
 def _place(
-    target: str, relation: str, held: str, T: FloatArray, R_world_obj: FloatArray, offset_m: FloatArray
+    target: str,
+    relation: str,
+    held: str,
+    T: FloatArray,
+    R_world_obj: FloatArray,
+    offset_m: FloatArray,
+    spot_m: FloatArray | None = None,
 ) -> list[Phase]:
     yaw_now = float(np.arctan2(T[1, 0], T[0, 0]))
     R = face_down(0.0) if abs(np.cos(yaw_now)) >= abs(np.sin(yaw_now)) else face_down(np.pi / 2.0)
     R = nearest_symmetric(T[:3, :3], R)
-    tcp = release_tcp(target, relation, held, R, R_world_obj) + offset_m
+    tcp = release_tcp(target, relation, held, R, R_world_obj, spot_m) + offset_m
     transit = tcp.copy()
     transit[2] = max(T[2, 3], tcp[2] + PREGRASP_DZ_M)
     return [
