@@ -33,31 +33,15 @@ CODES: dict[str, str] = {
 }
 
 
-class Edit(BaseModel):
-    """Replace the text between (line, column) and (end_line, end_column) with ``text``."""
+class Edit(Span):
+    """Replace the text of the span (line/column, end exclusive; offsets) with ``text``."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
-
-    line: int
-    column: int
-    end_line: int
-    end_column: int
-    start: int
-    end: int
     text: str
 
     @classmethod
     def replace(cls, span: Span, text: str) -> Edit:
         """An edit that replaces ``span`` with ``text``."""
-        return cls(
-            line=span.line,
-            column=span.column,
-            end_line=span.end_line,
-            end_column=span.end_column,
-            start=span.start,
-            end=span.end,
-            text=text,
-        )
+        return cls(**span.model_dump(), text=text)
 
 
 class Suggestion(BaseModel):

@@ -44,14 +44,10 @@ class Worlds:
         candidates = (
             [path] if path is not None else [base / "scenes" / f"{name}.yaml", shipped_scene(name or "")]
         )
-        candidates = _distinct(candidates)
-        found = next((c for c in candidates if c.is_file()), None)
+        what = f"scene manifest `{path}`" if path else f"scene `{name}`"
+        found, missing = _find(candidates, what, file, where)
         if found is None:
-            what = f"scene manifest `{path}`" if path else f"scene `{name}`"
-            looked = ", ".join(f"`{c}`" for c in candidates)
-            return None, [
-                Diagnostic.at(file, "E001", f"cannot find the {what} (looked for {looked})", where or _START)
-            ]
+            return None, missing
         return self._load(self._scenes, found, scene_from, "E002")
 
     def library(
@@ -65,13 +61,10 @@ class Worlds:
             candidates = [base / "skills" / f"{lib}.yaml", shipped_library(lib)]
             if name is None:
                 candidates = candidates[1:]
-        found = next((c for c in candidates if c.is_file()), None)
+        what = f"skill library `{path}`" if path else f"skill library `{name or DEFAULT_LIBRARY}`"
+        found, missing = _find(candidates, what, file, where)
         if found is None:
-            what = f"skill library `{path}`" if path else f"skill library `{name or DEFAULT_LIBRARY}`"
-            looked = ", ".join(f"`{c}`" for c in candidates)
-            return None, [
-                Diagnostic.at(file, "E001", f"cannot find the {what} (looked for {looked})", where or _START)
-            ]
+            return None, missing
         return self._load(self._libraries, found, _library_from, "E003")
 
     @staticmethod
@@ -123,3 +116,17 @@ def _distinct(paths: list[Path]) -> list[Path]:
             seen.add(key)
             out.append(path)
     return out
+
+
+def _find(
+    candidates: list[Path], what: str, file: str, where: Span | None
+) -> tuple[Path | None, list[Diagnostic]]:
+    """The first existing file of ``candidates``, or an E001 diagnostic naming every place looked in."""
+    candidates = _distinct(candidates)
+    found = next((c for c in candidates if c.is_file()), None)
+    if found is not None:
+        return found, []
+    looked = ", ".join(f"`{c}`" for c in candidates)
+    return None, [
+        Diagnostic.at(file, "E001", f"cannot find the {what} (looked for {looked})", where or _START)
+    ]
