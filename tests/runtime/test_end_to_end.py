@@ -1,0 +1,70 @@
+"""End to end in the simulated world: `lilo run` of a short task, and a `lilo bench` run killed midway
+that a rerun completes with every episode counted once."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from runtime.bench.results import ResultsFile
+
+ROOT = Path(__file__).resolve().parents[2]
+LILO = [sys.executable, "-m", "lilo_dsl.cli"]
+
+pytestmark = pytest.mark.sim
+
+
+def test_lilo_run_stove_and_moka_in_the_simulator(tmp_path: Path) -> None:
+    trace = tmp_path / "run.jsonl"
+    done = subprocess.run(
+        [*LILO, "run", "tasks/stove_moka.lilo", "--seed", "0", "--json", "--trace", str(trace)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    run = json.loads(done.stdout)
+    assert set(run) == {"result", "reason", "steps", "completed", "sr", "ap", "goal", "events"}
+    assert (run["result"], run["sr"], run["ap"], run["goal"]) == ("success", 1, 1.0, True)
+    assert [e["call"] for e in run["events"]][-1] == "place(moka_pot_1, stove_1)"
+    lines = [json.loads(line) for line in trace.read_text().splitlines()]
+    assert len(lines) == len(run["events"]) + 1
+
+
+def _records(path: Path) -> list[dict[str, object]]:
+    return list(ResultsFile(path).records())
+
+
+def test_a_killed_bench_resumes_and_counts_every_episode_once(tmp_path: Path) -> None:
+    out = tmp_path / "bench"
+    results = out / "results.jsonl"
+    args = [*LILO, "bench", "T1", "--trials", "3", "--workers", "1", "--out", str(out)]
+    proc = subprocess.Popen(
+        args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+    )
+    try:
+        deadline = time.monotonic() + 240
+        while len(_records(results)) < 1 and time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(0.2)
+        assert len(_records(results)) >= 1, "the first episode never finished"
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(30)
+    before = _records(results)
+    assert 1 <= len(before) < 3
+    rerun = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, timeout=400)
+    assert rerun.returncode == 0, rerun.stderr
+    after = _records(results)
+    assert sorted(int(r["trial"]) for r in after) == [0, 1, 2]
+    assert after[: len(before)] == before
+    assert "| **embedded** (lilo) |" in (out / "table1.md").read_text()
+    assert (out / "table1.csv").exists() and (out / "table1.png").stat().st_size > 0
