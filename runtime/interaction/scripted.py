@@ -47,7 +47,10 @@ class Phase:
 
     A phase ends when the pose is reached (``hold_steps == 0``), after ``hold_steps`` steps (a gripper
     wait, the pose held), when a ``stall`` phase stops making progress, or after ``max_steps``. A
-    ``relative`` phase's target is an offset from the position the phase starts at.
+    ``relative`` phase's target is an offset from the position the phase starts at. A ``confirm`` phase
+    that the in-chunk prediction says is done ends its chunk there: the next observation must show the
+    pose reached before the phase after it (closing or opening the gripper) begins, so an arm that lags
+    behind its commands does not grasp or let go short of the target.
     """
 
     name: str
@@ -61,6 +64,7 @@ class Phase:
     max_steps: int = 60
     stall: bool = False
     relative: bool = False
+    confirm: bool = False
 
 
 @dataclass(frozen=True)
@@ -146,9 +150,11 @@ class ScriptedPolicy:
         actions: list[FloatArray] = []
         while len(actions) < CHUNK:
             while self._index < len(self._phases) and self._finished(self._phases[self._index], T):
+                if self._phases[self._index].confirm and actions:
+                    break
                 self._index += 1
                 self._begin(T)
-            if self._index >= len(self._phases):
+            if self._index >= len(self._phases) or (actions and self._finished(self._phases[self._index], T)):
                 break
             phase = self._phases[self._index]
             dp, dr = servo_step(T, self._target_m, phase.R_target, self.limits, phase.speed_m)
@@ -253,7 +259,7 @@ def _pick(category: str, T: FloatArray, R_world_obj: FloatArray, offset_m: Float
     tcp = grasp.tcp_in_object(R) + offset_m
     return [
         Phase("pregrasp", _lifted(tcp, PREGRASP_DZ_M), R, OPEN, tol_m=0.008, tol_rad=0.05),
-        Phase("descend", tcp, R, OPEN, tol_m=0.003, speed_m=0.008),
+        Phase("descend", tcp, R, OPEN, tol_m=0.003, speed_m=0.008, confirm=True),
         Phase("close", tcp, R, CLOSE, hold_steps=10),
         Phase("lift", _lifted(tcp, LIFT_DZ_M), R, CLOSE, tol_m=0.01, tol_rad=0.1),
     ]
@@ -276,7 +282,7 @@ def _place(
     transit[2] = max(T[2, 3], tcp[2] + PREGRASP_DZ_M)
     return [
         Phase("align", transit, R, CLOSE, tol_m=0.01, tol_rad=0.06),
-        Phase("descend", tcp, R, CLOSE, tol_m=0.004, speed_m=0.008),
+        Phase("descend", tcp, R, CLOSE, tol_m=0.004, speed_m=0.008, confirm=True),
         Phase("release", tcp, R, OPEN, hold_steps=8),
         Phase("retreat", _lifted(tcp, RETREAT_DZ_M), R, OPEN, tol_m=0.015, tol_rad=0.1),
     ]
@@ -287,7 +293,7 @@ def _twist(point: FloatArray, yaw_from: float, turn_rad: float, T: FloatArray) -
     R1 = rot_z(turn_rad) @ R0
     return [
         Phase("above", _lifted(point, 0.05), R0, OPEN, tol_m=0.006),
-        Phase("descend", point, R0, OPEN, tol_m=0.003, speed_m=0.008),
+        Phase("descend", point, R0, OPEN, tol_m=0.003, speed_m=0.008, confirm=True),
         Phase("grip", point, R0, CLOSE, hold_steps=8),
         Phase("twist", point, R1, CLOSE, tol_m=0.006, tol_rad=0.05),
         Phase("release", point, R1, OPEN, hold_steps=6),
