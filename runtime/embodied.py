@@ -37,6 +37,9 @@ SPOT_WALL_M = 0.008
 """Least gap between a released object's footprint and the container's inner walls."""
 OCCUPANT_SLACK_M = 0.02
 """An object counts as inside a container when its origin lies in the inner box grown by this (xy)."""
+SETTLE_AFTER_RELEASE_S = 1.5
+"""After a skill that lets an object go, the robot holds still up to this long (simulated) for it to come
+to rest before the step is verified (a bowl rocks on a drawer floor for about a second)."""
 RELEASE_OFFSET_EXTRA = "release_offset_m"
 """The policy extra naming the release spot (the scripted policy's ``EXTRA_RELEASE_OFFSET``)."""
 
@@ -114,13 +117,13 @@ def free_release_spot(
 ) -> FloatArray:
     """Where in a container to let an object go: a spot (3,) in the container frame, z = 0.
 
-    Candidates are a grid over the part of the inner box where the held footprint keeps
-    :data:`SPOT_WALL_M` from the walls. A candidate is free when its footprint keeps
-    :data:`SPOT_GAP_M` from every occupant's (axis-aligned rectangles in the container frame). Of the
-    free ones, the spot nearest the walls along every axis with room for another object of this size,
-    and nearest the middle along the others, is taken, so a container fills from its ends and a lone
-    large object goes in the middle (ties: the spot nearest ``prefer_xy_m``); when none is free, the
-    spot farthest from the occupants.
+    Candidates are a grid (symmetric about the middle, reaching the bounds) over the part of the
+    inner box where the held footprint keeps :data:`SPOT_WALL_M` from the walls. A candidate is free
+    when its footprint keeps :data:`SPOT_GAP_M` from every occupant's (axis-aligned rectangles in the
+    container frame). Of the free ones, the spot nearest the walls along every axis with room for
+    another object of this size, and nearest the middle along the others, is taken: a container fills
+    from its ends and a lone large object goes in the middle (ties: the spot nearest
+    ``prefer_xy_m``). When none is free, the spot farthest from the occupants.
 
     Args:
         inner_lo_m: (3,) the inner box's lower corner in the container frame.
@@ -133,7 +136,10 @@ def free_release_spot(
     mid = (lo + hi) / 2.0
     a = np.minimum(lo + held_half_m + SPOT_WALL_M, mid)
     b = np.maximum(hi - held_half_m - SPOT_WALL_M, mid)
-    axes = [np.linspace(a[k], b[k], max(1, round(float(b[k] - a[k]) / SPOT_GRID_M) + 1)) for k in (0, 1)]
+    axes = []
+    for k in (0, 1):
+        n = int((b[k] - mid[k]) // SPOT_GRID_M)
+        axes.append(np.unique(np.r_[mid[k] + SPOT_GRID_M * np.arange(-n, n + 1), a[k], b[k]]))
     xx, yy = np.meshgrid(axes[0], axes[1], indexing="ij")
     spots = np.stack([xx.ravel(), yy.ravel()], axis=1)
     clearance = np.full(len(spots), np.inf)
@@ -334,7 +340,12 @@ class PolicyExecutor:
         except (PolicyError, RemotePolicyError) as e:
             # Unreachable server or answers of the wrong shape: retrying cannot help.
             raise WorldError(str(e)) from e
-        self.timings.skill_s += result.wall_s
+        settle_s = 0.0
+        if result.stopped is StopReason.DONE and held is not None and step.hand_after is None:
+            t0 = time.perf_counter()
+            self.sim.settle(SETTLE_AFTER_RELEASE_S)
+            settle_s = time.perf_counter() - t0
+        self.timings.skill_s += result.wall_s + settle_s
         self.timings.policy_s += result.policy_s
         self.timings.skills += 1
         if result.stopped is StopReason.BUDGET:
