@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from difflib import get_close_matches
 
 from . import ast
@@ -19,6 +20,8 @@ def type_value(value: ast.Value, decl: Keyword) -> tuple[ParamValue | None, str 
         (typed value, None, None) when it fits, else (None, message, suggested replacement or None).
     """
     t = decl.type
+    if isinstance(value, ast.NumberValue) and not math.isfinite(value.value):
+        return None, f"`{value.text}` is too large to be a number here", None
     if isinstance(value, ast.NumberValue) and value.unit is not None and value.unit not in UNITS:
         units = " ".join(UNITS)
         return None, f"unknown unit `{value.unit}` (units are {units})", None

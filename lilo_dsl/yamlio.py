@@ -44,22 +44,41 @@ class Located:
         return self.marks.get((), (1, 1))
 
 
-def _walk(
-    node: yaml.Node, loc: Loc, marks: dict[Loc, tuple[int, int]], dupes: list[tuple[int, int, str]]
-) -> None:
-    marks.setdefault(loc, (node.start_mark.line + 1, node.start_mark.column + 1))
-    if isinstance(node, yaml.MappingNode):
-        seen: set[str] = set()
-        for key, value in node.value:
-            name = str(key.value)
-            if name in seen:
-                dupes.append((key.start_mark.line + 1, key.start_mark.column + 1, f"duplicate key `{name}`"))
-            seen.add(name)
-            marks[(*loc, name)] = (key.start_mark.line + 1, key.start_mark.column + 1)
-            _walk(value, (*loc, name), marks, dupes)
-    elif isinstance(node, yaml.SequenceNode):
-        for i, item in enumerate(node.value):
-            _walk(item, (*loc, i), marks, dupes)
+MAX_NODES = 100_000
+"""More YAML nodes than this in one file is refused (no scene or library comes close)."""
+
+
+def _walk(root: yaml.Node, marks: dict[Loc, tuple[int, int]], problems: list[tuple[int, int, str]]) -> None:
+    """Record the position of every key and item; aliases (a node reached twice) and duplicate keys
+    are problems. Iterative, so deep documents cannot exhaust the stack."""
+    seen: set[int] = set()
+    stack: list[tuple[yaml.Node, Loc]] = [(root, ())]
+    while stack:
+        node, loc = stack.pop()
+        if id(node) in seen:
+            mark = node.start_mark
+            problems.append(
+                (mark.line + 1, mark.column + 1, "YAML anchors and aliases are not supported here")
+            )
+            return
+        seen.add(id(node))
+        if len(seen) > MAX_NODES:
+            problems.append((1, 1, f"the document has more than {MAX_NODES:,} nodes"))
+            return
+        marks.setdefault(loc, (node.start_mark.line + 1, node.start_mark.column + 1))
+        if isinstance(node, yaml.MappingNode):
+            names: set[str] = set()
+            for key, value in node.value:
+                name = str(key.value)
+                if name in names:
+                    problems.append(
+                        (key.start_mark.line + 1, key.start_mark.column + 1, f"duplicate key `{name}`")
+                    )
+                names.add(name)
+                marks[(*loc, name)] = (key.start_mark.line + 1, key.start_mark.column + 1)
+                stack.append((value, (*loc, name)))
+        elif isinstance(node, yaml.SequenceNode):
+            stack.extend((item, (*loc, i)) for i, item in enumerate(node.value))
 
 
 def load_yaml(text: str, file: str) -> Located:
@@ -68,6 +87,12 @@ def load_yaml(text: str, file: str) -> Located:
         loader = _LOADER(text)
         try:
             node = loader.get_single_node()
+            marks: dict[Loc, tuple[int, int]] = {}
+            problems: list[tuple[int, int, str]] = []
+            if node is not None:
+                _walk(node, marks, problems)
+            if problems:
+                raise ConfigError(file, problems)
             data = loader.construct_document(node) if node is not None else None
         finally:
             loader.dispose()
@@ -77,12 +102,6 @@ def load_yaml(text: str, file: str) -> Located:
         raise ConfigError(file, [(line, col, f"invalid YAML: {e.problem or e.context}")]) from None
     except yaml.YAMLError as e:
         raise ConfigError(file, [(1, 1, f"invalid YAML: {e}")]) from None
-    marks: dict[Loc, tuple[int, int]] = {}
-    dupes: list[tuple[int, int, str]] = []
-    if node is not None:
-        _walk(node, (), marks, dupes)
-    if dupes:
-        raise ConfigError(file, dupes)
     return Located(data, file, marks)
 
 

@@ -14,6 +14,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from runtime import argtypes
+
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE, EXIT_FAILED, EXIT_WORLD = 0, 1, 2, 3, 4
 
 
@@ -29,7 +31,11 @@ def register_run(sub: Any) -> None:
         "--skills", type=Path, metavar="PATH", help="skill library (wins over the `skills` header)"
     )
     p.add_argument(
-        "--seed", type=int, default=0, metavar="N", help="seed of the world and of --fail-rate (default 0)"
+        "--seed",
+        type=argtypes.seed,
+        default=0,
+        metavar="N",
+        help="seed of the world and of --fail-rate (default 0)",
     )
     p.add_argument("--json", action="store_true", help="print the run as JSON on stdout (LANGUAGE.md §6)")
     p.add_argument("--trace", type=Path, metavar="PATH", help="write a JSON-lines trace, one line per event")

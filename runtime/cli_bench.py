@@ -8,6 +8,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from runtime import argtypes
+
 ABLATIONS = ("no-recovery", "no-reaching", "no-masking")
 
 
@@ -18,7 +20,9 @@ def register(sub: Any) -> None:
         "tasks", nargs="*", metavar="TASK", help="task ids (T1…T21) or program files; default: all 21"
     )
     p.add_argument("--trials", type=int, default=10, help="episodes per task (default 10)")
-    p.add_argument("--seed", type=int, default=0, help="base seed of the episodes' layouts (default 0)")
+    p.add_argument(
+        "--seed", type=argtypes.seed, default=0, help="base seed of the episodes' layouts (default 0)"
+    )
     p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
     p.add_argument(
         "--out", type=Path, default=Path("runs/bench"), help="results directory (default runs/bench)"

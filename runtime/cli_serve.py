@@ -15,6 +15,8 @@ import sys
 import threading
 from typing import Any
 
+from runtime import argtypes
+
 DEFAULT_PORTS = {"openpi": 8000, "openvla-oft": 8777}
 """The upstream servers' default ports."""
 
@@ -27,7 +29,7 @@ def register(sub: Any) -> None:
     p.add_argument("--protocol", required=True, choices=sorted(DEFAULT_PORTS), help="wire format to speak")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default: loopback only)")
     p.add_argument(
-        "--port", type=int, help="port to bind, 0 for any free one (default: the protocol's usual)"
+        "--port", type=argtypes.port, help="port to bind, 0 for any free one (default: the protocol's usual)"
     )
     p.add_argument(
         "--policy",
@@ -35,7 +37,7 @@ def register(sub: Any) -> None:
         metavar="NAME",
         help="embedded, embedded:LEVEL (a noise level, as `lilo run`) or module:callable of a SkillPolicy",
     )
-    p.add_argument("--seed", type=int, default=0, help="seed of the embedded policy's noise")
+    p.add_argument("--seed", type=argtypes.seed, default=0, help="seed of the embedded policy's noise")
     p.add_argument(
         "--checkpoint",
         default="lilo-embedded",
@@ -60,7 +62,10 @@ def _load_policy(name: str, seed: int) -> Any:
         factory = getattr(importlib.import_module(module_name), attr)
     except (ImportError, AttributeError) as exc:
         raise RemoteConfigError(f"--policy {name!r}: cannot load it: {exc}") from exc
-    policy = factory()
+    try:
+        policy = factory()
+    except Exception as exc:
+        raise RemoteConfigError(f"--policy {name!r}: {attr}() failed: {exc!r}") from exc
     if not isinstance(policy, SkillPolicy):
         raise RemoteConfigError(f"--policy {name!r}: {name}() is not a SkillPolicy (reset, act)")
     return policy

@@ -1,0 +1,25 @@
+"""Argument types of the runtime commands: a bad value is a usage error (exit 2), never a traceback."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def _bounded_int(text: str, low: int, high: int, what: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{what} must be a whole number, not `{text}`") from None
+    if not low <= value <= high:
+        raise argparse.ArgumentTypeError(f"{what} must be between {low} and {high}, not {value}")
+    return value
+
+
+def seed(text: str) -> int:
+    """A seed: 0 ≤ N < 2³² (what numpy, pybullet and torch all accept)."""
+    return _bounded_int(text, 0, 2**32 - 1, "a seed")
+
+
+def port(text: str) -> int:
+    """A TCP port, 0 (any free port) to 65535."""
+    return _bounded_int(text, 0, 65535, "a port")
