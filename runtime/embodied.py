@@ -367,7 +367,9 @@ def make_policy(spec: str, seed: int) -> tuple[SkillPolicy, bool]:
         try:
             return embedded_policy(spec, seed), False
         except PolicyNameError as e:
-            raise WorldError(str(e)) from e
+            from .worlds import WorldUnavailable
+
+            raise WorldUnavailable(str(e)) from e
     from .interaction.remote.factory import remote_policy
 
     return remote_policy(spec), True
@@ -385,13 +387,13 @@ def sim_backend(
     from .reaching.reacher import Reacher
     from .sim.world import SimWorld
 
+    skill_policy, needs_pixels = make_policy(policy, seed)  # a bad name fails before pybullet loads
     sim = (
         SimWorld.from_manifest(scene, seed=seed, gui=gui)
         if isinstance(scene, Path)
         else SimWorld(scene, seed=seed, gui=gui)
     )
     timings = Timings()
-    skill_policy, needs_pixels = make_policy(policy, seed)
     spots = ReleaseSpots(sim)
     reacher = (
         StayReacher()
@@ -414,25 +416,28 @@ class Recorder:
     def __init__(self, path: Path, fps: float = 10.0, scale: int = 2) -> None:
         suffix = path.suffix.lower()
         if suffix not in (".gif", ".mp4"):
-            raise WorldError(f"--record writes .gif or .mp4 files, not `{path.name}`")
+            from .worlds import WorldUnavailable
+
+            raise WorldUnavailable(f"--record writes .gif or .mp4 files, not `{path.name}`")
         self.path = path
         self.fps = fps
         self.scale = scale
         self.frames = 0
         self._next_s = 0.0
-        self._writer: Any = None
         self._suffix = suffix
+        self._writer: Any = self._open()  # an unwritable path fails now, before the run
 
     def _open(self) -> Any:
         import imageio.v2 as imageio
 
-        self.path.parent.mkdir(parents=True, exist_ok=True)
         try:
             if self._suffix == ".gif":
                 return imageio.get_writer(self.path, mode="I", duration=1000.0 / self.fps, loop=0)
             return imageio.get_writer(self.path, fps=self.fps, macro_block_size=1)
         except (ImportError, ValueError, OSError) as e:
-            raise WorldError(f"cannot write `{self.path}`: {e}") from e
+            from .worlds import WorldUnavailable
+
+            raise WorldUnavailable(f"cannot write `{self.path}`: {e}") from e
 
     def __call__(self, sim: SimWorld) -> None:
         if sim.simulated_time_s + 1e-9 < self._next_s:
@@ -447,9 +452,8 @@ class Recorder:
                 cv2.resize(frame, None, fx=self.scale, fy=self.scale, interpolation=cv2.INTER_NEAREST),
                 dtype=np.uint8,
             )
-        if self._writer is None:
-            self._writer = self._open()
-        self._writer.append_data(frame)
+        if self._writer is not None:
+            self._writer.append_data(frame)
         self.frames += 1
 
     def close(self) -> None:
