@@ -52,6 +52,18 @@ def _bench(args: argparse.Namespace) -> int:
         else:
             print(f"lilo bench: `{name}` is neither a task id (T1…T21) nor a program file", file=sys.stderr)
             return 2
+    from lilo_dsl.check import check_file
+    from lilo_dsl.diagnostics import render_text
+
+    for _tid, path in chosen:
+        checked = check_file(path)
+        if not checked.ok:
+            print(render_text(checked.diagnostics, {checked.file: checked.text}), file=sys.stderr, end="")
+            print(f"lilo bench: `{path}` has errors; nothing was run", file=sys.stderr)
+            return 2 if any(d.code == "E001" for d in checked.diagnostics) else 1
+    if args.out.exists() and not args.out.is_dir():
+        print(f"lilo bench: --out `{args.out}` is a file, not a directory", file=sys.stderr)
+        return 2
     specs = plan_episodes(chosen, args.trials, args.seed, args.world, args.policy, args.ablation)
     results = ResultsFile(args.out / "results.jsonl")
     started = time.perf_counter()
@@ -69,9 +81,7 @@ def _bench(args: argparse.Namespace) -> int:
     records = run_all(specs, results, run_episode, workers=args.workers, on_record=progress)
     wall = time.perf_counter() - started
     name = args.name or (args.policy + (f" {args.ablation}" if args.ablation else ""))
-    config = specs[0].config if specs else ""
-    mine = [r for r in results.records() if r["config"] == config]
-    rows = {name: aggregate(mine, known)}
+    rows = {name: aggregate(records, known)}
     table = markdown(rows)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "table1.md").write_text(table, encoding="utf-8")
@@ -80,7 +90,7 @@ def _bench(args: argparse.Namespace) -> int:
     print()
     print(table)
     print(
-        f"{len(records)} episodes ({len(mine)} in {args.out / 'results.jsonl'} for this configuration), "
+        f"{len(records)} episodes ({sum('error' in r for r in records)} crashed; a rerun retries them), "
         f"{wall:.0f} s wall; table in {args.out / 'table1.md'}, chart in {args.out / 'table1.png'}"
     )
     return 0

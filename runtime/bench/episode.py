@@ -43,7 +43,7 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
 
         backend = symbolic_backend(plan, checked.scene, checked.library)
     else:
-        backend, timing = _sim_backend(plan, spec)
+        backend, timing = _sim_backend(checked, spec)
         timing.reset()
     trace = Interpreter(plan, backend, world_name=spec.world).run(seed=spec.seed)
     if spec.world != "symbolic":
@@ -67,18 +67,16 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
 _WORLDS: dict[tuple[str, str, str | None], Any] = {}
 
 
-def _sim_backend(plan: Plan, spec: EpisodeSpec) -> Any:
-    """A worker keeps one world per (scene, policy, ablation) and only re-seeds it between episodes."""
-    from lilo_dsl.worlds import shipped_scene
+def _sim_backend(checked: CheckResult, spec: EpisodeSpec) -> Any:
+    """A worker keeps one world per (scene manifest, policy, ablation) and re-seeds it per episode."""
     from runtime.embodied import PolicyExecutor, make_policy, sim_backend
 
-    assert plan.scene is not None
-    key = (plan.scene, spec.policy, spec.ablation)
+    scene = checked.scene
+    assert scene is not None
+    key = (scene.model_dump_json(), spec.policy, spec.ablation)
     cached = _WORLDS.get(key)
     if cached is None:
-        local = Path(spec.file).parent / "scenes" / f"{plan.scene}.yaml"
-        path = local if local.is_file() else shipped_scene(plan.scene)
-        cached = sim_backend(path, seed=spec.seed, policy=spec.policy, ablation=spec.ablation)
+        cached = sim_backend(scene, seed=spec.seed, policy=spec.policy, ablation=spec.ablation)
         _WORLDS[key] = cached
     backend, timing, _sim = cached
     executor = backend.executor

@@ -40,10 +40,12 @@ class ResultsFile:
                     yield record
 
     def done(self) -> dict[tuple[str, int, str], Record]:
-        """Finished episodes by key (the first record of a key wins)."""
+        """Finished episodes by key (the first record of a key wins); an episode that crashed (its
+        record has an ``error``) is not done, so a rerun tries it again."""
         out: dict[tuple[str, int, str], Record] = {}
         for r in self.records():
-            out.setdefault(episode_key(r), r)
+            if "error" not in r:
+                out.setdefault(episode_key(r), r)
         return out
 
     def repair_tail(self) -> None:

@@ -27,12 +27,20 @@ class EpisodeSpec:
     world: str
     policy: str
     ablation: str | None
+    base_seed: int = 0
 
     @property
     def config(self) -> str:
-        """The configuration as a stable string (part of the episode's key)."""
+        """The configuration as a stable string (part of the episode's key): everything but the trial."""
         return json.dumps(
-            {"world": self.world, "policy": self.policy, "ablation": self.ablation}, sort_keys=True
+            {
+                "world": self.world,
+                "policy": self.policy,
+                "ablation": self.ablation,
+                "base_seed": self.base_seed,
+                "file": str(Path(self.file).resolve()),
+            },
+            sort_keys=True,
         )
 
 
@@ -47,7 +55,7 @@ def plan_episodes(
 ) -> list[EpisodeSpec]:
     """Every (task, trial) episode of a bench run, in order."""
     return [
-        EpisodeSpec(tid, str(path), k, episode_seed(seed, tid, k), world, policy, ablation)
+        EpisodeSpec(tid, str(path), k, episode_seed(seed, tid, k), world, policy, ablation, seed)
         for tid, path in tasks
         for k in range(trials)
     ]
@@ -69,13 +77,15 @@ def run_all(
     done = results.done()
     todo = [s for s in specs if (s.task, s.trial, s.config) not in done]
     total, finished = len(specs), len(specs) - len(todo)
+    crashed: dict[tuple[str, int, str], Record] = {}
     for record in _execute(todo, episode_fn, workers):
         results.append(record)
-        done[episode_key(record)] = record
+        (crashed if "error" in record else done)[episode_key(record)] = record
         finished += 1
         if on_record is not None:
             on_record(record, finished, total)
-    return [done[(s.task, s.trial, s.config)] for s in specs if (s.task, s.trial, s.config) in done]
+    keys = [(s.task, s.trial, s.config) for s in specs]
+    return [done.get(k) or crashed[k] for k in keys if k in done or k in crashed]
 
 
 def _execute(todo: list[EpisodeSpec], episode_fn: EpisodeFn, workers: int) -> Iterator[Record]:
@@ -101,6 +111,7 @@ def _guarded(episode_fn: EpisodeFn, spec: EpisodeSpec) -> Record:
     try:
         record = episode_fn(spec)
     except Exception as e:
+        # Kept for the record, but not counted as done: a rerun tries the episode again.
         record = {"result": "failure", "reason": "world", "sr": 0, "ap": 0.0, "goal": None, "error": repr(e)}
     base: dict[str, Any] = {**asdict(spec), "config": spec.config}
     base.update(record)
