@@ -159,8 +159,9 @@ def summary_line(diagnostics: Sequence[Diagnostic]) -> str:
 
 
 def to_json_obj(d: Diagnostic) -> dict[str, object]:
-    """The JSON object of one diagnostic (LANGUAGE.md §6, plus help and expected where present)."""
-    obj: dict[str, object] = {
+    """The JSON object of one diagnostic: LANGUAGE.md §6's keys, then ``help`` (a string or null) and
+    ``expected`` (what a syntax error expected; empty otherwise), so every diagnostic has one shape."""
+    return {
         "file": d.file,
         "code": d.code,
         "severity": d.severity,
@@ -170,12 +171,9 @@ def to_json_obj(d: Diagnostic) -> dict[str, object]:
         "end_line": d.end_line,
         "end_column": d.end_column,
         "suggestions": [s.model_dump() for s in d.suggestions],
+        "help": d.help or None,
+        "expected": list(d.expected),
     }
-    if d.help:
-        obj["help"] = d.help
-    if d.expected:
-        obj["expected"] = list(d.expected)
-    return obj
 
 
 def render_json(diagnostics: Sequence[Diagnostic]) -> str:
