@@ -344,6 +344,8 @@ class _Checker:
                 ],
                 help=None if close else "skills are " + ", ".join(f"`{s}`" for s in self.lib.skills),
             )
+            for ident in call.objects:  # the objects are still checked: every problem in one run
+                self.resolve(ident)
             self.step_errors = True
             return StepNode(index=index), _UNKNOWN, None
         ok = True
