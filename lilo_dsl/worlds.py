@@ -34,6 +34,7 @@ class Worlds:
     def __init__(self) -> None:
         self._scenes: dict[tuple[Path, float], Scene | ConfigError] = {}
         self._libraries: dict[tuple[Path, float], SkillLibrary | ConfigError] = {}
+        self._found: dict[tuple[Path, ...], Path] = {}
 
     def scene(
         self, path: Path | None, name: str | None, base: Path, file: str, where: Span | None
@@ -45,7 +46,7 @@ class Worlds:
             [path] if path is not None else [base / "scenes" / f"{name}.yaml", shipped_scene(name or "")]
         )
         what = f"scene manifest `{path}`" if path else f"scene `{name}`"
-        found, missing = _find(candidates, what, file, where)
+        found, missing = self._find(candidates, what, file, where)
         if found is None:
             return None, missing
         return self._load(self._scenes, found, scene_from, "E002")
@@ -62,10 +63,23 @@ class Worlds:
             if name is None:
                 candidates = candidates[1:]
         what = f"skill library `{path}`" if path else f"skill library `{name or DEFAULT_LIBRARY}`"
-        found, missing = _find(candidates, what, file, where)
+        found, missing = self._find(candidates, what, file, where)
         if found is None:
             return None, missing
         return self._load(self._libraries, found, _library_from, "E003")
+
+    def _find(
+        self, candidates: list[Path], what: str, file: str, where: Span | None
+    ) -> tuple[Path | None, list[Diagnostic]]:
+        """:func:`_find`, remembered per list of candidates (a file found stays found while it exists)."""
+        key = tuple(candidates)
+        known = self._found.get(key)
+        if known is not None:
+            return known, []
+        found, missing = _find(candidates, what, file, where)
+        if found is not None:
+            self._found[key] = found
+        return found, missing
 
     @staticmethod
     def _load(
@@ -75,7 +89,7 @@ class Worlds:
         code: str,
     ) -> tuple[T | None, list[Diagnostic]]:
         try:
-            key = (found.resolve(), found.stat().st_mtime)
+            key = (found, found.stat().st_mtime)
         except OSError as e:
             return None, [Diagnostic.at(str(found), "E001", f"cannot read `{found}`: {e.strerror}", _START)]
         item = cache.get(key)
