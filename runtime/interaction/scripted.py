@@ -39,6 +39,10 @@ frame, metres (a free spot in a container that already holds something)."""
 PREGRASP_DZ_M = 0.06
 LIFT_DZ_M = 0.10
 RETREAT_DZ_M = 0.08
+CONFIRM_TOL_M = 0.012
+"""How near the observed pose must be to a ``confirm`` phase's target for the next phase to begin (looser
+than the phase's own tolerance: it catches an arm lagging centimetres behind, not a few mm of noise)."""
+CONFIRM_TOL_RAD = 0.1
 
 
 @dataclass(frozen=True)
@@ -149,7 +153,9 @@ class ScriptedPolicy:
         R_world_obj = world_rotation_of_reference(observation.T_world_ee, T)
         actions: list[FloatArray] = []
         while len(actions) < CHUNK:
-            while self._index < len(self._phases) and self._finished(self._phases[self._index], T):
+            while self._index < len(self._phases) and self._finished(
+                self._phases[self._index], T, not actions
+            ):
                 if self._phases[self._index].confirm and actions:
                     break
                 self._index += 1
@@ -191,7 +197,8 @@ class ScriptedPolicy:
         self._push_start_m = T_obj_ee[:3, 3].copy()
         self._push_commanded_m = 0.0
 
-    def _finished(self, phase: Phase, T_obj_ee: FloatArray) -> bool:
+    def _finished(self, phase: Phase, T_obj_ee: FloatArray, observed: bool = False) -> bool:
+        """Whether ``phase`` is done at ``T_obj_ee`` (``observed``: the pose is the observation's)."""
         if self._steps_in_phase >= phase.max_steps:
             return True
         if phase.stall:
@@ -200,6 +207,8 @@ class ScriptedPolicy:
             return self._steps_in_phase >= phase.hold_steps
         dist = float(np.linalg.norm(self._target_m - T_obj_ee[:3, 3]))
         angle = float(np.linalg.norm(log_so3(phase.R_target @ T_obj_ee[:3, :3].T)))
+        if phase.confirm and observed:
+            return dist <= max(phase.tol_m, CONFIRM_TOL_M) and angle <= max(phase.tol_rad, CONFIRM_TOL_RAD)
         return dist <= phase.tol_m and angle <= phase.tol_rad
 
 
