@@ -6,11 +6,12 @@ It resolves object names, types arguments and options, tracks the hand symbolica
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from difflib import get_close_matches
-from functools import cache
+from functools import cache, cached_property
 from pathlib import Path
-from typing import TypeVar
+from typing import Any, TypeVar
 
 from . import ast
 from .diagnostics import Diagnostic, Edit, Suggestion, sort_key
@@ -58,7 +59,7 @@ class CheckResult:
     text: str
     source: ast.SourceMap
     program: ast.Program | None
-    plan: Plan | None
+    build_plan: Callable[[], Plan] | None
     diagnostics: list[Diagnostic]
     comments: list[Comment] = field(default_factory=list)
     scene: Scene | None = None
@@ -68,6 +69,12 @@ class CheckResult:
     def ok(self) -> bool:
         """True when no diagnostic is an error."""
         return not any(d.is_error for d in self.diagnostics)
+
+    @cached_property
+    def plan(self) -> Plan | None:
+        """The plan to run, or None when the program has errors. Every check has run already; the
+        plan's models are only built when someone asks (``lilo check`` never does)."""
+        return self.build_plan() if self.build_plan is not None else None
 
 
 class _Checker:
@@ -79,7 +86,8 @@ class _Checker:
         self.diags: list[Diagnostic] = []
         self.categories = scene.by_category() if scene else {}
         self.names = sorted({*scene.objects, *self.categories}) if scene else []
-        self.steps: list[PlanStep] = []
+        self.pending: list[tuple[Any, ...] | None] = []
+        """Per step, what its :class:`PlanStep` is built from (None for a step with errors)."""
         self.step_errors = False
         self.alt_ids = 0
         self.group_ids = 0
@@ -394,14 +402,25 @@ class _Checker:
         if not ok or len(resolved) != len(skill.params):
             self.step_errors = True
             return StepNode(index=index), hand_after, source_after
-        self.steps[index - 1] = self._plan_step(
-            call, index, skill, resolved, params, opts, hand, hand_after, needs, source, groups, alt
+        self.pending[index - 1] = (
+            call,
+            index,
+            skill,
+            resolved,
+            params,
+            opts,
+            hand,
+            hand_after,
+            needs,
+            source,
+            groups,
+            alt,
         )
         return StepNode(index=index), hand_after, source_after
 
     def _next_index(self) -> int:
-        self.steps.append(None)  # type: ignore[arg-type]
-        return len(self.steps)
+        self.pending.append(None)
+        return len(self.pending)
 
     def _default(self, decl: Keyword, resolved: dict[str, str]) -> ParamValue | None:
         if decl.default_from is not None:
@@ -612,17 +631,21 @@ def check_text(
     diags.sort(key=sort_key)
     if result.ok and not ck.step_errors:
         task = program.header("task")
-        result.plan = Plan(
-            file=file,
-            task=task.id.name if task else None,
-            title=task.title if task else None,
-            scene=scene.scene if scene else None,
-            library=library.library,
-            steps=tuple(ck.steps),
-            root=root,
-            goal=goal,
-            budget=budget,
-        )
+
+        def build() -> Plan:
+            return Plan(
+                file=file,
+                task=task.id.name if task else None,
+                title=task.title if task else None,
+                scene=scene.scene if scene else None,
+                library=library.library,
+                steps=tuple(ck._plan_step(*args) for args in ck.pending if args is not None),
+                root=root,
+                goal=goal,
+                budget=budget,
+            )
+
+        result.build_plan = build
     return result
 
 

@@ -34,7 +34,9 @@ class Worlds:
     def __init__(self) -> None:
         self._scenes: dict[tuple[Path, float], Scene | ConfigError] = {}
         self._libraries: dict[tuple[Path, float], SkillLibrary | ConfigError] = {}
-        self._found: dict[tuple[Path, ...], Path] = {}
+        self._found: dict[tuple[str, Path | None, str | None, Path], Path] = {}
+        """Where a (kind, path, name, program directory) look-up found its file (it stays valid while
+        the file exists: :meth:`_load` stats it on every use)."""
 
     def scene(
         self, path: Path | None, name: str | None, base: Path, file: str, where: Span | None
@@ -42,19 +44,26 @@ class Worlds:
         """The scene for ``--scene PATH`` or a ``scene NAME`` header (beside the program, then shipped)."""
         if path is None and name is None:
             return None, []
+        known = self._found.get(("scene", path, name, base))
+        if known is not None:
+            return self._load(self._scenes, known, scene_from, "E002")
         candidates = (
             [path] if path is not None else [base / "scenes" / f"{name}.yaml", shipped_scene(name or "")]
         )
         what = f"scene manifest `{path}`" if path else f"scene `{name}`"
-        found, missing = self._find(candidates, what, file, where)
+        found, missing = _find(candidates, what, file, where)
         if found is None:
             return None, missing
+        self._found[("scene", path, name, base)] = found
         return self._load(self._scenes, found, scene_from, "E002")
 
     def library(
         self, path: Path | None, name: str | None, base: Path, file: str, where: Span | None
     ) -> tuple[SkillLibrary | None, list[Diagnostic]]:
         """The library for ``--skills PATH``, a ``skills NAME`` header, or the default ``libero``."""
+        known = self._found.get(("skills", path, name, base))
+        if known is not None:
+            return self._load(self._libraries, known, _library_from, "E003")
         if path is not None:
             candidates = [path]
         else:
@@ -63,23 +72,11 @@ class Worlds:
             if name is None:
                 candidates = candidates[1:]
         what = f"skill library `{path}`" if path else f"skill library `{name or DEFAULT_LIBRARY}`"
-        found, missing = self._find(candidates, what, file, where)
+        found, missing = _find(candidates, what, file, where)
         if found is None:
             return None, missing
+        self._found[("skills", path, name, base)] = found
         return self._load(self._libraries, found, _library_from, "E003")
-
-    def _find(
-        self, candidates: list[Path], what: str, file: str, where: Span | None
-    ) -> tuple[Path | None, list[Diagnostic]]:
-        """:func:`_find`, remembered per list of candidates (a file found stays found while it exists)."""
-        key = tuple(candidates)
-        known = self._found.get(key)
-        if known is not None:
-            return known, []
-        found, missing = _find(candidates, what, file, where)
-        if found is not None:
-            self._found[key] = found
-        return found, missing
 
     @staticmethod
     def _load(
