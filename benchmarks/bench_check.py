@@ -78,6 +78,9 @@ def main() -> int:
     check_wall, check_cpu = throughput(
         lambda: check_text(text, str(T19), worlds=worlds, base_dir=T19.parent), args.seconds
     )
+    plan_wall, plan_cpu = throughput(
+        lambda: check_text(text, str(T19), worlds=worlds, base_dir=T19.parent).plan, args.seconds
+    )
     print(f"T19 ({len(text)} chars, 16 steps), one core, in process (per CPU second; per wall second):")
     print(
         f"  parse          {parse_cpu:6.0f} programs/s ({1e3 / parse_cpu:.3f} ms);  wall {parse_wall:6.0f}/s"
@@ -85,6 +88,10 @@ def main() -> int:
     print(
         f"  parse+check    {check_cpu:6.0f} programs/s ({1e3 / check_cpu:.3f} ms);  wall {check_wall:6.0f}/s"
         "   target >= 2000/s"
+    )
+    print(
+        f"  … and the plan  {plan_cpu:6.0f} programs/s ({1e3 / plan_cpu:.3f} ms);  wall {plan_wall:6.0f}/s"
+        "   (its models are built on first use; `lilo check` never asks)"
     )
     walls, cpus = process_times(args.runs)
     print(f"`lilo check {T19.relative_to(ROOT)}` as a process, {args.runs} runs (median, min):")
