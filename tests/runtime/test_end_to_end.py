@@ -68,3 +68,42 @@ def test_a_killed_bench_resumes_and_counts_every_episode_once(tmp_path: Path) ->
     assert after[: len(before)] == before
     assert "| **embedded** (lilo) |" in (out / "table1.md").read_text()
     assert (out / "table1.csv").exists() and (out / "table1.png").stat().st_size > 0
+
+
+ZERO_SHOT = {
+    # An object no task picks (the red mug) and a relation no task uses (left_of).
+    "mug_pudding": """task zero_shot "Red mug and pudding, an order no task has"
+scene mug_pudding
+goal on(red_mug_1, plate_1) and left_of(chocolate_pudding_1, plate_1)
+
+pick(red_mug_1)
+  -> place(red_mug_1, plate_1)
+  -> pick(chocolate_pudding_1)
+  -> place(chocolate_pudding_1, plate_1, relation=left_of)
+""",
+    # Another order and another target over the dense kitchen: close first, cheese onto a plate.
+    "kitchen_org": """task zero_shot_2 "Close the drawer, then the cheese onto a plate"
+scene kitchen_org
+goal on(cream_cheese_1, plate_2) and closed(bottom_drawer)
+
+close(bottom_drawer)
+  -> pick(cream_cheese_1)
+  -> place(cream_cheese_1, plate_2)
+""",
+}
+
+
+@pytest.mark.parametrize("scene", sorted(ZERO_SHOT))
+def test_new_programs_over_the_same_scenes_run_without_change(scene: str, tmp_path: Path) -> None:
+    program = tmp_path / f"{scene}_zero_shot.lilo"
+    program.write_text(ZERO_SHOT[scene], encoding="utf-8")
+    done = subprocess.run(
+        [*LILO, "run", str(program), "--scene", str(ROOT / "tasks" / "scenes" / f"{scene}.yaml"), "--json"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    run = json.loads(done.stdout)
+    assert (run["result"], run["goal"]) == ("success", True)
