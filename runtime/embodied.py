@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -261,17 +261,13 @@ class PlannedReacher:
             self.sim.execute_joint_trajectory(traj.t_s, traj.q_rad)
         self.timings.reach_move_s += time.perf_counter() - t1
         error = float(np.linalg.norm(self.sim.ee_pose()[:3, 3] - T_world_target[:3, 3]))
-        if error > ARRIVAL_TOLERANCE_M and self._in_contact():
-            self.sim.release()
-            return Outcome.fail(
-                FailureKind.NO_PATH, f"the arm was stopped {error * 100:.1f} cm short by a contact", "reach"
-            )
         if error > ARRIVAL_TOLERANCE_M:
-            return Outcome.fail(
-                FailureKind.NO_PATH,
-                f"the arm stopped {error * 100:.1f} cm short of the approach pose",
-                "reach",
-            )
+            if self._in_contact():
+                self.sim.release()
+                why = f"the arm was stopped {error * 100:.1f} cm short by a contact"
+            else:
+                why = f"the arm stopped {error * 100:.1f} cm short of the approach pose"
+            return Outcome.fail(FailureKind.NO_PATH, why, "reach")
         return Outcome.success("reach", result.message)
 
     def _in_contact(self) -> bool:
@@ -297,7 +293,6 @@ class PolicyExecutor:
     masking: bool = True
     render: bool = False
     max_steps: int = SKILL_STEP_BUDGET
-    categories: dict[str, str] = field(default_factory=dict)
     spots: ReleaseSpots | None = None
 
     def run(self, world: World, step: PlanStep) -> Outcome:
