@@ -315,3 +315,26 @@ def _collect_calls(node: Chain | Element, out: list[Call]) -> None:
 
 for _model in (TupleValue, Group, Alternatives, Chain, Not, And, Or, GoalHeader, Program):
     _model.model_rebuild()
+
+
+_new_object = object.__new__
+_set_dict = BaseModel.__dict__["__dict__"].__set__
+_set_fields_set = BaseModel.__dict__["__pydantic_fields_set__"].__set__
+_set_extra = BaseModel.__dict__["__pydantic_extra__"].__set__
+_set_private = BaseModel.__dict__["__pydantic_private__"].__set__
+
+
+def assemble(model: type[M], fields: dict[str, Any]) -> M:
+    """A node of ``model`` from values that are already of its field types, without validating them.
+
+    For the parser's hot nodes (names, calls, atoms: most of a program's nodes), whose values it makes
+    itself: the result is the same frozen model that validation gives, at half the cost. ``fields`` must
+    hold every field, in the model's field order (``start``, ``end``, ``kind``, then its own); a test
+    checks that each node the parser assembles validates to an equal node with the same field order.
+    """
+    node = _new_object(model)
+    _set_dict(node, fields)
+    _set_fields_set(node, set(fields))
+    _set_extra(node, None)
+    _set_private(node, None)
+    return node

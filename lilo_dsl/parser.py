@@ -71,21 +71,25 @@ class _Problem(Exception):
         self.code, self.message, self.start, self.end, self.help = code, message, start, end, help
 
 
-_new_ident = ast.builder(ast.Ident)
-_new_call = ast.builder(ast.Call)
-_new_atom = ast.builder(ast.Atom)
+Tok = tuple[str, str, int, int]
+"""A token as the lexer makes it: (terminal, text, start offset, end offset). Plain tuples: a program's
+hundreds of tokens cost a fraction of lark ``Token`` objects; those are made only to replay a rejected
+program through lark (:func:`_lark_tokens`)."""
+
+_new_kwarg = ast.builder(ast.KwArg)
+_assemble = ast.assemble
 
 
-def _ident(tok: Token) -> ast.Ident:
-    return _new_ident({"name": str(tok), "start": tok.start_pos, "end": tok.end_pos})
+def _ident(tok: Tok) -> ast.Ident:
+    return _assemble(ast.Ident, {"start": tok[2], "end": tok[3], "kind": "ident", "name": tok[1]})
 
 
 def _first(item: Any) -> int:
-    return item.start if isinstance(item, ast.Node) else item.start_pos
+    return item[2] if item.__class__ is tuple else item.start  # type: ignore[no-any-return]
 
 
 def _last(item: Any) -> int:
-    return item.end if isinstance(item, ast.Node) else item.end_pos
+    return item[3] if item.__class__ is tuple else item.end  # type: ignore[no-any-return]
 
 
 def unescape(raw: str) -> str:
@@ -114,50 +118,52 @@ def unescape(raw: str) -> str:
 def _value(item: Any) -> ast.Value:
     if isinstance(item, ast.TupleValue):
         return item
-    tok: Token = item
-    s, e = tok.start_pos, tok.end_pos
-    if tok.type == "NUMBER":
-        m = _NUMBER_SPLIT.fullmatch(str(tok))
+    kind, text, s, e = item
+    if kind == "NUMBER":
+        m = _NUMBER_SPLIT.fullmatch(text)
         assert m is not None
         number, unit = m.group(1), m.group(2) or None
         scale = UNITS[unit][1] if unit in UNITS else 1.0
         return ast.NumberValue(value=float(number) * scale, unit=unit, text=number, start=s, end=e)
-    if tok.type == "STRING":
-        return ast.StringValue(value=unescape(str(tok)), start=s, end=e)
-    if tok.type in ("TRUE", "FALSE"):
-        return ast.BoolValue(value=tok.type == "TRUE", start=s, end=e)
-    return ast.NameValue(name=str(tok), start=s, end=e)
+    if kind == "STRING":
+        return ast.StringValue(value=unescape(text), start=s, end=e)
+    if kind in ("TRUE", "FALSE"):
+        return ast.BoolValue(value=kind == "TRUE", start=s, end=e)
+    return ast.NameValue(name=text, start=s, end=e)
 
 
 def _kwargs(children: Sequence[Any]) -> tuple[ast.KwArg, ...]:
-    return tuple(c for c in children if isinstance(c, ast.KwArg))
+    return tuple(c for c in children if c.__class__ is ast.KwArg)
 
 
-class _Build(lark.Transformer[Token, ast.Program]):
-    """Inline LALR callbacks: a rule's children (tokens and built nodes) to one AST node."""
+class _Build:
+    """LALR reduce callbacks: a rule's children (tokens and built nodes) to one AST node."""
 
     def start(self, c: list[Any]) -> ast.Program:
-        headers = tuple(x for x in c if not isinstance(x, ast.Chain))
-        chain = c[-1] if c and isinstance(c[-1], ast.Chain) else None
         if not c:
             return ast.Program()
-        return ast.Program(headers=headers, chain=chain, start=_first(c[0]), end=_last(c[-1]))
+        # Not c[:-1]: lark's interactive parser, copied without its values, can leave an earlier
+        # attempt's chain in the header list it grows in place.
+        headers = tuple(x for x in c if x.__class__ is not ast.Chain)
+        last = c[-1]
+        chain = last if last.__class__ is ast.Chain else None
+        return ast.Program(headers=headers, chain=chain, start=_first(c[0]), end=_last(last))
 
     def task_header(self, c: list[Any]) -> ast.TaskHeader:
-        title = unescape(str(c[2])) if len(c) > 2 else None
-        return ast.TaskHeader(id=_ident(c[1]), title=title, start=c[0].start_pos, end=_last(c[-1]))
+        title = unescape(c[2][1]) if len(c) > 2 else None
+        return ast.TaskHeader(id=_ident(c[1]), title=title, start=c[0][2], end=c[-1][3])
 
     def scene_header(self, c: list[Any]) -> ast.SceneHeader:
-        return ast.SceneHeader(name=_ident(c[1]), start=c[0].start_pos, end=c[1].end_pos)
+        return ast.SceneHeader(name=_ident(c[1]), start=c[0][2], end=c[1][3])
 
     def skills_header(self, c: list[Any]) -> ast.SkillsHeader:
-        return ast.SkillsHeader(name=_ident(c[1]), start=c[0].start_pos, end=c[1].end_pos)
+        return ast.SkillsHeader(name=_ident(c[1]), start=c[0][2], end=c[1][3])
 
     def goal_header(self, c: list[Any]) -> ast.GoalHeader:
-        return ast.GoalHeader(cond=c[1], start=c[0].start_pos, end=_last(c[-1]))
+        return ast.GoalHeader(cond=c[1], start=c[0][2], end=c[1].end)
 
     def budget_header(self, c: list[Any]) -> ast.BudgetHeader:
-        return ast.BudgetHeader(entries=_kwargs(c), start=c[0].start_pos, end=c[-1].end_pos)
+        return ast.BudgetHeader(entries=_kwargs(c), start=c[0][2], end=c[-1][3])
 
     def cond(self, c: list[Any]) -> ast.Or:
         return ast.Or(operands=_flatten(c, ast.Or), start=_first(c[0]), end=_last(c[-1]))
@@ -169,28 +175,30 @@ class _Build(lark.Transformer[Token, ast.Program]):
         return c[1]  # type: ignore[no-any-return]
 
     def negation(self, c: list[Any]) -> ast.Cond:
-        nots = [t for t in c if isinstance(t, Token) and t.type == "NOT"]
+        nots = [t for t in c if t.__class__ is tuple and t[0] == "NOT"]
         if len(nots) > MAX_NESTING:
             bad = nots[MAX_NESTING]
-            raise _Problem("L002", f"`not` nested more than {MAX_NESTING} deep", _first(bad), _last(bad))
-        inner: ast.Cond = c[len(nots)] if isinstance(c[len(nots)], ast.Node) else c[len(nots) + 1]
+            raise _Problem("L002", f"`not` nested more than {MAX_NESTING} deep", bad[2], bad[3])
+        inner: ast.Cond = c[len(nots)] if c[len(nots)].__class__ is not tuple else c[len(nots) + 1]
         end = _last(c[-1])
         for tok in reversed(nots):
-            inner = ast.Not(operand=inner, start=tok.start_pos, end=end)
+            inner = ast.Not(operand=inner, start=tok[2], end=end)
         return inner
 
     def atom(self, c: list[Any]) -> ast.Atom:
-        args = tuple(_ident(t) for t in c[2:] if t.type == "NAME")
-        return _new_atom(
-            {"predicate": _ident(c[0]), "args": args, "start": c[0].start_pos, "end": c[-1].end_pos}
+        first, last = c[0], c[-1]
+        args = tuple(_ident(t) for t in c[2:-1] if t[0] == "NAME")
+        return _assemble(
+            ast.Atom,
+            {"start": first[2], "end": last[3], "kind": "atom", "predicate": _ident(first), "args": args},
         )
 
     def chain(self, c: list[Any]) -> ast.Chain:
-        elements = tuple(x for x in c if isinstance(x, ast.Node))
+        elements = tuple(x for x in c if x.__class__ is not tuple)
         return ast.Chain(elements=elements, start=_first(c[0]), end=_last(c[-1]))
 
     def alt(self, c: list[Any]) -> ast.Alternatives:
-        units = tuple(x for x in c if isinstance(x, ast.Node))
+        units = tuple(x for x in c if x.__class__ is not tuple)
         return ast.Alternatives(choices=units, start=_first(c[0]), end=_last(c[-1]))
 
     def unit(self, c: list[Any]) -> ast.Call | ast.Group:
@@ -198,25 +206,66 @@ class _Build(lark.Transformer[Token, ast.Program]):
         return base.model_copy(update={"options": opts, "end": end})  # type: ignore[no-any-return]
 
     def options(self, c: list[Any]) -> tuple[tuple[ast.KwArg, ...], int]:
-        return _kwargs(c), c[-1].end_pos
+        return _kwargs(c), c[-1][3]
 
     def group(self, c: list[Any]) -> ast.Group:
-        return ast.Group(body=c[1], start=c[0].start_pos, end=c[-1].end_pos)
+        return ast.Group(body=c[1], start=c[0][2], end=c[-1][3])
 
     def call(self, c: list[Any]) -> ast.Call:
+        first, last = c[0], c[-1]
         args = tuple(
-            x if isinstance(x, ast.KwArg) else _ident(x)
+            _ident(x) if x.__class__ is tuple else x
             for x in c[2:-1]
-            if isinstance(x, ast.KwArg) or x.type == "NAME"
+            if x.__class__ is not tuple or x[0] == "NAME"
         )
-        return _new_call({"skill": _ident(c[0]), "args": args, "start": c[0].start_pos, "end": c[-1].end_pos})
+        return _assemble(
+            ast.Call,
+            {
+                "start": first[2],
+                "end": last[3],
+                "kind": "call",
+                "skill": _ident(first),
+                "args": args,
+                "options": (),
+            },
+        )
 
     def kwarg(self, c: list[Any]) -> ast.KwArg:
-        return ast.KwArg(name=_ident(c[0]), value=_value(c[2]), start=c[0].start_pos, end=_last(c[2]))
+        name, value = c[0], c[2]
+        return _new_kwarg(
+            {"start": name[2], "end": _last(value), "name": _ident(name), "value": _value(value)}
+        )
 
     def tuple(self, c: list[Any]) -> ast.TupleValue:
-        items = tuple(_value(x) for x in c[1:-1] if isinstance(x, ast.Node) or x.type not in ("COMMA",))
-        return ast.TupleValue(items=items, start=c[0].start_pos, end=c[-1].end_pos)
+        items = tuple(_value(x) for x in c[1:-1] if x.__class__ is not tuple or x[0] != "COMMA")
+        return ast.TupleValue(items=items, start=c[0][2], end=c[-1][3])
+
+
+class _LarkBuild:
+    """The same callbacks for lark's own parser, which hands them lark ``Token`` objects: used to replay
+    a rejected program for lark's error, by the planner tools that drive lark's interactive parser, and
+    by the test that lark builds the same AST."""
+
+    def __init__(self, build: _Build) -> None:
+        for name in dir(_Build):
+            if not name.startswith("_"):
+                setattr(self, name, _tokens_as_tuples(getattr(build, name)))
+
+
+def _tokens_as_tuples(method: Callable[[list[Any]], Any]) -> Callable[[list[Any]], Any]:
+    def callback(children: list[Any]) -> Any:
+        return method([_tok(c) if isinstance(c, Token) else c for c in children])
+
+    return callback
+
+
+def _tok(t: Token) -> Tok:
+    return (t.type, str(t), t.start_pos or 0, t.end_pos or 0)
+
+
+def _lark_tokens(tokens: Sequence[Tok]) -> list[Token]:
+    """lark ``Token`` objects of our tokens (for lark's parser on the error path)."""
+    return [Token(kind, text, start, end_pos=end) for kind, text, start, end in tokens]
 
 
 def _flatten(c: list[Any], kind: type[ast.And] | type[ast.Or]) -> tuple[ast.Cond, ...]:
@@ -265,7 +314,7 @@ def grammar() -> Grammar:
         lexer="basic",
         strict=True,
         maybe_placeholders=False,
-        transformer=_Build(),
+        transformer=_LarkBuild(_Build()),
         cache=True,
     )
     name_re = re.compile(next(t.pattern.to_regexp() for t in parser.terminals if t.name == "NAME"))
@@ -373,14 +422,13 @@ def join_or(phrases: Sequence[str]) -> str:
     return ", ".join(phrases[:-1]) + " or " + phrases[-1]
 
 
-def _lex(text: str, comments: list[Comment]) -> list[Token]:
+def _lex(text: str, comments: list[Comment]) -> list[Tok]:
     """Tokens of ``text`` without whitespace and comments; raises :class:`_Problem` on a bad character
     or past a limit (nesting, steps)."""
     g = grammar()
     kinds, keywords, punct = g.kinds, g.keywords, g.punct
-    tokens: list[Token] = []
+    tokens: list[Tok] = []
     append = tokens.append
-    new = str.__new__
     # Brackets and calls cannot pass a limit unless the text has that many of them.
     careful = text.count("(") + text.count("[") + text.count("{") > MAX_NESTING
     depth = steps = 0
@@ -405,27 +453,14 @@ def _lex(text: str, comments: list[Comment]) -> list[Token]:
                     steps += 1
                     if steps > MAX_STEPS:
                         t = tokens[-1]
-                        raise _Problem(
-                            "L002", f"the program has more than {MAX_STEPS:,} steps", _first(t), _last(t)
-                        )
+                        raise _Problem("L002", f"the program has more than {MAX_STEPS:,} steps", t[2], t[3])
             elif careful and kind in _CLOSERS and depth:
                 depth -= 1
         elif kind == "COMMENT":
             trailing = code_end >= 0 and "\n" not in text[code_end:start]
             comments.append(Comment(value.rstrip(), start, trailing))
             continue
-        # Token's own constructor is several times slower. Lines and columns come from the SourceMap
-        # when a diagnostic needs them; lark only copies them (as None).
-        tok = new(Token, value)
-        tok.type, tok.value, tok.start_pos, tok.end_pos, tok.line, tok.column = (
-            kind,
-            value,
-            start,
-            pos,
-            None,
-            None,
-        )
-        append(tok)
+        append((kind, value, start, pos))
         code_end = pos
     blank = g.space.match(text, pos)
     rest = blank.end() if blank is not None else pos
@@ -434,12 +469,10 @@ def _lex(text: str, comments: list[Comment]) -> list[Token]:
     return tokens
 
 
-def _calls(tokens: list[Token]) -> bool:
+def _calls(tokens: list[Tok]) -> bool:
     """Whether a `(` after ``tokens`` opens a call (a name before it that does not start an atom)."""
     return (
-        len(tokens) > 0
-        and tokens[-1].type == "NAME"
-        and (len(tokens) < 2 or tokens[-2].type not in _ATOM_LEADS)
+        len(tokens) > 0 and tokens[-1][0] == "NAME" and (len(tokens) < 2 or tokens[-2][0] not in _ATOM_LEADS)
     )
 
 
@@ -484,7 +517,7 @@ def _reducer(rule: lark.grammar.Rule, build: _Build) -> Callable[[list[Any]], An
     return reduce
 
 
-def _drive(g: Grammar, tokens: list[Token], end: Token) -> Any:
+def _drive(g: Grammar, tokens: list[Tok], end: Tok) -> Any:
     """Run lark's LALR(1) table over ``tokens`` and ``end``, calling the rule callbacks; None when the
     table rejects a token (the caller then replays the tokens through lark for the error)."""
     table, end_state = g.table, g.end_state
@@ -492,7 +525,7 @@ def _drive(g: Grammar, tokens: list[Token], end: Token) -> Any:
     values: list[Any] = []
     push_state, push_value = stack.append, values.append
     for tok in (*tokens, end):
-        kind = tok.type
+        kind = tok[0]
         while True:
             act = table[stack[-1]].get(kind)
             if act.__class__ is int:
@@ -518,7 +551,7 @@ def _drive(g: Grammar, tokens: list[Token], end: Token) -> Any:
     return None
 
 
-def _bad_character(text: str, pos: int, tokens: list[Token]) -> _Problem:
+def _bad_character(text: str, pos: int, tokens: list[Tok]) -> _Problem:
     ch = text[pos]
     if ch == '"':
         eol = text.find("\n", pos)
@@ -527,7 +560,7 @@ def _bad_character(text: str, pos: int, tokens: list[Token]) -> _Problem:
         )
     help = None
     prev = tokens[-1] if tokens else None
-    if ch == ">" and prev is not None and prev.end_pos == pos and str(prev) in ("=", "-"):
+    if ch == ">" and prev is not None and prev[3] == pos and prev[1] in ("=", "-"):
         help = "steps are joined with `->`"
     elif ch == "-":
         help = "steps are joined with `->`; a negative number is written `-0.5`"
@@ -537,11 +570,12 @@ def _bad_character(text: str, pos: int, tokens: list[Token]) -> _Problem:
     problem = _Problem("L001", f"unexpected character `{shown}`", pos, pos + 1, help)
     from .planner.syntax import char_fixes
 
-    problem.suggestions = char_fixes(text, pos, tokens)  # type: ignore[attr-defined]
+    problem.suggestions = char_fixes(text, pos, _lark_tokens(tokens[-1:]))  # type: ignore[attr-defined]
     return problem
 
 
 def _unexpected(e: UnexpectedToken, text: str, tokens: list[Token], index: int) -> _Problem:
+    """The L001 of lark's error at ``tokens[index]`` (lark tokens: the replay's)."""
     tok: Token = e.token
     accepts: set[str] = set(e.accepts or e.expected or ())
     phrases = describe_expected(accepts)
@@ -549,7 +583,7 @@ def _unexpected(e: UnexpectedToken, text: str, tokens: list[Token], index: int) 
         start = end = len(text)
         message = "unexpected end of the program"
     else:
-        start, end = _first(tok), _last(tok)
+        start, end = tok.start_pos or 0, tok.end_pos or 0
         kind = {"NAME": "name ", "NUMBER": "number ", "STRING": "string "}.get(tok.type, "")
         if str(tok) in RESERVED:
             kind = "keyword "
@@ -607,17 +641,17 @@ def parse(text: str, file: str = "<input>") -> ParseResult:
     tokens: list[Token] = []
     index = 0
     try:
-        tokens = _lex(text, comments)
-        end = Token("$END", "", len(text), end_pos=len(text))
+        lexed = _lex(text, comments)
         g = grammar()
-        program: ast.Program | None = _drive(g, tokens, end)
+        program: ast.Program | None = _drive(g, lexed, ("$END", "", len(text), len(text)))
         if program is None:
             # Rejected: replay through lark's own parser, whose UnexpectedToken says what it expected.
+            tokens = _lark_tokens(lexed)
             feed = g.lark.parse_interactive(None).parser_state.feed_token
             for index, tok in enumerate(tokens):  # noqa: B007 - the index is read after a failure
                 feed(tok)
             index = len(tokens)
-            feed(end, True)
+            feed(Token("$END", "", len(text), end_pos=len(text)), True)
             raise AssertionError("lark accepted a program that the LALR table rejected")
     except UnexpectedToken as e:
         return ParseResult(

@@ -2,6 +2,7 @@
 
 - the formatter round-trips: ``parse(fmt(p)) == parse(p)``, ``fmt`` is idempotent and keeps comments;
 - lark's own parser (its lexer and LALR loop) builds the same AST, spans included, as ours;
+- every node the parser builds without validation (``ast.assemble``) is what validation builds;
 - no text at all makes ``check`` raise: everything comes back as diagnostics inside the text.
 """
 
@@ -180,6 +181,43 @@ def test_lark_builds_the_same_ast(text: str) -> None:
     theirs = grammar().lark.parse(text)
     assert isinstance(theirs, ast.Program)
     assert theirs.model_dump() == ours.model_dump()
+
+
+def _nodes(value: object) -> list[ast.Node]:
+    """Every node under ``value`` (a node, or a tuple of them), itself included."""
+    found: list[ast.Node] = []
+    stack = [value]
+    while stack:
+        item = stack.pop()
+        if isinstance(item, tuple):
+            stack.extend(item)
+        elif isinstance(item, ast.Node):
+            found.append(item)
+            stack.extend(getattr(item, name) for name in type(item).model_fields)
+    return found
+
+
+def _assert_valid_nodes(program: ast.Program) -> None:
+    for node in _nodes(program):
+        model = type(node)
+        assert list(node.__dict__) == list(model.model_fields), model.__name__
+        again = model.model_validate(node.model_dump())
+        assert again.model_dump() == node.model_dump()
+
+
+@SETTINGS
+@given(programs())
+def test_assembled_nodes_are_what_validation_builds(text: str) -> None:
+    program = parse(text).program
+    assert program is not None
+    _assert_valid_nodes(program)
+
+
+def test_assembled_nodes_of_the_corpus_validate() -> None:
+    for path in CORPUS:
+        program = parse(path.read_text(encoding="utf-8"), str(path)).program
+        assert program is not None, path
+        _assert_valid_nodes(program)
 
 
 def _assert_only_diagnostics(text: str) -> None:
