@@ -31,8 +31,10 @@ def _world(args: argparse.Namespace, need_scene: bool) -> tuple[Any, Any, int]:
         print("lilo: --scene PATH is required", file=sys.stderr)
         return None, None, EXIT_USAGE
     if diags:
+        # As in `lilo check` and `lilo run`: a file that cannot be found or read is a usage error (2),
+        # a scene or library with errors in it is an input with errors (1).
         print(render_text(diags, {}), file=sys.stderr, end="")
-        return None, None, EXIT_USAGE
+        return None, None, EXIT_USAGE if any(d.code == "E001" for d in diags) else EXIT_ERRORS
     return scene, library, EXIT_OK
 
 

@@ -130,6 +130,9 @@ def test_prompt_examples_check_and_come_from_other_scenes() -> None:
 def test_cli_grammar_convert_schema(tmp_path: Path) -> None:
     assert main(["grammar", "--format", "gbnf", "--scene", str(SCENE)]) == 0
     assert main(["grammar", "--scene", str(tmp_path / "missing.yaml")]) == 2
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("scene: broken\nobjects: {basket_1: {category: basket, kind: container}}\n")
+    assert main(["grammar", "--scene", str(broken)]) == 1  # E002, as `lilo check` exits
     assert main(["schema", "--planner"]) == 0
     bad = tmp_path / "bad.json"
     bad.write_text('{"steps": 3}', encoding="utf-8")
