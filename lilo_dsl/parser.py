@@ -551,6 +551,44 @@ def _drive(g: Grammar, tokens: list[Tok], end: Tok) -> Any:
     return None
 
 
+def _advance(g: Grammar, stack: list[int], kind: str) -> bool:
+    """Feed one terminal to the LALR state ``stack`` (changed in place): True when it is shifted (or,
+    for ``$END``, the program accepted), False when the table rejects it."""
+    table = g.table
+    while True:
+        act = table[stack[-1]].get(kind)
+        if act is None:
+            return False
+        if act.__class__ is int:
+            stack.append(act)
+            return True
+        size, symbol, build = act
+        if build is None:
+            del stack[-1]
+        elif size:
+            del stack[-size:]
+        state = table[stack[-1]][symbol]
+        if state == g.end_state:
+            return True
+        stack.append(state)
+
+
+def _accepted_after(tokens: Sequence[Tok]) -> set[str] | None:
+    """The terminals that can come after ``tokens``, or None when the table rejects one of them.
+
+    Exact: each terminal of the state's row is tried through the reductions it would trigger, so a
+    lookahead that LALR's merged states carry but that fails after reducing (a `}` at the top level)
+    is not offered.
+    """
+    g = grammar()
+    stack = [g.start_state]
+    for tok in tokens:
+        if not _advance(g, stack, tok[0]):
+            return None
+    # The rows hold the gotos of rule symbols (lower case) beside the terminals.
+    return {k for k in g.table[stack[-1]] if k.isupper() and _advance(g, list(stack), k)}
+
+
 def _bad_character(text: str, pos: int, tokens: list[Tok]) -> _Problem:
     ch = text[pos]
     if ch == '"':
@@ -567,7 +605,11 @@ def _bad_character(text: str, pos: int, tokens: list[Tok]) -> _Problem:
     elif ch in ";&":
         help = "steps are joined with `->`, alternatives with `|`"
     shown = ch if ch.isprintable() and not ch.isspace() else repr(ch)
-    problem = _Problem("L001", f"unexpected character `{shown}`", pos, pos + 1, help)
+    accepts = _accepted_after(tokens)
+    phrases = describe_expected(accepts) if accepts else []
+    message = f"unexpected character `{shown}`" + (f"; expected {join_or(phrases)}" if phrases else "")
+    problem = _Problem("L001", message, pos, pos + 1, help)
+    problem.expected = phrases  # type: ignore[attr-defined]
     from .planner.syntax import char_fixes
 
     problem.suggestions = char_fixes(text, pos, _lark_tokens(tokens[-1:]))  # type: ignore[attr-defined]
@@ -577,7 +619,8 @@ def _bad_character(text: str, pos: int, tokens: list[Tok]) -> _Problem:
 def _unexpected(e: UnexpectedToken, text: str, tokens: list[Token], index: int) -> _Problem:
     """The L001 of lark's error at ``tokens[index]`` (lark tokens: the replay's)."""
     tok: Token = e.token
-    accepts: set[str] = set(e.accepts or e.expected or ())
+    exact = _accepted_after([_tok(t) for t in tokens[:index]])
+    accepts: set[str] = exact if exact is not None else set(e.accepts or e.expected or ())
     phrases = describe_expected(accepts)
     if tok.type == "$END":
         start = end = len(text)

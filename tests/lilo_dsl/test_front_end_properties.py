@@ -268,3 +268,32 @@ def mutants(draw: st.DrawFn) -> str:
 @given(mutants())
 def test_mutated_programs_give_only_diagnostics(text: str) -> None:
     _assert_only_diagnostics(text)
+
+
+@SETTINGS
+@given(programs(), st.floats(0.0, 1.0))
+def test_the_expected_set_is_exactly_what_lark_accepts(text: str, cut: float) -> None:
+    """What an L001 says was expected after a prefix: every terminal in it gets past lark's parser
+    there, and every other terminal is rejected (LALR's merged lookaheads are not offered)."""
+    from lark.exceptions import UnexpectedInput
+    from lark.lexer import Token
+
+    from lilo_dsl.parser import _accepted_after, _lark_tokens, _lex
+
+    tokens = _lex(text, [])
+    prefix = tokens[: int(cut * len(tokens))]
+    accepted = _accepted_after(prefix)
+    assert accepted is not None  # a prefix of a valid program
+    g = grammar()
+    state = g.lark.parse_interactive(None).parser_state
+    for tok in _lark_tokens(prefix):
+        state.feed_token(tok)
+    terminals = {t.name for t in g.lark.terminals if t.name not in ("WS", "COMMENT")} | {"$END"}
+    for kind in terminals:
+        value = g.literal.get(kind, {"NAME": "x", "NUMBER": "1", "STRING": '""'}.get(kind, ""))
+        try:
+            state.copy(deepcopy_values=False).feed_token(Token(kind, value, 0, end_pos=0), kind == "$END")
+            passed = True
+        except UnexpectedInput:
+            passed = False
+        assert passed == (kind in accepted), kind
