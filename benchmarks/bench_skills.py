@@ -4,11 +4,14 @@ Each skill runs ``--trials`` trials from its canonical approach pose and as many
 (``T_approach · exp(ξ^)`` with |v| = 2 cm and |ω| = 5° in a random direction), in the simulated world,
 success judged by the library's checks. Targets: >= 95 % per skill canonical, >= 90 % perturbed.
 
-``--levels`` instead sweeps noise levels of the policy (canonical starts only) and prints the average
-atomic success of each, the calibration behind the ``embedded:noisy-80`` level.
+``--levels`` instead sweeps noise levels of the policy (canonical starts only) and prints each skill's
+success at each level; ``--fit`` reads such sweeps (their ``--json``) and fits every skill's level to a
+target success, the calibration behind the ``embedded:noisy-80`` profile:
 
     .venv/bin/python benchmarks/bench_skills.py --trials 20 --jobs 2 --json runs/bench_skills.json
-    .venv/bin/python benchmarks/bench_skills.py --trials 10 --levels 0.5,1,1.5 --jobs 2
+    .venv/bin/python benchmarks/bench_skills.py --trials 20 --levels 0,0.25,0.5,1,2,4 --json runs/sweep.json
+    .venv/bin/python benchmarks/bench_skills.py --fit runs/sweep.json --target 0.8 \\
+        --write runtime/interaction/noise_profiles/noisy-80.yaml
 """
 
 from __future__ import annotations
@@ -22,6 +25,8 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+import yaml
 
 CANONICAL_TARGET = 0.95
 PERTURBED_TARGET = 0.90
@@ -148,6 +153,70 @@ def _level_table(tallies: list[Tally], titles: dict[str, str], levels: list[str]
     return "\n".join(lines)
 
 
+def _fit(paths: list[Path], target: float, write: Path | None, argv: list[str]) -> int:
+    """Fit each skill's noise level to ``target`` from sweep tallies; print them, write a profile."""
+    from runtime.interaction.embedded import ProfileFile, SkillLevel, fit_level
+    from runtime.interaction.trials import load_cases
+
+    measured: dict[str, dict[float, float]] = {}
+    trials: set[int] = set()
+    sweeps: list[str] = []
+    for path in paths:
+        try:
+            rows = json.loads(path.read_text(encoding="utf-8"))
+            for row in rows:
+                if row["perturbed"] or not str(row["policy"]).startswith("embedded:"):
+                    continue
+                level = float(str(row["policy"]).partition(":")[2])
+                measured.setdefault(str(row["skill"]), {})[level] = row["successes"] / row["trials"]
+                trials.add(int(row["trials"]))
+                if row.get("command") and row["command"] not in sweeps:
+                    sweeps.append(str(row["command"]))
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            print(f"bench_skills: {path}: not a sweep written by --levels --json ({e})", file=sys.stderr)
+            return 2
+    cases = {c.id: c for c in load_cases()}
+    unknown = sorted(set(measured) - set(cases))
+    if not measured or unknown:
+        print(f"bench_skills: no sweep of the catalogue's skills in {paths} {unknown or ''}", file=sys.stderr)
+        return 2
+    levels = sorted({lv for m in measured.values() for lv in m})
+    average = {lv: _mean([m[lv] for m in measured.values() if lv in m]) for lv in levels}
+    default = fit_level(average, target)
+    skills = {
+        sid: SkillLevel(
+            instruction=cases[sid].step.instruction,
+            level=round(fit_level(m, target), 3),
+            measured={lv: round(r, 3) for lv, r in sorted(m.items())},
+        )
+        for sid, m in sorted(measured.items(), key=lambda kv: int(kv[0].lstrip("S") or 0))
+    }
+    lines = ["| id | skill | " + " | ".join(f"{lv:g}" for lv in levels) + " | fitted level |"]
+    lines.append("|---|---|" + "---|" * len(levels) + "---|")
+    for sid, sk in skills.items():
+        cells = " | ".join(f"{sk.measured[lv]:.0%}" if lv in sk.measured else "-" for lv in levels)
+        lines.append(f"| {sid} | {cases[sid].title} | {cells} | {sk.level:.2f} |")
+    cells = " | ".join(f"{average[lv]:.1%}" for lv in levels)
+    lines.append(f"| | **average** | {cells} | {default:.2f} |")
+    counts = "/".join(map(str, sorted(trials)))
+    print(f"success per noise level, {counts} trials each; fitted to {target:.0%}\n")
+    print("\n".join(lines))
+    if write is not None:
+        profile = ProfileFile(
+            target=target,
+            default=round(default, 3),
+            trials=min(trials),
+            command="; ".join([*sweeps, "benchmarks/bench_skills.py " + " ".join(argv)]),
+            skills=skills,
+        )
+        write.parent.mkdir(parents=True, exist_ok=True)
+        header = f"# Noise profile: each skill's level fitted to {target:.0%} atomic success. Written by\n"
+        header += "# `bench_skills.py --fit` from sweeps by `bench_skills.py --levels ... --json`.\n"
+        write.write_text(header + yaml.safe_dump(profile.model_dump(), sort_keys=False), encoding="utf-8")
+        print(f"\nwrote {write}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmark; exit 0 when every skill meets its targets (or in calibration mode), else 1."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -159,9 +228,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0, help="first trial seed (default 0)")
     parser.add_argument("--render", action="store_true", help="render the masked wrist image every step")
     parser.add_argument("--json", type=Path, help="write the raw tallies here")
+    parser.add_argument("--fit", type=Path, nargs="+", help="sweep tallies (--levels --json) to fit from")
+    parser.add_argument("--target", type=float, default=0.8, help="atomic success to fit to (default 0.8)")
+    parser.add_argument("--write", type=Path, help="with --fit: write the noise profile YAML here")
     args = parser.parse_args(argv)
+    if args.fit:
+        if not 0.0 < args.target < 1.0:
+            parser.error("--target must lie between 0 and 1")
+        return _fit(args.fit, args.target, args.write, sys.argv[1:] if argv is None else argv)
 
-    from runtime.interaction.embedded import PolicyNameError, noise_level
+    from runtime.interaction.embedded import PolicyNameError, noise_profile
     from runtime.interaction.trials import load_cases
 
     titles = {c.id: c.title for c in load_cases()}
@@ -177,7 +253,7 @@ def main(argv: list[str] | None = None) -> int:
     levels = [f"embedded:{lv}" for lv in args.levels.split(",") if lv]
     try:
         for name in [args.policy, *levels]:
-            noise_level(name)
+            noise_profile(name)
     except PolicyNameError as e:
         print(f"bench_skills: {e}", file=sys.stderr)
         return 2
@@ -203,6 +279,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"\ntargets ({targets}): {'met' if ok else 'NOT met'}")
     print(f"{len(units) * args.trials} trials in {elapsed:.0f} s with {args.jobs} jobs")
     if args.json:
+        command = "benchmarks/bench_skills.py " + " ".join(sys.argv[1:] if argv is None else argv)
         args.json.parent.mkdir(parents=True, exist_ok=True)
         raw = [
             {
@@ -214,6 +291,7 @@ def main(argv: list[str] | None = None) -> int:
                 "failures": dict(t.failures),
                 "mean_steps": _mean(t.steps),
                 "mean_wall_s": _mean(t.wall_s),
+                "command": command,
             }
             for t in tallies
         ]

@@ -17,11 +17,18 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from runtime.bench.results import ResultsFile  # noqa: E402
-from runtime.bench.table import aggregate, bar_chart, benchmark_tasks, markdown  # noqa: E402
+from runtime.bench.table import (  # noqa: E402
+    aggregate,
+    atomic_success,
+    bar_chart,
+    benchmark_tasks,
+    exhausted_steps,
+    markdown,
+)
 
 RUNS = [
     ("embedded", "LiLo, embedded policy (clean)", "--policy embedded"),
-    ("embedded_noisy-80", "LiLo, embedded:noisy-80 (~80% atomic)", "--policy embedded:noisy-80"),
+    ("embedded_noisy-80", "LiLo, embedded:noisy-80 (80% per skill)", "--policy embedded:noisy-80"),
     (
         "embedded_noisy-80_no-recovery",
         "embedded:noisy-80, w/o recovery",
@@ -46,10 +53,12 @@ def main() -> int:
                 times[parts[0]] = int(parts[1])
     rows = {}
     lines = []
+    runs: dict[str, list[dict[str, object]]] = {}
     for name, title, flags in RUNS:
         records = list(ResultsFile(args.runs / name / "results.jsonl").records())
         if not records:
             continue
+        runs[title] = records
         rows[title] = aggregate(records, tasks)
         wall = f"{times[name] / 60:.1f} min" if name in times else "still running"
         episode_s = sum(float(r.get("episode_s", 0.0)) for r in records)
@@ -71,16 +80,70 @@ def main() -> int:
         *lines,
         "",
         "`embedded:noisy-80` is the embedded scripted policy with action noise and grasp/release",
-        "offsets at the level calibrated by `benchmarks/bench_skills.py` to about 80% average atomic",
-        "success (the paper's figure for its VLA). `--ablation no-recovery` sets every step's `retries`",
-        "to 0, so the first failure ends the episode. Per-episode records (decisions, time split) are",
-        "in each run's `results.jsonl`; `lilo bench` resumes a run that was stopped.",
+        "offsets, each skill at its own noise level, fitted by `benchmarks/bench_skills.py --fit` to 80%",
+        "success from canonical starts (the paper's average skill success for its VLA; the profile and the",
+        "sweep behind it are `runtime/interaction/noise_profiles/noisy-80.yaml`). `--ablation no-recovery`",
+        "sets every step's `retries` to 0, so the first failure ends the episode. Per-episode records",
+        "(decisions, each execution's outcome, time split) are in each run's `results.jsonl`; `lilo bench`",
+        "resumes a run that was stopped.",
         "",
+        *_atomic_section(runs),
+        *_failure_section(runs),
     ]
     args.out.write_text("\n".join(text), encoding="utf-8")
     bar_chart(rows, args.out.with_suffix(".png"))
     print(json.dumps({"rows": list(rows), "out": str(args.out)}))
     return 0
+
+
+def _atomic_section(runs: dict[str, list[dict[str, object]]]) -> list[str]:
+    """Each skill's success inside the tasks, per run that recorded its executions."""
+    tallies = {title: atomic_success(records) for title, records in runs.items()}
+    tallies = {title: t for title, t in tallies.items() if t}
+    if not tallies:
+        return []
+    skills = sorted({i for t in tallies.values() for i in t})
+    lines = [
+        "## Skill success inside the tasks",
+        "",
+        "Per skill (by its instruction), the executions in the episodes that reached the policy and how",
+        "many succeeded; failures before the hand-over (perception, reaching) are counted apart. The mean",
+        "is over skills, as the paper's average skill success is.",
+        "",
+        "| skill | " + " | ".join(tallies) + " |",
+        "|---|" + "---|" * len(tallies),
+    ]
+    for skill in skills:
+        cells = []
+        for t in tallies.values():
+            a = t.get(skill)
+            cells.append(f"{a.successes}/{a.executions} ({a.rate:.0%})" if a and a.executions else "–")
+        lines.append(f"| {skill} | " + " | ".join(cells) + " |")
+    means = [sum(a.rate for a in t.values() if a.executions) / max(len(t), 1) for t in tallies.values()]
+    reach = [sum(a.reach_failures for a in t.values()) for t in tallies.values()]
+    lines.append("| **mean over skills** | " + " | ".join(f"**{m:.0%}**" for m in means) + " |")
+    lines.append("| reach or perception failures | " + " | ".join(str(r) for r in reach) + " |")
+    return [*lines, ""]
+
+
+def _failure_section(runs: dict[str, list[dict[str, object]]]) -> list[str]:
+    """Which step ended the failed episodes of each run."""
+    lines = ["## Where the failed episodes ended", ""]
+    any_run = False
+    for title, records in runs.items():
+        ends = exhausted_steps(records)
+        failed = sum(1 for r in records if r.get("result") != "success")
+        if not failed:
+            continue
+        any_run = True
+        reasons: dict[str, int] = {}
+        for r in records:
+            if r.get("result") != "success":
+                reasons[str(r.get("reason"))] = reasons.get(str(r.get("reason")), 0) + 1
+        top = ", ".join(f"{skill} ({n})" for skill, n in list(ends.items())[:5]) or "not recorded"
+        why = ", ".join(f"{k} {v}" for k, v in sorted(reasons.items()))
+        lines.append(f"* **{title}**: {failed} of {len(records)} failed ({why}); last step: {top}.")
+    return [*lines, ""] if any_run else []
 
 
 if __name__ == "__main__":

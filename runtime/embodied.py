@@ -353,7 +353,7 @@ def make_policy(spec: str, seed: int) -> tuple[SkillPolicy, bool]:
     """The skill policy named by ``--policy``, and whether it needs the wrist image rendered.
 
     ``embedded`` is the clean scripted policy; ``embedded:LEVEL`` adds the imperfection of a learned
-    policy (``embedded:noisy-80`` is calibrated to about 80% atomic success); ``openpi://HOST:PORT``
+    policy (``embedded:noisy-80``: each skill calibrated to about 80% success); ``openpi://HOST:PORT``
     and ``http://HOST:PORT`` reach an openpi or OpenVLA-OFT server.
     """
     from .interaction.embedded import PolicyNameError, embedded_policy

@@ -85,6 +85,58 @@ def aggregate(
     return cells
 
 
+POLICY_PHASES = frozenset({"interact", "verify"})
+"""The phases of a failed execution in which the skill policy had run (a perceive or reach failure
+never handed over to it)."""
+
+
+@dataclass(frozen=True)
+class AtomicTally:
+    """How one skill fared inside the tasks: executions that reached the policy, and their successes."""
+
+    instruction: str
+    executions: int
+    successes: int
+    reach_failures: int
+
+    @property
+    def rate(self) -> float:
+        """Successes per execution that reached the policy (0 when none did)."""
+        return self.successes / self.executions if self.executions else 0.0
+
+
+def atomic_success(records: Iterable[dict[str, Any]]) -> dict[str, AtomicTally]:
+    """Per skill instruction, the outcomes of its executions in the episodes (their ``attempts``).
+
+    An execution counts for the skill when the policy ran: it succeeded, or it failed while
+    interacting or in the success check; failures before the hand-over (perception, reaching) are
+    counted apart. Episodes written before bench recorded ``attempts`` are skipped.
+    """
+    counts: dict[str, list[int]] = defaultdict(lambda: [0, 0, 0])
+    for r in records:
+        for instruction, outcome, phase in r.get("attempts") or ():
+            c = counts[str(instruction)]
+            if outcome == "success":
+                c[0] += 1
+                c[1] += 1
+            elif phase in POLICY_PHASES:
+                c[0] += 1
+            else:
+                c[2] += 1
+    return {k: AtomicTally(k, *v) for k, v in sorted(counts.items())}
+
+
+def exhausted_steps(records: Iterable[dict[str, Any]]) -> dict[str, int]:
+    """Failed episodes by the instruction of their last execution (the step that ended them), most
+    first; episodes without ``attempts`` are skipped."""
+    ends: dict[str, int] = defaultdict(int)
+    for r in records:
+        attempts = r.get("attempts") or ()
+        if r.get("result") != "success" and attempts:
+            ends[str(attempts[-1][0])] += 1
+    return dict(sorted(ends.items(), key=lambda kv: (-kv[1], kv[0])))
+
+
 def _cell(c: tuple[float, float] | None) -> str:
     if c is None:
         return "–"

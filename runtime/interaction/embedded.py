@@ -1,48 +1,141 @@
-"""Named embedded policies: ``embedded`` (the clean scripted controllers) and noisy levels of it.
+"""Named embedded policies: ``embedded`` (the clean scripted controllers) and noisy versions of it.
 
-A name is ``embedded``, ``embedded:<level name>`` (see :data:`LEVELS`) or ``embedded:<float>`` (a raw
-noise level, see :meth:`~runtime.interaction.scripted.Noise.at_level`).
+A name is ``embedded``, ``embedded:clean``, ``embedded:<profile>`` (a calibrated noise profile shipped in
+``noise_profiles/<profile>.yaml``, such as ``noisy-80``) or ``embedded:<float>`` (one raw noise level for
+every skill, see :meth:`~runtime.interaction.scripted.Noise.at_level`).
+
+A profile gives each skill instruction its own noise level, so that every skill, not only their
+average, has the calibrated success: the same metric noise is harmless to a wide butter box and ruinous
+to a narrow can. ``benchmarks/bench_skills.py --fit`` writes a profile from a sweep of levels.
 """
 
 from __future__ import annotations
 
+from functools import cache
+from pathlib import Path
+
 import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from lilo_dsl.errors import LiloError
 
-from .scripted import Noise, ScriptedPolicy
+from .scripted import Noise, NoiseProfile, ScriptedPolicy
 
-LEVELS: dict[str, float] = {"clean": 0.0, "noisy-80": 2.0}
-"""Named noise levels. ``noisy-80`` is calibrated with ``benchmarks/bench_skills.py --levels`` to about
-80 % average atomic success over the 22 skills from canonical starts (the paper's figure for its VLA):
-levels 0.4 / 0.7 / 1 / 2 / 3 / 4 gave 100 / 97 / 95.5 / 81 / 68 / 48.5 % (6 trials per skill each)."""
+PROFILE_DIR = Path(__file__).with_name("noise_profiles")
+CLEAN = "clean"
 
 
 class PolicyNameError(LiloError):
-    """A policy name that names no embedded policy."""
+    """A policy name that names no embedded policy, or a profile file that cannot be read."""
 
 
-def noise_level(name: str) -> float:
-    """The noise level of an embedded policy name; a bad name raises :class:`PolicyNameError`."""
+class SkillLevel(BaseModel):
+    """One skill of a profile: its instruction, its calibrated level and what the sweep measured."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    instruction: str = Field(min_length=1)
+    level: float = Field(ge=0.0, allow_inf_nan=False)
+    measured: dict[float, float] = Field(
+        default_factory=dict, description="Success rate at each swept level (canonical starts)."
+    )
+
+
+class ProfileFile(BaseModel):
+    """A noise profile as written by ``bench_skills.py --fit`` (``noise_profiles/<name>.yaml``)."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    target: float = Field(gt=0.0, le=1.0, description="The atomic success each level was fitted to.")
+    default: float = Field(ge=0.0, allow_inf_nan=False, description="The level of an unlisted instruction.")
+    trials: int = Field(ge=1, description="Trials per skill and level of the sweep.")
+    command: str = Field(description="The commands that produced the profile.")
+    skills: dict[str, SkillLevel]
+
+    def profile(self) -> NoiseProfile:
+        """The policy-side profile: instruction → level."""
+        return NoiseProfile(self.default, tuple((s.instruction, s.level) for s in self.skills.values()))
+
+
+def profile_names() -> list[str]:
+    """The named levels: ``clean`` and every shipped profile."""
+    return [CLEAN, *sorted(p.stem for p in PROFILE_DIR.glob("*.yaml"))]
+
+
+def read_profile(path: Path) -> ProfileFile:
+    """Read and validate a profile file; any problem raises :class:`PolicyNameError` naming the file."""
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as e:
+        raise PolicyNameError(f"{path}: cannot read the noise profile: {e}") from e
+    except yaml.YAMLError as e:
+        raise PolicyNameError(f"{path}: not valid YAML: {e}") from e
+    try:
+        return ProfileFile.model_validate(data)
+    except ValidationError as e:
+        first = e.errors()[0]
+        where = ".".join(str(p) for p in first["loc"]) or "the top level"
+        raise PolicyNameError(f"{path}: {where}: {first['msg']}") from e
+
+
+@cache
+def _shipped(name: str) -> NoiseProfile:
+    return read_profile(PROFILE_DIR / f"{name}.yaml").profile()
+
+
+def noise_profile(name: str) -> NoiseProfile:
+    """The noise profile of an embedded policy name; a bad name raises :class:`PolicyNameError`."""
     head, _, level = name.partition(":")
     if head != "embedded":
         raise PolicyNameError(f"`{name}` is not an embedded policy (expected `embedded` or `embedded:LEVEL`)")
-    if not level:
-        return 0.0
-    if level in LEVELS:
-        return LEVELS[level]
+    if not level or level == CLEAN:
+        return NoiseProfile()
+    if (PROFILE_DIR / f"{level}.yaml").is_file() and "/" not in level:
+        return _shipped(level)
     try:
         value = float(level)
     except ValueError:
-        known = ", ".join(LEVELS)
+        known = ", ".join(profile_names())
         raise PolicyNameError(
             f"`{name}`: unknown level `{level}` (known: {known}, or a number >= 0)"
         ) from None
     if not np.isfinite(value) or value < 0.0:
         raise PolicyNameError(f"`{name}`: the noise level must be a finite number >= 0")
-    return value
+    return NoiseProfile(value)
 
 
 def embedded_policy(name: str = "embedded", seed: int = 0) -> ScriptedPolicy:
     """The embedded scripted policy of a name, its noise drawn from ``seed``."""
-    return ScriptedPolicy(Noise.at_level(noise_level(name)), rng=np.random.default_rng(seed))
+    profile = noise_profile(name)
+    noise: Noise | NoiseProfile = profile if profile.levels else Noise.at_level(profile.default)
+    return ScriptedPolicy(noise, rng=np.random.default_rng(seed))
+
+
+def fit_level(measured: dict[float, float], target: float) -> float:
+    """The noise level at which a skill's success falls to ``target``, from a sweep of levels.
+
+    The measured rates are made non-increasing in the level (pooled where a noisier level did better,
+    which only sampling does), then the crossing of ``target`` is interpolated linearly between the two
+    levels around it. A skill already below the target at the lowest level gets that level; one that
+    never falls to it gets the highest.
+    """
+    levels = sorted(measured)
+    if not levels:
+        raise ValueError("no measured levels to fit")
+    # Pool adjacent violators: blocks of (sum, count) whose means do not increase with the level.
+    blocks: list[list[float]] = []
+    for lv in levels:
+        blocks.append([measured[lv], 1.0])
+        while len(blocks) > 1 and blocks[-1][0] / blocks[-1][1] > blocks[-2][0] / blocks[-2][1]:
+            total, count = blocks.pop()
+            blocks[-1][0] += total
+            blocks[-1][1] += count
+    rates = [total / count for total, count in blocks for _ in range(int(count))]
+    if rates[0] <= target:
+        return levels[0]
+    for i in range(1, len(levels)):
+        (l0, r0), (l1, r1) = (levels[i - 1], rates[i - 1]), (levels[i], rates[i])
+        if r1 <= target < r0:
+            return l0 + (r0 - target) / (r0 - r1) * (l1 - l0)
+    return levels[-1]

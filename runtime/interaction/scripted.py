@@ -95,6 +95,27 @@ class Noise:
         return Noise(0.002 * level, 0.01 * level, 0.010 * level, 0.004 * level)
 
 
+@dataclass(frozen=True)
+class NoiseProfile:
+    """Noise that depends on the skill, as a learned policy's competence does: a level per instruction.
+
+    Attributes:
+        default: the level of an instruction the profile does not list.
+        levels: (instruction, level) pairs; the level scales :meth:`Noise.at_level`.
+    """
+
+    default: float = 0.0
+    levels: tuple[tuple[str, float], ...] = ()
+
+    def level(self, instruction: str) -> float:
+        """The noise level for an instruction."""
+        return dict(self.levels).get(instruction, self.default)
+
+    def noise(self, instruction: str) -> Noise:
+        """The noise of one execution of ``instruction``."""
+        return Noise.at_level(self.level(instruction))
+
+
 class ScriptedPolicy:
     """Scripted controllers behind the :class:`~runtime.interaction.policy.SkillPolicy` protocol.
 
@@ -105,16 +126,19 @@ class ScriptedPolicy:
 
     def __init__(
         self,
-        noise: Noise | None = None,
+        noise: Noise | NoiseProfile | None = None,
         rng: np.random.Generator | None = None,
         limits: ServoLimits | None = None,
     ) -> None:
         """Args:
-        noise: the imperfection to add; None for the clean policy.
+        noise: the imperfection to add, the same for every skill (a :class:`Noise`) or per instruction
+            (a :class:`NoiseProfile`); None for the clean policy.
         rng: random generator for the noise.
         limits: per-step motion limits.
         """
-        self.noise = noise or Noise()
+        self.profile = noise if isinstance(noise, NoiseProfile) else None
+        self.noise = noise if isinstance(noise, Noise) else Noise()
+        """The noise of the current execution (the profile's for its instruction, after ``reset``)."""
         self.rng = rng or np.random.default_rng(0)
         self.limits = limits or ServoLimits()
         self._phases: list[Phase] | None = None
@@ -127,10 +151,12 @@ class ScriptedPolicy:
         self._stalled = False
 
     def reset(self, instruction: str) -> None:
-        """Forget the previous execution; draw a new grasp or release offset."""
-        del instruction
+        """Forget the previous execution; draw a new grasp or release offset (and, with a profile, take
+        the instruction's noise)."""
         self._phases = None
         self._index = 0
+        if self.profile is not None:
+            self.noise = self.profile.noise(instruction)
         n = self.noise
         self._offset_m = self.rng.normal(0.0, [n.offset_xy_m, n.offset_xy_m, n.offset_z_m])
 

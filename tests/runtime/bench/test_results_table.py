@@ -8,7 +8,17 @@ from pathlib import Path
 
 from runtime.bench.results import ResultsFile
 from runtime.bench.runner import episode_seed, plan_episodes
-from runtime.bench.table import COLUMNS, PAPER, BenchTask, aggregate, benchmark_tasks, csv_text, markdown
+from runtime.bench.table import (
+    COLUMNS,
+    PAPER,
+    BenchTask,
+    aggregate,
+    atomic_success,
+    benchmark_tasks,
+    csv_text,
+    exhausted_steps,
+    markdown,
+)
 
 
 def _rec(task: str, trial: int, sr: int, ap: float, config: str = "c") -> dict[str, object]:
@@ -76,3 +86,25 @@ def test_markdown_and_csv_carry_ours_and_the_papers_rows() -> None:
     table = list(csv.reader(io.StringIO(csv_text(rows))))
     assert table[0][:4] == ["method", "source", "S1 original SR", "S1 original AP"]
     assert len(table) == 1 + 1 + len(PAPER)
+
+
+def test_atomic_success_counts_what_reached_the_policy() -> None:
+    records = [
+        {
+            "result": "failure",
+            "attempts": [
+                ["pick up the soup", "success", None],
+                ["put the soup in the basket", "failure", "verify"],
+                ["pick up the soup", "failure", "reach"],
+                ["pick up the soup", "failure", "interact"],
+            ],
+        },
+        {"result": "success", "attempts": [["pick up the soup", "success", None]]},
+        {"result": "failure"},  # written before attempts were recorded: skipped
+    ]
+    tallies = atomic_success(records)
+    pick = tallies["pick up the soup"]
+    assert (pick.executions, pick.successes, pick.reach_failures) == (3, 2, 1)
+    assert pick.rate == 2 / 3
+    assert tallies["put the soup in the basket"].rate == 0.0
+    assert exhausted_steps(records) == {"pick up the soup": 1}
