@@ -43,6 +43,8 @@ def test_wheel_carries_resources(wheel: Path) -> None:
     assert "lilo_dsl/_share/tasks/table_org.lilo" in names
     assert any(n.startswith("lilo_dsl/_share/tasks/scenes/") for n in names)
     assert any(n.startswith("runtime/") for n in names)
+    assert "runtime/interaction/noise_profiles/noisy-80.yaml" in names
+    assert any(n.startswith("runtime/interaction/remote/checkpoint_specs/") for n in names)
 
 
 def test_installed_check_runs_from_another_directory(wheel: Path, tmp_path: Path) -> None:
