@@ -151,8 +151,9 @@ class _Checker:
         if self.scene is None:
             return True
         obj = self.scene.objects[instance]
-        if any(k in obj.kinds for k in kinds):
-            return True
+        for k in kinds:
+            if k in obj.kinds:
+                return True
         have = ", ".join(obj.kinds) or "no kinds"
         need = " or ".join(kinds)
         self.emit(
@@ -330,11 +331,15 @@ class _Checker:
     ) -> tuple[PlanNode, str | None, int | None]:
         index = self._next_index()
         skill = self.lib.skills.get(call.skill.name)
-        seen_kw = False
+        # One pass over the arguments: the objects, the keywords, and any object after a keyword.
+        objects: list[ast.Ident] = []
+        keywords: list[ast.KwArg] = []
         for arg in call.args:
-            if isinstance(arg, ast.KwArg):
-                seen_kw = True
-            elif seen_kw:
+            if arg.__class__ is ast.KwArg:
+                keywords.append(arg)
+                continue
+            objects.append(arg)  # type: ignore[arg-type]
+            if keywords:
                 self.emit(
                     "L003",
                     f"object argument `{arg.name}` comes after a keyword argument",
@@ -352,12 +357,11 @@ class _Checker:
                 ],
                 help=None if close else "skills are " + ", ".join(f"`{s}`" for s in self.lib.skills),
             )
-            for ident in call.objects:  # the objects are still checked: every problem in one run
+            for ident in objects:  # the objects are still checked: every problem in one run
                 self.resolve(ident)
             self.step_errors = True
-            return StepNode(index=index), _UNKNOWN, None
+            return _step_node(index), _UNKNOWN, None
         ok = True
-        objects = call.objects
         if len(objects) != len(skill.params):
             sig = f"{call.skill.name}({', '.join(p.name for p in skill.params)})"
             self.emit(
@@ -378,30 +382,32 @@ class _Checker:
                 ok = False
             resolved[param.name] = inst
         params: dict[str, ParamValue] = {}
-        seen: set[str] = set()
-        for kw in call.keywords:
-            typed = self.typed(kw, skill.keywords, f"`{call.skill.name}`", seen)
-            if typed is None:
-                ok = False
-            else:
-                params[typed[0]] = typed[1]
+        if keywords:
+            seen: set[str] = set()
+            for kw in keywords:
+                typed = self.typed(kw, skill.keywords, f"`{call.skill.name}`", seen)
+                if typed is None:
+                    ok = False
+                else:
+                    params[typed[0]] = typed[1]
         for name, decl in skill.keywords.items():
             if name not in params:
                 default = self._default(decl, resolved)
                 if default is not None:
                     params[name] = default
         opts: dict[str, ParamValue] = {}
-        seen = set()
-        for kw in call.options:
-            typed = self.typed(kw, STEP_OPTIONS, "option", seen)
-            if typed is None:
-                ok = False
-            else:
-                opts[typed[0]] = typed[1]
+        if call.options:
+            seen = set()
+            for kw in call.options:
+                typed = self.typed(kw, STEP_OPTIONS, "option", seen)
+                if typed is None:
+                    ok = False
+                else:
+                    opts[typed[0]] = typed[1]
         hand_after, source_after, needs = self.hand(call, skill, resolved, hand, source, index)
         if not ok or len(resolved) != len(skill.params):
             self.step_errors = True
-            return StepNode(index=index), hand_after, source_after
+            return _step_node(index), hand_after, source_after
         self.pending[index - 1] = (
             call,
             index,
@@ -416,7 +422,7 @@ class _Checker:
             groups,
             alt,
         )
-        return StepNode(index=index), hand_after, source_after
+        return _step_node(index), hand_after, source_after
 
     def _next_index(self) -> int:
         self.pending.append(None)
@@ -540,6 +546,13 @@ class _Checker:
 
 
 _new_step = ast.builder(PlanStep)
+_new_step_node = ast.builder(StepNode)
+
+
+def _step_node(index: int) -> StepNode:
+    return _new_step_node({"index": index})
+
+
 _new_check = ast.builder(Check)
 _held = cache(Hand.held)  # the hand rules of a library are a handful of strings, each parsed once
 

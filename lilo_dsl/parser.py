@@ -76,7 +76,6 @@ Tok = tuple[str, str, int, int]
 hundreds of tokens cost a fraction of lark ``Token`` objects; those are made only to replay a rejected
 program through lark (:func:`_lark_tokens`)."""
 
-_new_kwarg = ast.builder(ast.KwArg)
 _assemble = ast.assemble
 
 
@@ -124,12 +123,22 @@ def _value(item: Any) -> ast.Value:
         assert m is not None
         number, unit = m.group(1), m.group(2) or None
         scale = UNITS[unit][1] if unit in UNITS else 1.0
-        return ast.NumberValue(value=float(number) * scale, unit=unit, text=number, start=s, end=e)
+        return _assemble(
+            ast.NumberValue,
+            {
+                "start": s,
+                "end": e,
+                "kind": "number",
+                "value": float(number) * scale,
+                "unit": unit,
+                "text": number,
+            },
+        )
     if kind == "STRING":
-        return ast.StringValue(value=unescape(text), start=s, end=e)
+        return _assemble(ast.StringValue, {"start": s, "end": e, "kind": "string", "value": unescape(text)})
     if kind in ("TRUE", "FALSE"):
-        return ast.BoolValue(value=kind == "TRUE", start=s, end=e)
-    return ast.NameValue(name=text, start=s, end=e)
+        return _assemble(ast.BoolValue, {"start": s, "end": e, "kind": "bool", "value": kind == "TRUE"})
+    return _assemble(ast.NameValue, {"start": s, "end": e, "kind": "name", "name": text})
 
 
 def _kwargs(children: Sequence[Any]) -> tuple[ast.KwArg, ...]:
@@ -141,35 +150,61 @@ class _Build:
 
     def start(self, c: list[Any]) -> ast.Program:
         if not c:
-            return ast.Program()
+            return _assemble(
+                ast.Program, {"start": 0, "end": 0, "kind": "program", "headers": (), "chain": None}
+            )
         # Not c[:-1]: lark's interactive parser, copied without its values, can leave an earlier
         # attempt's chain in the header list it grows in place.
         headers = tuple(x for x in c if x.__class__ is not ast.Chain)
         last = c[-1]
         chain = last if last.__class__ is ast.Chain else None
-        return ast.Program(headers=headers, chain=chain, start=_first(c[0]), end=_last(last))
+        return _assemble(
+            ast.Program,
+            {
+                "start": _first(c[0]),
+                "end": _last(last),
+                "kind": "program",
+                "headers": headers,
+                "chain": chain,
+            },
+        )
 
     def task_header(self, c: list[Any]) -> ast.TaskHeader:
         title = unescape(c[2][1]) if len(c) > 2 else None
-        return ast.TaskHeader(id=_ident(c[1]), title=title, start=c[0][2], end=c[-1][3])
+        return _assemble(
+            ast.TaskHeader,
+            {"start": c[0][2], "end": c[-1][3], "kind": "task", "id": _ident(c[1]), "title": title},
+        )
 
     def scene_header(self, c: list[Any]) -> ast.SceneHeader:
-        return ast.SceneHeader(name=_ident(c[1]), start=c[0][2], end=c[1][3])
+        return _assemble(
+            ast.SceneHeader, {"start": c[0][2], "end": c[1][3], "kind": "scene", "name": _ident(c[1])}
+        )
 
     def skills_header(self, c: list[Any]) -> ast.SkillsHeader:
-        return ast.SkillsHeader(name=_ident(c[1]), start=c[0][2], end=c[1][3])
+        return _assemble(
+            ast.SkillsHeader, {"start": c[0][2], "end": c[1][3], "kind": "skills", "name": _ident(c[1])}
+        )
 
     def goal_header(self, c: list[Any]) -> ast.GoalHeader:
-        return ast.GoalHeader(cond=c[1], start=c[0][2], end=c[1].end)
+        return _assemble(ast.GoalHeader, {"start": c[0][2], "end": c[1].end, "kind": "goal", "cond": c[1]})
 
     def budget_header(self, c: list[Any]) -> ast.BudgetHeader:
-        return ast.BudgetHeader(entries=_kwargs(c), start=c[0][2], end=c[-1][3])
+        return _assemble(
+            ast.BudgetHeader, {"start": c[0][2], "end": c[-1][3], "kind": "budget", "entries": _kwargs(c)}
+        )
 
     def cond(self, c: list[Any]) -> ast.Or:
-        return ast.Or(operands=_flatten(c, ast.Or), start=_first(c[0]), end=_last(c[-1]))
+        return _assemble(
+            ast.Or,
+            {"start": _first(c[0]), "end": _last(c[-1]), "kind": "or", "operands": _flatten(c, ast.Or)},
+        )
 
     def conj(self, c: list[Any]) -> ast.And:
-        return ast.And(operands=_flatten(c, ast.And), start=_first(c[0]), end=_last(c[-1]))
+        return _assemble(
+            ast.And,
+            {"start": _first(c[0]), "end": _last(c[-1]), "kind": "and", "operands": _flatten(c, ast.And)},
+        )
 
     def paren(self, c: list[Any]) -> ast.Cond:
         return c[1]  # type: ignore[no-any-return]
@@ -182,7 +217,7 @@ class _Build:
         inner: ast.Cond = c[len(nots)] if c[len(nots)].__class__ is not tuple else c[len(nots) + 1]
         end = _last(c[-1])
         for tok in reversed(nots):
-            inner = ast.Not(operand=inner, start=tok[2], end=end)
+            inner = _assemble(ast.Not, {"start": tok[2], "end": end, "kind": "not", "operand": inner})
         return inner
 
     def atom(self, c: list[Any]) -> ast.Atom:
@@ -195,21 +230,30 @@ class _Build:
 
     def chain(self, c: list[Any]) -> ast.Chain:
         elements = tuple(x for x in c if x.__class__ is not tuple)
-        return ast.Chain(elements=elements, start=_first(c[0]), end=_last(c[-1]))
+        return _assemble(
+            ast.Chain, {"start": _first(c[0]), "end": _last(c[-1]), "kind": "chain", "elements": elements}
+        )
 
     def alt(self, c: list[Any]) -> ast.Alternatives:
         units = tuple(x for x in c if x.__class__ is not tuple)
-        return ast.Alternatives(choices=units, start=_first(c[0]), end=_last(c[-1]))
+        return _assemble(
+            ast.Alternatives,
+            {"start": _first(c[0]), "end": _last(c[-1]), "kind": "alternatives", "choices": units},
+        )
 
     def unit(self, c: list[Any]) -> ast.Call | ast.Group:
-        base, (opts, end) = c
-        return base.model_copy(update={"options": opts, "end": end})  # type: ignore[no-any-return]
+        base: ast.Call | ast.Group = c[0]
+        opts, end = c[1]
+        # The same fields in the same order, with the options and the end after them.
+        return _assemble(type(base), {**base.__dict__, "end": end, "options": opts})
 
     def options(self, c: list[Any]) -> tuple[tuple[ast.KwArg, ...], int]:
         return _kwargs(c), c[-1][3]
 
     def group(self, c: list[Any]) -> ast.Group:
-        return ast.Group(body=c[1], start=c[0][2], end=c[-1][3])
+        return _assemble(
+            ast.Group, {"start": c[0][2], "end": c[-1][3], "kind": "group", "body": c[1], "options": ()}
+        )
 
     def call(self, c: list[Any]) -> ast.Call:
         first, last = c[0], c[-1]
@@ -232,13 +276,20 @@ class _Build:
 
     def kwarg(self, c: list[Any]) -> ast.KwArg:
         name, value = c[0], c[2]
-        return _new_kwarg(
-            {"start": name[2], "end": _last(value), "name": _ident(name), "value": _value(value)}
+        return _assemble(
+            ast.KwArg,
+            {
+                "start": name[2],
+                "end": _last(value),
+                "kind": "kwarg",
+                "name": _ident(name),
+                "value": _value(value),
+            },
         )
 
     def tuple(self, c: list[Any]) -> ast.TupleValue:
         items = tuple(_value(x) for x in c[1:-1] if x.__class__ is not tuple or x[0] != "COMMA")
-        return ast.TupleValue(items=items, start=c[0][2], end=c[-1][3])
+        return _assemble(ast.TupleValue, {"start": c[0][2], "end": c[-1][3], "kind": "tuple", "items": items})
 
 
 class _LarkBuild:
