@@ -5,8 +5,9 @@ Each skill runs ``--trials`` trials from its canonical approach pose and as many
 success judged by the library's checks. Targets: >= 95 % per skill canonical, >= 90 % perturbed.
 
 ``--levels`` instead sweeps noise levels of the policy (canonical starts only) and prints each skill's
-success at each level; ``--fit`` reads such sweeps (their ``--json``) and fits every skill's level to a
-target success, the calibration behind the ``embedded:noisy-80`` profile:
+success at each level; ``--around PROFILE`` sweeps each skill around its level in a profile (a finer
+second pass); ``--fit`` reads such sweeps (their ``--json``) and fits every skill's level to a target
+success, the calibration behind the ``embedded:noisy-80`` profile:
 
     .venv/bin/python benchmarks/bench_skills.py --trials 20 --jobs 2 --json runs/bench_skills.json
     .venv/bin/python benchmarks/bench_skills.py --trials 20 --levels 0,0.25,0.5,1,2,4 --json runs/sweep.json
@@ -158,8 +159,7 @@ def _fit(paths: list[Path], target: float, write: Path | None, argv: list[str]) 
     from runtime.interaction.embedded import ProfileFile, SkillLevel, fit_level
     from runtime.interaction.trials import load_cases
 
-    measured: dict[str, dict[float, float]] = {}
-    trials: set[int] = set()
+    counts: dict[str, dict[float, list[int]]] = {}  # skill -> level -> [successes, trials]
     sweeps: list[str] = []
     for path in paths:
         try:
@@ -168,44 +168,47 @@ def _fit(paths: list[Path], target: float, write: Path | None, argv: list[str]) 
                 if row["perturbed"] or not str(row["policy"]).startswith("embedded:"):
                     continue
                 level = float(str(row["policy"]).partition(":")[2])
-                measured.setdefault(str(row["skill"]), {})[level] = row["successes"] / row["trials"]
-                trials.add(int(row["trials"]))
+                c = counts.setdefault(str(row["skill"]), {}).setdefault(level, [0, 0])
+                c[0] += int(row["successes"])
+                c[1] += int(row["trials"])
                 if row.get("command") and row["command"] not in sweeps:
                     sweeps.append(str(row["command"]))
         except (OSError, ValueError, KeyError, TypeError) as e:
             print(f"bench_skills: {path}: not a sweep written by --levels --json ({e})", file=sys.stderr)
             return 2
+    measured = {s: {lv: k / n for lv, (k, n) in by.items() if n} for s, by in counts.items()}
+    trials = {s: {lv: n for lv, (_, n) in by.items() if n} for s, by in counts.items()}
     cases = {c.id: c for c in load_cases()}
     unknown = sorted(set(measured) - set(cases))
     if not measured or unknown:
         print(f"bench_skills: no sweep of the catalogue's skills in {paths} {unknown or ''}", file=sys.stderr)
         return 2
-    levels = sorted({lv for m in measured.values() for lv in m})
-    average = {lv: _mean([m[lv] for m in measured.values() if lv in m]) for lv in levels}
-    default = fit_level(average, target)
+    # The default (an instruction no skill has) fits the average over skills of the levels all share.
+    shared = sorted(set.intersection(*(set(m) for m in measured.values())))
+    average = {lv: _mean([m[lv] for m in measured.values()]) for lv in shared}
+    default = fit_level(average, target) if average else 0.0
     skills = {
         sid: SkillLevel(
             instruction=cases[sid].step.instruction,
-            level=round(fit_level(m, target), 3),
+            level=round(fit_level(m, target, trials[sid]), 3),
             measured={lv: round(r, 3) for lv, r in sorted(m.items())},
+            trials=dict(sorted(trials[sid].items())),
         )
         for sid, m in sorted(measured.items(), key=lambda kv: int(kv[0].lstrip("S") or 0))
     }
-    lines = ["| id | skill | " + " | ".join(f"{lv:g}" for lv in levels) + " | fitted level |"]
-    lines.append("|---|---|" + "---|" * len(levels) + "---|")
+    lines = ["| id | skill | success at each level (trials) | fitted level |", "|---|---|---|---|"]
     for sid, sk in skills.items():
-        cells = " | ".join(f"{sk.measured[lv]:.0%}" if lv in sk.measured else "-" for lv in levels)
+        cells = ", ".join(f"{lv:g}: {r:.0%} ({sk.trials[lv]})" for lv, r in sk.measured.items())
         lines.append(f"| {sid} | {cases[sid].title} | {cells} | {sk.level:.2f} |")
-    cells = " | ".join(f"{average[lv]:.1%}" for lv in levels)
+    cells = ", ".join(f"{lv:g}: {r:.1%}" for lv, r in average.items())
     lines.append(f"| | **average** | {cells} | {default:.2f} |")
-    counts = "/".join(map(str, sorted(trials)))
-    print(f"success per noise level, {counts} trials each; fitted to {target:.0%}\n")
+    print(f"success per noise level; each skill's level fitted to {target:.0%}\n")
     print("\n".join(lines))
     if write is not None:
         profile = ProfileFile(
             target=target,
             default=round(default, 3),
-            trials=min(trials),
+            trials=min(n for by in trials.values() for n in by.values()),
             command="; ".join([*sweeps, "benchmarks/bench_skills.py " + " ".join(argv)]),
             skills=skills,
         )
@@ -228,10 +231,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0, help="first trial seed (default 0)")
     parser.add_argument("--render", action="store_true", help="render the masked wrist image every step")
     parser.add_argument("--json", type=Path, help="write the raw tallies here")
+    parser.add_argument(
+        "--around", default="", help="sweep each skill around its level in this embedded profile name"
+    )
+    parser.add_argument("--factors", default="0.7,1,1.4", help="with --around: level factors (0.7,1,1.4)")
     parser.add_argument("--fit", type=Path, nargs="+", help="sweep tallies (--levels --json) to fit from")
     parser.add_argument("--target", type=float, default=0.8, help="atomic success to fit to (default 0.8)")
     parser.add_argument("--write", type=Path, help="with --fit: write the noise profile YAML here")
     args = parser.parse_args(argv)
+    if args.around and not args.around.startswith("embedded"):
+        args.around = f"embedded:{args.around}"
     if args.fit:
         if not 0.0 < args.target < 1.0:
             parser.error("--target must lie between 0 and 1")
@@ -252,12 +261,22 @@ def main(argv: list[str] | None = None) -> int:
     titles = {s: titles[s] for s in wanted}
     levels = [f"embedded:{lv}" for lv in args.levels.split(",") if lv]
     try:
-        for name in [args.policy, *levels]:
+        for name in [args.policy, *levels, *([args.around] if args.around else [])]:
             noise_profile(name)
     except PolicyNameError as e:
         print(f"bench_skills: {e}", file=sys.stderr)
         return 2
-    if levels:
+    factors = [float(f) for f in args.factors.split(",") if f] if args.around else []
+    if args.around:
+        # A finer sweep around a profile: each skill at its own level times each factor.
+        profile = noise_profile(args.around)
+        level = {c.id: profile.level(c.step.instruction) for c in load_cases()}
+        units = [
+            Unit(s, False, f"embedded:{level[s] * f:.4g}", args.trials, args.seed, args.render)
+            for s in wanted
+            for f in factors
+        ]
+    elif levels:
         units = [Unit(s, False, lv, args.trials, args.seed, args.render) for lv in levels for s in wanted]
     else:
         units = [
@@ -268,7 +287,15 @@ def main(argv: list[str] | None = None) -> int:
     start = time.perf_counter()
     tallies = _run_all(units, args.jobs)
     elapsed = time.perf_counter() - start
-    if levels:
+    if args.around:
+        lines = ["| id | " + " | ".join(f"×{f:g}" for f in factors) + " |", "|---|" + "---|" * len(factors)]
+        for sid in titles:
+            row = [t for t in tallies if t.unit.skill == sid]
+            cells = [f"{t.successes}/{t.unit.trials} at {t.unit.policy.partition(':')[2]}" for t in row]
+            lines.append(f"| {sid} | " + " | ".join(cells) + " |")
+        print("\n".join(lines))
+        ok = True
+    elif levels:
         print(_level_table(tallies, titles, levels))
         ok = True
     else:

@@ -40,6 +40,7 @@ class SkillLevel(BaseModel):
     measured: dict[float, float] = Field(
         default_factory=dict, description="Success rate at each swept level (canonical starts)."
     )
+    trials: dict[float, int] = Field(default_factory=dict, description="Trials behind each measured rate.")
 
 
 class ProfileFile(BaseModel):
@@ -49,7 +50,7 @@ class ProfileFile(BaseModel):
 
     target: float = Field(gt=0.0, le=1.0, description="The atomic success each level was fitted to.")
     default: float = Field(ge=0.0, allow_inf_nan=False, description="The level of an unlisted instruction.")
-    trials: int = Field(ge=1, description="Trials per skill and level of the sweep.")
+    trials: int = Field(ge=1, description="The fewest trials behind any measured rate.")
     command: str = Field(description="The commands that produced the profile.")
     skills: dict[str, SkillLevel]
 
@@ -112,26 +113,28 @@ def embedded_policy(name: str = "embedded", seed: int = 0) -> ScriptedPolicy:
     return ScriptedPolicy(noise, rng=np.random.default_rng(seed))
 
 
-def fit_level(measured: dict[float, float], target: float) -> float:
+def fit_level(measured: dict[float, float], target: float, trials: dict[float, int] | None = None) -> float:
     """The noise level at which a skill's success falls to ``target``, from a sweep of levels.
 
-    The measured rates are made non-increasing in the level (pooled where a noisier level did better,
-    which only sampling does), then the crossing of ``target`` is interpolated linearly between the two
-    levels around it. A skill already below the target at the lowest level gets that level; one that
-    never falls to it gets the highest.
+    The measured rates (weighted by their ``trials``, equal weights without) are made non-increasing in
+    the level, pooled where a noisier level did better, which only sampling does; then the crossing of
+    ``target`` is interpolated linearly between the two levels around it. A skill already below the
+    target at the lowest level gets that level; one that never falls to it gets the highest.
     """
     levels = sorted(measured)
     if not levels:
         raise ValueError("no measured levels to fit")
-    # Pool adjacent violators: blocks of (sum, count) whose means do not increase with the level.
+    # Pool adjacent violators: blocks of (weighted sum, weight, levels) whose means do not increase.
     blocks: list[list[float]] = []
     for lv in levels:
-        blocks.append([measured[lv], 1.0])
+        weight = float(trials.get(lv, 1) if trials else 1)
+        blocks.append([measured[lv] * weight, weight, 1.0])
         while len(blocks) > 1 and blocks[-1][0] / blocks[-1][1] > blocks[-2][0] / blocks[-2][1]:
-            total, count = blocks.pop()
+            total, count, n = blocks.pop()
             blocks[-1][0] += total
             blocks[-1][1] += count
-    rates = [total / count for total, count in blocks for _ in range(int(count))]
+            blocks[-1][2] += n
+    rates = [total / count for total, count, n in blocks for _ in range(int(n))]
     if rates[0] <= target:
         return levels[0]
     for i in range(1, len(levels)):

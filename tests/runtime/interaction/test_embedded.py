@@ -3,6 +3,7 @@ profiles, and the fit of a skill's noise level from a sweep."""
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -100,8 +101,49 @@ def test_fit_pools_a_noisier_level_that_did_better() -> None:
     assert fit_level({0.0: 1.0, 1.0: 0.7, 2.0: 0.9, 3.0: 0.5}, 0.75) == pytest.approx(2.0 + 0.05 / 0.3)
 
 
+def test_fit_weights_rates_by_their_trials() -> None:
+    measured = {0.0: 1.0, 1.0: 0.7, 2.0: 0.9, 3.0: 0.5}
+    # 7/10 then 27/30 pool to 34/40 = 0.85: 80% is crossed between levels 2 and 3.
+    weighted = fit_level(measured, 0.8, {0.0: 20, 1.0: 10, 2.0: 30, 3.0: 20})
+    assert weighted == pytest.approx(2.0 + 0.05 / 0.35)
+    assert fit_level(measured, 0.8) == pytest.approx(1.0)
+
+
 def test_fit_at_the_ends_of_the_sweep() -> None:
     assert fit_level({0.5: 0.6, 1.0: 0.4}, 0.8) == 0.5
     assert fit_level({0.5: 1.0, 4.0: 0.95}, 0.8) == 4.0
     with pytest.raises(ValueError, match="no measured"):
         fit_level({}, 0.8)
+
+
+def test_bench_skills_fit_writes_a_profile_that_loads(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """`bench_skills.py --fit` from sweep tallies to a profile file that ``read_profile`` accepts."""
+    import importlib.util
+    import json
+
+    root = Path(__file__).resolve().parents[3]
+    spec = importlib.util.spec_from_file_location("bench_skills", root / "benchmarks" / "bench_skills.py")
+    assert spec is not None and spec.loader is not None
+    bench = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, "bench_skills", bench)  # dataclasses look their module up
+    spec.loader.exec_module(bench)
+    rows = [
+        {"skill": sid, "perturbed": False, "policy": f"embedded:{lv}", "trials": 10, "successes": k}
+        for sid in ("S1", "S2")
+        for lv, k in ((0, 10), (1, 9), (2, 6))
+    ]
+    rows += [{"skill": "S1", "perturbed": False, "policy": "embedded:1", "trials": 10, "successes": 7}]
+    sweep = tmp_path / "sweep.json"
+    sweep.write_text(json.dumps(rows), encoding="utf-8")
+    out = tmp_path / "p.yaml"
+    assert bench.main(["--fit", str(sweep), "--target", "0.8", "--write", str(out)]) == 0
+    profile = read_profile(out)
+    assert profile.skills["S1"].trials[1.0] == 20 and profile.skills["S1"].measured[1.0] == 0.8
+    assert profile.skills["S1"].level == pytest.approx(1.0)
+    assert profile.skills["S2"].level == pytest.approx(1 + 0.1 / 0.3, abs=1e-3)
+    assert "fitted to 80%" in capsys.readouterr().out
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"not": "a sweep"}', encoding="utf-8")
+    assert bench.main(["--fit", str(bad)]) == 2
