@@ -29,7 +29,7 @@ from runtime.interaction.remote.errors import (
     ProtocolError,
     RemoteConfigError,
 )
-from runtime.interaction.remote.transport import ClientSettings, connect_with_retries
+from runtime.interaction.remote.transport import ClientSettings, ClosingClient, connect_with_retries
 
 INTERNAL_ERROR = 1011
 """Close code an openpi server sends after the text frame of a failed inference."""
@@ -38,7 +38,7 @@ _RETRYABLE = (OSError, websockets.exceptions.InvalidMessage, websockets.exceptio
 """Connect failures worth another attempt: refused, reset, timed out, closed during the handshake."""
 
 
-class OpenPIClient:
+class OpenPIClient(ClosingClient):
     """Skill policy over openpi's websocket: one request, one reply, a fresh socket after any failure.
 
     ``reset`` only records that the next request starts a new skill execution (openpi itself has no
@@ -200,9 +200,3 @@ class OpenPIClient:
         ws, self._ws = self._ws, None
         if ws is not None:
             ws.close()
-
-    def __enter__(self) -> OpenPIClient:
-        return self
-
-    def __exit__(self, *exc_info: object) -> None:
-        self.close()

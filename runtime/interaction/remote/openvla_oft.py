@@ -28,13 +28,13 @@ from runtime.interaction.remote.errors import (
     ProtocolError,
     RemoteConfigError,
 )
-from runtime.interaction.remote.transport import ClientSettings, connect_with_retries
+from runtime.interaction.remote.transport import ClientSettings, ClosingClient, connect_with_retries
 
 _SERVER_ERROR = "error"
 """The body (a JSON string) OpenVLA-OFT's server answers, with status 200, when inference raised."""
 
 
-class OpenVLAOFTClient:
+class OpenVLAOFTClient(ClosingClient):
     """Skill policy over OpenVLA-OFT's HTTP protocol: a deadline per call, a new client after any failure.
 
     The protocol has no reset; ``reset`` only marks the next request as the first of a skill execution
@@ -172,9 +172,3 @@ class OpenVLAOFTClient:
         http, self._http = self._http, None
         if http is not None:
             http.close()
-
-    def __enter__(self) -> OpenVLAOFTClient:
-        return self
-
-    def __exit__(self, *exc_info: object) -> None:
-        self.close()

@@ -4,13 +4,27 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from typing import TypeVar
+from typing import Self, TypeVar
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from runtime.interaction.remote.errors import PolicyUnavailable
 
 T = TypeVar("T")
+
+
+class ClosingClient:
+    """A client that holds a connection: ``with client:`` closes it at the end."""
+
+    def close(self) -> None:
+        """Close the connection, if open; the next call opens a new one."""
+        raise NotImplementedError
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
 
 
 class ClientSettings(BaseModel):
