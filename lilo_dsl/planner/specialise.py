@@ -28,7 +28,8 @@ TERMINALS = {
     "DECIMAL": r"-?[0-9]{1,6}(\.[0-9]{1,6})?",
     "LENGTH": r"-?[0-9]{1,4}(\.[0-9]{1,4})?(mm|cm|m)",
     "ANGLE": r"-?[0-9]{1,4}(\.[0-9]{1,4})?(deg|rad)",
-    "TIME": r"[0-9]{1,5}(\.[0-9]{1,3})?(ms|s)",
+    # Positive only: the checker refuses a zero or negative `timeout` or budget `time`.
+    "TIME": r"(0\.[0-9]{0,2}[1-9]|[1-9][0-9]{0,4}(\.[0-9]{1,3})?)(ms|s)",
     "STRING": r'"([^"\\\n]|\\.){0,200}"',
     "NAME": r"[A-Za-z_][A-Za-z0-9_]{0,63}",
 }

@@ -166,3 +166,22 @@ def test_xgrammar_reads_the_exports_and_accepts_what_the_checker_accepts() -> No
     assert accepts(special, "pick(black_bowl_1) -> place(black_bowl_1, plate_1)")
     assert not accepts(special, "pick(black_bowl_1) -> place(black_bowl_2, plate_1)")
     assert not accepts(special, "pick(plate_1) -> place(plate_1, basket_1)")
+
+
+@pytest.mark.parametrize(
+    ("text", "ok"),
+    [
+        *[("30s", True), ("0.5s", True), ("0.05s", True), ("1.25s", True), ("500ms", True)],
+        *[("0s", False), ("0.0s", False), ("0.00ms", False), ("-1s", False), ("00s", False)],
+    ],
+)
+def test_time_terminal_is_positive_as_the_checker_requires(text: str, ok: bool) -> None:
+    import re
+
+    from lilo_dsl.planner.specialise import TERMINALS
+
+    assert bool(re.fullmatch(TERMINALS["TIME"], text)) is ok
+    program = f"scene table_org\npick(basket_1) [timeout={text}]\n"
+    typed = check_text(program, base_dir=ROOT / "tasks")
+    refused = any(d.code == "L103" for d in typed.diagnostics)
+    assert refused is not ok
