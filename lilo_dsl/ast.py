@@ -327,10 +327,12 @@ _set_private = BaseModel.__dict__["__pydantic_private__"].__set__
 def assemble(model: type[M], fields: dict[str, Any]) -> M:
     """A node of ``model`` from values that are already of its field types, without validating them.
 
-    For the parser's hot nodes (names, calls, atoms: most of a program's nodes), whose values it makes
-    itself: the result is the same frozen model that validation gives, at half the cost. ``fields`` must
-    hold every field, in the model's field order (``start``, ``end``, ``kind``, then its own); a test
-    checks that each node the parser assembles validates to an equal node with the same field order.
+    The parser builds every node this way from values it makes itself (tokens' text and offsets, nodes
+    it built): the result is the same frozen model that validation gives, at half the cost, which is
+    most of the parse of a program. ``fields`` must hold every field, in the model's field order
+    (``start``, ``end``, ``kind``, then its own); property tests check that every node the parser
+    assembles validates to an equal node with the same field order, and that lark's own parser, whose
+    callbacks are the same, builds the same tree.
     """
     node = _new_object(model)
     _set_dict(node, fields)
