@@ -87,6 +87,7 @@ def main() -> int:
         "(decisions, each execution's outcome, time split) are in each run's `results.jsonl`; `lilo bench`",
         "resumes a run that was stopped.",
         "",
+        *_targets_section(rows, times),
         *_atomic_section(runs),
         *_failure_section(runs),
     ]
@@ -94,6 +95,41 @@ def main() -> int:
     bar_chart(rows, args.out.with_suffix(".png"))
     print(json.dumps({"rows": list(rows), "out": str(args.out)}))
     return 0
+
+
+def _targets_section(rows: dict[str, list[tuple[float, float] | None]], times: dict[str, int]) -> list[str]:
+    """The issue's targets against the overall column of our rows."""
+    titles = {name: title for name, title, _ in RUNS}
+
+    def overall(name: str) -> tuple[float, float] | None:
+        cells = rows.get(titles[name])
+        return cells[-1] if cells else None
+
+    lines = ["## Against the targets", ""]
+    clean, noisy, collapse = (
+        overall("embedded"),
+        overall("embedded_noisy-80"),
+        overall("embedded_noisy-80_no-recovery"),
+    )
+    if clean:
+        verdict = "met" if clean[0] >= 90 else "missed"
+        lines.append(f"* Clean embedded policy: overall SR {clean[0]:.0f}% (target at least 90%: {verdict}).")
+    if noisy:
+        verdict = "met" if noisy[0] > 69 and noisy[1] > 86 else "missed"
+        lines.append(
+            f"* Calibrated noise (`embedded:noisy-80`): SR {noisy[0]:.0f}% / AP {noisy[1]:.0f}% against the"
+            f" paper's 69% / 86% (to beat: {verdict})."
+        )
+    if collapse and noisy:
+        lines.append(
+            f"* Without recovery at the same noise: SR {collapse[0]:.0f}% / AP {collapse[1]:.0f}% (the paper:"
+            f" 8% / 33%), {noisy[0] - collapse[0]:.0f} points of SR that recovery wins back."
+        )
+    slowest = max(times.values(), default=0)
+    if slowest:
+        verdict = "met" if slowest <= 45 * 60 else "missed"
+        lines.append(f"* Slowest 210-episode run: {slowest / 60:.1f} min (target within 45 min: {verdict}).")
+    return [*lines, ""] if len(lines) > 2 else []
 
 
 def _atomic_section(runs: dict[str, list[dict[str, object]]]) -> list[str]:
