@@ -40,7 +40,7 @@ _DESCRIBE = {"NAME": "a name", "NUMBER": "a number", "STRING": "a string", "$END
 _OPEN = {"LPAR": "RPAR", "LBRACE": "RBRACE", "LSQB": "RSQB"}
 _CLOSERS = frozenset(_OPEN.values())
 _ATOM_LEADS = frozenset({"GOAL", "AND", "OR", "NOT", "LPAR"})
-_NUMBER_SPLIT = re.compile(r"(-?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?)([A-Za-z_]*)")
+_NUMBER_SPLIT = re.compile(r"(-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?)([A-Za-z_]*)")
 _ESCAPES = {"n": "\n", "t": "\t", "r": "\r", '"': '"', "\\": "\\", "0": "\0"}
 
 
@@ -655,6 +655,8 @@ def _bad_character(text: str, pos: int, tokens: list[Tok]) -> _Problem:
         help = "steps are joined with `->`; a negative number is written `-0.5`"
     elif ch in ";&":
         help = "steps are joined with `->`, alternatives with `|`"
+    elif ch == ".":
+        help = "a number has digits on both sides of its point, as `0.5` or `2.0`"
     shown = ch if ch.isprintable() and not ch.isspace() else repr(ch)
     accepts = _accepted_after(tokens)
     phrases = describe_expected(accepts) if accepts else []

@@ -50,7 +50,7 @@ def _is_program(text: str) -> bool:
 
 _LEX = re.compile(
     r"(?P<WS>[ \t\f\r\n]+)|(?P<COMMENT>#[^\n]*)|(?P<STRING>\"(?:[^\"\\\n]|\\.)*\")"
-    r"|(?P<NUMBER>-?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?[A-Za-z_]*)|(?P<NAME>[A-Za-z_][A-Za-z0-9_]*)"
+    r"|(?P<NUMBER>-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?[A-Za-z_]*)|(?P<NAME>[A-Za-z_][A-Za-z0-9_]*)"
     r"|(?P<PUNCT>->|[(){}\[\],=|])"
 )
 _ENDERS = frozenset({"RPAR", "RBRACE", "RSQB", "NAME", "STRING", "NUMBER", "TRUE", "FALSE"})

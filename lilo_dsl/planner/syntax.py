@@ -144,6 +144,16 @@ def char_fixes(text: str, pos: int, tokens: Sequence[Token]) -> tuple[Suggestion
 
     if ch in _ARROWS:
         return arrow(pos, pos + 1)
+    if ch == ".":
+        after_number = prev is not None and prev.end_pos == pos and prev.type == "NUMBER"
+        digit_next = pos + 1 < len(text) and text[pos + 1].isdigit()
+        if digit_next and not after_number:  # `.5`: the digit before the point is missing
+            edit = _edit(source, pos, pos, "0")
+            return (Suggestion(message=f"write `0{text[pos : pos + 2]}`", edits=(edit,), safe=True),)
+        if after_number and not digit_next:  # `2.`: the digit after it is missing
+            edit = _edit(source, pos + 1, pos + 1, "0")
+            return (Suggestion(message=f"write `{prev}.0`", edits=(edit,), safe=True),)
+        return ()
     if ch == ">":
         if prev is not None and prev.end_pos == pos and str(prev) == "=":
             return arrow(_span(prev)[0], pos + 1)

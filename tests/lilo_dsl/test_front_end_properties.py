@@ -36,7 +36,7 @@ numbers = st.builds(
     lambda sign, digits, frac, exp, unit: f"{sign}{digits}{frac}{exp}{unit}",
     st.sampled_from(["", "-"]),
     st.integers(0, 999).map(str),
-    st.sampled_from(["", ".", ".5", ".25"]),
+    st.sampled_from(["", ".5", ".25", ".0"]),
     st.sampled_from(["", "e3", "E-2"]),
     st.sampled_from(["", "cm", "mm", "m", "deg", "rad", "s", "ms", "furlong"]),
 )
