@@ -520,6 +520,34 @@ def _lex(text: str, comments: list[Comment]) -> list[Tok]:
     return tokens
 
 
+def _bad_escape(text: str, start: int) -> _Problem | None:
+    """L001 at the first escape the language does not know in the string literal opening at ``start``
+    (the grammar's STRING rejects it, so the lexer stops at its quote), or None."""
+    i, end = start + 1, len(text)
+    while i < end and text[i] not in '"\n':
+        if text[i] != "\\":
+            i += 1
+            continue
+        code = text[i + 1 : i + 2]
+        if code in ("", "\n"):
+            return None  # the string runs to the end of the line: unterminated
+        if code in _ESCAPES:
+            i += 2
+        elif code == "u" and re.fullmatch(r"[0-9a-fA-F]{4}", text[i + 2 : i + 6]):
+            i += 6
+        else:
+            shown = f"\\{code}" if code.isprintable() and not code.isspace() else repr(f"\\{code}")
+            return _Problem(
+                "L001",
+                f"unknown escape `{shown}` in a string",
+                i,
+                min(i + 2, end),
+                'escapes are `\\n`, `\\t`, `\\r`, `\\0`, `\\"`, `\\\\` and `\\uXXXX`;'
+                " write `\\\\` for a backslash",
+            )
+    return None
+
+
 def _calls(tokens: list[Tok]) -> bool:
     """Whether a `(` after ``tokens`` opens a call (a name before it that does not start an atom)."""
     return (
@@ -643,6 +671,9 @@ def _accepted_after(tokens: Sequence[Tok]) -> set[str] | None:
 def _bad_character(text: str, pos: int, tokens: list[Tok]) -> _Problem:
     ch = text[pos]
     if ch == '"':
+        bad = _bad_escape(text, pos)
+        if bad is not None:
+            return bad
         eol = text.find("\n", pos)
         return _Problem(
             "L001", "unterminated string", pos, eol if eol != -1 else len(text), 'close the string with `"`'

@@ -49,7 +49,7 @@ def _is_program(text: str) -> bool:
 
 
 _LEX = re.compile(
-    r"(?P<WS>[ \t\f\r\n]+)|(?P<COMMENT>#[^\n]*)|(?P<STRING>\"(?:[^\"\\\n]|\\.)*\")"
+    r"(?P<WS>[ \t\f\r\n]+)|(?P<COMMENT>#[^\n]*)|(?P<STRING>\"(?:[^\"\\\n]|\\[ntr0\"\\]|\\u[0-9a-fA-F]{4})*\")"
     r"|(?P<NUMBER>-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?[A-Za-z_]*)|(?P<NAME>[A-Za-z_][A-Za-z0-9_]*)"
     r"|(?P<PUNCT>->|[(){}\[\],=|])"
 )

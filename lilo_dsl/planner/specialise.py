@@ -30,7 +30,7 @@ TERMINALS = {
     "ANGLE": r"-?[0-9]{1,4}(\.[0-9]{1,4})?(deg|rad)",
     # Positive only: the checker refuses a zero or negative `timeout` or budget `time`.
     "TIME": r"(0\.[0-9]{0,2}[1-9]|[1-9][0-9]{0,4}(\.[0-9]{1,3})?)(ms|s)",
-    "STRING": r'"([^"\\\n]|\\.){0,200}"',
+    "STRING": r'"([^"\\\n]|\\[ntr0"\\]|\\u[0-9a-fA-F]{4}){0,200}"',
     "NAME": r"[A-Za-z_][A-Za-z0-9_]{0,63}",
 }
 _TYPE_TERMINAL = {"int": "INT", "number": "DECIMAL", "length": "LENGTH", "angle": "ANGLE", "time": "TIME"}
