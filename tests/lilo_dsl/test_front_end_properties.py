@@ -278,7 +278,8 @@ def test_the_expected_set_is_exactly_what_lark_accepts(text: str, cut: float) ->
     from lark.exceptions import UnexpectedInput
     from lark.lexer import Token
 
-    from lilo_dsl.parser import _accepted_after, _lark_tokens, _lex
+    from lilo_dsl.parser import _lark_tokens, _lex
+    from lilo_dsl.syntax_errors import _accepted_after
 
     tokens = _lex(text, [])
     prefix = tokens[: int(cut * len(tokens))]
