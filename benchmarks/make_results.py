@@ -42,6 +42,11 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("runs", type=Path, help="the directory holding one directory per run")
     ap.add_argument("--out", type=Path, default=ROOT / "docs" / "results.md")
+    ap.add_argument(
+        "--calibration",
+        type=Path,
+        help="the --json of `bench_skills.py --policy embedded:noisy-80` on held-out seeds, to report",
+    )
     args = ap.parse_args()
     tasks = benchmark_tasks()
     times = {}
@@ -87,6 +92,7 @@ def main() -> int:
         "(decisions, each execution's outcome, time split) are in each run's `results.jsonl`; `lilo bench`",
         "resumes a run that was stopped.",
         "",
+        *_calibration_section(args.calibration),
         *_targets_section(rows, times),
         *_atomic_section(runs),
         *_failure_section(runs),
@@ -95,6 +101,40 @@ def main() -> int:
     bar_chart(rows, args.out.with_suffix(".png"))
     print(json.dumps({"rows": list(rows), "out": str(args.out)}))
     return 0
+
+
+def _calibration_section(path: Path | None) -> list[str]:
+    """The noise profile and how its skills fared on seeds the fit never saw."""
+    from runtime.interaction.embedded import PROFILE_DIR, read_profile
+
+    profile = read_profile(PROFILE_DIR / "noisy-80.yaml")
+    levels = sorted(s.level for s in profile.skills.values())
+    lines = [
+        "## The calibrated noise",
+        "",
+        f"`runtime/interaction/noise_profiles/noisy-80.yaml` gives each of the {len(levels)} skills its",
+        f"own noise level, from {levels[0]:.2f} to {levels[-1]:.2f} (1 is 2 mm and 0.01 rad of action noise",
+        "a step and a 1 cm grasp or release offset): a narrow can tolerates far less than a wide basket.",
+        f"Each level is fitted to {profile.target:.0%} success from canonical starts; the sweeps and the",
+        "fit are the profile's `command`.",
+    ]
+    if path is not None and path.exists():
+        rows = json.loads(path.read_text(encoding="utf-8"))
+        rate = {
+            kind: sum(r["successes"] for r in rows if r["perturbed"] == kind)
+            / max(sum(r["trials"] for r in rows if r["perturbed"] == kind), 1)
+            for kind in (False, True)
+        }
+        command = (
+            rows[0].get("command", "benchmarks/bench_skills.py --policy embedded:noisy-80") if rows else ""
+        )
+        lines += [
+            "",
+            f"On held-out seeds (`{command}`) the skills average **{rate[False]:.1%}** from canonical",
+            f"starts and **{rate[True]:.1%}** from perturbed ones (2 cm, 5°); the paper's VLA: 80.0% and",
+            "73.3%.",
+        ]
+    return [*lines, ""]
 
 
 def _targets_section(rows: dict[str, list[tuple[float, float] | None]], times: dict[str, int]) -> list[str]:
