@@ -300,6 +300,7 @@ class PolicyExecutor:
         from .interaction.remote.errors import PolicyError as RemotePolicyError
         from .interaction.remote.errors import PolicyServerError, PolicyTimeout
         from .interaction.runner import PolicyError, StopReason, run_skill
+        from .interaction.trials import held_extras
 
         if step.reference is None:
             return Outcome.fail(FailureKind.SKILL_FAILED, "the skill names no reference object", "interact")
@@ -308,7 +309,7 @@ class PolicyExecutor:
         if "relation" in step.params:
             extras["relation"] = step.params["relation"]
         if held is not None:
-            extras["held_category"] = self.sim.category(held)
+            extras.update(held_extras(self.sim, held))
         spot = (self.spots or ReleaseSpots(self.sim)).take(step)
         if spot is not None:
             extras[RELEASE_OFFSET_EXTRA] = tuple(float(v) for v in spot)

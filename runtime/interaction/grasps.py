@@ -58,6 +58,20 @@ GRASPS: dict[str, Grasp] = {
 }
 """Category → how the scripted policy grasps it."""
 
+LYING_PICKS = frozenset(
+    {"alphabet_soup", "tomato_sauce", "cream_cheese", "butter", "chocolate_pudding", "ketchup", "milk"}
+    | {"orange_juice", "moka_pot"}
+)
+"""Categories the scripted pick also grasps lying on their side (a can or box knocked over by a failed
+attempt): from above, across the body at the upright grasp's point along its axis."""
+
+LYING_GRASP_Z: dict[str, float] = {"moka_pot": 0.030}
+"""Where along its axis a lying object is grasped when not at its upright grasp's height (the moka pot
+by its boiler: its upper half carries the handle)."""
+
+LYING_TILT_RAD = (float(np.radians(45.0)), float(np.radians(135.0)))
+"""The tilt of an object's z axis from the world's up at which it counts as lying on its side."""
+
 DEFAULT_GRASP = Grasp((0.0, 0.0, 0.04))
 """The grasp assumed for a category missing from :data:`GRASPS`."""
 
@@ -169,6 +183,7 @@ def release_tcp(
     R_obj_ee: FloatArray,
     R_world_obj: FloatArray,
     spot_m: FloatArray | None = None,
+    held_bottom_m: float | None = None,
 ) -> FloatArray:
     """The tool-centre point (3,) in the target frame that puts the held object at its release point.
 
@@ -180,6 +195,9 @@ def release_tcp(
         R_world_obj: (3, 3) the target frame's orientation in the world (sides are world directions).
         spot_m: (3,) an offset of the release point in the target frame (a free spot in a container
             that already holds something); None releases at the category's point.
+        held_bottom_m: how far below the tool-centre point the held object's lowest point is, when
+            it is held some other way than its category's upright grasp (picked lying down); None
+            assumes that grasp.
     """
     rim_m: float | None = None
     if relation in SIDE_RELATIONS:
@@ -194,8 +212,12 @@ def release_tcp(
         rim_m = release.rim_m if release else None
     if spot_m is not None:
         point = point + np.asarray(spot_m, dtype=np.float64)
-    grasp = GRASPS.get(held_category, DEFAULT_GRASP)
-    out: FloatArray = point - R_obj_ee @ np.asarray(grasp.center_ee_m)
+    held = (
+        GRASPS.get(held_category, DEFAULT_GRASP).center_ee_m
+        if held_bottom_m is None
+        else (0, 0, held_bottom_m)
+    )
+    out: FloatArray = point - R_obj_ee @ np.asarray(held, dtype=np.float64)
     if rim_m is not None:
         out[2] = max(float(out[2]), rim_m + FINGERTIP_BELOW_TCP_M + RIM_CLEARANCE_M)
     return out

@@ -15,7 +15,18 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .frames import FloatArray, exp_so3, log_so3, rot_z
-from .grasps import CLOSES, DEFAULT_GRASP, GRASPS, KNOBS, OPENS, Slide, release_tcp
+from .grasps import (
+    CLOSES,
+    DEFAULT_GRASP,
+    GRASPS,
+    KNOBS,
+    LYING_GRASP_Z,
+    LYING_PICKS,
+    LYING_TILT_RAD,
+    OPENS,
+    Slide,
+    release_tcp,
+)
 from .policy import ACTION_DIM, CHUNK, Observation
 from .servo import (
     ServoLimits,
@@ -32,6 +43,9 @@ EXTRA_RELATION = "relation"
 """Observation extra: the relation a ``place`` must make true (``in``, ``on``, ``right_of``, ``left_of``)."""
 EXTRA_HELD = "held_category"
 """Observation extra: the category of the object in the hand (``place``, ``stack``)."""
+EXTRA_HELD_BOTTOM = "held_bottom_m"
+"""Observation extra: how far below the tool-centre point the held object's lowest point is, metres,
+when it is held lying down (``place``, ``stack``); absent for the category's upright grasp."""
 EXTRA_RELEASE_OFFSET = "release_offset_m"
 """Observation extra: (3,) where to let go relative to the target's usual release point, in the target's
 frame, metres (a free spot in a container that already holds something)."""
@@ -258,13 +272,18 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
         raise ValueError("the scripted policy needs T_world_ee (the robot's own pose) in the observation")
     R_world_obj = world_rotation_of_reference(observation.T_world_ee, T)
     if skill == "pick":
+        tilt = float(np.arccos(np.clip(R_world_obj[2, 2], -1.0, 1.0)))
+        if category in LYING_PICKS and LYING_TILT_RAD[0] < tilt < LYING_TILT_RAD[1]:
+            return _pick_lying(category, T, R_world_obj, offset_m)
         return _pick(category, T, R_world_obj, offset_m)
     if skill in ("place", "stack"):
         relation = str(observation.extras.get(EXTRA_RELATION, "on"))
         held = str(observation.extras.get(EXTRA_HELD, ""))
         spot = observation.extras.get(EXTRA_RELEASE_OFFSET)
         spot_m = None if spot is None else np.asarray(spot, dtype=np.float64).reshape(3)
-        return _place(category, relation, held, T, R_world_obj, offset_m, spot_m)
+        bottom = observation.extras.get(EXTRA_HELD_BOTTOM)
+        bottom_m = None if bottom is None else float(bottom)
+        return _place(category, relation, held, T, R_world_obj, offset_m, spot_m, bottom_m)
     if skill in ("turn_on", "turn_off"):
         knob = KNOBS.get(category)
         if knob is None:
@@ -300,6 +319,30 @@ def _pick(category: str, T: FloatArray, R_world_obj: FloatArray, offset_m: Float
     ]
 
 
+def _pick_lying(category: str, T: FloatArray, R_world_obj: FloatArray, offset_m: FloatArray) -> list[Phase]:
+    """Pick an object lying on its side: face down from above, the fingers closing across its body
+    (horizontally, square to its axis for a can, along its thinner horizontal side for a box) at the
+    upright grasp's point along its axis; every "up" is the world's, expressed in the object frame."""
+    grasp = GRASPS.get(category, DEFAULT_GRASP)
+    up = R_world_obj.T @ np.array([0.0, 0.0, 1.0])
+    if grasp.axisymmetric:
+        across = np.cross([0.0, 0.0, 1.0], R_world_obj[:, 2])
+    else:  # the box axis nearer horizontal of y (its width) and z (its height): x is its long side
+        across = min((R_world_obj[:, 1], R_world_obj[:, 2]), key=lambda a: abs(float(a[2]))).copy()
+        across[2] = 0.0
+    across = across / max(float(np.linalg.norm(across)), 1e-9)
+    # face_down(yaw) closes its fingers along (sin yaw, -cos yaw, 0) in the frame it is given in.
+    R_world_ee = face_down(float(np.arctan2(across[0], -across[1])))
+    R = nearest_symmetric(T[:3, :3], R_world_obj.T @ R_world_ee)
+    tcp = np.array([0.0, 0.0, LYING_GRASP_Z.get(category, grasp.center_ee_m[2])]) + offset_m
+    return [
+        Phase("pregrasp", tcp + up * PREGRASP_DZ_M, R, OPEN, tol_m=0.008, tol_rad=0.05),
+        Phase("descend", tcp, R, OPEN, tol_m=0.003, speed_m=0.008, confirm=True),
+        Phase("close", tcp, R, CLOSE, hold_steps=10),
+        Phase("lift", tcp + up * LIFT_DZ_M, R, CLOSE, tol_m=0.01, tol_rad=0.1),
+    ]
+
+
 def _place(
     target: str,
     relation: str,
@@ -308,11 +351,12 @@ def _place(
     R_world_obj: FloatArray,
     offset_m: FloatArray,
     spot_m: FloatArray | None = None,
+    held_bottom_m: float | None = None,
 ) -> list[Phase]:
     yaw_now = float(np.arctan2(T[1, 0], T[0, 0]))
     R = face_down(0.0) if abs(np.cos(yaw_now)) >= abs(np.sin(yaw_now)) else face_down(np.pi / 2.0)
     R = nearest_symmetric(T[:3, :3], R)
-    tcp = release_tcp(target, relation, held, R, R_world_obj, spot_m) + offset_m
+    tcp = release_tcp(target, relation, held, R, R_world_obj, spot_m, held_bottom_m) + offset_m
     transit = tcp.copy()
     transit[2] = max(T[2, 3], tcp[2] + PREGRASP_DZ_M)
     return [

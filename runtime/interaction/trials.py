@@ -25,9 +25,10 @@ from runtime.reaching.approach import approach_pose, yaw_twins
 from runtime.reaching.se3 import se3_exp
 
 from .frames import FloatArray, log_so3
+from .grasps import LYING_TILT_RAD
 from .policy import SkillPolicy
 from .runner import SkillResult, run_skill
-from .scripted import EXTRA_HELD, EXTRA_RELATION, ScriptedPolicy
+from .scripted import EXTRA_HELD, EXTRA_HELD_BOTTOM, EXTRA_RELATION, ScriptedPolicy
 
 if TYPE_CHECKING:
     from runtime.sim import SimWorld
@@ -173,6 +174,17 @@ def _pose_error(T_a: FloatArray, T_b: FloatArray) -> tuple[float, float]:
     )
 
 
+def held_extras(world: SimWorld, held: str) -> dict[str, object]:
+    """What a policy is told about the object in the hand: its category and, when it is held lying on
+    its side (picked after it fell over), how far its lowest point hangs below the tool-centre point."""
+    extras: dict[str, object] = {EXTRA_HELD: world.category(held)}
+    tilt = float(np.arccos(np.clip(world.object_pose(held)[2, 2], -1.0, 1.0)))
+    if LYING_TILT_RAD[0] < tilt < LYING_TILT_RAD[1]:
+        lo, _ = world.object_aabb(held)
+        extras[EXTRA_HELD_BOTTOM] = float(world.ee_pose()[2, 3] - lo[2])
+    return extras
+
+
 def execute(
     world: SimWorld,
     step: PlanStep,
@@ -189,7 +201,7 @@ def execute(
     if "relation" in step.params:
         extras[EXTRA_RELATION] = step.params["relation"]
     if held is not None:
-        extras[EXTRA_HELD] = world.category(held)
+        extras.update(held_extras(world, held))
     return run_skill(
         world,
         policy,

@@ -107,3 +107,43 @@ def test_runner_stops_at_the_budget_and_on_an_empty_chunk(world: SimWorld) -> No
     assert (done.stopped, done.steps) == (StopReason.DONE, 0)
     with pytest.raises(PolicyError, match=r"\(8, 6\)"):
         run_skill(world, Fixed(np.zeros((8, 6))), max_steps=13, render=False, target_objects=[], **kw)
+
+
+def _knock_over(world: SimWorld, name: str, yaw_rad: float) -> None:
+    """Lay ``name`` on its side where it stands (as a failed grasp leaves it), resting on the table."""
+    from runtime.interaction.frames import rot_z
+
+    T = world.object_pose(name)
+    floor = world.object_aabb(name)[0][2]
+    c, s = 0.0, 1.0  # a quarter turn about the object's x
+    T_lying = np.eye(4)
+    T_lying[:3, :3] = rot_z(yaw_rad) @ np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    T_lying[:3, 3] = T[:3, 3]
+    world.set_object_pose(name, T_lying)
+    T_lying[2, 3] += floor - world.object_aabb(name)[0][2] + 0.002
+    world.set_object_pose(name, T_lying)
+    world.settle(1.0)
+
+
+@pytest.mark.parametrize(("case", "yaw_rad"), [("S1", 0.4), ("S3", -1.1)])
+def test_a_knocked_over_can_or_box_is_picked_lying_then_placed(
+    world: SimWorld, cases: dict[str, SkillCase], case: str, yaw_rad: float
+) -> None:
+    """After a failed pick knocks the object over, the retry grasps it lying on its side, from above
+    and across its body; the place then lets it go at the height it hangs below the gripper."""
+    from runtime.interaction.trials import carry_to, check, execute, held_extras
+
+    pick = cases[case].step
+    world.reset(3)
+    _knock_over(world, pick.objects[0], yaw_rad)
+    tilt = np.degrees(np.arccos(world.object_pose(pick.objects[0])[2, 2]))
+    assert 80.0 < tilt < 100.0
+    assert teleport_to(world, approach_of(world, pick))
+    execute(world, pick, ScriptedPolicy())
+    assert check(world, pick) is None
+    extras = held_extras(world, pick.objects[0])
+    assert 0.01 < float(extras["held_bottom_m"]) < 0.06  # type: ignore[arg-type]
+    place = cases[{"S1": "S2", "S3": "S4"}[case]].step
+    carry_to(world, approach_of(world, place))
+    execute(world, place, ScriptedPolicy())
+    assert check(world, place) is None, "the lying object is let go into the basket"

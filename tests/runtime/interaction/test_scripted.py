@@ -193,3 +193,26 @@ def test_unknown_skill_or_category_is_an_error() -> None:
     policy.reset("x")
     with pytest.raises(ValueError, match="no scripted knob"):
         policy.act(_observe(robot, T_obj, "turn_on", "lamp"))
+
+
+@pytest.mark.parametrize("category", ["alphabet_soup", "cream_cheese"])
+def test_a_lying_object_is_grasped_from_above_across_its_body(category: str) -> None:
+    from runtime.interaction.scripted import _pick_lying
+
+    # The object lies on its side: its z (the can's axis, the box's height) along the world's (1, 1, 0).
+    R_world_obj = rot_z(np.pi / 4) @ np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+    T_world_obj = make_pose(R_world_obj, (0.5, 0.0, 0.03))
+    T_world_ee = make_pose(rot_z(0.3) @ np.diag([1.0, -1.0, -1.0]), (0.5, 0.0, 0.3))
+    T_obj_ee = np.linalg.inv(T_world_obj) @ T_world_ee
+    phases = _pick_lying(category, T_obj_ee, R_world_obj, np.zeros(3))
+    assert [p.name for p in phases] == ["pregrasp", "descend", "close", "lift"]
+    R_world_ee = R_world_obj @ phases[1].R_target
+    assert np.allclose(R_world_ee[:, 2], [0.0, 0.0, -1.0])  # face down
+    closing = R_world_ee[:, 1]
+    assert abs(closing[2]) < 1e-9  # the fingers close horizontally
+    if GRASPS[category].axisymmetric:  # square to a can's axis
+        assert abs(closing @ R_world_obj[:, 2]) < 1e-9
+    else:  # along a box's thinner horizontal side: here its height, now lying horizontal
+        assert abs(abs(closing @ R_world_obj[:, 2]) - 1.0) < 1e-9
+    lift = R_world_obj @ (phases[3].target_m - phases[2].target_m)
+    assert np.allclose(lift, [0.0, 0.0, 0.10])  # straight up in the world
