@@ -32,6 +32,7 @@ import yaml
 CANONICAL_TARGET = 0.95
 PERTURBED_TARGET = 0.90
 PERTURBED_SEED_OFFSET = 1000
+SETUP_POLICY_SEED_OFFSET = 500_000
 
 
 @dataclass(frozen=True)
@@ -44,6 +45,8 @@ class Unit:
     trials: int
     seed: int
     render: bool
+    setup_policy: str = "embedded"
+    setup_tries: int = 1
 
 
 @dataclass
@@ -87,6 +90,7 @@ def run_unit(unit: Unit) -> Tally:
     for k in range(unit.trials):
         seed = unit.seed + k + (PERTURBED_SEED_OFFSET if unit.perturbed else 0)
         policy = embedded_policy(unit.policy, seed=seed)
+        setup = embedded_policy(unit.setup_policy, seed=seed + SETUP_POLICY_SEED_OFFSET)
         outcome = run_trial(
             world,
             case,
@@ -94,6 +98,8 @@ def run_unit(unit: Unit) -> Tally:
             seed=seed,
             perturbation=Perturbation() if unit.perturbed else None,
             render=unit.render,
+            setup_policy=setup,
+            setup_tries=unit.setup_tries,
         )
         tally.successes += outcome.success
         if outcome.failed is not None:
@@ -154,11 +160,15 @@ def _level_table(tallies: list[Tally], titles: dict[str, str], levels: list[str]
     return "\n".join(lines)
 
 
-def _fit(paths: list[Path], target: float, write: Path | None, argv: list[str]) -> int:
-    """Fit each skill's noise level to ``target`` from sweep tallies; print them, write a profile."""
+def _fit(paths: list[Path], target: float, write: Path | None, argv: list[str], setup_policy: str) -> int:
+    """Fit each skill's noise level to ``target`` from sweep tallies; print them, write a profile.
+
+    A skill with a setup (a ``place`` after its ``pick``) is fitted from the trials whose setup ran
+    with ``setup_policy`` only: the same skill after a clean grasp is another measurement."""
     from runtime.interaction.embedded import ProfileFile, SkillLevel, fit_level
     from runtime.interaction.trials import load_cases
 
+    cases = {c.id: c for c in load_cases()}
     counts: dict[str, dict[float, list[int]]] = {}  # skill -> level -> [successes, trials]
     sweeps: list[str] = []
     for path in paths:
@@ -166,6 +176,9 @@ def _fit(paths: list[Path], target: float, write: Path | None, argv: list[str]) 
             rows = json.loads(path.read_text(encoding="utf-8"))
             for row in rows:
                 if row["perturbed"] or not str(row["policy"]).startswith("embedded:"):
+                    continue
+                case = cases.get(str(row["skill"]))
+                if case is not None and case.setup and row.get("setup_policy", "embedded") != setup_policy:
                     continue
                 level = float(str(row["policy"]).partition(":")[2])
                 c = counts.setdefault(str(row["skill"]), {}).setdefault(level, [0, 0])
@@ -178,7 +191,6 @@ def _fit(paths: list[Path], target: float, write: Path | None, argv: list[str]) 
             return 2
     measured = {s: {lv: k / n for lv, (k, n) in by.items() if n} for s, by in counts.items()}
     trials = {s: {lv: n for lv, (_, n) in by.items() if n} for s, by in counts.items()}
-    cases = {c.id: c for c in load_cases()}
     unknown = sorted(set(measured) - set(cases))
     if not measured or unknown:
         print(f"bench_skills: no sweep of the catalogue's skills in {paths} {unknown or ''}", file=sys.stderr)
@@ -235,6 +247,12 @@ def main(argv: list[str] | None = None) -> int:
         "--around", default="", help="sweep each skill around its level in this embedded profile name"
     )
     parser.add_argument("--factors", default="0.7,1,1.4", help="with --around: level factors (0.7,1,1.4)")
+    parser.add_argument(
+        "--setup-policy",
+        default="embedded",
+        help="embedded policy of a place's setup pick (default: clean); with --fit, the setups to fit from",
+    )
+    parser.add_argument("--setup-tries", type=int, default=1, help="layouts to try for a failing setup")
     parser.add_argument("--fit", type=Path, nargs="+", help="sweep tallies (--levels --json) to fit from")
     parser.add_argument("--target", type=float, default=0.8, help="atomic success to fit to (default 0.8)")
     parser.add_argument("--write", type=Path, help="with --fit: write the noise profile YAML here")
@@ -244,7 +262,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.fit:
         if not 0.0 < args.target < 1.0:
             parser.error("--target must lie between 0 and 1")
-        return _fit(args.fit, args.target, args.write, sys.argv[1:] if argv is None else argv)
+        return _fit(
+            args.fit, args.target, args.write, sys.argv[1:] if argv is None else argv, args.setup_policy
+        )
 
     from runtime.interaction.embedded import PolicyNameError, noise_profile
     from runtime.interaction.trials import load_cases
@@ -261,26 +281,29 @@ def main(argv: list[str] | None = None) -> int:
     titles = {s: titles[s] for s in wanted}
     levels = [f"embedded:{lv}" for lv in args.levels.split(",") if lv]
     try:
-        for name in [args.policy, *levels, *([args.around] if args.around else [])]:
+        for name in [args.policy, args.setup_policy, *levels, *([args.around] if args.around else [])]:
             noise_profile(name)
     except PolicyNameError as e:
         print(f"bench_skills: {e}", file=sys.stderr)
         return 2
+    setup = (args.setup_policy, args.setup_tries)
     factors = [float(f) for f in args.factors.split(",") if f] if args.around else []
     if args.around:
         # A finer sweep around a profile: each skill at its own level times each factor.
         profile = noise_profile(args.around)
         level = {c.id: profile.level(c.step.instruction) for c in load_cases()}
         units = [
-            Unit(s, False, f"embedded:{level[s] * f:.4g}", args.trials, args.seed, args.render)
+            Unit(s, False, f"embedded:{level[s] * f:.4g}", args.trials, args.seed, args.render, *setup)
             for s in wanted
             for f in factors
         ]
     elif levels:
-        units = [Unit(s, False, lv, args.trials, args.seed, args.render) for lv in levels for s in wanted]
+        units = [
+            Unit(s, False, lv, args.trials, args.seed, args.render, *setup) for lv in levels for s in wanted
+        ]
     else:
         units = [
-            Unit(s, p, args.policy, args.trials, args.seed, args.render)
+            Unit(s, p, args.policy, args.trials, args.seed, args.render, *setup)
             for s in wanted
             for p in (False, True)
         ]
@@ -318,6 +341,7 @@ def main(argv: list[str] | None = None) -> int:
                 "failures": dict(t.failures),
                 "mean_steps": _mean(t.steps),
                 "mean_wall_s": _mean(t.wall_s),
+                "setup_policy": t.unit.setup_policy,
                 "command": command,
             }
             for t in tallies

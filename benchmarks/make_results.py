@@ -165,7 +165,7 @@ def _targets_section(rows: dict[str, list[tuple[float, float] | None]], times: d
             f"* Without recovery at the same noise: SR {collapse[0]:.0f}% / AP {collapse[1]:.0f}% (the paper:"
             f" 8% / 33%), {noisy[0] - collapse[0]:.0f} points of SR that recovery wins back."
         )
-    slowest = max(times.values(), default=0)
+    slowest = max((t for name, t in times.items() if name in titles), default=0)
     if slowest:
         verdict = "met" if slowest <= 45 * 60 else "missed"
         lines.append(f"* Slowest 210-episode run: {slowest / 60:.1f} min (target within 45 min: {verdict}).")

@@ -231,6 +231,22 @@ def check(world: SimWorld, step: PlanStep) -> str | None:
     return None
 
 
+SETUP_SEED_STRIDE = 7919
+"""Seed step between the layouts a trial tries when its setup fails."""
+
+
+def _set_up(world: SimWorld, case: SkillCase, policy: SkillPolicy) -> str:
+    """Run the case's setup steps from their approach poses; what failed, or "" when all succeeded."""
+    for setup in case.setup:
+        if not teleport_to(world, approach_of(world, setup)):
+            return f"setup: approach of `{setup.text}` unreachable"
+        execute(world, setup, policy)
+        failed = check(world, setup)
+        if failed is not None:
+            return f"setup: `{setup.text}` failed {failed}"
+    return ""
+
+
 def run_trial(
     world: SimWorld,
     case: SkillCase,
@@ -240,22 +256,28 @@ def run_trial(
     perturbation: Perturbation | None = None,
     render: bool = False,
     masking: bool = True,
+    setup_policy: SkillPolicy | None = None,
+    setup_tries: int = 1,
 ) -> TrialOutcome:
-    """One trial of a benchmark skill: reset by ``seed``, set up, start (perturbed or not), run, check."""
+    """One trial of a benchmark skill: reset by ``seed``, set up, start (perturbed or not), run, check.
+
+    Args:
+        setup_policy: runs the setup steps (the ``pick`` before a ``place``); None is the clean
+            scripted policy. A noisy one hands the skill an object held as a noisy grasp leaves it,
+            as inside a task.
+        setup_tries: layouts to try (seeds ``seed``, ``seed + SETUP_SEED_STRIDE``, …) until the setup
+            succeeds; a trial whose every setup fails is a failure that says so.
+    """
     start = time.perf_counter()
     rng = np.random.default_rng(seed)
-    world.reset(seed)
-    for setup in case.setup:
-        if not teleport_to(world, approach_of(world, setup)):
-            return TrialOutcome(
-                False, f"setup: approach of `{setup.text}` unreachable", None, time.perf_counter() - start
-            )
-        execute(world, setup, ScriptedPolicy())
-        failed = check(world, setup)
-        if failed is not None:
-            return TrialOutcome(
-                False, f"setup: `{setup.text}` failed {failed}", None, time.perf_counter() - start
-            )
+    failed_setup = ""
+    for k in range(max(setup_tries, 1)):
+        world.reset(seed + k * SETUP_SEED_STRIDE)
+        failed_setup = _set_up(world, case, setup_policy or ScriptedPolicy())
+        if not failed_setup:
+            break
+    if failed_setup:
+        return TrialOutcome(False, failed_setup, None, time.perf_counter() - start)
     T_start = approach_of(world, case.step)
     if perturbation is not None:
         T_start = T_start @ se3_exp(perturbation.sample(rng))
