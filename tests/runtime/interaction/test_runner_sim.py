@@ -147,3 +147,18 @@ def test_a_knocked_over_can_or_box_is_picked_lying_then_placed(
     carry_to(world, approach_of(world, place))
     execute(world, place, ScriptedPolicy())
     assert check(world, place) is None, "the lying object is let go into the basket"
+
+
+def test_a_setup_that_keeps_failing_fails_the_trial_and_says_so(
+    world: SimWorld, cases: dict[str, SkillCase]
+) -> None:
+    from runtime.interaction.scripted import Noise
+
+    hopeless = ScriptedPolicy(Noise.at_level(40.0), rng=np.random.default_rng(0))
+    outcome = run_trial(world, cases["S2"], ScriptedPolicy(), seed=4, setup_policy=hopeless, setup_tries=2)
+    assert not outcome.success and outcome.failed is not None
+    assert outcome.failed.startswith("setup: `pick(alphabet_soup)` failed")
+    clean = run_trial(
+        world, cases["S2"], ScriptedPolicy(), seed=4, setup_policy=ScriptedPolicy(), setup_tries=2
+    )
+    assert clean.success, clean.failed
