@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import statistics
 import sys
 import time
 from collections import Counter
@@ -195,10 +196,6 @@ def _fit(paths: list[Path], target: float, write: Path | None, argv: list[str], 
     if not measured or unknown:
         print(f"bench_skills: no sweep of the catalogue's skills in {paths} {unknown or ''}", file=sys.stderr)
         return 2
-    # The default (an instruction no skill has) fits the average over skills of the levels all share.
-    shared = sorted(set.intersection(*(set(m) for m in measured.values())))
-    average = {lv: _mean([m[lv] for m in measured.values()]) for lv in shared}
-    default = fit_level(average, target) if average else 0.0
     skills = {
         sid: SkillLevel(
             instruction=cases[sid].step.instruction,
@@ -208,12 +205,13 @@ def _fit(paths: list[Path], target: float, write: Path | None, argv: list[str], 
         )
         for sid, m in sorted(measured.items(), key=lambda kv: int(kv[0].lstrip("S") or 0))
     }
+    # An instruction no skill has gets the median skill's level.
+    default = float(statistics.median(sk.level for sk in skills.values()))
     lines = ["| id | skill | success at each level (trials) | fitted level |", "|---|---|---|---|"]
     for sid, sk in skills.items():
         cells = ", ".join(f"{lv:g}: {r:.0%} ({sk.trials[lv]})" for lv, r in sk.measured.items())
         lines.append(f"| {sid} | {cases[sid].title} | {cells} | {sk.level:.2f} |")
-    cells = ", ".join(f"{lv:g}: {r:.1%}" for lv, r in average.items())
-    lines.append(f"| | **average** | {cells} | {default:.2f} |")
+    lines.append(f"| | **median** (the level of an unlisted instruction) | | {default:.2f} |")
     print(f"success per noise level; each skill's level fitted to {target:.0%}\n")
     print("\n".join(lines))
     if write is not None:

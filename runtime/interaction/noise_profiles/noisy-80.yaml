@@ -1,15 +1,18 @@
 # Noise profile: each skill's level fitted to 80% atomic success. Written by
 # `bench_skills.py --fit` from sweeps by `bench_skills.py --levels ... --json`.
 target: 0.8
-default: 2.071
+default: 2.021
 trials: 20
 command: benchmarks/bench_skills.py --trials 20 --levels 0 --jobs 2 --json runs/calib/sweep0.json;
   benchmarks/bench_skills.py --trials 20 --levels 0.25,0.5,1,1.5,2,3,4 --jobs 2 --json
   runs/calib/sweep.json; benchmarks/bench_skills.py --trials 20 --levels 6,8,12 --skills
   S2,S4,S6,S10,S11,S16,S18 --jobs 2 --json runs/calib/sweep_high.json; benchmarks/bench_skills.py
   --around noisy-80 --factors 0.8,1,1.25 --trials 40 --seed 2000 --jobs 2 --json runs/calib/sweep_fine.json;
-  benchmarks/bench_skills.py --fit runs/calib/sweep0.json runs/calib/sweep.json runs/calib/sweep_high.json
-  runs/calib/sweep_fine.json --target 0.8 --write runtime/interaction/noise_profiles/noisy-80.yaml
+  benchmarks/bench_skills.py --around noisy-80 --factors 0.3,0.5,0.75,1 --skills S2,S4,S6,S8,S9,S10,S13,S16,S18,S20,S22
+  --trials 30 --seed 3000 --setup-policy embedded:noisy-80 --setup-tries 5 --jobs
+  2 --json runs/calib/sweep_place.json; benchmarks/bench_skills.py --fit runs/calib/sweep0.json
+  runs/calib/sweep.json runs/calib/sweep_high.json runs/calib/sweep_fine.json runs/calib/sweep_place.json
+  --target 0.8 --setup-policy embedded:noisy-80 --write runtime/interaction/noise_profiles/noisy-80.yaml
 skills:
   S1:
     instruction: pick up the alphabet soup
@@ -38,35 +41,17 @@ skills:
       4.0: 20
   S2:
     instruction: put the alphabet soup in the basket
-    level: 2.718
+    level: 2.31
     measured:
-      0.0: 1.0
-      0.25: 1.0
-      0.5: 1.0
-      1.0: 1.0
-      1.5: 1.0
-      2.0: 1.0
-      2.4: 0.875
-      3.0: 0.733
-      3.75: 0.725
-      4.0: 0.6
-      6.0: 0.4
-      8.0: 0.45
-      12.0: 0.2
+      0.8154: 1.0
+      1.359: 0.967
+      2.038: 0.867
+      2.718: 0.7
     trials:
-      0.0: 20
-      0.25: 20
-      0.5: 20
-      1.0: 20
-      1.5: 20
-      2.0: 20
-      2.4: 40
-      3.0: 60
-      3.75: 40
-      4.0: 20
-      6.0: 20
-      8.0: 20
-      12.0: 20
+      0.8154: 30
+      1.359: 30
+      2.038: 30
+      2.718: 30
   S3:
     instruction: pick up the cream cheese box
     level: 1.964
@@ -96,37 +81,17 @@ skills:
       4.0: 20
   S4:
     instruction: put the cream cheese box in the basket
-    level: 6.191
+    level: 5.417
     measured:
-      0.0: 1.0
-      0.25: 1.0
-      0.5: 1.0
-      1.0: 1.0
-      1.5: 1.0
-      2.0: 1.0
-      3.0: 1.0
-      4.0: 1.0
-      5.029: 0.975
-      6.0: 0.85
-      6.286: 0.775
-      7.857: 0.55
-      8.0: 0.5
-      12.0: 0.4
+      1.857: 1.0
+      3.095: 1.0
+      4.643: 0.9
+      6.191: 0.7
     trials:
-      0.0: 20
-      0.25: 20
-      0.5: 20
-      1.0: 20
-      1.5: 20
-      2.0: 20
-      3.0: 20
-      4.0: 20
-      5.029: 40
-      6.0: 20
-      6.286: 40
-      7.857: 40
-      8.0: 20
-      12.0: 20
+      1.857: 30
+      3.095: 30
+      4.643: 30
+      6.191: 30
   S5:
     instruction: pick up the tomato sauce
     level: 0.938
@@ -156,37 +121,17 @@ skills:
       4.0: 20
   S6:
     instruction: put the tomato sauce in the basket
-    level: 2.411
+    level: 2.21
     measured:
-      0.0: 1.0
-      0.25: 0.9
-      0.5: 1.0
-      1.0: 0.95
-      1.5: 0.9
-      1.8: 0.925
-      2.0: 0.85
-      2.25: 0.85
-      2.812: 0.675
-      3.0: 0.65
-      4.0: 0.45
-      6.0: 0.6
-      8.0: 0.3
-      12.0: 0.1
+      0.7233: 0.9
+      1.206: 0.9
+      1.808: 0.867
+      2.411: 0.767
     trials:
-      0.0: 20
-      0.25: 20
-      0.5: 20
-      1.0: 20
-      1.5: 20
-      1.8: 40
-      2.0: 20
-      2.25: 40
-      2.812: 40
-      3.0: 20
-      4.0: 20
-      6.0: 20
-      8.0: 20
-      12.0: 20
+      0.7233: 30
+      1.206: 30
+      1.808: 30
+      2.411: 30
   S7:
     instruction: pick up the black bowl
     level: 2.76
@@ -214,85 +159,43 @@ skills:
       4.0: 20
   S8:
     instruction: put the black bowl on the plate
-    level: 2.723
+    level: 2.042
     measured:
-      0.0: 1.0
-      0.25: 1.0
-      0.5: 1.0
-      1.0: 1.0
-      1.5: 0.95
-      1.92: 0.975
-      2.0: 0.9
-      2.4: 0.925
-      3.0: 0.7
-      4.0: 0.5
+      0.8169: 0.9
+      1.361: 0.9
+      2.042: 0.8
+      2.723: 0.733
     trials:
-      0.0: 20
-      0.25: 20
-      0.5: 20
-      1.0: 20
-      1.5: 20
-      1.92: 40
-      2.0: 20
-      2.4: 40
-      3.0: 60
-      4.0: 20
+      0.8169: 30
+      1.361: 30
+      2.042: 30
+      2.723: 30
   S9:
     instruction: stack the black bowl on the black bowl
-    level: 1.375
+    level: 1.08
     measured:
-      0.0: 1.0
-      0.25: 1.0
-      0.5: 1.0
-      0.8: 0.95
-      1.0: 0.867
-      1.25: 0.85
-      1.5: 0.75
-      2.0: 0.7
-      3.0: 0.3
-      4.0: 0.15
+      0.4125: 0.8
+      0.6875: 0.833
+      1.031: 0.833
+      1.375: 0.667
     trials:
-      0.0: 20
-      0.25: 20
-      0.5: 20
-      0.8: 40
-      1.0: 60
-      1.25: 40
-      1.5: 20
-      2.0: 20
-      3.0: 20
-      4.0: 20
+      0.4125: 30
+      0.6875: 30
+      1.031: 30
+      1.375: 30
   S10:
     instruction: put the black bowl in the bottom drawer
-    level: 6.0
+    level: 4.5
     measured:
-      0.0: 1.0
-      0.25: 1.0
-      0.5: 1.0
-      1.0: 0.85
-      1.5: 0.9
-      2.0: 0.95
-      3.0: 0.85
-      4.0: 0.85
-      4.8: 0.875
-      6.0: 0.8
-      7.5: 0.625
-      8.0: 0.55
-      12.0: 0.3
+      1.8: 0.933
+      3.0: 0.933
+      4.5: 0.8
+      6.0: 0.733
     trials:
-      0.0: 20
-      0.25: 20
-      0.5: 20
-      1.0: 20
-      1.5: 20
-      2.0: 20
-      3.0: 20
-      4.0: 20
-      4.8: 40
-      6.0: 60
-      7.5: 40
-      8.0: 20
-      12.0: 20
+      1.8: 30
+      3.0: 30
+      4.5: 30
+      6.0: 30
   S11:
     instruction: close the bottom drawer
     level: 1.594
@@ -351,31 +254,17 @@ skills:
       4.0: 20
   S13:
     instruction: put the moka pot on the stove
-    level: 2.121
+    level: 0.636
     measured:
-      0.0: 1.0
-      0.25: 1.0
-      0.5: 1.0
-      1.0: 1.0
-      1.5: 0.95
-      1.746: 0.925
-      2.0: 0.9
-      2.182: 0.75
-      2.728: 0.55
-      3.0: 0.35
-      4.0: 0.25
+      0.6363: 0.767
+      1.06: 0.667
+      1.591: 0.7
+      2.121: 0.333
     trials:
-      0.0: 20
-      0.25: 20
-      0.5: 20
-      1.0: 20
-      1.5: 20
-      1.746: 40
-      2.0: 20
-      2.182: 40
-      2.728: 40
-      3.0: 20
-      4.0: 20
+      0.6363: 30
+      1.06: 30
+      1.591: 30
+      2.121: 30
   S14:
     instruction: turn on the stove
     level: 1.048
@@ -434,35 +323,15 @@ skills:
     instruction: put the butter in the basket
     level: 6.222
     measured:
-      0.0: 1.0
-      0.25: 1.0
-      0.5: 1.0
-      1.0: 1.0
-      1.5: 1.0
-      2.0: 1.0
-      3.0: 1.0
-      4.0: 0.95
-      5.066: 0.975
-      6.0: 0.85
-      6.333: 0.775
-      7.916: 0.525
-      8.0: 0.55
-      12.0: 0.25
+      1.867: 1.0
+      3.111: 1.0
+      4.667: 0.933
+      6.222: 0.8
     trials:
-      0.0: 20
-      0.25: 20
-      0.5: 20
-      1.0: 20
-      1.5: 20
-      2.0: 20
-      3.0: 20
-      4.0: 20
-      5.066: 40
-      6.0: 20
-      6.333: 40
-      7.916: 40
-      8.0: 20
-      12.0: 20
+      1.867: 30
+      3.111: 30
+      4.667: 30
+      6.222: 30
   S17:
     instruction: pick up the chocolate pudding
     level: 2.0
@@ -492,33 +361,15 @@ skills:
     instruction: put the chocolate pudding to the right of the plate
     level: 5.04
     measured:
-      0.0: 1.0
-      0.25: 1.0
-      0.5: 1.0
-      1.0: 1.0
-      1.5: 1.0
-      2.0: 1.0
-      3.0: 0.9
-      3.84: 0.925
-      4.0: 0.9
-      4.8: 0.825
-      6.0: 0.7
-      8.0: 0.45
-      12.0: 0.15
+      1.512: 0.967
+      2.52: 1.0
+      3.78: 0.967
+      5.04: 0.867
     trials:
-      0.0: 20
-      0.25: 20
-      0.5: 20
-      1.0: 20
-      1.5: 20
-      2.0: 20
-      3.0: 20
-      3.84: 40
-      4.0: 20
-      4.8: 40
-      6.0: 60
-      8.0: 20
-      12.0: 20
+      1.512: 30
+      2.52: 30
+      3.78: 30
+      5.04: 30
   S19:
     instruction: pick up the white mug
     level: 2.167
@@ -548,31 +399,17 @@ skills:
       4.0: 20
   S20:
     instruction: put the white mug on the left plate
-    level: 2.799
+    level: 0.84
     measured:
-      0.0: 1.0
-      0.25: 1.0
-      0.5: 1.0
-      1.0: 1.0
-      1.5: 0.85
-      1.866: 1.0
-      2.0: 0.85
-      2.333: 0.925
-      2.916: 0.775
-      3.0: 0.7
-      4.0: 0.55
+      0.8397: 0.8
+      1.399: 0.767
+      2.099: 0.7
+      2.799: 0.567
     trials:
-      0.0: 20
-      0.25: 20
-      0.5: 20
-      1.0: 20
-      1.5: 20
-      1.866: 40
-      2.0: 20
-      2.333: 40
-      2.916: 40
-      3.0: 20
-      4.0: 20
+      0.8397: 30
+      1.399: 30
+      2.099: 30
+      2.799: 30
   S21:
     instruction: pick up the yellow and white mug
     level: 2.235
@@ -600,26 +437,14 @@ skills:
       4.0: 20
   S22:
     instruction: put the yellow and white mug on the right plate
-    level: 2.8
+    level: 0.84
     measured:
-      0.0: 1.0
-      0.25: 1.0
-      0.5: 1.0
-      1.0: 1.0
-      1.5: 0.9
-      2.0: 0.95
-      2.5: 0.875
-      3.0: 0.7
-      3.125: 0.775
-      4.0: 0.5
+      0.84: 0.8
+      1.4: 0.733
+      2.1: 0.7
+      2.8: 0.633
     trials:
-      0.0: 20
-      0.25: 20
-      0.5: 20
-      1.0: 20
-      1.5: 20
-      2.0: 60
-      2.5: 40
-      3.0: 20
-      3.125: 40
-      4.0: 20
+      0.84: 30
+      1.4: 30
+      2.1: 30
+      2.8: 30
