@@ -86,8 +86,8 @@ def main() -> int:
         "",
         "`embedded:noisy-80` is the embedded scripted policy with action noise and grasp/release",
         "offsets, each skill at its own noise level, fitted by `benchmarks/bench_skills.py --fit` to 80%",
-        "success from canonical starts (the paper's average skill success for its VLA; the profile and the",
-        "sweep behind it are `runtime/interaction/noise_profiles/noisy-80.yaml`). `--ablation no-recovery`",
+        "success (the paper's average skill success for its VLA; see *The calibrated noise* below).",
+        "`--ablation no-recovery`",
         "sets every step's `retries` to 0, so the first failure ends the episode. Per-episode records",
         "(decisions, each execution's outcome, time split) are in each run's `results.jsonl`; `lilo bench`",
         "resumes a run that was stopped.",
@@ -115,8 +115,9 @@ def _calibration_section(path: Path | None) -> list[str]:
         f"`runtime/interaction/noise_profiles/noisy-80.yaml` gives each of the {len(levels)} skills its",
         f"own noise level, from {levels[0]:.2f} to {levels[-1]:.2f} (1 is 2 mm and 0.01 rad of action noise",
         "a step and a 1 cm grasp or release offset): a narrow can tolerates far less than a wide basket.",
-        f"Each level is fitted to {profile.target:.0%} success from canonical starts; the sweeps and the",
-        "fit are the profile's `command`.",
+        f"Each level is fitted to {profile.target:.0%} success from canonical starts, a place after a pick",
+        "made with the profile's own noise (so its grasp is as imperfect as inside a task); the sweeps and",
+        "the fit are the profile's `command`.",
     ]
     if path is not None and path.exists():
         rows = json.loads(path.read_text(encoding="utf-8"))
