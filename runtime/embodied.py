@@ -40,6 +40,8 @@ OCCUPANT_SLACK_M = 0.02
 SETTLE_AFTER_RELEASE_S = 1.5
 """After a skill that lets an object go, the robot holds still up to this long (simulated) for it to come
 to rest before the step is verified (a bowl rocks on a drawer floor for about a second)."""
+BACK_OFFS = 2
+"""How many times a reach that starts touching something backs 10 cm straight up and plans again."""
 RELEASE_OFFSET_EXTRA = "release_offset_m"
 """The policy extra naming the release spot (the scripted policy's ``EXTRA_RELEASE_OFFSET``)."""
 
@@ -243,8 +245,11 @@ class PlannedReacher:
             T_world_target = approach_pose(T_world_obj, tuple(np.asarray(step.approach_offset_m) + spot))
         t0 = time.perf_counter()
         result = self.reacher.reach(self.sim.joint_positions(), T_world_target, held=self.sim.holding())
-        if not result.ok and self.sim.holding() is None and self._in_contact():
-            # A failed grasp can leave the fingers touching the object: back straight off, plan again.
+        for _ in range(BACK_OFFS):
+            if result.ok or self.sim.holding() is not None or not self._in_contact():
+                break
+            # A failed grasp or place can leave the fingers touching the object: back straight off
+            # (again, while something still touches), and plan again.
             self.sim.release()
             result = self.reacher.reach(self.sim.joint_positions(), T_world_target, held=None)
         self.timings.reach_plan_s += time.perf_counter() - t0

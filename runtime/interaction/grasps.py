@@ -60,14 +60,11 @@ GRASPS: dict[str, Grasp] = {
 
 LYING_PICKS = frozenset(
     {"alphabet_soup", "tomato_sauce", "cream_cheese", "butter", "chocolate_pudding", "ketchup", "milk"}
-    | {"orange_juice", "moka_pot"}
+    | {"orange_juice"}
 )
 """Categories the scripted pick also grasps lying on their side (a can or box knocked over by a failed
-attempt): from above, across the body at the upright grasp's point along its axis."""
-
-LYING_GRASP_Z: dict[str, float] = {"moka_pot": 0.030}
-"""Where along its axis a lying object is grasped when not at its upright grasp's height (the moka pot
-by its boiler: its upper half carries the handle)."""
+attempt): from above, across the body at the upright grasp's point along its axis. Not the moka pot:
+lying, its boiler nearly fills the open hand and wedges between the fingers."""
 
 LYING_TILT_RAD = (float(np.radians(45.0)), float(np.radians(135.0)))
 """The tilt of an object's z axis from the world's up at which it counts as lying on its side."""

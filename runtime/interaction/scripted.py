@@ -20,7 +20,6 @@ from .grasps import (
     DEFAULT_GRASP,
     GRASPS,
     KNOBS,
-    LYING_GRASP_Z,
     LYING_PICKS,
     LYING_TILT_RAD,
     OPENS,
@@ -334,7 +333,7 @@ def _pick_lying(category: str, T: FloatArray, R_world_obj: FloatArray, offset_m:
     # face_down(yaw) closes its fingers along (sin yaw, -cos yaw, 0) in the frame it is given in.
     R_world_ee = face_down(float(np.arctan2(across[0], -across[1])))
     R = nearest_symmetric(T[:3, :3], R_world_obj.T @ R_world_ee)
-    tcp = np.array([0.0, 0.0, LYING_GRASP_Z.get(category, grasp.center_ee_m[2])]) + offset_m
+    tcp = np.array([0.0, 0.0, grasp.center_ee_m[2]]) + offset_m
     return [
         Phase("pregrasp", tcp + up * PREGRASP_DZ_M, R, OPEN, tol_m=0.008, tol_rad=0.05),
         Phase("descend", tcp, R, OPEN, tol_m=0.003, speed_m=0.008, confirm=True),
