@@ -95,6 +95,7 @@ def main() -> int:
         *_calibration_section(args.calibration),
         *_targets_section(rows, times),
         *_atomic_section(runs),
+        *_retry_section(runs),
         *_failure_section(runs),
     ]
     args.out.write_text("\n".join(text), encoding="utf-8")
@@ -201,6 +202,36 @@ def _atomic_section(runs: dict[str, list[dict[str, object]]]) -> list[str]:
     lines.append("| **mean over skills** | " + " | ".join(f"**{m:.0%}**" for m in means) + " |")
     lines.append("| reach or perception failures | " + " | ".join(str(r) for r in reach) + " |")
     return [*lines, ""]
+
+
+def _retry_section(runs: dict[str, list[dict[str, object]]]) -> list[str]:
+    """How often executions succeeded before an episode's first failure, and after it."""
+    lines = [
+        "## Before and after the first failure",
+        "",
+        "A failed attempt is not always benign: it can leave the object knocked over, pushed against a",
+        "wall or wedged in a container, and the retry starts from there. Per run, the executions that",
+        "succeeded before each episode's first failure, and after it (retries, picks again after a",
+        "backtrack, and the steps that follow them):",
+        "",
+        "| run | before the first failure | after it |",
+        "|---|---|---|",
+    ]
+    rows = 0
+    for title, records in runs.items():
+        first, later = [0, 0], [0, 0]
+        for r in records:
+            failed = False
+            for _instruction, outcome, _phase in r.get("attempts") or ():  # type: ignore[attr-defined]
+                tally = later if failed else first
+                tally[0] += outcome == "success"
+                tally[1] += 1
+                failed = failed or outcome != "success"
+        if first[1]:
+            rows += 1
+            rest = f"{later[0]}/{later[1]} ({later[0] / later[1]:.0%})" if later[1] else "–"
+            lines.append(f"| {title} | {first[0]}/{first[1]} ({first[0] / first[1]:.0%}) | {rest} |")
+    return [*lines, ""] if rows else []
 
 
 def _failure_section(runs: dict[str, list[dict[str, object]]]) -> list[str]:
