@@ -281,7 +281,7 @@ class _Checker:
         for element in chain.elements:
             node, hand, source = self.element(element, hand, source, groups, alt)
             items.append(node)
-        return SeqNode(items=tuple(items)), hand, source
+        return _assemble(SeqNode, {"kind": "seq", "items": tuple(items)}), hand, source
 
     def element(
         self,
@@ -303,7 +303,8 @@ class _Checker:
                 if typed:
                     retries = _number(typed[1], int)
             body, hand, source = self.chain(el.body, hand, source, (*groups, gid), alt)
-            return GroupNode(id=gid, retries=retries, body=body, span=self.src.of(el)), hand, source
+            group = {"kind": "group", "id": gid, "retries": retries, "body": body, "span": self.src.of(el)}
+            return _assemble(GroupNode, group), hand, source
         self.alt_ids += 1
         aid = self.alt_ids
         choices: list[PlanNode] = []
@@ -322,7 +323,11 @@ class _Checker:
                     choice,
                     help="every alternative of `|` must end with the hand in the same state",
                 )
-        return AltNode(id=aid, choices=tuple(choices)), outs[0][0], outs[0][1]
+        return (
+            _assemble(AltNode, {"kind": "alt", "id": aid, "choices": tuple(choices)}),
+            outs[0][0],
+            outs[0][1],
+        )
 
     def call(
         self,
@@ -549,11 +554,13 @@ class _Checker:
 
 
 _new_step = ast.builder(PlanStep)
-_new_step_node = ast.builder(StepNode)
+_assemble = ast.assemble
+"""The plan's control nodes are assembled from values the checker made (see :func:`ast.assemble`); a
+test checks that they validate to themselves."""
 
 
 def _step_node(index: int) -> StepNode:
-    return _new_step_node({"index": index})
+    return _assemble(StepNode, {"kind": "step", "index": index})
 
 
 _new_check = ast.builder(Check)
@@ -632,7 +639,7 @@ def check_text(
     budget = ck.budget(program, len(calls))
     goal_header = program.header("goal")
     goal = ck.goal(goal_header.cond) if goal_header else None
-    root = SeqNode(items=())
+    root = _assemble(SeqNode, {"kind": "seq", "items": ()})
     final: str | None = None
     if program.chain is not None:
         root, final, _ = ck.chain(program.chain, None, None, (), None)

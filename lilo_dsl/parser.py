@@ -434,8 +434,9 @@ def _lex(text: str, comments: list[Comment]) -> list[Tok]:
         if m.start() != pos:
             break  # a character no token starts with; reported below
         group = m.lastindex or 0
-        start, pos = m.span(group)
-        value = m.group(group)
+        value = m[group]
+        pos = m.end()
+        start = pos - len(value)
         kind = kinds[group]
         if kind == "NAME":
             kind = keywords.get(value, "NAME")
@@ -496,6 +497,27 @@ def _reducer(rule: lark.grammar.Rule, build: _Build) -> Callable[[list[Any]], An
     plain = len(keep) == len(rule.expansion) and not any(splice for _, splice in keep)
     if plain and node is not None and not inline:
         return node
+    splices = [i for i, splice in keep if splice]
+    if len(keep) == len(rule.expansion) and len(splices) == 1:
+        # The shapes of lark's expansion of `x*`, which every spliced rule here has (no token is
+        # filtered out): a helper growing its own list (left recursion, so it stays linear), or a
+        # rule with one helper among its children. Neither leaves a ?rule with one child.
+        k = splices[0]
+        if k == 0:
+
+            def grow(children: list[Any]) -> Any:
+                flat: list[Any] = children[0]
+                flat += children[1:]
+                return flat if node is None else node(flat)
+
+            return grow
+        if node is not None:
+            build_node = node
+
+            def spliced(children: list[Any]) -> Any:
+                return build_node([*children[:k], *children[k], *children[k + 1 :]])
+
+            return spliced
 
     def reduce(children: list[Any]) -> Any:
         if not plain:
@@ -533,15 +555,18 @@ def _drive(g: Grammar, tokens: list[Tok], end: Tok) -> Any:
             if act is None:
                 return None
             size, symbol, build = act
-            if build is None:  # a ?rule of one symbol: its child is its value
-                del stack[-1]
+            if build is None:  # a ?rule of one symbol: its child is its value, its state the goto's
+                state = table[stack[-2]][symbol]
+                if state == end_state:
+                    return values[-1]
+                stack[-1] = state
+                continue
+            if size:
+                children = values[-size:]
+                del stack[-size:], values[-size:]
             else:
-                if size:
-                    children = values[-size:]
-                    del stack[-size:], values[-size:]
-                else:
-                    children = []
-                push_value(build(children))
+                children = []
+            push_value(build(children))
             state = table[stack[-1]][symbol]
             if state == end_state:
                 return values[-1]

@@ -298,3 +298,21 @@ def test_the_expected_set_is_exactly_what_lark_accepts(text: str, cut: float) ->
         except UnexpectedInput:
             passed = False
         assert passed == (kind in accepted), kind
+
+
+def test_the_plans_assembled_control_nodes_validate() -> None:
+    from pydantic import BaseModel
+
+    for path in CORPUS:
+        result = check_text(path.read_text(encoding="utf-8"), str(path), worlds=WORLDS, base_dir=path.parent)
+        assert result.plan is not None, path
+        stack: list[object] = [result.plan.root]
+        while stack:
+            node = stack.pop()
+            if isinstance(node, tuple):
+                stack.extend(node)
+            elif isinstance(node, BaseModel):
+                model = type(node)
+                assert list(node.__dict__) == list(model.model_fields), model.__name__
+                assert model.model_validate(node.model_dump()).model_dump() == node.model_dump()
+                stack.extend(getattr(node, name) for name in model.model_fields)
