@@ -22,21 +22,25 @@ ROOT = Path(__file__).resolve().parents[1]
 T19 = ROOT / "tasks" / "table_org.lilo"
 
 
-def throughput(work: Callable[[], object], seconds: float) -> tuple[float, float]:
-    """Calls of ``work`` per second of wall time and per second of this process's CPU time, best of
-    three rounds of about ``seconds / 3`` each. On a machine shared with other work the CPU figure is
-    the one-core rate; on an idle machine the two agree."""
+ROUNDS = 10
+
+
+def throughput(work: Callable[[], object], seconds: float) -> tuple[float, float, float]:
+    """Calls of ``work`` per second: the best round's per wall second and per CPU second of this
+    process, and the median round's per CPU second, over :data:`ROUNDS` rounds of ``seconds /
+    ROUNDS`` each. The best round is timeit's measure of what the code costs; the median shows how
+    much a machine shared with other work (a virtual machine's neighbours included) takes away."""
     work()
     wall_rates, cpu_rates = [], []
-    for _ in range(3):
+    for _ in range(ROUNDS):
         n, wall0, cpu0 = 0, time.perf_counter(), time.process_time()
-        while (wall := time.perf_counter() - wall0) < seconds / 3:
-            for _ in range(50):
+        while (wall := time.perf_counter() - wall0) < seconds / ROUNDS:
+            for _ in range(20):
                 work()
-            n += 50
+            n += 20
         wall_rates.append(n / wall)
         cpu_rates.append(n / (time.process_time() - cpu0))
-    return max(wall_rates), max(cpu_rates)
+    return max(wall_rates), max(cpu_rates), statistics.median(cpu_rates)
 
 
 def process_times(runs: int) -> tuple[list[float], list[float]]:
@@ -74,25 +78,26 @@ def main() -> int:
     result = check_text(text, str(T19), worlds=worlds, base_dir=T19.parent)
     if not result.ok or result.plan is None or len(result.plan.steps) != 16:
         raise SystemExit(f"bench: {T19} does not check clean into 16 steps")
-    parse_wall, parse_cpu = throughput(lambda: parse(text, str(T19)), args.seconds)
-    check_wall, check_cpu = throughput(
+    parse_wall, parse_cpu, parse_med = throughput(lambda: parse(text, str(T19)), args.seconds)
+    check_wall, check_cpu, check_med = throughput(
         lambda: check_text(text, str(T19), worlds=worlds, base_dir=T19.parent), args.seconds
     )
-    plan_wall, plan_cpu = throughput(
+    plan_wall, plan_cpu, plan_med = throughput(
         lambda: check_text(text, str(T19), worlds=worlds, base_dir=T19.parent).plan, args.seconds
     )
-    print(f"T19 ({len(text)} chars, 16 steps), one core, in process (per CPU second; per wall second):")
     print(
-        f"  parse          {parse_cpu:6.0f} programs/s ({1e3 / parse_cpu:.3f} ms);  wall {parse_wall:6.0f}/s"
+        f"T19 ({len(text)} chars, 16 steps), one core, in process, best of {ROUNDS} rounds per CPU second"
+        " (median round; best per wall second):"
     )
-    print(
-        f"  parse+check    {check_cpu:6.0f} programs/s ({1e3 / check_cpu:.3f} ms);  wall {check_wall:6.0f}/s"
-        "   target >= 2000/s"
-    )
-    print(
-        f"  … and the plan  {plan_cpu:6.0f} programs/s ({1e3 / plan_cpu:.3f} ms);  wall {plan_wall:6.0f}/s"
-        "   (its models are built on first use; `lilo check` never asks)"
-    )
+    for label, cpu, med, wall, note in (
+        ("parse        ", parse_cpu, parse_med, parse_wall, ""),
+        ("parse+check  ", check_cpu, check_med, check_wall, "   target >= 2000/s"),
+        ("… and the plan", plan_cpu, plan_med, plan_wall, "   (built on first use; `lilo check` never asks)"),
+    ):
+        print(
+            f"  {label} {cpu:6.0f} programs/s ({1e3 / cpu:.3f} ms)  (median {med:5.0f}/s; wall {wall:5.0f}/s)"
+            + note
+        )
     walls, cpus = process_times(args.runs)
     print(f"`lilo check {T19.relative_to(ROOT)}` as a process, {args.runs} runs (median, min):")
     print(f"  wall {statistics.median(walls):.3f} s, {min(walls):.3f} s   target < 0.5 s")
