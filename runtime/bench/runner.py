@@ -6,6 +6,8 @@ from __future__ import annotations
 import hashlib
 import json
 import multiprocessing
+import os
+import threading
 import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -94,7 +96,9 @@ def _execute(todo: list[EpisodeSpec], episode_fn: EpisodeFn, workers: int) -> It
             yield _guarded(episode_fn, spec)
         return
     ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+    with ProcessPoolExecutor(
+        max_workers=workers, mp_context=ctx, initializer=watch_parent, initargs=(os.getpid(),)
+    ) as pool:
         pending: set[Future[Record]] = set()
         queue = list(reversed(todo))
         while queue or pending:
@@ -103,6 +107,22 @@ def _execute(todo: list[EpisodeSpec], episode_fn: EpisodeFn, workers: int) -> It
             finished, pending = wait(pending, return_when=FIRST_COMPLETED)
             for fut in finished:
                 yield fut.result()
+
+
+PARENT_POLL_S = 1.0
+
+
+def watch_parent(parent_pid: int) -> None:
+    """Worker initializer: end this worker within :data:`PARENT_POLL_S` once the bench process that
+    started it is gone. A bench killed on its own (``kill PID``) cannot shut its pool down, and its
+    workers would otherwise run on, holding a simulator each."""
+
+    def watch() -> None:
+        while os.getppid() == parent_pid:
+            time.sleep(PARENT_POLL_S)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="watch-parent", daemon=True).start()
 
 
 def _guarded(episode_fn: EpisodeFn, spec: EpisodeSpec) -> Record:

@@ -108,3 +108,28 @@ def test_atomic_success_counts_what_reached_the_policy() -> None:
     assert pick.rate == 2 / 3
     assert tallies["put the soup in the basket"].rate == 0.0
     assert exhausted_steps(records) == {"pick up the soup": 1}
+
+
+def test_a_worker_ends_when_the_bench_that_started_it_is_gone() -> None:
+    """A worker whose parent is not the process it was started for exits within a poll or two."""
+    import subprocess
+    import sys
+    import time
+
+    code = "import time; from runtime.bench.runner import watch_parent; watch_parent(-1); time.sleep(30)"
+    start = time.monotonic()
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, timeout=20)
+    assert done.returncode == 1
+    assert time.monotonic() - start < 10
+
+
+def test_a_worker_lives_while_its_bench_does() -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import os, time; from runtime.bench.runner import watch_parent;"
+        " watch_parent(os.getppid()); time.sleep(2.5); print('alive')"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=20)
+    assert done.returncode == 0 and done.stdout.strip() == "alive"
