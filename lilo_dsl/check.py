@@ -198,7 +198,8 @@ class _Checker:
         ):
             self.emit("L103", f"`{name}` must be at least {1 if name == 'attempts' else 0}", kw.value)
             return None
-        if decl.type == "time" and decls in (STEP_OPTIONS, BUDGET_ENTRIES) and float(value) <= 0.0:  # type: ignore[arg-type]
+        checker_owned = decls is STEP_OPTIONS or decls is BUDGET_ENTRIES  # `timeout`, budget `time`
+        if decl.type == "time" and checker_owned and isinstance(value, float) and value <= 0.0:
             self.emit("L103", f"`{name}` must be a positive time, such as `30s`", kw.value)
             return None
         assert value is not None

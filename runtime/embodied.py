@@ -305,16 +305,12 @@ class PolicyExecutor:
         from .interaction.remote.errors import PolicyError as RemotePolicyError
         from .interaction.remote.errors import PolicyServerError, PolicyTimeout
         from .interaction.runner import PolicyError, StopReason, run_skill
-        from .interaction.trials import held_extras
+        from .interaction.trials import skill_extras
 
         if step.reference is None:
             return Outcome.fail(FailureKind.SKILL_FAILED, "the skill names no reference object", "interact")
         held = self.sim.holding()
-        extras: dict[str, Any] = {"offset_m": step.approach_offset_m}
-        if "relation" in step.params:
-            extras["relation"] = step.params["relation"]
-        if held is not None:
-            extras.update(held_extras(self.sim, held))
+        extras: dict[str, Any] = {"offset_m": step.approach_offset_m, **skill_extras(self.sim, step, held)}
         spot = (self.spots or ReleaseSpots(self.sim)).take(step)
         if spot is not None:
             extras[RELEASE_OFFSET_EXTRA] = tuple(float(v) for v in spot)

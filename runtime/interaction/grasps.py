@@ -69,6 +69,13 @@ lying, its boiler nearly fills the open hand and wedges between the fingers."""
 LYING_TILT_RAD = (float(np.radians(45.0)), float(np.radians(135.0)))
 """The tilt of an object's z axis from the world's up at which it counts as lying on its side."""
 
+
+def lies_on_its_side(R_world_obj: FloatArray) -> bool:
+    """Whether an object of orientation ``R_world_obj`` (3, 3) lies on its side (:data:`LYING_TILT_RAD`)."""
+    tilt = float(np.arccos(np.clip(R_world_obj[2, 2], -1.0, 1.0)))
+    return LYING_TILT_RAD[0] < tilt < LYING_TILT_RAD[1]
+
+
 DEFAULT_GRASP = Grasp((0.0, 0.0, 0.04))
 """The grasp assumed for a category missing from :data:`GRASPS`."""
 

@@ -21,9 +21,9 @@ from .grasps import (
     GRASPS,
     KNOBS,
     LYING_PICKS,
-    LYING_TILT_RAD,
     OPENS,
     Slide,
+    lies_on_its_side,
     release_tcp,
 )
 from .policy import ACTION_DIM, CHUNK, Observation
@@ -271,8 +271,7 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
         raise ValueError("the scripted policy needs T_world_ee (the robot's own pose) in the observation")
     R_world_obj = world_rotation_of_reference(observation.T_world_ee, T)
     if skill == "pick":
-        tilt = float(np.arccos(np.clip(R_world_obj[2, 2], -1.0, 1.0)))
-        if category in LYING_PICKS and LYING_TILT_RAD[0] < tilt < LYING_TILT_RAD[1]:
+        if category in LYING_PICKS and lies_on_its_side(R_world_obj):
             return _pick_lying(category, T, R_world_obj, offset_m)
         return _pick(category, T, R_world_obj, offset_m)
     if skill in ("place", "stack"):

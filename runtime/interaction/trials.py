@@ -25,7 +25,7 @@ from runtime.reaching.approach import approach_pose, yaw_twins
 from runtime.reaching.se3 import se3_exp
 
 from .frames import FloatArray, log_so3
-from .grasps import LYING_TILT_RAD
+from .grasps import lies_on_its_side
 from .policy import SkillPolicy
 from .runner import SkillResult, run_skill
 from .scripted import EXTRA_HELD, EXTRA_HELD_BOTTOM, EXTRA_RELATION, ScriptedPolicy
@@ -174,14 +174,18 @@ def _pose_error(T_a: FloatArray, T_b: FloatArray) -> tuple[float, float]:
     )
 
 
-def held_extras(world: SimWorld, held: str) -> dict[str, object]:
-    """What a policy is told about the object in the hand: its category and, when it is held lying on
-    its side (picked after it fell over), how far its lowest point hangs below the tool-centre point."""
-    extras: dict[str, object] = {EXTRA_HELD: world.category(held)}
-    tilt = float(np.arccos(np.clip(world.object_pose(held)[2, 2], -1.0, 1.0)))
-    if LYING_TILT_RAD[0] < tilt < LYING_TILT_RAD[1]:
-        lo, _ = world.object_aabb(held)
-        extras[EXTRA_HELD_BOTTOM] = float(world.ee_pose()[2, 3] - lo[2])
+def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str, object]:
+    """What a policy is told beside its observation for ``step``: the relation a place must make, the
+    category of the object in the hand and, when that object is held lying on its side (picked after
+    it fell over), how far its lowest point hangs below the tool-centre point."""
+    extras: dict[str, object] = {}
+    if "relation" in step.params:
+        extras[EXTRA_RELATION] = step.params["relation"]
+    if held is not None:
+        extras[EXTRA_HELD] = world.category(held)
+        if lies_on_its_side(world.object_pose(held)[:3, :3]):
+            lo, _ = world.object_aabb(held)
+            extras[EXTRA_HELD_BOTTOM] = float(world.ee_pose()[2, 3] - lo[2])
     return extras
 
 
@@ -197,11 +201,6 @@ def execute(
     """Run one resolved step's skill from wherever the robot is, with the step's instruction and extras."""
     reference = _reference(step)
     held = step.hand_before
-    extras: dict[str, object] = {}
-    if "relation" in step.params:
-        extras[EXTRA_RELATION] = step.params["relation"]
-    if held is not None:
-        extras.update(held_extras(world, held))
     return run_skill(
         world,
         policy,
@@ -213,7 +212,7 @@ def execute(
         max_steps=max_steps,
         masking=masking,
         render=render,
-        extras=extras,
+        extras=skill_extras(world, step, held),
     )
 
 

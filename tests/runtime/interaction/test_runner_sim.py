@@ -131,7 +131,7 @@ def test_a_knocked_over_can_or_box_is_picked_lying_then_placed(
 ) -> None:
     """After a failed pick knocks the object over, the retry grasps it lying on its side, from above
     and across its body; the place then lets it go at the height it hangs below the gripper."""
-    from runtime.interaction.trials import carry_to, check, execute, held_extras
+    from runtime.interaction.trials import carry_to, check, execute, skill_extras
 
     pick = cases[case].step
     world.reset(3)
@@ -141,7 +141,7 @@ def test_a_knocked_over_can_or_box_is_picked_lying_then_placed(
     assert teleport_to(world, approach_of(world, pick))
     execute(world, pick, ScriptedPolicy())
     assert check(world, pick) is None
-    extras = held_extras(world, pick.objects[0])
+    extras = skill_extras(world, cases[{"S1": "S2", "S3": "S4"}[case]].step, pick.objects[0])
     assert 0.01 < float(extras["held_bottom_m"]) < 0.06  # type: ignore[arg-type]
     place = cases[{"S1": "S2", "S3": "S4"}[case]].step
     carry_to(world, approach_of(world, place))
