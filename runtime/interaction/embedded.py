@@ -92,7 +92,7 @@ def noise_profile(name: str) -> NoiseProfile:
         raise PolicyNameError(f"`{name}` is not an embedded policy (expected `embedded` or `embedded:LEVEL`)")
     if not level or level == CLEAN:
         return NoiseProfile()
-    if (PROFILE_DIR / f"{level}.yaml").is_file() and "/" not in level:
+    if "/" not in level and (PROFILE_DIR / f"{level}.yaml").is_file():
         return _shipped(level)
     try:
         value = float(level)
