@@ -28,12 +28,18 @@ class Grasp:
         world_yaw_rad: for an axisymmetric object, the gripper yaw in the world (robot base) frame to
             grasp at; None keeps the yaw the gripper arrives with. A bowl held by its rim is grasped on
             the side facing the robot, the hand reaching along the robot's x, where there is room.
+        tip_guard: a tall object a finger landing on would push over: the pick gives up (and backs off)
+            when the object tips before the fingers close, so a retry finds it standing.
+        round_body: lying on its side, its body is round across its axis (a can, the moka pot): the
+            fingers close square to the axis.
     """
 
     center_ee_m: Vec3
     yaw_rad: float = 0.0
     axisymmetric: bool = False
     world_yaw_rad: float | None = None
+    tip_guard: bool = False
+    round_body: bool = False
 
     def tcp_in_object(self, R_obj_ee: FloatArray) -> FloatArray:
         """The tool-centre point (3,) in the object frame for a gripper orientation (3, 3) in that frame."""
@@ -42,8 +48,8 @@ class Grasp:
 
 
 GRASPS: dict[str, Grasp] = {
-    "alphabet_soup": Grasp((0.0, 0.0, 0.065), axisymmetric=True),
-    "tomato_sauce": Grasp((0.0, 0.0, 0.055), axisymmetric=True),
+    "alphabet_soup": Grasp((0.0, 0.0, 0.065), axisymmetric=True, round_body=True),
+    "tomato_sauce": Grasp((0.0, 0.0, 0.055), axisymmetric=True, round_body=True),
     "cream_cheese": Grasp((0.0, 0.0, 0.022)),
     "butter": Grasp((0.0, 0.0, 0.022)),
     "chocolate_pudding": Grasp((0.0, 0.0, 0.035)),
@@ -51,7 +57,7 @@ GRASPS: dict[str, Grasp] = {
     "milk": Grasp((0.0, 0.0, 0.11)),
     "orange_juice": Grasp((0.0, 0.0, 0.11)),
     "black_bowl": Grasp((0.0, 0.061, 0.040), axisymmetric=True, world_yaw_rad=float(np.pi / 2.0)),
-    "moka_pot": Grasp((0.0, 0.0, 0.100)),
+    "moka_pot": Grasp((0.0, 0.0, 0.100), tip_guard=True, round_body=True),
     "white_mug": Grasp((0.0, 0.0375, 0.072)),
     "yellow_white_mug": Grasp((0.0, 0.0375, 0.072)),
     "red_mug": Grasp((0.0, 0.0375, 0.072)),
@@ -63,8 +69,10 @@ LYING_PICKS = frozenset(
     | {"orange_juice"}
 )
 """Categories the scripted pick also grasps lying on their side (a can or box knocked over by a failed
-attempt): from above, across the body at the upright grasp's point along its axis. Not the moka pot:
-lying, its boiler nearly fills the open hand and wedges between the fingers."""
+attempt): from above, across the body at the upright grasp's point along its axis. Not the moka pot: it
+can be picked lying, but a place cannot stand it on the stove again; its pick backs off before pushing it
+over instead (``tip_guard``)."""
+
 
 LYING_TILT_RAD = (float(np.radians(45.0)), float(np.radians(135.0)))
 """The tilt of an object's z axis from the world's up at which it counts as lying on its side."""

@@ -15,6 +15,10 @@ from .policy import Observation
 
 NO_IMAGE: ImageArray = np.zeros((0, 0, 3), dtype=np.uint8)
 """The wrist image of an observation built without rendering (for policies that need no pixels)."""
+EXTRA_REFERENCE_TIP = "reference_tip_rad"
+"""Observation extra: how far the reference object has tipped since the skill began (the angle between
+its z axis now and then), radians; what the wrist camera shows a learned policy of an object pushed
+over, for a policy that reads no pixels."""
 
 
 class CameraFrame(Protocol):
@@ -77,6 +81,7 @@ def build_observation(
     render: bool = True,
     masking: bool = True,
     camera: str = "wrist",
+    reference: str | None = None,
 ) -> Observation:
     """The observation of one control step.
 
@@ -91,6 +96,8 @@ def build_observation(
         render: render the wrist camera; without it the image is :data:`NO_IMAGE`.
         masking: cover every object outside ``keep`` with a black rectangle.
         camera: the camera to render.
+        reference: the reference object's name: the observation's extras then say how far it has
+            tipped since ``T_world_ref`` (:data:`EXTRA_REFERENCE_TIP`).
 
     Returns:
         The observation, with ``T_obj_ee = inverse(T_world_ref) @ T_world_ee``.
@@ -102,6 +109,10 @@ def build_observation(
         image = frame.rgb
         if masking:
             image = mask_non_targets(frame.rgb, frame.seg, frame.seg_names, keep, foreground=frame.robot_mask)
+    named = dict(extras or {})
+    if reference is not None:
+        up_now = world.object_pose(reference)[:3, 2]
+        named[EXTRA_REFERENCE_TIP] = float(np.arccos(np.clip(up_now @ T_world_ref[:3, 2], -1.0, 1.0)))
     return Observation(
         wrist_rgb=image,
         T_obj_ee=inverse(T_world_ref) @ T_world_ee,
@@ -109,6 +120,6 @@ def build_observation(
         instruction=instruction,
         skill=skill,
         category=category,
-        extras=dict(extras or {}),
+        extras=named,
         T_world_ee=T_world_ee,
     )

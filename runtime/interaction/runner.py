@@ -105,6 +105,7 @@ def run_skill(
             extras=extras,
             render=render,
             masking=masking,
+            reference=reference,
         )
         t0 = time.perf_counter()
         chunk = np.asarray(policy.act(obs), dtype=np.float64)

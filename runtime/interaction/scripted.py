@@ -26,6 +26,7 @@ from .grasps import (
     lies_on_its_side,
     release_tcp,
 )
+from .observation import EXTRA_REFERENCE_TIP
 from .policy import ACTION_DIM, CHUNK, Observation
 from .servo import (
     ServoLimits,
@@ -56,6 +57,12 @@ CONFIRM_TOL_M = 0.012
 """How near the observed pose must be to a ``confirm`` phase's target for the next phase to begin (looser
 than the phase's own tolerance: it catches an arm lagging centimetres behind, not a few mm of noise)."""
 CONFIRM_TOL_RAD = 0.1
+TIP_GUARD_RAD = 0.25
+"""How far the reference object may tip (its z axis, from where it stood when the skill began) before a
+guarded phase gives up: a pick whose fingers land on the object and start pushing it over backs off
+instead, so the retry finds it standing rather than knocked over."""
+BACK_OFF_DZ_M = 0.08
+"""How far a pick that gave up rises, straight up in the world, with the fingers open."""
 
 
 @dataclass(frozen=True)
@@ -64,7 +71,8 @@ class Phase:
 
     A phase ends when the pose is reached (``hold_steps == 0``), after ``hold_steps`` steps (a gripper
     wait, the pose held), when a ``stall`` phase stops making progress, or after ``max_steps``. A
-    ``relative`` phase's target is an offset from the position the phase starts at. A ``confirm`` phase
+    ``relative`` phase's target is an offset from the position the phase starts at. A ``guard_tip`` phase
+    gives up the skill when the reference object tips (:data:`TIP_GUARD_RAD`). A ``confirm`` phase
     that the in-chunk prediction says is done ends its chunk there: the next observation must show the
     pose reached before the phase after it (closing or opening the gripper) begins, so an arm that lags
     behind its commands does not grasp or let go short of the target.
@@ -82,6 +90,7 @@ class Phase:
     stall: bool = False
     relative: bool = False
     confirm: bool = False
+    guard_tip: bool = False
 
 
 @dataclass(frozen=True)
@@ -185,11 +194,12 @@ class ScriptedPolicy:
         if observation.T_world_ee is None:
             raise ValueError("the scripted policy needs T_world_ee (the robot's own pose) in the observation")
         T = observation.T_obj_ee
+        R_world_obj = world_rotation_of_reference(observation.T_world_ee, T)
         if self._phases is None:
             self._phases = plan(observation, self._offset_m)
             self._begin(T)
         self._check_stall(T)
-        R_world_obj = world_rotation_of_reference(observation.T_world_ee, T)
+        self._check_tip(T, R_world_obj, observation.extras.get(EXTRA_REFERENCE_TIP))
         actions: list[FloatArray] = []
         while len(actions) < CHUNK:
             while self._index < len(self._phases) and self._finished(
@@ -235,6 +245,20 @@ class ScriptedPolicy:
             self._stalled = True
         self._push_start_m = T_obj_ee[:3, 3].copy()
         self._push_commanded_m = 0.0
+
+    def _check_tip(self, T_obj_ee: FloatArray, R_world_obj: FloatArray, tip_rad: object) -> None:
+        """At a chunk boundary: in a guarded phase, has the object tipped (``tip_rad``, None when the
+        observation does not say)? Then back off and end the skill."""
+        if self._phases is None or self._index >= len(self._phases) or tip_rad is None:
+            return
+        if not self._phases[self._index].guard_tip or float(tip_rad) <= TIP_GUARD_RAD:  # type: ignore[arg-type]
+            return
+        # Straight up in the world (the reference frame is the object's pose when the skill began), the
+        # hand's orientation held.
+        up = R_world_obj.T @ np.array([0.0, 0.0, BACK_OFF_DZ_M])
+        self._phases = [Phase("back off", up, T_obj_ee[:3, :3].copy(), OPEN, tol_m=0.015, relative=True)]
+        self._index = 0
+        self._begin(T_obj_ee)
 
     def _finished(self, phase: Phase, T_obj_ee: FloatArray, observed: bool = False) -> bool:
         """Whether ``phase`` is done at ``T_obj_ee`` (``observed``: the pose is the observation's)."""
@@ -309,9 +333,10 @@ def _pick(category: str, T: FloatArray, R_world_obj: FloatArray, offset_m: Float
     else:
         R = nearest_symmetric(T[:3, :3], face_down(grasp.yaw_rad))
     tcp = grasp.tcp_in_object(R) + offset_m
+    guard = grasp.tip_guard
     return [
-        Phase("pregrasp", _lifted(tcp, PREGRASP_DZ_M), R, OPEN, tol_m=0.008, tol_rad=0.05),
-        Phase("descend", tcp, R, OPEN, tol_m=0.003, speed_m=0.008, confirm=True),
+        Phase("pregrasp", _lifted(tcp, PREGRASP_DZ_M), R, OPEN, tol_m=0.008, tol_rad=0.05, guard_tip=guard),
+        Phase("descend", tcp, R, OPEN, tol_m=0.003, speed_m=0.008, confirm=True, guard_tip=guard),
         Phase("close", tcp, R, CLOSE, hold_steps=10),
         Phase("lift", _lifted(tcp, LIFT_DZ_M), R, CLOSE, tol_m=0.01, tol_rad=0.1),
     ]
@@ -323,7 +348,7 @@ def _pick_lying(category: str, T: FloatArray, R_world_obj: FloatArray, offset_m:
     upright grasp's point along its axis; every "up" is the world's, expressed in the object frame."""
     grasp = GRASPS.get(category, DEFAULT_GRASP)
     up = R_world_obj.T @ np.array([0.0, 0.0, 1.0])
-    if grasp.axisymmetric:
+    if grasp.round_body:
         across = np.cross([0.0, 0.0, 1.0], R_world_obj[:, 2])
     else:  # the box axis nearer horizontal of y (its width) and z (its height): x is its long side
         across = min((R_world_obj[:, 1], R_world_obj[:, 2]), key=lambda a: abs(float(a[2]))).copy()
