@@ -161,13 +161,30 @@ def _level_table(tallies: list[Tally], titles: dict[str, str], levels: list[str]
     return "\n".join(lines)
 
 
-def _fit(paths: list[Path], target: float, write: Path | None, argv: list[str], setup_policy: str) -> int:
+def _fit(
+    paths: list[Path],
+    target: float,
+    write: Path | None,
+    argv: list[str],
+    setup_policy: str,
+    update: Path | None = None,
+) -> int:
     """Fit each skill's noise level to ``target`` from sweep tallies; print them, write a profile.
 
     A skill with a setup (a ``place`` after its ``pick``) is fitted from the trials whose setup ran
-    with ``setup_policy`` only: the same skill after a clean grasp is another measurement."""
-    from runtime.interaction.embedded import ProfileFile, SkillLevel, fit_level
+    with ``setup_policy`` only: the same skill after a clean grasp is another measurement. With
+    ``update`` (a profile file), only the swept skills are refitted (after a change to their
+    controllers, say) and the profile's other skills, and its command, are kept."""
+    from runtime.interaction.embedded import PolicyNameError, ProfileFile, SkillLevel, fit_level, read_profile
     from runtime.interaction.trials import load_cases
+
+    base: ProfileFile | None = None
+    if update is not None:
+        try:
+            base = read_profile(update)
+        except PolicyNameError as e:
+            print(f"bench_skills: {e}", file=sys.stderr)
+            return 2
 
     cases = {c.id: c for c in load_cases()}
     counts: dict[str, dict[float, list[int]]] = {}  # skill -> level -> [successes, trials]
@@ -205,21 +222,36 @@ def _fit(paths: list[Path], target: float, write: Path | None, argv: list[str], 
         )
         for sid, m in sorted(measured.items(), key=lambda kv: int(kv[0].lstrip("S") or 0))
     }
+    refitted = sorted(skills, key=lambda sid: int(sid.lstrip("S") or 0))
+    if base is not None:
+        kept = {sid: sk for sid, sk in base.skills.items() if sid not in skills}
+        skills = dict(sorted({**kept, **skills}.items(), key=lambda kv: int(kv[0].lstrip("S") or 0)))
     # An instruction no skill has gets the median skill's level.
     default = float(statistics.median(sk.level for sk in skills.values()))
     lines = ["| id | skill | success at each level (trials) | fitted level |", "|---|---|---|---|"]
     for sid, sk in skills.items():
+        if sid not in refitted:
+            continue
         cells = ", ".join(f"{lv:g}: {r:.0%} ({sk.trials[lv]})" for lv, r in sk.measured.items())
         lines.append(f"| {sid} | {cases[sid].title} | {cells} | {sk.level:.2f} |")
     lines.append(f"| | **median** (the level of an unlisted instruction) | | {default:.2f} |")
+    if base is not None:
+        kept_n = len(skills) - len(refitted)
+        lines.append(f"\nrefitted {', '.join(refitted)}; the other {kept_n} skills kept from {update}")
     print(f"success per noise level; each skill's level fitted to {target:.0%}\n")
     print("\n".join(lines))
     if write is not None:
         profile = ProfileFile(
             target=target,
             default=round(default, 3),
-            trials=min(n for by in trials.values() for n in by.values()),
-            command="; ".join([*sweeps, "benchmarks/bench_skills.py " + " ".join(argv)]),
+            trials=min(n for sk in skills.values() for n in sk.trials.values()),
+            command="; ".join(
+                [
+                    *([base.command] if base is not None else []),
+                    *sweeps,
+                    "benchmarks/bench_skills.py " + " ".join(argv),
+                ]
+            ),
             skills=skills,
         )
         write.parent.mkdir(parents=True, exist_ok=True)
@@ -254,6 +286,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--fit", type=Path, nargs="+", help="sweep tallies (--levels --json) to fit from")
     parser.add_argument("--target", type=float, default=0.8, help="atomic success to fit to (default 0.8)")
     parser.add_argument("--write", type=Path, help="with --fit: write the noise profile YAML here")
+    parser.add_argument(
+        "--update",
+        type=Path,
+        help="with --fit: refit only the swept skills, keeping the rest of this profile file",
+    )
     args = parser.parse_args(argv)
     if args.around and not args.around.startswith("embedded"):
         args.around = f"embedded:{args.around}"
@@ -261,7 +298,12 @@ def main(argv: list[str] | None = None) -> int:
         if not 0.0 < args.target < 1.0:
             parser.error("--target must lie between 0 and 1")
         return _fit(
-            args.fit, args.target, args.write, sys.argv[1:] if argv is None else argv, args.setup_policy
+            args.fit,
+            args.target,
+            args.write,
+            sys.argv[1:] if argv is None else argv,
+            args.setup_policy,
+            args.update,
         )
 
     from runtime.interaction.embedded import PolicyNameError, noise_profile

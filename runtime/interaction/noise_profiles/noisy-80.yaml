@@ -12,7 +12,21 @@ command: benchmarks/bench_skills.py --trials 20 --levels 0 --jobs 2 --json runs/
   --trials 30 --seed 3000 --setup-policy embedded:noisy-80 --setup-tries 5 --jobs
   2 --json runs/calib/sweep_place.json; benchmarks/bench_skills.py --fit runs/calib/sweep0.json
   runs/calib/sweep.json runs/calib/sweep_high.json runs/calib/sweep_fine.json runs/calib/sweep_place.json
-  --target 0.8 --setup-policy embedded:noisy-80 --write runtime/interaction/noise_profiles/noisy-80.yaml
+  --target 0.8 --setup-policy embedded:noisy-80 --write runtime/interaction/noise_profiles/noisy-80.yaml;
+  benchmarks/bench_skills.py --trials 40 --levels 0,0.4,0.6,0.8,1.0,1.2 --skills S12
+  --seed 4000 --jobs 2 --json runs/calib/sweep_moka_guard.json; benchmarks/bench_skills.py
+  --trials 60 --levels 0.3,0.45,0.55,0.7 --skills S12 --seed 5000 --jobs 2 --json
+  runs/calib/sweep_moka_guard_fine.json; benchmarks/bench_skills.py --fit runs/calib/sweep_moka_guard.json
+  runs/calib/sweep_moka_guard_fine.json --target 0.8 --setup-policy embedded:noisy-80
+  --update runtime/interaction/noise_profiles/noisy-80.yaml --write runtime/interaction/noise_profiles/noisy-80.yaml;
+  benchmarks/bench_skills.py --around noisy-80 --factors 0.6,0.8,1,1.25,1.6 --skills
+  S13 --trials 40 --seed 6000 --setup-policy embedded:noisy-80 --setup-tries 5 --jobs
+  2 --json runs/calib/sweep_moka_place.json; benchmarks/bench_skills.py --levels 1.5,2,3,4
+  --skills S13 --trials 40 --seed 6000 --setup-policy embedded:noisy-80 --setup-tries
+  5 --jobs 2 --json runs/calib/sweep_moka_place_high.json; benchmarks/bench_skills.py
+  --fit runs/calib/sweep_moka_place.json runs/calib/sweep_moka_place_high.json --target
+  0.8 --setup-policy embedded:noisy-80 --update runtime/interaction/noise_profiles/noisy-80.yaml
+  --write runtime/interaction/noise_profiles/noisy-80.yaml
 skills:
   S1:
     instruction: pick up the alphabet soup
@@ -229,42 +243,52 @@ skills:
       12.0: 20
   S12:
     instruction: pick up the moka pot
-    level: 1.381
+    level: 0.55
     measured:
       0.0: 1.0
-      0.25: 1.0
-      0.5: 0.95
-      0.8: 0.925
-      1.0: 0.883
-      1.25: 0.95
-      1.5: 0.7
-      2.0: 0.7
-      3.0: 0.4
-      4.0: 0.15
+      0.3: 0.983
+      0.4: 0.9
+      0.45: 0.867
+      0.55: 0.8
+      0.6: 0.75
+      0.7: 0.75
+      0.8: 0.6
+      1.0: 0.6
+      1.2: 0.625
     trials:
-      0.0: 20
-      0.25: 20
-      0.5: 20
+      0.0: 40
+      0.3: 60
+      0.4: 40
+      0.45: 60
+      0.55: 60
+      0.6: 40
+      0.7: 60
       0.8: 40
-      1.0: 60
-      1.25: 40
-      1.5: 20
-      2.0: 20
-      3.0: 20
-      4.0: 20
+      1.0: 40
+      1.2: 40
   S13:
     instruction: put the moka pot on the stove
-    level: 0.636
+    level: 1.833
     measured:
-      0.6363: 0.767
-      1.06: 0.667
-      1.591: 0.7
-      2.121: 0.333
+      0.3816: 0.975
+      0.5088: 0.975
+      0.636: 0.975
+      0.795: 0.975
+      1.018: 0.975
+      1.5: 0.95
+      2.0: 0.725
+      3.0: 0.375
+      4.0: 0.125
     trials:
-      0.6363: 30
-      1.06: 30
-      1.591: 30
-      2.121: 30
+      0.3816: 40
+      0.5088: 40
+      0.636: 40
+      0.795: 40
+      1.018: 40
+      1.5: 40
+      2.0: 40
+      3.0: 40
+      4.0: 40
   S14:
     instruction: turn on the stove
     level: 1.048
