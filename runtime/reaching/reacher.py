@@ -21,6 +21,7 @@ import numpy as np
 from runtime.reaching.approach import yaw_twins
 from runtime.reaching.collision import CollisionChecker, IkSeeder
 from runtime.reaching.kinematics import (
+    Q_HOME_RAD,
     THOROUGH_IK,
     IkConfig,
     JointLimits,
@@ -103,6 +104,16 @@ class ReacherConfig:
     timing: TimingConfig = field(default_factory=TimingConfig)
 
 
+ESCAPE_RADII_RAD = (0.03, 0.08, 0.15, 0.3)
+"""Per-joint half-widths of the boxes searched, in turn, for a free configuration near a start that
+collides (an arm a skill left folded onto itself, say)."""
+ESCAPE_SAMPLES = 64
+"""Configurations drawn in each box."""
+ESCAPE_HOME_STEPS = 20
+"""Points tried on the straight joint-space line from a colliding start to the home configuration,
+when no box holds a free configuration (a wrist folded at its limit needs one joint to move far)."""
+
+
 def _unique_rows(q_rad: FloatArray, tol_rad: float = 1e-3) -> FloatArray:
     """Rows of ``q_rad (S, 7)`` with near-duplicates (within ``tol_rad`` per joint) removed, order kept."""
     kept: list[FloatArray] = []
@@ -148,6 +159,7 @@ class Reacher:
             full.q_min_rad, full.q_max_rad, self.limits.qd_max, self.limits.qdd_max, self.limits.qddd_max
         )
         self.planner = PathPlanner(checker, self.config.planner, seed=seed, lift=kinematics.lifted)
+        self._escape_rng = np.random.default_rng(seed)
         quiet_toppra()
 
     @classmethod
@@ -210,8 +222,18 @@ class Reacher:
     ) -> ReachResult:
         cfg = self.config
         contact = self.checker.explain(q_start)
+        q_from = q_start
         if contact is not None:
-            return self._fail(ReachFailure.NO_PATH, f"start configuration collides: {contact}", t0)
+            # Step out of the collision to the nearest free configuration first, then plan from there.
+            escape = self._escape(q_start)
+            if escape is None:
+                return self._fail(
+                    ReachFailure.NO_PATH,
+                    f"start configuration collides: {contact}, and no free configuration lies within "
+                    f"{ESCAPE_RADII_RAD[-1]} rad of it",
+                    t0,
+                )
+            q_start, q_from = escape, q_start
         t_ik = time.perf_counter()
         seeds = q_start[None]
         if self.seeder is not None:
@@ -226,7 +248,7 @@ class Reacher:
                 first = self.checker.explain(candidates[0])
                 why = f"all {len(candidates)} IK solutions collide (first: {first})"
             return self._fail(ReachFailure.UNREACHABLE, f"target unreachable: {why}", t0, ik_s=ik_s)
-        if np.abs(free[0] - q_start).max() < 1e-9:
+        if np.abs(free[0] - q_start).max() < 1e-9 and q_from is q_start:
             # The start seed converged where it was: the start already reaches the target (or its twin)
             # within the IK tolerances.
             return ReachResult(
@@ -252,7 +274,12 @@ class Reacher:
         q_goal = path.waypoints_rad[-1]
         timer = "ruckig"
         trajectory: Trajectory | None
-        if len(path.waypoints_rad) == 2:
+        if q_from is not q_start:
+            timer = f"out of a collision ({contact}), then ruckig per segment"
+            trajectory = time_polyline(
+                np.concatenate([q_from[None], path.waypoints_rad]), self.limits, cfg.timing.dt_s
+            )
+        elif len(path.waypoints_rad) == 2:
             trajectory = time_segment(q_start, q_goal, self.limits, cfg.timing.dt_s)
         else:
             timer = "TOPP-RA"
@@ -278,6 +305,23 @@ class Reacher:
             path.method,
             PhaseTimes(**times, total_s=time.perf_counter() - t0),
         )
+
+    def _escape(self, q_start: FloatArray) -> FloatArray | None:
+        """The nearest free configuration within the joint limits found around ``q_start``, searching
+        ever wider boxes (:data:`ESCAPE_RADII_RAD`), then the first free point on the way home
+        (:data:`ESCAPE_HOME_STEPS`); None when there is none."""
+        lo, hi = self.limits.q_min_rad, self.limits.q_max_rad
+        for radius in ESCAPE_RADII_RAD:
+            q = np.clip(q_start + self._escape_rng.uniform(-radius, radius, (ESCAPE_SAMPLES, 7)), lo, hi)
+            q = q[np.argsort(np.linalg.norm(q - q_start, axis=1))]
+            free = q[self.checker.are_free(q)]
+            if len(free):
+                out: FloatArray = free[0]
+                return out
+        t = np.linspace(1.0 / ESCAPE_HOME_STEPS, 1.0, ESCAPE_HOME_STEPS)[:, None]
+        line = np.clip(q_start + t * (Q_HOME_RAD - q_start), lo, hi)
+        on_way = line[self.checker.are_free(line)]
+        return on_way[0] if len(on_way) else None
 
     def _goal_configurations(
         self, T_world_target: FloatArray, seeds: FloatArray, q_start: FloatArray, config: IkConfig

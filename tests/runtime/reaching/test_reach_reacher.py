@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pybullet as p
@@ -99,11 +100,48 @@ def test_target_inside_an_obstacle_is_unreachable(scene: Scene, reacher: Reacher
     assert "collide" in result.message and "box_left" in result.message
 
 
-def test_start_in_collision_is_no_path(reacher: Reacher) -> None:
+def test_a_start_in_collision_is_left_first(reacher: Reacher) -> None:
+    """A start that collides (the hand inside an obstacle) steps to the nearest free configuration,
+    then plans from there: the trajectory begins at the start and is free from its second point."""
     sols = reacher.kinematics.ik_grasp(face_down(np.array([0.45, 0.25, 0.08]), 0.0), Q_HOME_RAD[None])
-    result = reacher.reach(sols.q_rad[0], face_down(np.array([0.4, 0.0, 0.3]), 0.0))
+    q_in = sols.q_rad[0]
+    assert reacher.checker.explain(q_in) is not None
+    result = reacher.reach(q_in, face_down(np.array([0.4, 0.0, 0.3]), 0.0))
+    assert result.ok and result.trajectory is not None, result.message
+    assert "out of a collision" in result.message
+    q = result.trajectory.q_rad
+    np.testing.assert_allclose(q[0], q_in, atol=1e-6)
+    left = int(np.argmax(reacher.checker.are_free(q)))
+    assert left > 0 and reacher.checker.all_free(q[left:])
+    assert np.abs(q[left] - q_in).max() < 0.35
+
+
+def test_a_start_in_collision_with_no_way_out_is_no_path(reacher: Reacher) -> None:
+    sols = reacher.kinematics.ik_grasp(face_down(np.array([0.45, 0.25, 0.08]), 0.0), Q_HOME_RAD[None])
+    checker = reacher.checker
+    reacher.checker = _Blocked(checker)  # type: ignore[assignment]
+    try:
+        result = reacher.reach(sols.q_rad[0], face_down(np.array([0.4, 0.0, 0.3]), 0.0))
+    finally:
+        reacher.checker = checker
     assert not result.ok and result.failure is ReachFailure.NO_PATH
-    assert "start configuration collides" in result.message
+    assert "start configuration collides" in result.message and "no free configuration" in result.message
+
+
+class _Blocked:
+    """A checker over a world with no free configuration at all."""
+
+    def __init__(self, inner: Any) -> None:
+        self.inner = inner
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.inner, name)
+
+    def are_free(self, q_rad: Any) -> Any:
+        return np.zeros(len(np.atleast_2d(q_rad)), dtype=bool)
+
+    def explain(self, q_rad: Any) -> str:
+        return "everything hits everything"
 
 
 def test_start_outside_the_limits(reacher: Reacher) -> None:
