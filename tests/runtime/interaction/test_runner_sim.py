@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -88,6 +90,23 @@ def test_masked_wrist_image_hides_other_objects(world: SimWorld, cases: dict[str
     assert np.all(obs.wrist_rgb[others & ~frame.robot_mask] == 0)
     assert np.array_equal(obs.wrist_rgb[frame.robot_mask], frame.rgb[frame.robot_mask])
     assert np.allclose(obs.T_obj_ee, np.linalg.inv(world.object_pose("alphabet_soup_1")) @ world.ee_pose())
+
+
+def test_the_observation_says_how_far_the_reference_has_tipped(world: SimWorld) -> None:
+    from runtime.interaction.observation import EXTRA_REFERENCE_TIP
+
+    world.reset(4)
+    T_then = world.object_pose("alphabet_soup_1")
+    kw: dict[str, Any] = dict(keep=set(), instruction="x", skill="pick", category="soup", render=False)
+    assert EXTRA_REFERENCE_TIP not in build_observation(world, T_world_ref=T_then, **kw).extras
+    obs = build_observation(world, T_world_ref=T_then, reference="alphabet_soup_1", **kw)
+    assert obs.extras[EXTRA_REFERENCE_TIP] == pytest.approx(0.0, abs=1e-6)
+    tipped = T_then.copy()
+    c, s_ = np.cos(0.3), np.sin(0.3)
+    tipped[:3, :3] = T_then[:3, :3] @ np.array([[1.0, 0.0, 0.0], [0.0, c, -s_], [0.0, s_, c]])
+    world.set_object_pose("alphabet_soup_1", tipped)
+    obs = build_observation(world, T_world_ref=T_then, reference="alphabet_soup_1", **kw)
+    assert obs.extras[EXTRA_REFERENCE_TIP] == pytest.approx(0.3, abs=1e-4)
 
 
 def _up(dz: float) -> np.ndarray:

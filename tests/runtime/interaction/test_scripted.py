@@ -195,7 +195,7 @@ def test_unknown_skill_or_category_is_an_error() -> None:
         policy.act(_observe(robot, T_obj, "turn_on", "lamp"))
 
 
-@pytest.mark.parametrize("category", ["alphabet_soup", "cream_cheese"])
+@pytest.mark.parametrize("category", ["alphabet_soup", "cream_cheese", "moka_pot"])
 def test_a_lying_object_is_grasped_from_above_across_its_body(category: str) -> None:
     from runtime.interaction.scripted import _pick_lying
 
@@ -210,9 +210,49 @@ def test_a_lying_object_is_grasped_from_above_across_its_body(category: str) -> 
     assert np.allclose(R_world_ee[:, 2], [0.0, 0.0, -1.0])  # face down
     closing = R_world_ee[:, 1]
     assert abs(closing[2]) < 1e-9  # the fingers close horizontally
-    if GRASPS[category].axisymmetric:  # square to a can's axis
+    if GRASPS[category].round_body:  # square to a can's (or the moka pot's) axis
         assert abs(closing @ R_world_obj[:, 2]) < 1e-9
     else:  # along a box's thinner horizontal side: here its height, now lying horizontal
         assert abs(abs(closing @ R_world_obj[:, 2]) - 1.0) < 1e-9
     lift = R_world_obj @ (phases[3].target_m - phases[2].target_m)
     assert np.allclose(lift, [0.0, 0.0, 0.10])  # straight up in the world
+
+
+def _pick_with_tip(tip_from_step: int | None) -> tuple[ScriptedPolicy, KinematicRobot, list[float]]:
+    """A moka-pot pick whose reference object reports tipping over from ``tip_from_step`` on (None:
+    never); the policy, the robot (its gripper commands) and the end effector's height per step."""
+    T_obj = make_pose(rot_z(0.2), (0.5, 0.0, 0.0))
+    robot = KinematicRobot(_start(T_obj, (0.0, 0.0, 0.2)))
+    policy = ScriptedPolicy()
+    policy.reset("pick up the moka pot")
+    heights: list[float] = []
+    for _ in range(80):
+        tip = 0.4 if tip_from_step is not None and len(heights) >= tip_from_step else 0.0
+        chunk = policy.act(_observe(robot, T_obj, "pick", "moka_pot", reference_tip_rad=tip))
+        if chunk.shape[0] == 0:
+            return policy, robot, heights
+        for a in chunk:
+            robot.apply(a)
+            heights.append(float(robot.T[2, 3]))
+    raise AssertionError("the policy never finished")
+
+
+def test_a_guarded_pick_backs_off_open_when_its_object_tips() -> None:
+    from runtime.interaction.scripted import BACK_OFF_DZ_M
+
+    _, robot, _ = _pick_with_tip(None)
+    closes = next(i for i, g in enumerate(robot.gripper) if g > 0)  # standing still, the pot is grasped
+    tips = closes // 2  # on the way down
+    policy, robot, heights = _pick_with_tip(tips)
+    assert policy.phase is None
+    assert all(g < 0 for g in robot.gripper), "a pick that gave up never closes the gripper"
+    lowest = int(np.argmin(heights))
+    assert lowest >= tips and heights[-1] >= heights[lowest] + BACK_OFF_DZ_M - 0.015  # and rose again
+
+
+def test_an_unguarded_pick_ignores_the_tip_and_a_missing_tip_is_no_tip() -> None:
+    T_obj = make_pose(rot_z(0.2), (0.5, 0.0, 0.0))
+    for category, extras in (("cream_cheese", {"reference_tip_rad": 0.4}), ("moka_pot", {})):
+        robot = KinematicRobot(_start(T_obj, (0.0, 0.0, 0.15)))
+        _run(ScriptedPolicy(), robot, T_obj, "pick", category, **extras)
+        assert any(g > 0 for g in robot.gripper)  # it closed on the object
