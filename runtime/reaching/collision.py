@@ -39,6 +39,10 @@ class CollisionChecker(Protocol):
         """A short description of the first collision at ``q_rad (7,)``, or ``None`` when it is free."""
         ...
 
+    def self_contact(self, q_rad: FloatArray) -> str | None:
+        """A short description of the arm's first contact with itself at ``q_rad (7,)``, or ``None``."""
+        ...
+
     def attach(self, name: str) -> None:
         """Treat object ``name`` as rigidly held by the gripper from its current relative pose."""
         ...

@@ -223,8 +223,11 @@ class Reacher:
         cfg = self.config
         contact = self.checker.explain(q_start)
         q_from = q_start
+        if contact is not None and self.checker.self_contact(q_start) is None:
+            # Touching the scene: the caller backs off (straight up, the way it came) and asks again.
+            return self._fail(ReachFailure.NO_PATH, f"start configuration collides: {contact}", t0)
         if contact is not None:
-            # Step out of the collision to the nearest free configuration first, then plan from there.
+            # Folded onto itself: step to the nearest free configuration first, then plan from there.
             escape = self._escape(q_start)
             if escape is None:
                 return self._fail(

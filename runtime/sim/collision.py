@@ -192,12 +192,32 @@ class PybulletCollisionChecker:
         )
         return any(pt[8] < -self.tolerance_m for pt in points)
 
+    def _first_self_contact(self, boxes: FloatArray) -> str | None:
+        """The first contact of the arm with itself at the current pose (link AABBs ``boxes``), or None."""
+        rows_a, rows_b = self._pair_rows
+        near_pairs = _overlap(boxes[rows_a, 0], boxes[rows_a, 1], boxes[rows_b, 0], boxes[rows_b, 1])
+        for k in np.nonzero(near_pairs)[0]:
+            a, b = self._self_pairs[k]
+            if self._hits(self.robot_id, self.robot_id, a, b):
+                return f"{self._link_names[a]} hits {self._link_names[b]}"
+        return None
+
+    def _link_boxes(self) -> FloatArray:
+        cid, robot = self.client_id, self.robot_id
+        return np.array(
+            [self._base_aabb, *(p.getAABB(robot, j, physicsClientId=cid) for j in self._moving_links)]
+        )
+
+    def self_contact(self, q_rad: FloatArray) -> str | None:
+        """The first contact of the arm with itself at ``q_rad (7,)``, described, or ``None``."""
+        with self.session():
+            self._set(np.asarray(q_rad, dtype=np.float64))
+            return self._first_self_contact(self._link_boxes())
+
     def _first_contact(self) -> str | None:
         """The first contact at the current pose, described, or ``None``."""
         cid, robot, held = self.client_id, self.robot_id, self._held
-        boxes = np.array(
-            [self._base_aabb, *(p.getAABB(robot, j, physicsClientId=cid) for j in self._moving_links)]
-        )
+        boxes = self._link_boxes()
         active = self._part_body != (-2 if held is None else held)
         parts_lo, parts_hi = self._part_aabbs[:, 0], self._part_aabbs[:, 1]
         near = _overlap(boxes[1:, None, 0], boxes[1:, None, 1], parts_lo[None], parts_hi[None]) & active[None]
@@ -205,12 +225,9 @@ class PybulletCollisionChecker:
             link, body, part = self._moving_links[li], int(self._part_body[pi]), int(self._part_link[pi])
             if self._hits(robot, body, link, part):
                 return f"{self._link_names[link]} hits {self._name(body, part)}"
-        rows_a, rows_b = self._pair_rows
-        near_pairs = _overlap(boxes[rows_a, 0], boxes[rows_a, 1], boxes[rows_b, 0], boxes[rows_b, 1])
-        for k in np.nonzero(near_pairs)[0]:
-            a, b = self._self_pairs[k]
-            if self._hits(robot, robot, a, b):
-                return f"{self._link_names[a]} hits {self._link_names[b]}"
+        itself = self._first_self_contact(boxes)
+        if itself is not None:
+            return itself
         if held is not None:
             lo, hi = np.array(p.getAABB(held, BASE_LINK, physicsClientId=cid))
             for pi in np.nonzero(_overlap(lo, hi, parts_lo, parts_hi) & active)[0]:

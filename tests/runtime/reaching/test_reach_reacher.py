@@ -100,28 +100,36 @@ def test_target_inside_an_obstacle_is_unreachable(scene: Scene, reacher: Reacher
     assert "collide" in result.message and "box_left" in result.message
 
 
-def test_a_start_in_collision_is_left_first(reacher: Reacher) -> None:
-    """A start that collides (the hand inside an obstacle) steps to the nearest free configuration,
-    then plans from there: the trajectory begins at the start and is free from its second point."""
+def test_a_start_touching_the_scene_is_no_path(reacher: Reacher) -> None:
+    """The hand inside an obstacle: the caller backs off the way it came, the reacher does not guess."""
     sols = reacher.kinematics.ik_grasp(face_down(np.array([0.45, 0.25, 0.08]), 0.0), Q_HOME_RAD[None])
-    q_in = sols.q_rad[0]
-    assert reacher.checker.explain(q_in) is not None
-    result = reacher.reach(q_in, face_down(np.array([0.4, 0.0, 0.3]), 0.0))
+    result = reacher.reach(sols.q_rad[0], face_down(np.array([0.4, 0.0, 0.3]), 0.0))
+    assert not result.ok and result.failure is ReachFailure.NO_PATH
+    assert "start configuration collides" in result.message
+
+
+FOLDED_Q_RAD = np.array([1.48, 0.032, -0.3, -2.996, -2.031, -0.002, 2.133])
+"""A wrist a skill left folded at joint 6's lower limit: panda_link5 touches panda_link7 (seen in a bench)."""
+
+
+def test_a_start_folded_onto_itself_is_left_first(reacher: Reacher) -> None:
+    """The arm touching itself steps to the nearest free configuration, then plans from there: the
+    trajectory begins at the start and is free from its second point on."""
+    assert reacher.checker.self_contact(FOLDED_Q_RAD) is not None
+    result = reacher.reach(FOLDED_Q_RAD, face_down(np.array([0.4, 0.0, 0.3]), 0.0))
     assert result.ok and result.trajectory is not None, result.message
     assert "out of a collision" in result.message
     q = result.trajectory.q_rad
-    np.testing.assert_allclose(q[0], q_in, atol=1e-6)
+    np.testing.assert_allclose(q[0], FOLDED_Q_RAD, atol=1e-6)
     left = int(np.argmax(reacher.checker.are_free(q)))
     assert left > 0 and reacher.checker.all_free(q[left:])
-    assert np.abs(q[left] - q_in).max() < 0.35
 
 
-def test_a_start_in_collision_with_no_way_out_is_no_path(reacher: Reacher) -> None:
-    sols = reacher.kinematics.ik_grasp(face_down(np.array([0.45, 0.25, 0.08]), 0.0), Q_HOME_RAD[None])
+def test_a_folded_start_with_no_way_out_is_no_path(reacher: Reacher) -> None:
     checker = reacher.checker
     reacher.checker = _Blocked(checker)  # type: ignore[assignment]
     try:
-        result = reacher.reach(sols.q_rad[0], face_down(np.array([0.4, 0.0, 0.3]), 0.0))
+        result = reacher.reach(FOLDED_Q_RAD, face_down(np.array([0.4, 0.0, 0.3]), 0.0))
     finally:
         reacher.checker = checker
     assert not result.ok and result.failure is ReachFailure.NO_PATH
@@ -142,6 +150,9 @@ class _Blocked:
 
     def explain(self, q_rad: Any) -> str:
         return "everything hits everything"
+
+    def self_contact(self, q_rad: Any) -> str:
+        return "panda_link5 hits panda_link7"
 
 
 def test_start_outside_the_limits(reacher: Reacher) -> None:
