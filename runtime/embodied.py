@@ -244,6 +244,10 @@ class PlannedReacher:
         if spot is not None:
             T_world_target = approach_pose(T_world_obj, tuple(np.asarray(step.approach_offset_m) + spot))
         t0 = time.perf_counter()
+        if self.sim.holding() is None and self.sim.finger_contacts():
+            # A failed grasp can leave the object against (or wedged between) the open fingers: lift
+            # straight off it first, or the reach drags it along (off the table, at worst).
+            self.sim.release()
         result = self.reacher.reach(self.sim.joint_positions(), T_world_target, held=self.sim.holding())
         for _ in range(BACK_OFFS):
             if result.ok or self.sim.holding() is not None or not self._in_contact():

@@ -346,6 +346,14 @@ class SimWorld:
                                  physicsClientId=self.client_id)  # fmt: skip
         return len(pts) > 0
 
+    def finger_contacts(self) -> tuple[str, ...]:
+        """The graspable objects touching either finger (held or not)."""
+        return tuple(
+            name
+            for name, e in self._entities.items()
+            if e.graspable and any(self._touches_finger(e, f) for f in self.finger_joint_indices)
+        )
+
     def holding(self) -> str | None:
         """The graspable object between both fingers and touching nothing but the robot, else None."""
         if not self._gripper_closed:
