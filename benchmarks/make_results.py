@@ -97,6 +97,7 @@ def main() -> int:
         *_atomic_section(runs),
         *_retry_section(runs),
         *_failure_section(runs),
+        *_goal_section(runs),
     ]
     args.out.write_text("\n".join(text), encoding="utf-8")
     bar_chart(rows, args.out.with_suffix(".png"))
@@ -252,6 +253,27 @@ def _failure_section(runs: dict[str, list[dict[str, object]]]) -> list[str]:
         why = ", ".join(f"{k} {v}" for k, v in sorted(reasons.items()))
         lines.append(f"* **{title}**: {failed} of {len(records)} failed ({why}); last step: {top}.")
     return [*lines, ""] if any_run else []
+
+
+def _goal_section(runs: dict[str, list[dict[str, object]]]) -> list[str]:
+    """How many successful episodes (SR 1: every step succeeded in order) end with the goal holding."""
+    lines = [
+        "## The goal at the end",
+        "",
+        "SR counts an episode whose every step succeeded in order (LANGUAGE.md §5). The paper's SR also",
+        "asks that the goal hold at the end; a later step can undo an earlier one (the arm closing the",
+        "drawer shakes a stacked bowl out of the bowl under it). Per run, the successful episodes whose",
+        "goal holds at the end:",
+        "",
+        "| run | SR-1 episodes with the goal holding | SR counting the goal too |",
+        "|---|---|---|",
+    ]
+    for title, records in runs.items():
+        ok = [r for r in records if r.get("sr") == 1]
+        held = sum(1 for r in ok if r.get("goal") is not False)
+        rate = 100.0 * held / len(records) if records else 0.0
+        lines.append(f"| {title} | {held}/{len(ok)} | {rate:.0f}% |")
+    return [*lines, ""]
 
 
 if __name__ == "__main__":
