@@ -28,8 +28,9 @@ class Grasp:
         world_yaw_rad: for an axisymmetric object, the gripper yaw in the world (robot base) frame to
             grasp at; None keeps the yaw the gripper arrives with. A bowl held by its rim is grasped on
             the side facing the robot, the hand reaching along the robot's x, where there is room.
-        tip_guard: a tall object a finger landing on would push over: the pick gives up (and backs off)
-            when the object tips before the fingers close, so a retry finds it standing.
+        tip_guard: a tall object a finger landing on would push over (a can, the moka pot): the pick
+            gives up (and backs off) when the object tips before the fingers close, so a retry finds
+            it standing, not rolled away or lying where a place could not stand it up again.
         round_body: lying on its side, its body is round across its axis (a can, the moka pot): the
             fingers close square to the axis.
     """
@@ -48,8 +49,8 @@ class Grasp:
 
 
 GRASPS: dict[str, Grasp] = {
-    "alphabet_soup": Grasp((0.0, 0.0, 0.065), axisymmetric=True, round_body=True),
-    "tomato_sauce": Grasp((0.0, 0.0, 0.055), axisymmetric=True, round_body=True),
+    "alphabet_soup": Grasp((0.0, 0.0, 0.065), axisymmetric=True, tip_guard=True, round_body=True),
+    "tomato_sauce": Grasp((0.0, 0.0, 0.055), axisymmetric=True, tip_guard=True, round_body=True),
     "cream_cheese": Grasp((0.0, 0.0, 0.022)),
     "butter": Grasp((0.0, 0.0, 0.022)),
     "chocolate_pudding": Grasp((0.0, 0.0, 0.035)),

@@ -1,7 +1,7 @@
 # Noise profile: each skill's level fitted to 80% atomic success. Written by
 # `bench_skills.py --fit` from sweeps by `bench_skills.py --levels ... --json`.
 target: 0.8
-default: 2.021
+default: 1.982
 trials: 20
 command: benchmarks/bench_skills.py --trials 20 --levels 0 --jobs 2 --json runs/calib/sweep0.json;
   benchmarks/bench_skills.py --trials 20 --levels 0.25,0.5,1,1.5,2,3,4 --jobs 2 --json
@@ -26,46 +26,51 @@ command: benchmarks/bench_skills.py --trials 20 --levels 0 --jobs 2 --json runs/
   5 --jobs 2 --json runs/calib/sweep_moka_place_high.json; benchmarks/bench_skills.py
   --fit runs/calib/sweep_moka_place.json runs/calib/sweep_moka_place_high.json --target
   0.8 --setup-policy embedded:noisy-80 --update runtime/interaction/noise_profiles/noisy-80.yaml
-  --write runtime/interaction/noise_profiles/noisy-80.yaml
+  --write runtime/interaction/noise_profiles/noisy-80.yaml; benchmarks/bench_skills.py
+  --trials 40 --levels 0,0.2,0.3,0.4,0.5,0.6 --skills S1,S5 --seed 4000 --jobs 2 --json
+  runs/calib/sweep_cans_guard.json; benchmarks/bench_skills.py --trials 60 --levels
+  0.35,0.45 --skills S1,S5 --seed 5000 --jobs 2 --json runs/calib/sweep_cans_guard_fine.json;
+  benchmarks/bench_skills.py --fit runs/calib/sweep_cans_guard.json runs/calib/sweep_cans_guard_fine.json
+  --target 0.8 --setup-policy embedded:noisy-80 --update runtime/interaction/noise_profiles/noisy-80.yaml
+  --write runtime/interaction/noise_profiles/noisy-80.yaml; benchmarks/bench_skills.py
+  --around noisy-80 --factors 0.7,1,1.4 --skills S2,S6 --trials 40 --seed 6000 --setup-policy
+  embedded:noisy-80 --setup-tries 5 --jobs 2 --json runs/calib/sweep_cans_place.json;
+  benchmarks/bench_skills.py --fit runs/calib/sweep_cans_place.json --target 0.8 --setup-policy
+  embedded:noisy-80 --update runtime/interaction/noise_profiles/noisy-80.yaml --write
+  runtime/interaction/noise_profiles/noisy-80.yaml
 skills:
   S1:
     instruction: pick up the alphabet soup
-    level: 0.591
+    level: 0.464
     measured:
       0.0: 1.0
-      0.25: 1.0
-      0.4: 0.975
-      0.5: 0.867
-      0.625: 0.775
-      1.0: 0.4
-      1.5: 0.2
-      2.0: 0.35
-      3.0: 0.1
-      4.0: 0.0
+      0.2: 1.0
+      0.3: 0.925
+      0.35: 0.95
+      0.4: 0.825
+      0.45: 0.833
+      0.5: 0.725
+      0.6: 0.575
     trials:
-      0.0: 20
-      0.25: 20
+      0.0: 40
+      0.2: 40
+      0.3: 40
+      0.35: 60
       0.4: 40
-      0.5: 60
-      0.625: 40
-      1.0: 20
-      1.5: 20
-      2.0: 20
-      3.0: 20
-      4.0: 20
+      0.45: 60
+      0.5: 40
+      0.6: 40
   S2:
     instruction: put the alphabet soup in the basket
-    level: 2.31
+    level: 2.112
     measured:
-      0.8154: 1.0
-      1.359: 0.967
-      2.038: 0.867
-      2.718: 0.7
+      1.617: 0.925
+      2.31: 0.75
+      3.234: 0.675
     trials:
-      0.8154: 30
-      1.359: 30
-      2.038: 30
-      2.718: 30
+      1.617: 40
+      2.31: 40
+      3.234: 40
   S3:
     instruction: pick up the cream cheese box
     level: 1.964
@@ -108,44 +113,36 @@ skills:
       6.191: 30
   S5:
     instruction: pick up the tomato sauce
-    level: 0.938
+    level: 0.487
     measured:
       0.0: 1.0
-      0.25: 1.0
-      0.5: 0.9
-      0.6: 0.95
-      0.75: 0.95
-      0.9375: 0.8
-      1.0: 0.7
-      1.5: 0.55
-      2.0: 0.55
-      3.0: 0.3
-      4.0: 0.0
+      0.2: 0.975
+      0.3: 0.85
+      0.35: 0.983
+      0.4: 0.775
+      0.45: 0.933
+      0.5: 0.75
+      0.6: 0.8
     trials:
-      0.0: 20
-      0.25: 20
-      0.5: 20
+      0.0: 40
+      0.2: 40
+      0.3: 40
+      0.35: 60
+      0.4: 40
+      0.45: 60
+      0.5: 40
       0.6: 40
-      0.75: 40
-      0.9375: 40
-      1.0: 20
-      1.5: 20
-      2.0: 20
-      3.0: 20
-      4.0: 20
   S6:
     instruction: put the tomato sauce in the basket
-    level: 2.21
+    level: 1.812
     measured:
-      0.7233: 0.9
-      1.206: 0.9
-      1.808: 0.867
-      2.411: 0.767
+      1.547: 0.875
+      2.21: 0.675
+      3.094: 0.7
     trials:
-      0.7233: 30
-      1.206: 30
-      1.808: 30
-      2.411: 30
+      1.547: 40
+      2.21: 40
+      3.094: 40
   S7:
     instruction: pick up the black bowl
     level: 2.76
