@@ -172,6 +172,7 @@ def build_object(cache: ShapeCache, m: ObjectModel, T_world_obj: Array, client_i
             spinningFriction=m.spinning_friction,
             rollingFriction=m.rolling_friction,
             restitution=0.0,
+            frictionAnchor=int(m.friction_anchor),
             physicsClientId=client_id,
         )
     if m.joint is not None:

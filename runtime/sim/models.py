@@ -72,6 +72,9 @@ class ObjectModel:
         rolling_friction: Rolling friction (m).
         com_m: Centre of mass in the object frame.
         round_footprint: Whether layouts treat the footprint as a circle of radius ``max(half_footprint_m)``.
+        friction_anchor: pybullet's positional friction correction on its contacts: two nested bowls
+            (many contact points between polygonal walls) otherwise creep across the table, and a
+            stacked bowl climbs out of the one under it, in a dozen seconds of standing still.
     """
 
     category: str
@@ -88,6 +91,7 @@ class ObjectModel:
     rolling_friction: float = 0.0002
     com_m: Vec3 = field(default=(0.0, 0.0, 0.0))
     round_footprint: bool = False
+    friction_anchor: bool = False
 
     @property
     def graspable_width_m(self) -> float:
@@ -212,6 +216,7 @@ def _bowl() -> ObjectModel:
         inner_box_m=((-0.05, -0.05, 0.006), (0.05, 0.05, 0.052)),
         com_m=(0.0, 0.0, 0.02),
         round_footprint=True,
+        friction_anchor=True,
     )
 
 

@@ -169,3 +169,21 @@ def test_camera_size_is_configurable() -> None:
         view = world.render("wrist")
         assert view.rgb.shape == (48, 64, 3) and view.seg.shape == (48, 64)
     assert world.client_id == -1
+
+
+def test_a_stacked_bowl_stays_in_the_bowl_under_it(worlds: Worlds) -> None:
+    """Two nested bowls standing still stay where they are: without friction anchors the pair crept
+    centimetres across the table, and the upper bowl climbed out, within a dozen simulated seconds."""
+    world = worlds("kitchen_org")
+    world.reset(3641759404)
+    T = world.object_pose("black_bowl_2").copy()
+    T[1, 3] -= 0.3  # onto the bare table
+    world.set_object_pose("black_bowl_2", T)
+    T[2, 3] += 0.035
+    world.set_object_pose("black_bowl_3", T)
+    world.settle(2.0)
+    lower, upper = world.object_pose("black_bowl_2")[:3, 3], world.object_pose("black_bowl_3")[:3, 3]
+    world.step(240 * 12)
+    assert np.linalg.norm(world.object_pose("black_bowl_2")[:3, 3] - lower) < 0.01
+    assert np.linalg.norm(world.object_pose("black_bowl_3")[:3, 3] - upper) < 0.02
+    assert world.evaluate("on", ("black_bowl_3", "black_bowl_2"))
