@@ -1,7 +1,7 @@
 # Noise profile: each skill's level fitted to 80% atomic success. Written by
 # `bench_skills.py --fit` from sweeps by `bench_skills.py --levels ... --json`.
 target: 0.8
-default: 1.982
+default: 1.965
 trials: 20
 command: benchmarks/bench_skills.py --trials 20 --levels 0 --jobs 2 --json runs/calib/sweep0.json;
   benchmarks/bench_skills.py --trials 20 --levels 0.25,0.5,1,1.5,2,3,4 --jobs 2 --json
@@ -37,7 +37,12 @@ command: benchmarks/bench_skills.py --trials 20 --levels 0 --jobs 2 --json runs/
   embedded:noisy-80 --setup-tries 5 --jobs 2 --json runs/calib/sweep_cans_place.json;
   benchmarks/bench_skills.py --fit runs/calib/sweep_cans_place.json --target 0.8 --setup-policy
   embedded:noisy-80 --update runtime/interaction/noise_profiles/noisy-80.yaml --write
-  runtime/interaction/noise_profiles/noisy-80.yaml
+  runtime/interaction/noise_profiles/noisy-80.yaml; benchmarks/bench_skills.py --around
+  noisy-80 --factors 0.7,1,1.4 --skills S7,S8,S9,S10 --trials 40 --seed 6000 --setup-policy
+  embedded:noisy-80 --setup-tries 5 --jobs 2 --json runs/calib/sweep_bowls_anchor.json;
+  benchmarks/bench_skills.py --fit runs/calib/sweep_bowls_anchor.json --target 0.8
+  --setup-policy embedded:noisy-80 --update runtime/interaction/noise_profiles/noisy-80.yaml
+  --write runtime/interaction/noise_profiles/noisy-80.yaml
 skills:
   S1:
     instruction: pick up the alphabet soup
@@ -145,68 +150,48 @@ skills:
       3.094: 40
   S7:
     instruction: pick up the black bowl
-    level: 2.76
+    level: 2.405
     measured:
-      0.0: 1.0
-      0.25: 1.0
-      0.5: 1.0
-      1.0: 1.0
-      1.5: 0.95
-      2.0: 1.0
-      2.4: 0.875
-      3.0: 0.75
-      3.75: 0.625
-      4.0: 0.55
+      1.932: 0.9
+      2.76: 0.725
+      3.864: 0.375
     trials:
-      0.0: 20
-      0.25: 20
-      0.5: 20
-      1.0: 20
-      1.5: 20
-      2.0: 20
-      2.4: 40
-      3.0: 60
-      3.75: 40
-      4.0: 20
+      1.932: 40
+      2.76: 40
+      3.864: 40
   S8:
     instruction: put the black bowl on the plate
-    level: 2.042
+    level: 1.965
     measured:
-      0.8169: 0.9
-      1.361: 0.9
-      2.042: 0.8
-      2.723: 0.733
+      1.429: 0.975
+      2.042: 0.775
+      2.859: 0.55
     trials:
-      0.8169: 30
-      1.361: 30
-      2.042: 30
-      2.723: 30
+      1.429: 40
+      2.042: 40
+      2.859: 40
   S9:
     instruction: stack the black bowl on the black bowl
-    level: 1.08
+    level: 0.886
     measured:
-      0.4125: 0.8
-      0.6875: 0.833
-      1.031: 0.833
-      1.375: 0.667
+      0.756: 0.85
+      1.08: 0.725
+      1.512: 0.525
     trials:
-      0.4125: 30
-      0.6875: 30
-      1.031: 30
-      1.375: 30
+      0.756: 40
+      1.08: 40
+      1.512: 40
   S10:
     instruction: put the black bowl in the bottom drawer
-    level: 4.5
+    level: 3.15
     measured:
-      1.8: 0.933
-      3.0: 0.933
-      4.5: 0.8
-      6.0: 0.733
+      3.15: 0.8
+      4.5: 0.7
+      6.3: 0.725
     trials:
-      1.8: 30
-      3.0: 30
-      4.5: 30
-      6.0: 30
+      3.15: 40
+      4.5: 40
+      6.3: 40
   S11:
     instruction: close the bottom drawer
     level: 1.594
