@@ -28,7 +28,7 @@ class Grasp:
         world_yaw_rad: for an axisymmetric object, the gripper yaw in the world (robot base) frame to
             grasp at; None keeps the yaw the gripper arrives with. A bowl held by its rim is grasped on
             the side facing the robot, the hand reaching along the robot's x, where there is room.
-        tip_guard: a tall object a finger landing on would push over (a can, the moka pot): the pick
+        tip_guard: a tall object a finger landing on would push over (a can, a mug, the moka pot): the pick
             gives up (and backs off) when the object tips before the fingers close, so a retry finds
             it standing, not rolled away or lying where a place could not stand it up again.
         round_body: lying on its side, its body is round across its axis (a can, the moka pot): the
@@ -59,9 +59,9 @@ GRASPS: dict[str, Grasp] = {
     "orange_juice": Grasp((0.0, 0.0, 0.11)),
     "black_bowl": Grasp((0.0, 0.061, 0.040), axisymmetric=True, world_yaw_rad=float(np.pi / 2.0)),
     "moka_pot": Grasp((0.0, 0.0, 0.100), tip_guard=True, round_body=True),
-    "white_mug": Grasp((0.0, 0.0375, 0.072)),
-    "yellow_white_mug": Grasp((0.0, 0.0375, 0.072)),
-    "red_mug": Grasp((0.0, 0.0375, 0.072)),
+    "white_mug": Grasp((0.0, 0.0375, 0.072), tip_guard=True),
+    "yellow_white_mug": Grasp((0.0, 0.0375, 0.072), tip_guard=True),
+    "red_mug": Grasp((0.0, 0.0375, 0.072), tip_guard=True),
 }
 """Category → how the scripted policy grasps it."""
 

@@ -1,7 +1,7 @@
 # Noise profile: each skill's level fitted to 80% atomic success. Written by
 # `bench_skills.py --fit` from sweeps by `bench_skills.py --levels ... --json`.
 target: 0.8
-default: 1.965
+default: 1.957
 trials: 20
 command: benchmarks/bench_skills.py --trials 20 --levels 0 --jobs 2 --json runs/calib/sweep0.json;
   benchmarks/bench_skills.py --trials 20 --levels 0.25,0.5,1,1.5,2,3,4 --jobs 2 --json
@@ -42,6 +42,17 @@ command: benchmarks/bench_skills.py --trials 20 --levels 0 --jobs 2 --json runs/
   embedded:noisy-80 --setup-tries 5 --jobs 2 --json runs/calib/sweep_bowls_anchor.json;
   benchmarks/bench_skills.py --fit runs/calib/sweep_bowls_anchor.json --target 0.8
   --setup-policy embedded:noisy-80 --update runtime/interaction/noise_profiles/noisy-80.yaml
+  --write runtime/interaction/noise_profiles/noisy-80.yaml; benchmarks/bench_skills.py
+  --trials 40 --levels 0.6,0.9,1.2,1.6,2.0 --skills S19,S21 --seed 4000 --jobs 2 --json
+  runs/calib/sweep_mugs_guard.json; benchmarks/bench_skills.py --fit runs/calib/sweep_mugs_guard.json
+  --target 0.8 --setup-policy embedded:noisy-80 --update runtime/interaction/noise_profiles/noisy-80.yaml
+  --write runtime/interaction/noise_profiles/noisy-80.yaml; benchmarks/bench_skills.py
+  --around noisy-80 --factors 0.7,1,1.4 --skills S20,S22 --trials 40 --seed 6000 --setup-policy
+  embedded:noisy-80 --setup-tries 5 --jobs 2 --json runs/calib/sweep_mugs_place.json;
+  benchmarks/bench_skills.py --levels 1.6,2.2,3.0 --skills S20,S22 --trials 40 --seed
+  6000 --setup-policy embedded:noisy-80 --setup-tries 5 --jobs 2 --json runs/calib/sweep_mugs_place_high.json;
+  benchmarks/bench_skills.py --fit runs/calib/sweep_mugs_place.json runs/calib/sweep_mugs_place_high.json
+  --target 0.8 --setup-policy embedded:noisy-80 --update runtime/interaction/noise_profiles/noisy-80.yaml
   --write runtime/interaction/noise_profiles/noisy-80.yaml
 skills:
   S1:
@@ -378,79 +389,65 @@ skills:
       5.04: 30
   S19:
     instruction: pick up the white mug
-    level: 2.167
+    level: 1.6
     measured:
-      0.0: 1.0
-      0.25: 1.0
-      0.5: 1.0
-      1.0: 1.0
-      1.5: 0.9
-      1.8: 0.85
-      2.0: 0.85
-      2.25: 0.775
-      2.812: 0.65
-      3.0: 0.65
-      4.0: 0.3
+      0.6: 0.975
+      0.9: 0.925
+      1.2: 0.875
+      1.6: 0.8
+      2.0: 0.65
     trials:
-      0.0: 20
-      0.25: 20
-      0.5: 20
-      1.0: 20
-      1.5: 20
-      1.8: 40
-      2.0: 20
-      2.25: 40
-      2.812: 40
-      3.0: 20
-      4.0: 20
+      0.6: 40
+      0.9: 40
+      1.2: 40
+      1.6: 40
+      2.0: 40
   S20:
     instruction: put the white mug on the left plate
-    level: 0.84
+    level: 2.05
     measured:
-      0.8397: 0.8
-      1.399: 0.767
-      2.099: 0.7
-      2.799: 0.567
+      0.588: 1.0
+      0.84: 0.95
+      1.176: 0.95
+      1.6: 0.95
+      2.2: 0.75
+      3.0: 0.65
     trials:
-      0.8397: 30
-      1.399: 30
-      2.099: 30
-      2.799: 30
+      0.588: 40
+      0.84: 40
+      1.176: 40
+      1.6: 40
+      2.2: 40
+      3.0: 40
   S21:
     instruction: pick up the yellow and white mug
-    level: 2.235
+    level: 1.95
     measured:
-      0.0: 1.0
-      0.25: 1.0
-      0.5: 1.0
-      1.0: 0.95
-      1.5: 0.95
-      1.6: 0.9
-      2.0: 0.867
-      2.5: 0.725
-      3.0: 0.65
-      4.0: 0.4
+      0.6: 1.0
+      0.9: 0.975
+      1.2: 0.975
+      1.6: 0.975
+      2.0: 0.775
     trials:
-      0.0: 20
-      0.25: 20
-      0.5: 20
-      1.0: 20
-      1.5: 20
+      0.6: 40
+      0.9: 40
+      1.2: 40
       1.6: 40
-      2.0: 60
-      2.5: 40
-      3.0: 20
-      4.0: 20
+      2.0: 40
   S22:
     instruction: put the yellow and white mug on the right plate
-    level: 0.84
+    level: 1.317
     measured:
-      0.84: 0.8
-      1.4: 0.733
-      2.1: 0.7
-      2.8: 0.633
+      0.588: 0.85
+      0.84: 0.9
+      1.176: 0.85
+      1.6: 0.7
+      2.2: 0.7
+      3.0: 0.525
     trials:
-      0.84: 30
-      1.4: 30
-      2.1: 30
-      2.8: 30
+      0.588: 40
+      0.84: 40
+      1.176: 40
+      1.6: 40
+      2.2: 40
+      3.0: 40
