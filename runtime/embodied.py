@@ -429,16 +429,33 @@ class Recorder:
         self._writer: Any = self._open()  # an unwritable path fails now, before the run
 
     def _open(self) -> Any:
-        import imageio.v2 as imageio
+        """The GIF writer (imageio), or None for an MP4, whose OpenCV writer needs the first frame's
+        size; either way the path is opened for writing now."""
+        from .worlds import WorldUnavailable
 
         try:
             if self._suffix == ".gif":
+                import imageio.v2 as imageio
+
                 return imageio.get_writer(self.path, mode="I", duration=1000.0 / self.fps, loop=0)
-            return imageio.get_writer(self.path, fps=self.fps, macro_block_size=1)
+            with open(self.path, "wb"):
+                pass
+            return None
         except (ImportError, ValueError, OSError) as e:
+            raise WorldUnavailable(f"cannot write `{self.path}`: {e}") from e
+
+    def _mp4(self, frame: Any) -> Any:
+        """An OpenCV MP4 writer sized for ``frame`` (OpenCV is part of the install; no ffmpeg needed)."""
+        import cv2
+
+        height, width = frame.shape[:2]
+        fourcc = cv2.VideoWriter.fourcc(*"mp4v")
+        writer = cv2.VideoWriter(str(self.path), fourcc, self.fps, (width, height))
+        if not writer.isOpened():
             from .worlds import WorldUnavailable
 
-            raise WorldUnavailable(f"cannot write `{self.path}`: {e}") from e
+            raise WorldUnavailable(f"cannot write `{self.path}`: OpenCV could not open an MP4 writer")
+        return writer
 
     def __call__(self, sim: SimWorld) -> None:
         if sim.simulated_time_s + 1e-9 < self._next_s:
@@ -453,12 +470,19 @@ class Recorder:
                 cv2.resize(frame, None, fx=self.scale, fy=self.scale, interpolation=cv2.INTER_NEAREST),
                 dtype=np.uint8,
             )
-        if self._writer is not None:
+        if self._suffix == ".mp4":
+            if self._writer is None:
+                self._writer = self._mp4(frame)
+            self._writer.write(cv2.cvtColor(frame, cv2.COLOR_RGB2BGR))
+        elif self._writer is not None:
             self._writer.append_data(frame)
         self.frames += 1
 
     def close(self) -> None:
         """Finish the file."""
         if self._writer is not None:
-            self._writer.close()
+            if self._suffix == ".mp4":
+                self._writer.release()
+            else:
+                self._writer.close()
             self._writer = None
