@@ -158,10 +158,13 @@ def _targets_section(rows: dict[str, list[tuple[float, float] | None]], times: d
         verdict = "met" if clean[0] >= 90 else "missed"
         lines.append(f"* Clean embedded policy: overall SR {clean[0]:.0f}% (target at least 90%: {verdict}).")
     if noisy:
-        verdict = "met" if noisy[0] > 69 and noisy[1] > 86 else "missed"
+        said = [
+            f"{name} {'beaten' if ours > paper else 'not beaten'}"
+            for name, ours, paper in (("SR", noisy[0], 69), ("AP", noisy[1], 86))
+        ]
         lines.append(
-            f"* Calibrated noise (`embedded:noisy-80`): SR {noisy[0]:.0f}% / AP {noisy[1]:.0f}% against the"
-            f" paper's 69% / 86% (to beat: {verdict})."
+            f"* Calibrated noise (`embedded:noisy-80`): SR {noisy[0]:.1f}% / AP {noisy[1]:.1f}% against the"
+            f" paper's 69% / 86% (to beat both: {', '.join(said)})."
         )
     if collapse and noisy:
         lines.append(
