@@ -199,7 +199,8 @@ class ScriptedPolicy:
             self._phases = plan(observation, self._offset_m)
             self._begin(T)
         self._check_stall(T)
-        self._check_tip(T, R_world_obj, observation.extras.get(EXTRA_REFERENCE_TIP))
+        tip = observation.extras.get(EXTRA_REFERENCE_TIP)
+        self._check_tip(T, R_world_obj, None if tip is None else float(tip))
         actions: list[FloatArray] = []
         while len(actions) < CHUNK:
             while self._index < len(self._phases) and self._finished(
@@ -246,12 +247,12 @@ class ScriptedPolicy:
         self._push_start_m = T_obj_ee[:3, 3].copy()
         self._push_commanded_m = 0.0
 
-    def _check_tip(self, T_obj_ee: FloatArray, R_world_obj: FloatArray, tip_rad: object) -> None:
+    def _check_tip(self, T_obj_ee: FloatArray, R_world_obj: FloatArray, tip_rad: float | None) -> None:
         """At a chunk boundary: in a guarded phase, has the object tipped (``tip_rad``, None when the
         observation does not say)? Then back off and end the skill."""
         if self._phases is None or self._index >= len(self._phases) or tip_rad is None:
             return
-        if not self._phases[self._index].guard_tip or float(tip_rad) <= TIP_GUARD_RAD:  # type: ignore[arg-type]
+        if not self._phases[self._index].guard_tip or tip_rad <= TIP_GUARD_RAD:
             return
         # Straight up in the world (the reference frame is the object's pose when the skill began), the
         # hand's orientation held.
