@@ -83,17 +83,22 @@ def so3_log(R: FloatArray) -> FloatArray:
     """Rotation vectors ``(..., 3)`` of rotations ``R (..., 3, 3)`` (angle at most π)."""
     R = np.asarray(R, dtype=np.float64)
     cos = np.clip((np.trace(R, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
-    theta = np.arccos(cos)
     vee = np.stack(
         [R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], -1
     )
+    # atan2(sin θ, cos θ), not arccos: arccos loses half the digits near 0 and near π.
+    theta = np.arctan2(0.5 * np.linalg.norm(vee, axis=-1), cos)
     small = theta < 1e-4
     near_pi = theta > np.pi - 1e-3
     safe_sin = np.where(small | near_pi, 1.0, np.sin(theta))
     w = np.where(small[..., None], 0.5 * vee, vee * (theta / (2.0 * safe_sin))[..., None])
     if np.any(near_pi):
-        # Near π the antisymmetric part vanishes: take the axis from the symmetric part instead.
-        S = (R[near_pi] + np.eye(3)) / 2.0
+        # Near π the antisymmetric part vanishes: take the axis from the symmetric part instead,
+        # (R + Rᵀ) / 2 = cos θ I + (1 - cos θ) a aᵀ (the antisymmetric part left in would tilt the axis
+        # by about sin θ / 2, which is 5e-4 at a milliradian from π).
+        Rn = R[near_pi]
+        c_n = cos[near_pi][..., None, None]
+        S = ((Rn + np.swapaxes(Rn, -1, -2)) / 2.0 - c_n * np.eye(3)) / np.maximum(1.0 - c_n, _EPS)
         diag = np.einsum("...ii->...i", S)
         k = np.argmax(diag, axis=-1)
         axis = S[np.arange(len(k)), :, k] / np.sqrt(np.maximum(diag[np.arange(len(k)), k], _EPS))[..., None]

@@ -59,3 +59,16 @@ def test_quaternion_round_trip(xi: np.ndarray) -> None:
 def test_quaternion_order_is_xyzw() -> None:
     # A half turn about x is (1, 0, 0, 0) in pybullet's order.
     assert np.allclose(quat_xyzw_from_matrix(np.diag([1.0, -1.0, -1.0])), [1.0, 0.0, 0.0, 0.0])
+
+
+def test_log_inverts_exp_a_hair_from_a_half_turn() -> None:
+    """Rotations within 1e-9 to 1e-2 rad of π (hypothesis found |ω| = 3.1416 off by 6e-6): the axis comes
+    from the symmetric part alone and the angle from atan2, so the round trip stays exact."""
+    rng = np.random.default_rng(1)
+    axes = rng.normal(size=(2000, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    angles = np.pi - 10.0 ** rng.uniform(-9.0, -2.0, 2000)
+    xi = np.concatenate([rng.uniform(-3.0, 3.0, (2000, 3)), axes * angles[:, None]], axis=1)
+    xi = np.vstack([xi, [0.0, 0.0, 0.0, 1.8125, 1.814453125, 1.814453125]])
+    T = se3_exp(xi)
+    assert np.abs(se3_exp(se3_log(T)) - T).max() < 1e-10
