@@ -161,6 +161,11 @@ def _level_table(tallies: list[Tally], titles: dict[str, str], levels: list[str]
     return "\n".join(lines)
 
 
+def _id_order(skill_id: str) -> int:
+    """Sort key of a skill id: S2 before S10."""
+    return int(skill_id.lstrip("S") or 0)
+
+
 def _fit(
     paths: list[Path],
     target: float,
@@ -220,12 +225,12 @@ def _fit(
             measured={lv: round(r, 3) for lv, r in sorted(m.items())},
             trials=dict(sorted(trials[sid].items())),
         )
-        for sid, m in sorted(measured.items(), key=lambda kv: int(kv[0].lstrip("S") or 0))
+        for sid, m in sorted(measured.items(), key=lambda kv: _id_order(kv[0]))
     }
-    refitted = sorted(skills, key=lambda sid: int(sid.lstrip("S") or 0))
+    refitted = sorted(skills, key=_id_order)
     if base is not None:
         kept = {sid: sk for sid, sk in base.skills.items() if sid not in skills}
-        skills = dict(sorted({**kept, **skills}.items(), key=lambda kv: int(kv[0].lstrip("S") or 0)))
+        skills = dict(sorted({**kept, **skills}.items(), key=lambda kv: _id_order(kv[0])))
     # An instruction no skill has gets the median skill's level.
     default = float(statistics.median(sk.level for sk in skills.values()))
     lines = ["| id | skill | success at each level (trials) | fitted level |", "|---|---|---|---|"]
