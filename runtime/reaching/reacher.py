@@ -222,7 +222,7 @@ class Reacher:
     ) -> ReachResult:
         cfg = self.config
         contact = self.checker.explain(q_start)
-        q_from = q_start
+        q_folded: FloatArray | None = None  # the start, when the plan starts from its way out instead
         if contact is not None and self.checker.self_contact(q_start) is None:
             # Touching the scene: the caller backs off (straight up, the way it came) and asks again.
             return self._fail(ReachFailure.NO_PATH, f"start configuration collides: {contact}", t0)
@@ -236,7 +236,7 @@ class Reacher:
                     f"{ESCAPE_RADII_RAD[-1]} rad of it",
                     t0,
                 )
-            q_start, q_from = escape, q_start
+            q_start, q_folded = escape, q_start
         t_ik = time.perf_counter()
         seeds = q_start[None]
         if self.seeder is not None:
@@ -251,7 +251,7 @@ class Reacher:
                 first = self.checker.explain(candidates[0])
                 why = f"all {len(candidates)} IK solutions collide (first: {first})"
             return self._fail(ReachFailure.UNREACHABLE, f"target unreachable: {why}", t0, ik_s=ik_s)
-        if np.abs(free[0] - q_start).max() < 1e-9 and q_from is q_start:
+        if np.abs(free[0] - q_start).max() < 1e-9 and q_folded is None:
             # The start seed converged where it was: the start already reaches the target (or its twin)
             # within the IK tolerances.
             return ReachResult(
@@ -277,10 +277,10 @@ class Reacher:
         q_goal = path.waypoints_rad[-1]
         timer = "ruckig"
         trajectory: Trajectory | None
-        if q_from is not q_start:
+        if q_folded is not None:
             timer = f"out of a collision ({contact}), then ruckig per segment"
             trajectory = time_polyline(
-                np.concatenate([q_from[None], path.waypoints_rad]), self.limits, cfg.timing.dt_s
+                np.concatenate([q_folded[None], path.waypoints_rad]), self.limits, cfg.timing.dt_s
             )
         elif len(path.waypoints_rad) == 2:
             trajectory = time_segment(q_start, q_goal, self.limits, cfg.timing.dt_s)
