@@ -42,11 +42,13 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
         from runtime.symbolic import symbolic_backend
 
         backend = symbolic_backend(plan, checked.scene, checked.library)
+        trace = Interpreter(plan, backend, world_name=spec.world).run(seed=spec.seed)
     else:
-        backend, timing = _sim_backend(checked, spec)
-        timing.reset()
-    trace = Interpreter(plan, backend, world_name=spec.world).run(seed=spec.seed)
-    if spec.world != "symbolic":
+        backend, timing, sim = _sim_backend(checked, spec)
+        try:
+            trace = Interpreter(plan, backend, world_name=spec.world).run(seed=spec.seed)
+        finally:
+            sim.close()
         timings = timing.as_dict()
     contract = trace.contract()
     return {
@@ -67,22 +69,15 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
     }
 
 
-_WORLDS: dict[tuple[str, str, str | None], Any] = {}
+def _sim_backend(checked: CheckResult, spec: EpisodeSpec) -> tuple[Any, Any, Any]:
+    """A fresh world, reacher and policy for the episode, all seeded with its seed.
 
+    Nothing carries over from the episode before, so an episode runs exactly as ``lilo run --seed``
+    runs it in a fresh process. A reused pybullet world would not: its contact manifolds are kept in
+    an order that depends on everything simulated since it was built, and contacts solved in another
+    order end apart. Building one costs about 0.1 s once the first is built.
+    """
+    from runtime.embodied import sim_backend
 
-def _sim_backend(checked: CheckResult, spec: EpisodeSpec) -> Any:
-    """A worker keeps one world per (scene manifest, policy, ablation) and re-seeds it per episode."""
-    from runtime.embodied import PolicyExecutor, make_policy, sim_backend
-
-    scene = checked.scene
-    assert scene is not None
-    key = (scene.model_dump_json(), spec.policy, spec.ablation)
-    cached = _WORLDS.get(key)
-    if cached is None:
-        cached = sim_backend(scene, seed=spec.seed, policy=spec.policy, ablation=spec.ablation)
-        _WORLDS[key] = cached
-    backend, timing, _sim = cached
-    executor = backend.executor
-    assert isinstance(executor, PolicyExecutor)
-    executor.policy, _ = make_policy(spec.policy, spec.seed)
-    return backend, timing
+    assert checked.scene is not None
+    return sim_backend(checked.scene, seed=spec.seed, policy=spec.policy, ablation=spec.ablation)

@@ -119,11 +119,10 @@ def _failed(status: PlanStatus, message: str) -> PlannedPath:
 class PathPlanner:
     """Plans collision-free joint-space paths with a :class:`CollisionChecker`.
 
-    The state space is bounded by the datasheet joint limits. OMPL's random generator is seeded
-    once per process by the first planner built (``seed``), so runs are reproducible.
+    The state space is bounded by the datasheet joint limits. OMPL's random generator is one per
+    process: building a planner seeds it (``seed``), and :meth:`reseed` restarts it, so a run is
+    reproducible whatever the process planned before.
     """
-
-    _seeded = False
 
     def __init__(
         self,
@@ -137,17 +136,14 @@ class PathPlanner:
         Args:
             checker: the collision checker.
             config: planner settings.
-            seed: OMPL's random seed (takes effect for the first planner in a process).
+            seed: OMPL's random seed.
             lift: maps configurations ``(N, 7)`` and a height in metres to configurations that raise
                 the gripper by about that much (:meth:`PandaKinematics.lifted`); no detours without it.
         """
         self.checker = checker
         self.lift = lift
         self.config = config or PlannerConfig()
-        ou.setLogLevel(ou.LogLevel.LOG_WARN)
-        if not PathPlanner._seeded:
-            ou.RNG.setSeed(seed + 1)  # OMPL rejects 0
-            PathPlanner._seeded = True
+        self.reseed(seed)
         self._space = ob.RealVectorStateSpace(DOF)
         bounds = ob.RealVectorBounds(DOF)
         for i in range(DOF):
@@ -155,6 +151,19 @@ class PathPlanner:
             bounds.setHigh(i, float(DATASHEET_Q_MAX_RAD[i]))
         self._space.setBounds(bounds)
         self._space.setLongestValidSegmentFraction(self.config.max_step_rad / self._space.getMaximumExtent())
+
+    @staticmethod
+    def reseed(seed: int) -> None:
+        """Restart OMPL's (process-wide) seed generator from ``seed``.
+
+        Every planner OMPL builds afterwards draws its generator from it, and one is built per plan.
+        OMPL logs an error when sampling has already begun (its seeds then depend on the order of
+        planners built, which is exactly what restarting per episode makes fixed), so the log is off
+        for the call.
+        """
+        ou.setLogLevel(ou.LogLevel.LOG_NONE)
+        ou.RNG.setSeed(seed % 0xFFFFFFFF + 1)  # OMPL takes 32 bits and rejects 0
+        ou.setLogLevel(ou.LogLevel.LOG_WARN)
 
     def segment_free(self, q_a_rad: FloatArray, q_b_rad: FloatArray) -> bool:
         """Whether the straight segment between two configurations is free at the check resolution."""

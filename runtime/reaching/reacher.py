@@ -144,7 +144,7 @@ class Reacher:
             kinematics: FK/IK with the robot's base pose.
             checker: the collision checker over the world.
             config: settings.
-            seed: OMPL's random seed.
+            seed: seed of every random choice a reach makes (IK seeds, OMPL, escapes); see :meth:`reseed`.
             seeder: extra IK seeds near the start (besides the start itself and random seeds).
         """
         self.seeder = seeder
@@ -159,8 +159,15 @@ class Reacher:
             full.q_min_rad, full.q_max_rad, self.limits.qd_max, self.limits.qdd_max, self.limits.qddd_max
         )
         self.planner = PathPlanner(checker, self.config.planner, seed=seed, lift=kinematics.lifted)
-        self._escape_rng = np.random.default_rng(seed)
         quiet_toppra()
+        self.reseed(seed)
+
+    def reseed(self, seed: int) -> None:
+        """Restart every random generator a reach draws from, so that an episode run with ``seed`` in
+        a reused reacher plans as it would in a fresh process."""
+        self.kinematics.reseed(seed)
+        self.planner.reseed(seed)
+        self._escape_rng = np.random.default_rng(seed)
 
     @classmethod
     def from_world(cls, world: Any, config: ReacherConfig | None = None, seed: int = 0) -> Reacher:

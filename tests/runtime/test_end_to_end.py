@@ -1,5 +1,6 @@
-"""End to end in the simulated world: `lilo run` of a short task, and a `lilo bench` run killed midway
-that a rerun completes with every episode counted once."""
+"""End to end in the simulated world: `lilo run` of a short task, a `lilo bench` run killed midway
+that a rerun completes with every episode counted once, and a bench episode that `lilo run --seed`
+reproduces."""
 
 from __future__ import annotations
 
@@ -68,6 +69,31 @@ def test_a_killed_bench_resumes_and_counts_every_episode_once(tmp_path: Path) ->
     assert after[: len(before)] == before
     assert "| **embedded** (lilo) |" in (out / "table1.md").read_text()
     assert (out / "table1.csv").exists() and (out / "table1.png").stat().st_size > 0
+
+
+def test_a_bench_episode_runs_as_lilo_run_with_its_seed(tmp_path: Path) -> None:
+    # A worker that ran another episode first (this pair once ended apart: the reused pybullet world
+    # solved the fingers' contacts with the box in another order) against a fresh process.
+    from runtime.bench.episode import run_episode
+    from runtime.bench.runner import EpisodeSpec
+
+    file, policy = str(ROOT / "tasks/kitchen_org_v1.lilo"), "embedded:noisy-80"
+    run_episode(EpisodeSpec("T14", file, 0, 994441722, "sim", policy, None, 0))
+    bench = run_episode(EpisodeSpec("T14", file, 1, 2124310594, "sim", policy, None, 0))
+    done = subprocess.run(
+        [*LILO, "run", file, "--seed", "2124310594", "--policy", policy, "--json"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode in (0, 3), done.stderr
+    run = json.loads(done.stdout)
+    ran = [(e["outcome"], e["decision"]) for e in run["events"]]
+    benched = [(o, d) for (_, o, _), d in zip(bench["attempts"], bench["decisions"], strict=True)]
+    assert ran == benched
+    assert (run["sr"], run["ap"], run["goal"]) == (bench["sr"], bench["ap"], bench["goal"])
+    assert len(bench["decisions"]) > 2, "the episode should recover at least once"
 
 
 ZERO_SHOT = {
