@@ -26,6 +26,8 @@ HOME_Q_RAD: tuple[float, ...] = (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785)
 Q_MIN_RAD: tuple[float, ...] = (-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973)
 Q_MAX_RAD: tuple[float, ...] = (2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973)
 """The Panda datasheet's joint limits, narrower than the URDF's."""
+QD_MAX_RAD_S: tuple[float, ...] = (2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61)
+"""The Panda datasheet's joint speed limits."""
 LIMIT_MARGIN_RAD = 0.01
 """The world's joint limits lie this far inside the datasheet's, so that a joint pressed against its
 stop still reads inside them (the limit constraint is soft)."""

@@ -498,13 +498,29 @@ class SimWorld:
             q, np.array(bodies.Q_MIN_RAD) + _LIMIT_MARGIN_RAD, np.array(bodies.Q_MAX_RAD) - _LIMIT_MARGIN_RAD
         )
 
+    @staticmethod
+    def _within_speed(q_start: Array, q_goal: Array) -> Array:
+        """``q_goal`` (7,) moved back along the line from ``q_start`` until no joint needs more than its
+        datasheet speed to get there in one control step.
+
+        Near the workspace's edges (the hand low and close to the base, the elbow folded) the iterative
+        IK can answer a configuration on another branch, a third of a radian or more away; a real arm's
+        controller would refuse that step, and tracking it swings the hand through the scene.
+        """
+        step = q_goal - q_start
+        reach = np.asarray(bodies.QD_MAX_RAD_S) / CONTROL_HZ
+        scale = min(1.0, float(np.min(reach / np.maximum(np.abs(step), 1e-12))))
+        out: Array = q_start + scale * step
+        return out
+
     def apply_action(self, action: Sequence[float] | Array) -> None:
         """One 20 Hz control step (12 physics ticks) of a 7-D delta end-effector action.
 
         Args:
             action: (7,) ``dpos_m`` (3,) in the world frame, ``drot`` (3,) axis-angle in radians about world
                 axes applied at the end effector, and the gripper: > 0 closes (+1), <= 0 opens (-1). The
-                position delta is scaled to at most ``MAX_DPOS_M``, the rotation to ``MAX_DROT_RAD``.
+                position delta is scaled to at most ``MAX_DPOS_M``, the rotation to ``MAX_DROT_RAD``, and
+                the joint motion to the datasheet speeds (:meth:`_within_speed`).
         """
         a = np.asarray(action, dtype=np.float64).reshape(-1)
         if a.shape != (7,) or not np.all(np.isfinite(a)):
@@ -523,8 +539,8 @@ class SimWorld:
         target[:3, :3] = rotvec_to_matrix(drot) @ base[:3, :3]
         target[:3, 3] = base[:3, 3] + dpos
         self._ee_target = target
-        q_goal = self._towards_posture(self.ik(target))
         q_start = self._q_target
+        q_goal = self._within_speed(q_start, self._towards_posture(self.ik(target)))
         closed = bool(a[6] > 0.0)
         if closed != self._gripper_closed:
             self._gripper_closed = closed

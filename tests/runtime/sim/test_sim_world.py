@@ -12,8 +12,8 @@ from scipy.spatial.transform import Rotation
 from sim_scripted import pick, push_drawer_closed, turn_knob
 
 from runtime.sim import CameraConfig, SimWorld
-from runtime.sim.bodies import HOME_Q_RAD
-from runtime.sim.world import MAX_DPOS_M
+from runtime.sim.bodies import HOME_Q_RAD, QD_MAX_RAD_S
+from runtime.sim.world import CONTROL_HZ, MAX_DPOS_M
 
 pytestmark = pytest.mark.sim
 Worlds = Callable[[str], SimWorld]
@@ -73,22 +73,40 @@ def test_actions_move_the_end_effector_and_are_clipped(worlds: Worlds) -> None:
     world = worlds("stove_moka")
     world.reset(0)
     p0 = world.ee_pose()[:3, 3]
-    world.apply_action([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0])
+    world.apply_action([0.02, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0])
     world.step(24)
     moved = world.ee_pose()[:3, 3] - p0
-    assert 0.8 * MAX_DPOS_M < moved[0] < 1.1 * MAX_DPOS_M
+    assert 0.8 * 0.02 < moved[0] < 1.1 * 0.02
+    assert np.linalg.norm(moved[1:]) < 0.003
+    p0 = world.ee_pose()[:3, 3]
+    world.apply_action([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0])  # clipped to MAX_DPOS_M, then to joint speeds
+    world.step(24)
+    moved = world.ee_pose()[:3, 3] - p0
+    assert 0.02 < moved[0] < 1.1 * MAX_DPOS_M
     assert np.linalg.norm(moved[1:]) < 0.005
     R0 = world.ee_pose()[:3, :3]
     for _ in range(3):
-        world.apply_action([0.0, 0.0, 0.0, 0.0, 0.0, 0.2, -1.0])
+        world.apply_action([0.0, 0.0, 0.0, 0.0, 0.0, 0.1, -1.0])
     world.step(24)
     turned = Rotation.from_matrix(world.ee_pose()[:3, :3] @ R0.T).as_rotvec()
-    assert turned[2] == pytest.approx(0.6, abs=0.05)
+    assert turned[2] == pytest.approx(0.3, abs=0.03)
     world.apply_action([0.0] * 6 + [1.0])
     world.step(60)
     assert world.gripper_closed and world.gripper_width_m() < 0.005
     with pytest.raises(ValueError, match="7 finite"):
         world.apply_action([0.0] * 6)
+
+
+def test_an_action_never_asks_a_joint_for_more_than_its_datasheet_speed() -> None:
+    per_step = np.array(QD_MAX_RAD_S) / CONTROL_HZ
+    q0 = np.array(HOME_Q_RAD)
+    near = q0 + 0.5 * per_step * np.array([1, -1, 1, -1, 1, -1, 1])
+    assert np.array_equal(SimWorld._within_speed(q0, near), near)
+    flip = q0 + np.array([0.0, 0.05, 0.0, 0.4, 0.0, -0.2, 0.6])  # an IK answer on another branch
+    q = SimWorld._within_speed(q0, flip)
+    assert np.max(np.abs(q - q0) / per_step) == pytest.approx(1.0)
+    unit = (flip - q0) / np.linalg.norm(flip - q0)
+    assert np.allclose((q - q0) / np.linalg.norm(q - q0), unit)  # along the same line
 
 
 GRASP_CASES = [
