@@ -36,6 +36,11 @@ SPOT_GAP_M = 0.01
 SPOT_WALL_M = 0.008
 """Least gap between a released object's footprint and the container's inner walls."""
 OCCUPANT_SLACK_M = 0.02
+SPOT_PREFER_WORLD_XY_M = (0.45, 0.0)
+"""Of a container's equally good release spots, the one nearest this point is taken: the middle of the
+arm's comfortable reach in front of its base. A near container then fills from its far end and a far
+one from its near end; the end nearest the base would put a release over the table's near edge, where
+the elbow folds and a missed release drops the object off the table."""
 """An object counts as inside a container when its origin lies in the inner box grown by this (xy)."""
 SETTLE_AFTER_RELEASE_S = 1.5
 """After a skill that lets an object go, the robot holds still up to this long (simulated) for it to come
@@ -132,7 +137,7 @@ def free_release_spot(
         inner_hi_m: (3,) its upper corner.
         held_half_m: (2,) the held object's half extents along the container's x and y.
         occupants: (centre (2,), half extents (2,)) of every object already inside, container frame.
-        prefer_xy_m: (2,) a point in the container frame that breaks ties (the robot's base).
+        prefer_xy_m: (2,) a point in the container frame that breaks ties (:data:`SPOT_PREFER_WORLD_XY_M`).
     """
     lo, hi = np.asarray(inner_lo_m, dtype=np.float64)[:2], np.asarray(inner_hi_m, dtype=np.float64)[:2]
     mid = (lo + hi) / 2.0
@@ -217,7 +222,8 @@ class ReleaseSpots:
                 occupants.append(
                     (p[:2].copy(), aligned_half_extents(T_c_o[:3, :3], entity.model.half_footprint_m))
                 )
-        return free_release_spot(lo, hi, held_half, occupants, np.asarray(T_c_world[:2, 3], dtype=np.float64))
+        prefer = T_c_world @ np.array([*SPOT_PREFER_WORLD_XY_M, 0.0, 1.0])
+        return free_release_spot(lo, hi, held_half, occupants, np.asarray(prefer[:2], dtype=np.float64))
 
 
 class PlannedReacher:

@@ -31,6 +31,13 @@ def test_the_first_object_goes_to_a_corner_inside_the_walls() -> None:
     assert np.allclose(np.abs(spot[:2]), limit, atol=1e-9)
 
 
+def test_of_equal_corners_the_one_nearest_the_preferred_point_is_taken() -> None:
+    far = free_release_spot(BASKET_LO, BASKET_HI, CAN, [], prefer_xy_m=np.array([0.5, 0.3]))
+    near = free_release_spot(BASKET_LO, BASKET_HI, CAN, [], prefer_xy_m=np.array([-0.5, -0.3]))
+    limit = BASKET_HI[:2] - CAN - SPOT_WALL_M
+    assert np.allclose(far[:2], limit, atol=1e-9) and np.allclose(near[:2], -limit, atol=1e-9)
+
+
 def test_a_lone_object_too_big_to_share_goes_in_the_middle() -> None:
     bowl = np.array([0.071, 0.071])
     spot = free_release_spot(np.array([-0.11, -0.135, 0.0]), np.array([0.11, 0.135, 0.08]), bowl, [])
