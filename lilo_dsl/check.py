@@ -389,6 +389,15 @@ class _Checker:
                 continue
             if not self.kinds_fit(ident, inst, param.kinds, call.skill.name, param.name):
                 ok = False
+            twin = next((name for name, other in resolved.items() if other == inst), None)
+            if twin is not None:
+                self.emit(
+                    "L204",
+                    f"`{inst}` is both `{twin}` and `{param.name}` of `{call.skill.name}`",
+                    ident,
+                    help=f"`{call.skill.name}` needs a different object for each of its parameters",
+                )
+                ok = False
             resolved[param.name] = inst
         params: dict[str, ParamValue] = {}
         if keywords:

@@ -23,6 +23,7 @@ CODES: dict[str, str] = {
     "L201": "unknown object",
     "L202": "ambiguous object reference",
     "L203": "object kinds do not fit the parameter",
+    "L204": "the same object for two parameters of a call",
     "L301": "the hand does not hold the object the skill needs",
     "L302": "the skill needs an empty hand",
     "L303": "alternatives leave the hand in different states",
