@@ -11,21 +11,20 @@ from dataclasses import dataclass, field
 from difflib import get_close_matches
 from functools import cache, cached_property
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TypeVar
 
 from . import ast
 from .diagnostics import Diagnostic, Edit, Suggestion, sort_key
+from .lower import UNKNOWN_HAND, CheckedCall, plan_step
 from .parser import Comment, parse
 from .plan import (
     AltNode,
     Budget,
-    Check,
     GroupNode,
     OnFail,
     ParamValue,
     Plan,
     PlanNode,
-    PlanStep,
     SeqNode,
     StepNode,
 )
@@ -47,7 +46,7 @@ BUDGET_ENTRIES = {
     "retries": Keyword(type="int", doc="default retries of every step"),
 }
 HEADER_WORD = {"task": "task", "scene": "scene", "skills": "skills", "goal": "goal", "budget": "budget"}
-_UNKNOWN = "<unknown>"
+_UNKNOWN = UNKNOWN_HAND
 N = TypeVar("N", int, float)
 
 
@@ -86,7 +85,7 @@ class _Checker:
         self.diags: list[Diagnostic] = []
         self.categories = scene.by_category() if scene else {}
         self.names = sorted({*scene.objects, *self.categories}) if scene else []
-        self.pending: list[tuple[Any, ...] | None] = []
+        self.pending: list[CheckedCall | None] = []
         """Per step, what its :class:`PlanStep` is built from (None for a step with errors)."""
         self.step_errors = False
         self.alt_ids = 0
@@ -426,19 +425,8 @@ class _Checker:
         if not ok or len(resolved) != len(skill.params):
             self.step_errors = True
             return _step_node(index), hand_after, source_after
-        self.pending[index - 1] = (
-            call,
-            index,
-            skill,
-            resolved,
-            params,
-            opts,
-            hand,
-            hand_after,
-            needs,
-            source,
-            groups,
-            alt,
+        self.pending[index - 1] = CheckedCall(
+            call, index, skill, resolved, params, opts, hand, hand_after, needs, source, groups, alt
         )
         return _step_node(index), hand_after, source_after
 
@@ -497,73 +485,7 @@ class _Checker:
             return None, None, needs
         return hand, source, needs
 
-    def _plan_step(
-        self,
-        call: ast.Call,
-        index: int,
-        skill: SkillDef,
-        resolved: dict[str, str],
-        params: dict[str, ParamValue],
-        opts: dict[str, ParamValue],
-        hand: str | None,
-        hand_after: str | None,
-        needs: str | None,
-        source: int | None,
-        groups: tuple[int, ...],
-        alt: tuple[int, int] | None,
-    ) -> PlanStep:
-        objects = tuple(resolved[p.name] for p in skill.params)
-        scene = self.scene
-        categories = tuple(scene.objects[o].category if scene else None for o in objects)
-        reference = resolved.get(skill.approach.frame)
-        ref_category = scene.objects[reference].category if (scene and reference) else ""
-        words: dict[str, str] = {}
-        for p in skill.params:
-            inst = resolved[p.name]
-            words[p.name] = scene.objects[inst].words if scene else inst.replace("_", " ")
-        for k, v in params.items():
-            words[k] = self.lib.relation_words.get(str(v), str(v).replace("_", " "))
-        values = {k: str(v) for k, v in params.items()}
-        success = tuple(
-            _new_check(
-                {
-                    "predicate": c.predicate.format(**values) if "{" in c.predicate else c.predicate,
-                    "args": tuple(resolved[a] for a in c.args),
-                    "min_rise_m": c.min_rise_m,
-                    "settled": c.settled,
-                }
-            )
-            for c in skill.success
-        )
-        retries = opts.get("retries", skill.retries if skill.retries is not None else self.default_retries)
-        timeout = opts.get("timeout")
-        return _new_step(
-            {
-                "index": index,
-                "text": self.src.text[call.start : call.end],
-                "span": self.src.of(call),
-                "skill": call.skill.name,
-                "objects": objects,
-                "categories": categories,
-                "params": params,
-                "retries": retries,
-                "on_fail": opts.get("on_fail", "recover"),
-                "timeout_s": timeout,
-                "reference": reference,
-                "approach_offset_m": skill.approach.offset(ref_category, dict(params)),
-                "instruction": skill.instruction.format(**words),
-                "success": success,
-                "hand_before": None if hand == _UNKNOWN else hand,
-                "hand_after": None if hand_after == _UNKNOWN else hand_after,
-                "needs_held": needs,
-                "backtrack_to": source if needs is not None else None,
-                "groups": groups,
-                "alternative": alt,
-            }
-        )
 
-
-_new_step = ast.builder(PlanStep)
 _assemble = ast.assemble
 """The plan's control nodes are assembled from values the checker made (see :func:`ast.assemble`); a
 test checks that they validate to themselves."""
@@ -573,7 +495,6 @@ def _step_node(index: int) -> StepNode:
     return _assemble(StepNode, {"kind": "step", "index": index})
 
 
-_new_check = ast.builder(Check)
 _held = cache(Hand.held)  # the hand rules of a library are a handful of strings, each parsed once
 
 
@@ -672,7 +593,11 @@ def check_text(
                 title=task.title if task else None,
                 scene=scene.scene if scene else None,
                 library=library.library,
-                steps=tuple(ck._plan_step(*args) for args in ck.pending if args is not None),
+                steps=tuple(
+                    plan_step(c, parsed.source, scene, library, ck.default_retries)
+                    for c in ck.pending
+                    if c is not None
+                ),
                 root=root,
                 goal=goal,
                 budget=budget,
