@@ -37,10 +37,11 @@ SPOT_WALL_M = 0.008
 """Least gap between a released object's footprint and the container's inner walls."""
 OCCUPANT_SLACK_M = 0.02
 SPOT_PREFER_WORLD_XY_M = (0.45, 0.0)
-"""Of a container's equally good release spots, the one nearest this point is taken: the middle of the
-arm's comfortable reach in front of its base. A near container then fills from its far end and a far
-one from its near end; the end nearest the base would put a release over the table's near edge, where
-the elbow folds and a missed release drops the object off the table."""
+"""Of a free-standing container's equally good release spots, the one nearest this point is taken: the
+middle of the arm's comfortable reach in front of its base. A near basket then fills from its far end
+and a far one from its near end; the end nearest the base would put a release over the table's near
+edge, where the elbow folds and a missed release drops the object off the table. A drawer fills from
+the end nearest the base instead: its other end lies under the cabinet."""
 """An object counts as inside a container when its origin lies in the inner box grown by this (xy)."""
 SETTLE_AFTER_RELEASE_S = 1.5
 """After a skill that lets an object go, the robot holds still up to this long (simulated) for it to come
@@ -222,7 +223,8 @@ class ReleaseSpots:
                 occupants.append(
                     (p[:2].copy(), aligned_half_extents(T_c_o[:3, :3], entity.model.half_footprint_m))
                 )
-        prefer = T_c_world @ np.array([*SPOT_PREFER_WORLD_XY_M, 0.0, 1.0])
+        toward = (0.0, 0.0) if sim.entity(container).link >= 0 else SPOT_PREFER_WORLD_XY_M
+        prefer = T_c_world @ np.array([*toward, 0.0, 1.0])
         return free_release_spot(lo, hi, held_half, occupants, np.asarray(prefer[:2], dtype=np.float64))
 
 

@@ -79,6 +79,27 @@ def test_a_second_object_in_the_basket_lands_beside_the_first() -> None:
         sim.close()
 
 
+@pytest.mark.sim
+def test_a_lone_box_goes_to_the_far_end_of_a_basket_near_the_table_edge() -> None:
+    # kitchen_org's basket stands 10 cm from the table's near edge; its near end put the release over it.
+    from lilo_dsl.check import check_text
+    from runtime.interpreter import Interpreter
+
+    program = "scene kitchen_org\npick(cream_cheese_1) -> place(cream_cheese_1, basket_1)\n"
+    checked = check_text(program, base_dir=TASKS)
+    assert checked.plan is not None, checked.diagnostics
+    backend, _timings, sim = sim_backend(TASKS / "scenes" / "kitchen_org.yaml", seed=0)
+    try:
+        contract = Interpreter(checked.plan, backend, world_name="sim").run(seed=0).contract()
+        assert contract["result"] == "success", contract["reason"]
+        lo, hi = (np.asarray(c) for c in sim.entity("basket_1").model.inner_box_m)  # type: ignore[union-attr]
+        middle = sim.object_pose("basket_1") @ np.r_[(lo + hi) / 2.0, 1.0]
+        beyond = sim.object_pose("cream_cheese_1")[0, 3] - middle[0]  # along world x, away from the base
+        assert beyond > 0.02, beyond
+    finally:
+        sim.close()
+
+
 class _Frames:
     """What a Recorder reads of a world: the simulated time and the two cameras' images."""
 
