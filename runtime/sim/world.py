@@ -21,7 +21,7 @@ import pybullet as p
 from lilo_dsl.scene import Scene, scene_from
 from lilo_dsl.yamlio import Located, read_yaml
 
-from . import bodies, predicates
+from . import arm, bodies, predicates
 from .camera import CameraConfig, RenderedView, camera_pose, render
 from .layout import Layout, parse_layout, sample_placements
 from .models import ObjectModel, model
@@ -48,8 +48,6 @@ KNOB_ON_INIT_RAD = 1.0
 _DROP_M = 0.002
 _ARM_LINKS_BEHIND_WRIST = (-1, 0, 1, 2, 3, 4, 5, 6, 7)
 _RESYNC_M = 0.03
-_LIMIT_MARGIN_RAD = bodies.LIMIT_MARGIN_RAD + 0.005
-_POSTURE_GAIN = 0.02
 """Per action, this fraction of the way to the home posture is taken in the arm's null space (elbow
 self-motion), so a long stream of delta actions does not drift the arm into its joint limits."""
 
@@ -472,46 +470,8 @@ class SimWorld:
         self._ee_target = self.ee_pose()
 
     def ik(self, T_world_ee: Array) -> Array:
-        """Joint positions (7,) reaching ``T_world_ee`` from the current configuration (pybullet's iterative
-        IK, no collision check), clipped to 15 mrad inside the datasheet's joint limits."""
-        pos, orn = matrix_to_pose(T_world_ee)
-        q = p.calculateInverseKinematics(
-            self.robot_id, self.ee_link_index, pos, orn, maxNumIterations=100, residualThreshold=1e-5,
-            physicsClientId=self.client_id,
-        )  # fmt: skip
-        lo = np.array(bodies.Q_MIN_RAD) + _LIMIT_MARGIN_RAD
-        hi = np.array(bodies.Q_MAX_RAD) - _LIMIT_MARGIN_RAD
-        return np.clip(np.asarray(q[:7], dtype=np.float64), lo, hi)
-
-    def _towards_posture(self, q_rad: Array) -> Array:
-        """``q_rad`` (7,) moved a little towards home in the null space of the end-effector Jacobian."""
-        q_all = [*map(float, q_rad), bodies.FINGER_OPEN_M, bodies.FINGER_OPEN_M]
-        zeros = [0.0] * len(q_all)
-        lin, ang = p.calculateJacobian(
-            self.robot_id, self.ee_link_index, [0.0, 0.0, 0.0], q_all, zeros, zeros,
-            physicsClientId=self.client_id,
-        )  # fmt: skip
-        J = np.vstack([np.asarray(lin)[:, :7], np.asarray(ang)[:, :7]])
-        null = np.eye(7) - np.linalg.pinv(J) @ J
-        q: Array = q_rad + null @ (_POSTURE_GAIN * (np.array(bodies.HOME_Q_RAD) - q_rad))
-        return np.clip(
-            q, np.array(bodies.Q_MIN_RAD) + _LIMIT_MARGIN_RAD, np.array(bodies.Q_MAX_RAD) - _LIMIT_MARGIN_RAD
-        )
-
-    @staticmethod
-    def _within_speed(q_start: Array, q_goal: Array) -> Array:
-        """``q_goal`` (7,) moved back along the line from ``q_start`` until no joint needs more than its
-        datasheet speed to get there in one control step.
-
-        Near the workspace's edges (the hand low and close to the base, the elbow folded) the iterative
-        IK can answer a configuration on another branch, a third of a radian or more away; a real arm's
-        controller would refuse that step, and tracking it swings the hand through the scene.
-        """
-        step = q_goal - q_start
-        reach = np.asarray(bodies.QD_MAX_RAD_S) / CONTROL_HZ
-        scale = min(1.0, float(np.min(reach / np.maximum(np.abs(step), 1e-12))))
-        out: Array = q_start + scale * step
-        return out
+        """Joint positions (7,) reaching ``T_world_ee`` from the current configuration (:func:`arm.ik`)."""
+        return arm.ik(self.client_id, self.robot_id, self.ee_link_index, T_world_ee)
 
     def apply_action(self, action: Sequence[float] | Array) -> None:
         """One 20 Hz control step (12 physics ticks) of a 7-D delta end-effector action.
@@ -520,7 +480,7 @@ class SimWorld:
             action: (7,) ``dpos_m`` (3,) in the world frame, ``drot`` (3,) axis-angle in radians about world
                 axes applied at the end effector, and the gripper: > 0 closes (+1), <= 0 opens (-1). The
                 position delta is scaled to at most ``MAX_DPOS_M``, the rotation to ``MAX_DROT_RAD``, and
-                the joint motion to the datasheet speeds (:meth:`_within_speed`).
+                the joint motion to the datasheet speeds (:func:`arm.within_speed`).
         """
         a = np.asarray(action, dtype=np.float64).reshape(-1)
         if a.shape != (7,) or not np.all(np.isfinite(a)):
@@ -540,7 +500,8 @@ class SimWorld:
         target[:3, 3] = base[:3, 3] + dpos
         self._ee_target = target
         q_start = self._q_target
-        q_goal = self._within_speed(q_start, self._towards_posture(self.ik(target)))
+        q_posture = arm.towards_posture(self.client_id, self.robot_id, self.ee_link_index, self.ik(target))
+        q_goal = arm.within_speed(q_start, q_posture, CONTROL_HZ)
         closed = bool(a[6] > 0.0)
         if closed != self._gripper_closed:
             self._gripper_closed = closed

@@ -12,6 +12,7 @@ from scipy.spatial.transform import Rotation
 from sim_scripted import pick, push_drawer_closed, turn_knob
 
 from runtime.sim import CameraConfig, SimWorld
+from runtime.sim.arm import within_speed
 from runtime.sim.bodies import HOME_Q_RAD, QD_MAX_RAD_S
 from runtime.sim.world import CONTROL_HZ, MAX_DPOS_M
 
@@ -101,9 +102,9 @@ def test_an_action_never_asks_a_joint_for_more_than_its_datasheet_speed() -> Non
     per_step = np.array(QD_MAX_RAD_S) / CONTROL_HZ
     q0 = np.array(HOME_Q_RAD)
     near = q0 + 0.5 * per_step * np.array([1, -1, 1, -1, 1, -1, 1])
-    assert np.array_equal(SimWorld._within_speed(q0, near), near)
+    assert np.array_equal(within_speed(q0, near, CONTROL_HZ), near)
     flip = q0 + np.array([0.0, 0.05, 0.0, 0.4, 0.0, -0.2, 0.6])  # an IK answer on another branch
-    q = SimWorld._within_speed(q0, flip)
+    q = within_speed(q0, flip, CONTROL_HZ)
     assert np.max(np.abs(q - q0) / per_step) == pytest.approx(1.0)
     unit = (flip - q0) / np.linalg.norm(flip - q0)
     assert np.allclose((q - q0) / np.linalg.norm(q - q0), unit)  # along the same line
