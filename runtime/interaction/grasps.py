@@ -33,6 +33,9 @@ class Grasp:
             it standing, not rolled away or lying where a place could not stand it up again.
         round_body: lying on its side, its body is round across its axis (a can, the moka pot): the
             fingers close square to the axis.
+        height_m: for a box that is the same box turned over (a carton), its height: upside down it is
+            grasped ``center_ee_m[2]`` above the face it now stands on, as upright. None: not picked
+            upside down.
     """
 
     center_ee_m: Vec3
@@ -41,6 +44,7 @@ class Grasp:
     world_yaw_rad: float | None = None
     tip_guard: bool = False
     round_body: bool = False
+    height_m: float | None = None
 
     def tcp_in_object(self, R_obj_ee: FloatArray) -> FloatArray:
         """The tool-centre point (3,) in the object frame for a gripper orientation (3, 3) in that frame."""
@@ -51,9 +55,9 @@ class Grasp:
 GRASPS: dict[str, Grasp] = {
     "alphabet_soup": Grasp((0.0, 0.0, 0.065), axisymmetric=True, tip_guard=True, round_body=True),
     "tomato_sauce": Grasp((0.0, 0.0, 0.055), axisymmetric=True, tip_guard=True, round_body=True),
-    "cream_cheese": Grasp((0.0, 0.0, 0.022)),
-    "butter": Grasp((0.0, 0.0, 0.022)),
-    "chocolate_pudding": Grasp((0.0, 0.0, 0.035)),
+    "cream_cheese": Grasp((0.0, 0.0, 0.022), height_m=0.036),
+    "butter": Grasp((0.0, 0.0, 0.022), height_m=0.036),
+    "chocolate_pudding": Grasp((0.0, 0.0, 0.035), height_m=0.060),
     "ketchup": Grasp((0.0, 0.0, 0.10)),
     "milk": Grasp((0.0, 0.0, 0.11)),
     "orange_juice": Grasp((0.0, 0.0, 0.11)),
@@ -79,10 +83,24 @@ LYING_TILT_RAD = (float(np.radians(45.0)), float(np.radians(135.0)))
 """The tilt of an object's z axis from the world's up at which it counts as lying on its side."""
 
 
+def _tilt_rad(R_world_obj: FloatArray) -> float:
+    return float(np.arccos(np.clip(R_world_obj[2, 2], -1.0, 1.0)))
+
+
 def lies_on_its_side(R_world_obj: FloatArray) -> bool:
     """Whether an object of orientation ``R_world_obj`` (3, 3) lies on its side (:data:`LYING_TILT_RAD`)."""
-    tilt = float(np.arccos(np.clip(R_world_obj[2, 2], -1.0, 1.0)))
-    return LYING_TILT_RAD[0] < tilt < LYING_TILT_RAD[1]
+    return LYING_TILT_RAD[0] < _tilt_rad(R_world_obj) < LYING_TILT_RAD[1]
+
+
+def upside_down(R_world_obj: FloatArray) -> bool:
+    """Whether an object of orientation ``R_world_obj`` (3, 3) stands on its top (tilted past
+    :data:`LYING_TILT_RAD`)."""
+    return _tilt_rad(R_world_obj) >= LYING_TILT_RAD[1]
+
+
+def upright(R_world_obj: FloatArray) -> bool:
+    """Whether an object of orientation ``R_world_obj`` (3, 3) stands on its bottom."""
+    return _tilt_rad(R_world_obj) <= LYING_TILT_RAD[0]
 
 
 DEFAULT_GRASP = Grasp((0.0, 0.0, 0.04))

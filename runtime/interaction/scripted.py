@@ -25,6 +25,7 @@ from .grasps import (
     Slide,
     lies_on_its_side,
     release_tcp,
+    upside_down,
 )
 from .observation import EXTRA_REFERENCE_TIP
 from .policy import ACTION_DIM, CHUNK, Observation
@@ -296,8 +297,11 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
         raise ValueError("the scripted policy needs T_world_ee (the robot's own pose) in the observation")
     R_world_obj = world_rotation_of_reference(observation.T_world_ee, T)
     if skill == "pick":
+        grasp = GRASPS.get(category, DEFAULT_GRASP)
         if category in LYING_PICKS and lies_on_its_side(R_world_obj):
-            return _pick_lying(category, T, R_world_obj, offset_m)
+            return _pick_turned(category, T, R_world_obj, offset_m, grasp.center_ee_m[2])
+        if grasp.height_m is not None and upside_down(R_world_obj):
+            return _pick_turned(category, T, R_world_obj, offset_m, grasp.height_m - grasp.center_ee_m[2])
         return _pick(category, T, R_world_obj, offset_m)
     if skill in ("place", "stack"):
         relation = str(observation.extras.get(EXTRA_RELATION, "on"))
@@ -343,10 +347,13 @@ def _pick(category: str, T: FloatArray, R_world_obj: FloatArray, offset_m: Float
     ]
 
 
-def _pick_lying(category: str, T: FloatArray, R_world_obj: FloatArray, offset_m: FloatArray) -> list[Phase]:
-    """Pick an object lying on its side: face down from above, the fingers closing across its body
-    (horizontally, square to its axis for a can, along its thinner horizontal side for a box) at the
-    upright grasp's point along its axis; every "up" is the world's, expressed in the object frame."""
+def _pick_turned(
+    category: str, T: FloatArray, R_world_obj: FloatArray, offset_m: FloatArray, along_axis_m: float
+) -> list[Phase]:
+    """Pick an object lying on its side or (a box) standing on its top: face down from above, the
+    fingers closing across its body (horizontally, square to its axis for a can, along its thinner
+    horizontal side for a box) ``along_axis_m`` from its origin along its axis (the upright grasp's
+    point, for an object lying); every "up" is the world's, expressed in the object frame."""
     grasp = GRASPS.get(category, DEFAULT_GRASP)
     up = R_world_obj.T @ np.array([0.0, 0.0, 1.0])
     if grasp.round_body:
@@ -358,7 +365,7 @@ def _pick_lying(category: str, T: FloatArray, R_world_obj: FloatArray, offset_m:
     # face_down(yaw) closes its fingers along (sin yaw, -cos yaw, 0) in the frame it is given in.
     R_world_ee = face_down(float(np.arctan2(across[0], -across[1])))
     R = nearest_symmetric(T[:3, :3], R_world_obj.T @ R_world_ee)
-    tcp = np.array([0.0, 0.0, grasp.center_ee_m[2]]) + offset_m
+    tcp = np.array([0.0, 0.0, along_axis_m]) + offset_m
     return [
         Phase("pregrasp", tcp + up * PREGRASP_DZ_M, R, OPEN, tol_m=0.008, tol_rad=0.05),
         Phase("descend", tcp, R, OPEN, tol_m=0.003, speed_m=0.008, confirm=True),

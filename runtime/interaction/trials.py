@@ -25,7 +25,7 @@ from runtime.reaching.approach import approach_pose, yaw_twins
 from runtime.reaching.se3 import se3_exp
 
 from .frames import FloatArray, log_so3
-from .grasps import lies_on_its_side
+from .grasps import upright
 from .policy import SkillPolicy
 from .runner import SkillResult, run_skill
 from .scripted import EXTRA_HELD, EXTRA_HELD_BOTTOM, EXTRA_RELATION, ScriptedPolicy
@@ -176,14 +176,14 @@ def _pose_error(T_a: FloatArray, T_b: FloatArray) -> tuple[float, float]:
 
 def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str, object]:
     """What a policy is told beside its observation for ``step``: the relation a place must make, the
-    category of the object in the hand and, when that object is held lying on its side (picked after
-    it fell over), how far its lowest point hangs below the tool-centre point."""
+    category of the object in the hand and, when that object is held lying on its side or upside down
+    (picked after it fell over), how far its lowest point hangs below the tool-centre point."""
     extras: dict[str, object] = {}
     if "relation" in step.params:
         extras[EXTRA_RELATION] = step.params["relation"]
     if held is not None:
         extras[EXTRA_HELD] = world.category(held)
-        if lies_on_its_side(world.object_pose(held)[:3, :3]):
+        if not upright(world.object_pose(held)[:3, :3]):
             lo, _ = world.object_aabb(held)
             extras[EXTRA_HELD_BOTTOM] = float(world.ee_pose()[2, 3] - lo[2])
     return extras

@@ -197,14 +197,14 @@ def test_unknown_skill_or_category_is_an_error() -> None:
 
 @pytest.mark.parametrize("category", ["alphabet_soup", "cream_cheese", "moka_pot"])
 def test_a_lying_object_is_grasped_from_above_across_its_body(category: str) -> None:
-    from runtime.interaction.scripted import _pick_lying
+    from runtime.interaction.scripted import _pick_turned
 
     # The object lies on its side: its z (the can's axis, the box's height) along the world's (1, 1, 0).
     R_world_obj = rot_z(np.pi / 4) @ np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
     T_world_obj = make_pose(R_world_obj, (0.5, 0.0, 0.03))
     T_world_ee = make_pose(rot_z(0.3) @ np.diag([1.0, -1.0, -1.0]), (0.5, 0.0, 0.3))
     T_obj_ee = np.linalg.inv(T_world_obj) @ T_world_ee
-    phases = _pick_lying(category, T_obj_ee, R_world_obj, np.zeros(3))
+    phases = _pick_turned(category, T_obj_ee, R_world_obj, np.zeros(3), GRASPS[category].center_ee_m[2])
     assert [p.name for p in phases] == ["pregrasp", "descend", "close", "lift"]
     R_world_ee = R_world_obj @ phases[1].R_target
     assert np.allclose(R_world_ee[:, 2], [0.0, 0.0, -1.0])  # face down
@@ -214,6 +214,27 @@ def test_a_lying_object_is_grasped_from_above_across_its_body(category: str) -> 
         assert abs(closing @ R_world_obj[:, 2]) < 1e-9
     else:  # along a box's thinner horizontal side: here its height, now lying horizontal
         assert abs(abs(closing @ R_world_obj[:, 2]) - 1.0) < 1e-9
+    lift = R_world_obj @ (phases[3].target_m - phases[2].target_m)
+    assert np.allclose(lift, [0.0, 0.0, 0.10])  # straight up in the world
+
+
+@pytest.mark.parametrize("category", ["cream_cheese", "butter", "chocolate_pudding"])
+def test_a_box_upside_down_is_grasped_as_high_above_the_table_as_upright(category: str) -> None:
+    from runtime.interaction.scripted import plan
+
+    grasp = GRASPS[category]
+    assert grasp.height_m is not None
+    # Turned over about its x (its long side): the origin (its bottom centre) is now on top.
+    R_world_obj = rot_z(0.4) @ np.diag([1.0, -1.0, -1.0])
+    T_world_obj = make_pose(R_world_obj, (0.5, 0.1, grasp.height_m))
+    robot = KinematicRobot(make_pose(rot_z(0.1) @ np.diag([1.0, -1.0, -1.0]), (0.5, 0.1, 0.25)))
+    phases = plan(_observe(robot, T_world_obj, "pick", category), np.zeros(3))
+    assert [p.name for p in phases] == ["pregrasp", "descend", "close", "lift"]
+    grasp_world = T_world_obj @ np.r_[phases[2].target_m, 1.0]
+    assert grasp_world[2] == pytest.approx(grasp.center_ee_m[2])  # above the face it stands on
+    R_world_ee = R_world_obj @ phases[1].R_target
+    assert np.allclose(R_world_ee[:, 2], [0.0, 0.0, -1.0])  # face down
+    assert abs(abs(R_world_ee[:, 1] @ R_world_obj[:, 1]) - 1.0) < 1e-9  # across its width
     lift = R_world_obj @ (phases[3].target_m - phases[2].target_m)
     assert np.allclose(lift, [0.0, 0.0, 0.10])  # straight up in the world
 
