@@ -198,10 +198,15 @@ class ReleaseSpots:
         sim, container, held = self.sim, step.reference, self.sim.holding()
         if step.skill != "place" or step.params.get("relation") != "in" or container is None or held is None:
             return None
-        box = sim.entity(container).model.inner_box_m
+        holder = sim.entity(container)
+        box = holder.model.inner_box_m
         if box is None:
             return None
         lo, hi = np.asarray(box[0]), np.asarray(box[1])
+        # A drawer offers only the part pulled out of its cabinet; objects anywhere in it are occupants.
+        sliding = holder.link >= 0
+        spot_box = holder.model.open_inner_box(sim.joint_state(container)) if sliding else box
+        assert spot_box is not None
         T_c_world = np.linalg.inv(sim.object_pose(container))
         T_world_ee = sim.ee_pose()
         R_ee_held = T_world_ee[:3, :3].T @ sim.object_pose(held)[:3, :3]
@@ -223,9 +228,15 @@ class ReleaseSpots:
                 occupants.append(
                     (p[:2].copy(), aligned_half_extents(T_c_o[:3, :3], entity.model.half_footprint_m))
                 )
-        toward = (0.0, 0.0) if sim.entity(container).link >= 0 else SPOT_PREFER_WORLD_XY_M
+        toward = (0.0, 0.0) if sliding else SPOT_PREFER_WORLD_XY_M
         prefer = T_c_world @ np.array([*toward, 0.0, 1.0])
-        return free_release_spot(lo, hi, held_half, occupants, np.asarray(prefer[:2], dtype=np.float64))
+        return free_release_spot(
+            np.asarray(spot_box[0]),
+            np.asarray(spot_box[1]),
+            held_half,
+            occupants,
+            prefer[:2].astype(np.float64),
+        )
 
 
 class PlannedReacher:

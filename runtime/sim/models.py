@@ -93,6 +93,19 @@ class ObjectModel:
     round_footprint: bool = False
     friction_anchor: bool = False
 
+    def open_inner_box(self, q: float) -> tuple[Vec3, Vec3] | None:
+        """The part of the inner box (joint link frame) out of the fixture's body with the joint at ``q``:
+        where a drawer pulled out ``q`` metres can be reached from above. The whole inner box for a
+        container that does not slide out along +x (the fixture's front)."""
+        if self.inner_box_m is None or self.joint is None:
+            return self.inner_box_m
+        j = self.joint
+        if j.kind != "prismatic" or tuple(j.axis) != (1.0, 0.0, 0.0):
+            return self.inner_box_m
+        lo, hi = self.inner_box_m
+        face_x = self.half_footprint_m[0] - (j.origin_m[0] + q)  # the body's front, in the link frame
+        return (min(max(lo[0], face_x), hi[0]), lo[1], lo[2]), hi
+
     @property
     def graspable_width_m(self) -> float:
         """The narrower footprint width, the span a top-down grasp across the object closes on."""

@@ -100,6 +100,27 @@ def test_a_lone_box_goes_to_the_far_end_of_a_basket_near_the_table_edge() -> Non
         sim.close()
 
 
+@pytest.mark.sim
+def test_a_bowl_a_backtrack_drops_in_the_drawer_is_picked_again() -> None:
+    # The drawer place fails (injected) with the bowl over the drawer; the backtrack lets it go there,
+    # and the re-pick must reach it: the release spot lies in the part of the drawer out of the cabinet.
+    from runtime.interpreter import Interpreter
+    from runtime.interpreter.inject import FailureSchedule
+
+    checked = check_file(TASKS / "table_org.lilo")
+    assert checked.plan is not None
+    step = next(s.index for s in checked.plan.steps if s.text == "place(black_bowl_1, bottom_drawer)")
+    backend, _timings, sim = sim_backend(TASKS / "scenes" / "table_org.yaml", seed=1011817017)
+    try:
+        interp = Interpreter(checked.plan, backend, world_name="sim", inject=FailureSchedule([step]))
+        contract = interp.run(seed=1011817017).contract()
+        assert contract["result"] == "success", contract["reason"]
+        decisions = [(e["step"], e["decision"]) for e in contract["events"]]
+        assert (step, "backtrack") in decisions
+    finally:
+        sim.close()
+
+
 class _Frames:
     """What a Recorder reads of a world: the simulated time and the two cameras' images."""
 

@@ -71,6 +71,29 @@ def test_in_open_drawer_and_open_closed(worlds: Worlds) -> None:
     assert world.evaluate("closed", ["bottom_drawer"]) and not world.evaluate("open", ["bottom_drawer"])
 
 
+def test_the_open_part_of_a_drawer_is_what_came_out_of_the_cabinet(worlds: Worlds) -> None:
+    world = worlds("table_org")
+    world.reset(0)
+    model = world.entity("bottom_drawer").model
+    assert model.inner_box_m is not None
+    depth = model.inner_box_m[1][0] - model.inner_box_m[0][0]
+    hx = model.half_footprint_m[0]
+    face = world.object_pose("cabinet_1") @ np.array([hx, 0.0, 0.0, 1.0])  # its front (+x) face
+    for q in (0.05, 0.12, 0.20):
+        world.set_joint_state("bottom_drawer", q)
+        D = world.object_pose("bottom_drawer")
+        box = model.open_inner_box(q)
+        assert box is not None and box[1] == model.inner_box_m[1]
+        assert box[1][0] - box[0][0] < depth
+        back = D @ np.array([box[0][0], 0.0, 0.0, 1.0])  # the open part's far end, in the world
+        assert back[0] == pytest.approx(face[0], abs=1e-6)  # at the cabinet's face
+    world.set_joint_state("bottom_drawer", 0.0)
+    box = model.open_inner_box(0.0)
+    assert box is not None and box[0][0] == box[1][0]  # closed: nothing open
+    assert world.entity("basket_1").model.open_inner_box(0.0) == world.entity("basket_1").model.inner_box_m
+    world.reset(0)
+
+
 def test_on_plate_needs_xy_and_contact(worlds: Worlds) -> None:
     world = worlds("two_mugs")
     world.reset(0)
