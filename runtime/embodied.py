@@ -36,13 +36,13 @@ SPOT_GAP_M = 0.01
 SPOT_WALL_M = 0.008
 """Least gap between a released object's footprint and the container's inner walls."""
 OCCUPANT_SLACK_M = 0.02
+"""An object counts as inside a container when its origin lies in the inner box grown by this (xy)."""
 SPOT_PREFER_WORLD_XY_M = (0.45, 0.0)
 """Of a free-standing container's equally good release spots, the one nearest this point is taken: the
 middle of the arm's comfortable reach in front of its base. A near basket then fills from its far end
 and a far one from its near end; the end nearest the base would put a release over the table's near
 edge, where the elbow folds and a missed release drops the object off the table. A drawer fills from
 the end nearest the base instead: its other end lies under the cabinet."""
-"""An object counts as inside a container when its origin lies in the inner box grown by this (xy)."""
 SETTLE_AFTER_RELEASE_S = 1.5
 """After a skill that lets an object go, the robot holds still up to this long (simulated) for it to come
 to rest before the step is verified (a bowl rocks on a drawer floor for about a second)."""

@@ -190,7 +190,7 @@ class PandaKinematics:
         self.reseed(seed)
 
     def reseed(self, seed: int) -> None:
-        """Restart the generator of random IK seeds from ``seed`` (a new episode in a reused world)."""
+        """Restart the generator of random IK seeds from ``seed``."""
         self._generator.manual_seed(seed)
 
     def fk(self, q_rad: FloatArray) -> FloatArray:

@@ -163,8 +163,9 @@ class Reacher:
         self.reseed(seed)
 
     def reseed(self, seed: int) -> None:
-        """Restart every random generator a reach draws from, so that an episode run with ``seed`` in
-        a reused reacher plans as it would in a fresh process."""
+        """Restart every random generator a reach draws from. OMPL's is process-wide: without this a
+        reacher built later in a process (the next bench episode's) would plan from where the last
+        one left it, not as the same seed plans in a fresh process."""
         self.kinematics.reseed(seed)
         self.planner.reseed(seed)
         self._escape_rng = np.random.default_rng(seed)
