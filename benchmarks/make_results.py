@@ -134,6 +134,11 @@ def _calibration_section(path: Path | None) -> list[str]:
         command = (
             rows[0].get("command", "benchmarks/bench_skills.py --policy embedded:noisy-80") if rows else ""
         )
+        # The run may have written its tallies anywhere; the report names where they are read from.
+        words = command.split()
+        if "--json" in words[:-1]:
+            words[words.index("--json") + 1] = _shown(path)
+        command = " ".join(words)
         lines += [
             "",
             f"On held-out seeds (`{command}`) the skills average **{rate[False]:.1%}** from canonical",
@@ -141,6 +146,14 @@ def _calibration_section(path: Path | None) -> list[str]:
             "73.3%.",
         ]
     return [*lines, ""]
+
+
+def _shown(path: Path) -> str:
+    """``path`` relative to the project root where it lies inside it."""
+    try:
+        return str(path.resolve().relative_to(ROOT))
+    except ValueError:
+        return str(path)
 
 
 def _targets_section(rows: dict[str, list[tuple[float, float] | None]], times: dict[str, int]) -> list[str]:
@@ -159,7 +172,7 @@ def _targets_section(rows: dict[str, list[tuple[float, float] | None]], times: d
     )
     if clean:
         verdict = "met" if clean[0] >= 90 else "missed"
-        lines.append(f"* Clean embedded policy: overall SR {clean[0]:.0f}% (target at least 90%: {verdict}).")
+        lines.append(f"* Clean embedded policy: overall SR {clean[0]:.1f}% (target at least 90%: {verdict}).")
     if noisy:
         said = [
             f"{name} {'beaten' if ours > paper else 'not beaten'}"
