@@ -33,9 +33,9 @@ class Grasp:
             it standing, not rolled away or lying where a place could not stand it up again.
         round_body: lying on its side, its body is round across its axis (a can, the moka pot): the
             fingers close square to the axis.
-        height_m: for a box that is the same box turned over (a carton), its height: upside down it is
-            grasped ``center_ee_m[2]`` above the face it now stands on, as upright. None: not picked
-            upside down.
+        height_m: for a body that is the same turned over (a carton, a can), its height: upside down
+            it is grasped ``center_ee_m[2]`` above the face it now stands on, as upright. None: not
+            picked upside down.
     """
 
     center_ee_m: Vec3
@@ -53,8 +53,12 @@ class Grasp:
 
 
 GRASPS: dict[str, Grasp] = {
-    "alphabet_soup": Grasp((0.0, 0.0, 0.065), axisymmetric=True, tip_guard=True, round_body=True),
-    "tomato_sauce": Grasp((0.0, 0.0, 0.055), axisymmetric=True, tip_guard=True, round_body=True),
+    "alphabet_soup": Grasp(
+        (0.0, 0.0, 0.065), axisymmetric=True, tip_guard=True, round_body=True, height_m=0.100
+    ),
+    "tomato_sauce": Grasp(
+        (0.0, 0.0, 0.055), axisymmetric=True, tip_guard=True, round_body=True, height_m=0.085
+    ),
     "cream_cheese": Grasp((0.0, 0.0, 0.022), height_m=0.036),
     "butter": Grasp((0.0, 0.0, 0.022), height_m=0.036),
     "chocolate_pudding": Grasp((0.0, 0.0, 0.035), height_m=0.060),

@@ -301,7 +301,8 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
         if category in LYING_PICKS and lies_on_its_side(R_world_obj):
             return _pick_turned(category, T, R_world_obj, offset_m, grasp.center_ee_m[2])
         if grasp.height_m is not None and upside_down(R_world_obj):
-            return _pick_turned(category, T, R_world_obj, offset_m, grasp.height_m - grasp.center_ee_m[2])
+            along = grasp.height_m - grasp.center_ee_m[2]
+            return _pick_turned(category, T, R_world_obj, offset_m, along, guard=grasp.tip_guard)
         return _pick(category, T, R_world_obj, offset_m)
     if skill in ("place", "stack"):
         relation = str(observation.extras.get(EXTRA_RELATION, "on"))
@@ -348,16 +349,25 @@ def _pick(category: str, T: FloatArray, R_world_obj: FloatArray, offset_m: Float
 
 
 def _pick_turned(
-    category: str, T: FloatArray, R_world_obj: FloatArray, offset_m: FloatArray, along_axis_m: float
+    category: str,
+    T: FloatArray,
+    R_world_obj: FloatArray,
+    offset_m: FloatArray,
+    along_axis_m: float,
+    guard: bool = False,
 ) -> list[Phase]:
-    """Pick an object lying on its side or (a box) standing on its top: face down from above, the
-    fingers closing across its body (horizontally, square to its axis for a can, along its thinner
-    horizontal side for a box) ``along_axis_m`` from its origin along its axis (the upright grasp's
-    point, for an object lying); every "up" is the world's, expressed in the object frame."""
+    """Pick an object lying on its side or standing on its top: face down from above, the fingers
+    closing across its body (horizontally: square to its axis for a can lying, at the yaw the hand
+    arrives with for one standing, along its thinner horizontal side for a box) ``along_axis_m`` from
+    its origin along its axis; every "up" is the world's, expressed in the object frame. ``guard``:
+    give up when the object tips before the fingers close (as an upright pick of a tall object)."""
     grasp = GRASPS.get(category, DEFAULT_GRASP)
     up = R_world_obj.T @ np.array([0.0, 0.0, 1.0])
     if grasp.round_body:
         across = np.cross([0.0, 0.0, 1.0], R_world_obj[:, 2])
+        if np.linalg.norm(across) < 1e-3:  # standing (on its top): any yaw; keep the hand's
+            across = (R_world_obj @ T[:3, :3])[:, 1].copy()
+            across[2] = 0.0
     else:  # the box axis nearer horizontal of y (its width) and z (its height): x is its long side
         across = min((R_world_obj[:, 1], R_world_obj[:, 2]), key=lambda a: abs(float(a[2]))).copy()
         across[2] = 0.0
@@ -367,8 +377,8 @@ def _pick_turned(
     R = nearest_symmetric(T[:3, :3], R_world_obj.T @ R_world_ee)
     tcp = np.array([0.0, 0.0, along_axis_m]) + offset_m
     return [
-        Phase("pregrasp", tcp + up * PREGRASP_DZ_M, R, OPEN, tol_m=0.008, tol_rad=0.05),
-        Phase("descend", tcp, R, OPEN, tol_m=0.003, speed_m=0.008, confirm=True),
+        Phase("pregrasp", tcp + up * PREGRASP_DZ_M, R, OPEN, tol_m=0.008, tol_rad=0.05, guard_tip=guard),
+        Phase("descend", tcp, R, OPEN, tol_m=0.003, speed_m=0.008, confirm=True, guard_tip=guard),
         Phase("close", tcp, R, CLOSE, hold_steps=10),
         Phase("lift", tcp + up * LIFT_DZ_M, R, CLOSE, tol_m=0.01, tol_rad=0.1),
     ]

@@ -218,8 +218,10 @@ def test_a_lying_object_is_grasped_from_above_across_its_body(category: str) -> 
     assert np.allclose(lift, [0.0, 0.0, 0.10])  # straight up in the world
 
 
-@pytest.mark.parametrize("category", ["cream_cheese", "butter", "chocolate_pudding"])
-def test_a_box_upside_down_is_grasped_as_high_above_the_table_as_upright(category: str) -> None:
+@pytest.mark.parametrize(
+    "category", ["cream_cheese", "butter", "chocolate_pudding", "alphabet_soup", "tomato_sauce"]
+)
+def test_a_box_or_can_upside_down_is_grasped_as_high_above_the_table_as_upright(category: str) -> None:
     from runtime.interaction.scripted import plan
 
     grasp = GRASPS[category]
@@ -234,7 +236,10 @@ def test_a_box_upside_down_is_grasped_as_high_above_the_table_as_upright(categor
     assert grasp_world[2] == pytest.approx(grasp.center_ee_m[2])  # above the face it stands on
     R_world_ee = R_world_obj @ phases[1].R_target
     assert np.allclose(R_world_ee[:, 2], [0.0, 0.0, -1.0])  # face down
-    assert abs(abs(R_world_ee[:, 1] @ R_world_obj[:, 1]) - 1.0) < 1e-9  # across its width
+    assert abs(R_world_ee[2, 1]) < 1e-9  # the fingers close horizontally
+    if not grasp.round_body:
+        assert abs(abs(R_world_ee[:, 1] @ R_world_obj[:, 1]) - 1.0) < 1e-9  # across a box's width
+    assert phases[1].guard_tip is grasp.tip_guard
     lift = R_world_obj @ (phases[3].target_m - phases[2].target_m)
     assert np.allclose(lift, [0.0, 0.0, 0.10])  # straight up in the world
 
