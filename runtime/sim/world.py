@@ -31,6 +31,7 @@ from .transforms import (
     pose_to_matrix,
     rotation_angle_rad,
     rotvec_to_matrix,
+    translation,
     yaw_matrix,
 )
 
@@ -560,10 +561,11 @@ class SimWorld:
     def evaluate(self, predicate: str, args: Sequence[str]) -> bool:
         """Evaluate a predicate on the current state (see :mod:`runtime.sim.predicates` for thresholds).
 
-        ``in(a, c)`` a's origin in c's inner box; ``on(a, b)`` xy within b's tolerance (3 cm, plates and
-        stoves 5 cm), a not below b, and touching; ``right_of``/``left_of`` beside b along world ±y;
-        ``lifted(x)`` risen >= 3 cm over its mark; ``open``/``closed`` drawer; ``turned_on``/``turned_off``
-        stove knob; ``holding(x)``; ``settled(x)`` at rest, untouched by the robot, gripper open.
+        ``in(a, c)`` a's lowest point (under its middle) in c's inner box; ``on(a, b)`` xy within b's
+        tolerance (3 cm, plates and stoves 5 cm), a not below b, and touching; ``right_of``/``left_of``
+        beside b along world ±y; ``lifted(x)`` risen >= 3 cm over its mark; ``open``/``closed`` drawer;
+        ``turned_on``/``turned_off`` stove knob; ``holding(x)``; ``settled(x)`` at rest, untouched by the
+        robot, gripper open.
         Unknown predicates, names or a wrong arity raise ``ValueError``/``KeyError`` (a caller's bug).
         """
         if predicate not in predicates.PREDICATES:
@@ -598,7 +600,11 @@ class SimWorld:
             if b.model.inner_box_m is None:
                 raise ValueError(f"`in` needs a container, `{b.name}` is a {b.category}")
             box_lo, box_hi = b.model.inner_box_m
-            return predicates.in_box(T_a, T_b, (np.asarray(box_lo), np.asarray(box_hi)))
+            a_lo, a_hi = self.object_aabb(a.name)
+            # Where a rests: its lowest point under its middle (its origin when upright; not its origin
+            # when it lies or stands on its top, as a dropped can or box may).
+            rest = np.array([(a_lo[0] + a_hi[0]) / 2.0, (a_lo[1] + a_hi[1]) / 2.0, a_lo[2]])
+            return predicates.in_box(translation(rest), T_b, (np.asarray(box_lo), np.asarray(box_hi)))
         if predicate == "on":
             return predicates.on_xy(T_a, T_b, b.model.on_tolerance_m) and self.touching(a.name, b.name)
         lo, hi = self.object_aabb(b.name)

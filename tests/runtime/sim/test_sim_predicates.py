@@ -35,6 +35,20 @@ def test_in_basket(worlds: Worlds) -> None:
     assert not world.evaluate("in", ["cream_cheese_1", "basket_1"])
 
 
+def test_a_can_standing_on_its_top_in_the_basket_is_in_it(worlds: Worlds) -> None:
+    world = worlds("soup_cheese")
+    world.reset(0)
+    B = world.object_pose("basket_1")
+    height = world.entity("alphabet_soup_1").model.height_m
+    upside_down = yaw_matrix(B[0, 3] - 0.06, B[1, 3], 0.012 + height, 0.0) @ np.diag([1.0, -1.0, -1.0, 1.0])
+    world.set_object_pose("alphabet_soup_1", upside_down)
+    assert world.settle(3.0)
+    assert world.object_pose("alphabet_soup_1")[2, 2] < -0.9  # still on its top
+    assert world.object_pose("alphabet_soup_1")[2, 3] > 0.08  # its origin (bottom) is above the walls
+    assert world.evaluate("in", ["alphabet_soup_1", "basket_1"])
+    world.reset(0)
+
+
 def test_basket_holds_six_items(worlds: Worlds) -> None:
     world = worlds("table_org")
     world.reset(0)
