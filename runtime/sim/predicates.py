@@ -29,7 +29,7 @@ ARITY: dict[str, int] = {"in": 2, "on": 2, "right_of": 2, "left_of": 2}
 LIFT_M = 0.03
 """``lifted(x)``: x rose at least this much over its marked height (the paper's pick check)."""
 IN_SLACK_M = 0.01
-"""``in(a, c)``: the point a rests on (its lowest, under its middle) lies in c's inner box grown by this."""
+"""``in(a, c)``: a's origin or the middle of its body lies in c's inner box grown by this much."""
 ON_BELOW_SLACK_M = 0.005
 """``on(a, b)``: a's origin may sit at most this far below b's origin (z order)."""
 CONTACT_M = 0.004
@@ -55,7 +55,7 @@ def on_xy(T_world_a: Array, T_world_b: Array, tolerance_m: float) -> bool:
 
 def in_box(T_world_a: Array, T_world_c: Array, inner_box_m: tuple[Array, Array]) -> bool:
     """The position of ``T_world_a`` inside container c's inner box (min, max in c's frame), grown by
-    ``IN_SLACK_M``; the world passes the point an object rests on."""
+    ``IN_SLACK_M``."""
     p_c = np.linalg.inv(T_world_c) @ np.append(T_world_a[:3, 3], 1.0)
     lo, hi = np.asarray(inner_box_m[0]) - IN_SLACK_M, np.asarray(inner_box_m[1]) + IN_SLACK_M
     return bool(np.all(p_c[:3] >= lo) and np.all(p_c[:3] <= hi))

@@ -561,7 +561,7 @@ class SimWorld:
     def evaluate(self, predicate: str, args: Sequence[str]) -> bool:
         """Evaluate a predicate on the current state (see :mod:`runtime.sim.predicates` for thresholds).
 
-        ``in(a, c)`` a's lowest point (under its middle) in c's inner box; ``on(a, b)`` xy within b's
+        ``in(a, c)`` a's origin, or the middle of its body, in c's inner box; ``on(a, b)`` xy within b's
         tolerance (3 cm, plates and stoves 5 cm), a not below b, and touching; ``right_of``/``left_of``
         beside b along world ±y; ``lifted(x)`` risen >= 3 cm over its mark; ``open``/``closed`` drawer;
         ``turned_on``/``turned_off`` stove knob; ``holding(x)``; ``settled(x)`` at rest, untouched by the
@@ -600,11 +600,13 @@ class SimWorld:
             if b.model.inner_box_m is None:
                 raise ValueError(f"`in` needs a container, `{b.name}` is a {b.category}")
             box_lo, box_hi = b.model.inner_box_m
+            box = (np.asarray(box_lo), np.asarray(box_hi))
+            if predicates.in_box(T_a, T_b, box):
+                return True
+            # Its origin (its bottom centre) is not inside when a stands on its top, as a dropped can or
+            # box may: then the middle of its body is.
             a_lo, a_hi = self.object_aabb(a.name)
-            # Where a rests: its lowest point under its middle (its origin when upright; not its origin
-            # when it lies or stands on its top, as a dropped can or box may).
-            rest = np.array([(a_lo[0] + a_hi[0]) / 2.0, (a_lo[1] + a_hi[1]) / 2.0, a_lo[2]])
-            return predicates.in_box(translation(rest), T_b, (np.asarray(box_lo), np.asarray(box_hi)))
+            return predicates.in_box(translation((a_lo + a_hi) / 2.0), T_b, box)
         if predicate == "on":
             return predicates.on_xy(T_a, T_b, b.model.on_tolerance_m) and self.touching(a.name, b.name)
         lo, hi = self.object_aabb(b.name)
