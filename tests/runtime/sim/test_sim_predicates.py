@@ -35,7 +35,7 @@ def test_in_basket(worlds: Worlds) -> None:
     assert not world.evaluate("in", ["cream_cheese_1", "basket_1"])
 
 
-def test_a_can_standing_on_its_top_in_the_basket_is_in_it(worlds: Worlds) -> None:
+def test_a_can_on_its_top_or_its_side_in_the_basket_is_in_it(worlds: Worlds) -> None:
     world = worlds("soup_cheese")
     world.reset(0)
     B = world.object_pose("basket_1")
@@ -45,6 +45,13 @@ def test_a_can_standing_on_its_top_in_the_basket_is_in_it(worlds: Worlds) -> Non
     assert world.settle(3.0)
     assert world.object_pose("alphabet_soup_1")[2, 2] < -0.9  # still on its top
     assert world.object_pose("alphabet_soup_1")[2, 3] > 0.08  # its origin (bottom) is above the walls
+    assert world.evaluate("in", ["alphabet_soup_1", "basket_1"])
+    lying = yaw_matrix(B[0, 3] + 0.06, B[1, 3], 0.05, 0.3) @ np.array(
+        [[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]]
+    )
+    world.set_object_pose("alphabet_soup_1", lying)
+    assert world.settle(3.0)
+    assert abs(world.object_pose("alphabet_soup_1")[2, 2]) < 0.3  # on its side
     assert world.evaluate("in", ["alphabet_soup_1", "basket_1"])
     world.reset(0)
 
