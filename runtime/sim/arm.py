@@ -12,7 +12,8 @@ from .transforms import Array, matrix_to_pose
 LIMIT_MARGIN_RAD = bodies.LIMIT_MARGIN_RAD + 0.005
 """Joint targets stay this far inside the datasheet's limits."""
 POSTURE_GAIN = 0.02
-"""The fraction of the way home a target moves per step, in the null space of the hand's pose."""
+"""Per action, this fraction of the way to the home posture is taken in the arm's null space (elbow
+self-motion), so a long stream of delta actions does not drift the arm into its joint limits."""
 
 
 def _clip(q_rad: Array) -> Array:

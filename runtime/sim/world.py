@@ -49,8 +49,8 @@ KNOB_ON_INIT_RAD = 1.0
 _DROP_M = 0.002
 _ARM_LINKS_BEHIND_WRIST = (-1, 0, 1, 2, 3, 4, 5, 6, 7)
 _RESYNC_M = 0.03
-"""Per action, this fraction of the way to the home posture is taken in the arm's null space (elbow
-self-motion), so a long stream of delta actions does not drift the arm into its joint limits."""
+"""An action starts from the hand's actual pose, not the last target, once the two are this far apart
+(the hand was stopped by a contact): a blocked arm does not wind its target up."""
 
 
 @dataclass(frozen=True)
