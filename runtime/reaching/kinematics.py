@@ -187,11 +187,7 @@ class PandaKinematics:
         self._generator = torch.Generator().manual_seed(seed)
         self._solvers: dict[tuple[int, IkConfig], pk.PseudoInverseIK] = {}
         self.ik(self.fk(Q_HOME_RAD), Q_HOME_RAD[None])
-        self.reseed(seed)
-
-    def reseed(self, seed: int) -> None:
-        """Restart the generator of random IK seeds from ``seed``."""
-        self._generator.manual_seed(seed)
+        self._generator.manual_seed(seed)  # the warm-up drew seeds: the first reach draws from ``seed``
 
     def fk(self, q_rad: FloatArray) -> FloatArray:
         """World poses of the grasp frame for configurations ``q_rad (N, 7)`` or ``(7,)``.

@@ -144,7 +144,8 @@ class Reacher:
             kinematics: FK/IK with the robot's base pose.
             checker: the collision checker over the world.
             config: settings.
-            seed: seed of every random choice a reach makes (IK seeds, OMPL, escapes); see :meth:`reseed`.
+            seed: seed of OMPL's process-wide generator (restarted when the planner is built) and of
+                the escapes' random boxes.
             seeder: extra IK seeds near the start (besides the start itself and random seeds).
         """
         self.seeder = seeder
@@ -159,16 +160,8 @@ class Reacher:
             full.q_min_rad, full.q_max_rad, self.limits.qd_max, self.limits.qdd_max, self.limits.qddd_max
         )
         self.planner = PathPlanner(checker, self.config.planner, seed=seed, lift=kinematics.lifted)
-        quiet_toppra()
-        self.reseed(seed)
-
-    def reseed(self, seed: int) -> None:
-        """Restart every random generator a reach draws from. OMPL's is process-wide: without this a
-        reacher built later in a process (the next bench episode's) would plan from where the last
-        one left it, not as the same seed plans in a fresh process."""
-        self.kinematics.reseed(seed)
-        self.planner.reseed(seed)
         self._escape_rng = np.random.default_rng(seed)
+        quiet_toppra()
 
     @classmethod
     def from_world(cls, world: Any, config: ReacherConfig | None = None, seed: int = 0) -> Reacher:
