@@ -46,7 +46,6 @@ BUDGET_ENTRIES = {
     "retries": Keyword(type="int", doc="default retries of every step"),
 }
 HEADER_WORD = {"task": "task", "scene": "scene", "skills": "skills", "goal": "goal", "budget": "budget"}
-_UNKNOWN = UNKNOWN_HAND
 N = TypeVar("N", int, float)
 
 
@@ -314,7 +313,13 @@ class _Checker:
             node, out, src = self.element(choice, hand, source, groups, (aid, i))
             choices.append(node)
             outs.append((out, src))
-            if i and out != outs[0][0] and out != _UNKNOWN and outs[0][0] != _UNKNOWN and not reported:
+            if (
+                i
+                and out != outs[0][0]
+                and out != UNKNOWN_HAND
+                and outs[0][0] != UNKNOWN_HAND
+                and not reported
+            ):
                 reported = True
                 self.emit(
                     "L303",
@@ -368,7 +373,7 @@ class _Checker:
             for ident in objects:  # the objects are still checked: every problem in one run
                 self.resolve(ident)
             self.step_errors = True
-            return _step_node(index), _UNKNOWN, None
+            return _step_node(index), UNKNOWN_HAND, None
         ok = True
         if len(objects) != len(skill.params):
             sig = f"{call.skill.name}({', '.join(p.name for p in skill.params)})"
@@ -458,7 +463,7 @@ class _Checker:
         needs_param = _held(before)
         needs = resolved.get(needs_param) if needs_param else None
         name = call.skill.name
-        if hand != _UNKNOWN:
+        if hand != UNKNOWN_HAND:
             if before == "empty" and hand is not None:
                 self.emit(
                     "L302",
@@ -480,7 +485,7 @@ class _Checker:
                 )
         held_param = _held(after)
         if held_param is not None:
-            return resolved.get(held_param, _UNKNOWN), index, needs
+            return resolved.get(held_param, UNKNOWN_HAND), index, needs
         if after == "empty":
             return None, None, needs
         return hand, source, needs
@@ -574,7 +579,7 @@ def check_text(
     final: str | None = None
     if program.chain is not None:
         root, final, _ = ck.chain(program.chain, None, None, (), None)
-    if final is not None and final != _UNKNOWN and calls:
+    if final is not None and final != UNKNOWN_HAND and calls:
         ck.emit(
             "W301",
             f"the program ends with the hand holding `{final}`",
