@@ -29,7 +29,7 @@ from .plan import (
     StepNode,
 )
 from .scene import Scene
-from .skills import Hand, Keyword, SkillDef, SkillLibrary
+from .skills import Hand, Keyword, PredicateDef, SkillDef, SkillLibrary
 from .values import type_value
 from .worlds import Worlds
 
@@ -161,6 +161,52 @@ class _Checker:
         )
         return False
 
+    def holds_for(
+        self, predicate: str, pred: PredicateDef, i: int, instance: str, where: ast.Node, context: str
+    ) -> bool:
+        """Whether ``instance`` has a kind that argument ``i`` of ``predicate`` needs; else an L203."""
+        need = pred.needs(i)
+        if self.scene is None or not need:
+            return True
+        have = self.scene.objects[instance].kinds
+        if any(k in have for k in need):
+            return True
+        fits = [
+            name
+            for name, other in self.lib.predicates.items()
+            if name != predicate and other.arity == pred.arity and any(k in have for k in other.needs(i))
+        ]
+        self.emit(
+            "L203",
+            f"`{predicate}` cannot hold for `{instance}` ({', '.join(have) or 'no kinds'}) in {context}:"
+            f" its argument {i + 1} needs {' or '.join(need)}",
+            where,
+            help=f"for `{instance}` use {' or '.join(f'`{f}`' for f in fits)}" if fits else None,
+        )
+        return False
+
+    def relations_hold(
+        self, call: ast.Call, skill: SkillDef, resolved: dict[str, str], params: dict[str, ParamValue]
+    ) -> bool:
+        """Whether the skill's success checks can hold for the resolved objects (``place(x, plate_1,
+        relation=in)`` cannot: a plate is no container); an L203 for each that cannot."""
+        ok = True
+        given = {kw.name.name: kw for kw in call.args if isinstance(kw, ast.KwArg)}
+        for check in skill.success:
+            predicate = check.predicate.format(**{k: str(v) for k, v in params.items()})
+            pred = self.lib.predicates.get(predicate)
+            if pred is None:
+                continue
+            keyword = check.predicate.strip("{}") if check.predicate.startswith("{") else None
+            for i, param in enumerate(check.args):
+                inst = resolved.get(param)
+                if inst is None:
+                    continue
+                node: ast.Node = given[keyword].value if keyword in given else call
+                if not self.holds_for(predicate, pred, i, inst, node, f"`{call.skill.name}`"):
+                    ok = False
+        return ok
+
     # values --------------------------------------------------------------------------------------
     def typed(
         self, kw: ast.KwArg, decls: dict[str, Keyword], what: str, seen: set[str]
@@ -257,7 +303,12 @@ class _Checker:
                     cond.predicate,
                 )
             # Nodes are copied only where a reference resolved to another name (a category).
-            args = tuple(_renamed(a, self.resolve(a)) for a in cond.args)
+            instances = [self.resolve(a) for a in cond.args]
+            if pred is not None and len(cond.args) == pred.arity:
+                for i, (ident, inst) in enumerate(zip(cond.args, instances, strict=True)):
+                    if inst is not None:
+                        self.holds_for(cond.predicate.name, pred, i, inst, ident, "the goal")
+            args = tuple(_renamed(a, inst) for a, inst in zip(cond.args, instances, strict=True))
             same = all(new is old for new, old in zip(args, cond.args, strict=True))
             return cond if same else cond.model_copy(update={"args": args})
         if isinstance(cond, ast.Not):
@@ -426,6 +477,12 @@ class _Checker:
                     ok = False
                 else:
                     opts[typed[0]] = typed[1]
+        if (
+            ok
+            and len(resolved) == len(skill.params)
+            and not self.relations_hold(call, skill, resolved, params)
+        ):
+            ok = False
         hand_after, source_after, needs = self.hand(call, skill, resolved, hand, source, index)
         if not ok or len(resolved) != len(skill.params):
             self.step_errors = True

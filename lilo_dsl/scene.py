@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator
 
+from .kinds import KINDS, Kind
+from .layout import Layout, check_layout
 from .yamlio import ConfigError, Located, read_yaml, validate
 
-Kind = Literal["graspable", "container", "surface", "switch", "articulated"]
-KINDS: tuple[Kind, ...] = ("graspable", "container", "surface", "switch", "articulated")
+__all__ = ["KINDS", "Fact", "Kind", "Scene", "SceneObject", "load_scene", "scene_from"]
 _FACT = re.compile(r"\s*([A-Za-z_][A-Za-z0-9_]*)\s*\(\s*([A-Za-z0-9_,\s]*)\)\s*")
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
@@ -44,7 +45,10 @@ class Fact(BaseModel):
 
 
 class Scene(BaseModel):
-    """A scene manifest. Keys other than these (a simulator's ``layout``) are kept and ignored here."""
+    """A scene manifest. Other top-level keys are kept (``extras``) and ignored here.
+
+    A scene with a ``layout:`` is one the simulator can build: :func:`scene_from` checks that it can.
+    """
 
     model_config = ConfigDict(frozen=True, extra="allow")
 
@@ -52,6 +56,8 @@ class Scene(BaseModel):
     description: str | None = None
     objects: dict[str, SceneObject]
     initial: tuple[Fact, ...] = ()
+    layout: Layout | None = Field(default=None, description="Where the simulator puts everything.")
+    _source: Located | None = PrivateAttr(default=None)
 
     @field_validator("objects")
     @classmethod
@@ -87,8 +93,19 @@ class Scene(BaseModel):
 
     @property
     def extras(self) -> dict[str, Any]:
-        """Top-level keys the checker ignores (``layout`` and the like)."""
+        """Top-level keys the checker ignores."""
         return dict(self.__pydantic_extra__ or {})
+
+    @property
+    def source(self) -> Located | None:
+        """The located YAML document the scene was loaded from (file and key positions), if any."""
+        return self._source
+
+    def where(self, loc: tuple[str | int, ...]) -> tuple[str, int, int]:
+        """(file, line, column) of the manifest key at ``loc`` (``("layout", "place", "plate_1")``)."""
+        if self._source is None:
+            return f"<scene {self.scene}>", 1, 1
+        return (self._source.file, *self._source.where(loc))
 
 
 def load_scene(path: Path) -> Scene:
@@ -106,6 +123,10 @@ def scene_from(doc: Located) -> Scene:
             if arg not in scene.objects:
                 line, col = doc.where(("initial", i))
                 problems.append((line, col, f"`initial.{i}`: unknown object `{arg}` in `{fact}`"))
+    if scene.layout is not None:
+        for loc, message in check_layout(scene.scene, scene.objects, scene.layout):
+            problems.append((*doc.where(loc), message))
     if problems:
-        raise ConfigError(doc.file, problems)
+        raise ConfigError(doc.file, sorted(problems))
+    scene._source = doc
     return scene

@@ -9,7 +9,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from .scene import Kind
+from .kinds import Kind
 from .yamlio import read_yaml, validate
 
 ValueType = Literal["length", "angle", "time", "number", "int", "bool", "string", "choice"]
@@ -132,10 +132,24 @@ class SkillDef(Strict):
 
 
 class PredicateDef(Strict):
-    """A predicate usable in ``goal``: its arity and what it means."""
+    """A predicate usable in ``goal`` and in success checks: its arity, what it means, and the kinds each
+    argument must have for the predicate to be able to hold (``in`` needs a container second)."""
 
     arity: int = Field(ge=0)
     doc: str
+    kinds: tuple[tuple[Kind, ...], ...] = Field(
+        default=(), description="Per argument, the kinds of which it needs one ([] or absent: any)."
+    )
+
+    @model_validator(mode="after")
+    def _kinds_per_argument(self) -> PredicateDef:
+        if self.kinds and len(self.kinds) != self.arity:
+            raise ValueError(f"`kinds` lists {len(self.kinds)} arguments, the arity is {self.arity}")
+        return self
+
+    def needs(self, i: int) -> tuple[Kind, ...]:
+        """The kinds argument ``i`` (0-based) needs one of; empty: any object."""
+        return self.kinds[i] if i < len(self.kinds) else ()
 
 
 class CatalogueEntry(Strict):

@@ -97,20 +97,25 @@ class Worlds:
                 item = e
             cache[key] = item
         if isinstance(item, ConfigError):
-            return None, [
-                Diagnostic(
-                    file=item.file,
-                    code=code,
-                    severity="error",
-                    message=msg,
-                    line=line,
-                    column=col,
-                    end_line=line,
-                    end_column=col + 1,
-                )
-                for line, col, msg in item.problems
-            ]
+            return None, config_diagnostics(item, code)
         return item, []
+
+
+def config_diagnostics(error: ConfigError, code: str = "E002") -> list[Diagnostic]:
+    """The problems of a YAML file as error diagnostics at their lines (``E002`` scene, ``E003`` library)."""
+    return [
+        Diagnostic(
+            file=error.file,
+            code=code,
+            severity="error",
+            message=msg,
+            line=line,
+            column=col,
+            end_line=line,
+            end_column=col + 1,
+        )
+        for line, col, msg in error.problems
+    ]
 
 
 def _library_from(doc: Located) -> SkillLibrary:

@@ -85,6 +85,8 @@ def run_command(args: argparse.Namespace) -> int:
     """Handle ``lilo run``; returns the exit code."""
     from lilo_dsl.check import check_file
     from lilo_dsl.diagnostics import render_json, render_text, summary_line
+    from lilo_dsl.worlds import config_diagnostics
+    from lilo_dsl.yamlio import ConfigError
     from runtime.interpreter import FailureSchedule, InjectionError, Interpreter, WorldError
     from runtime.interpreter.render import TextTrace, TraceFile, summary_lines
     from runtime.worlds import WorldRequest, WorldUnavailable, build_backend
@@ -142,6 +144,14 @@ def run_command(args: argparse.Namespace) -> int:
     except WorldUnavailable as e:
         _err(str(e))
         return EXIT_USAGE
+    except ConfigError as e:  # a layout the simulator cannot place with this seed
+        diagnostics = config_diagnostics(e)
+        if args.json:
+            print(render_json(diagnostics))
+        else:
+            print(render_text(diagnostics, {}), file=sys.stderr, end="")
+            _err(summary_line(diagnostics))
+        return EXIT_ERRORS
     except WorldError as e:
         _err(f"the {args.world} world broke before the run: {e}")
         return EXIT_WORLD

@@ -124,16 +124,18 @@ skills:
     instruction: close the {obj}
 
 predicates:
-  in: {arity: 2, doc: "the first object is inside the second (a container)"}
-  "on": {arity: 2, doc: "the first object rests on the second"}
+  # `kinds`: per argument, the kinds of which the object needs one for the predicate to be able to hold
+  # ([] is any object); the checker refuses a goal or a place relation that cannot hold (L203).
+  in: {arity: 2, kinds: [[], [container]], doc: "the first object is inside the second (a container)"}
+  "on": {arity: 2, kinds: [[], [surface]], doc: "the first object rests on the second (a surface)"}
   right_of: {arity: 2, doc: "the first object is to the right of the second, seen from the robot"}
   left_of: {arity: 2, doc: "the first object is to the left of the second, seen from the robot"}
-  open: {arity: 1, doc: "the articulated object is open"}
-  closed: {arity: 1, doc: "the articulated object is closed"}
-  turned_on: {arity: 1, doc: "the switch is on"}
-  turned_off: {arity: 1, doc: "the switch is off"}
-  lifted: {arity: 1, doc: "the object is off its support"}
-  holding: {arity: 1, doc: "the gripper holds the object"}
+  open: {arity: 1, kinds: [[articulated]], doc: "the articulated object is open"}
+  closed: {arity: 1, kinds: [[articulated]], doc: "the articulated object is closed"}
+  turned_on: {arity: 1, kinds: [[switch]], doc: "the switch is on"}
+  turned_off: {arity: 1, kinds: [[switch]], doc: "the switch is off"}
+  lifted: {arity: 1, kinds: [[graspable]], doc: "the object is off its support"}
+  holding: {arity: 1, kinds: [[graspable]], doc: "the gripper holds the object"}
   settled: {arity: 1, doc: "the object is at rest and not held"}
 
 catalogue:

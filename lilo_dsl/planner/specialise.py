@@ -114,8 +114,55 @@ class _Builder:
 
     # calls ---------------------------------------------------------------------------------------
     def call(self, skill: str, held: str | None = None) -> Expr | None:
-        """A call of ``skill``; with ``held``, the parameter its hand rule names is that instance."""
+        """A call of ``skill``; with ``held``, the parameter its hand rule names is that instance.
+
+        A keyword that names the success predicate (``relation``) splits the call into one variant per
+        object of the parameter that predicate constrains, each with the values whose predicate can hold
+        for it (``in`` only for a container target): the checker's L203 cannot arise.
+        """
         d = self.lib.skills[skill]
+        keyword = _predicate_keyword(d)
+        narrowed = self._constrained(d, keyword) if keyword is not None else None
+        if self.scene is None or keyword is None or narrowed is None:
+            return self._call(skill, d, held, {}, d.keywords)
+        param, arg_index = narrowed
+        kinds = next(p.kinds for p in d.params if p.name == param)
+        calls: list[Expr] = []
+        for inst in self.instances(kinds):
+            if inst == held:
+                continue
+            have = set(self.scene.objects[inst].kinds)
+            values = [
+                v
+                for v in d.keywords[keyword].choices
+                if (pred := self.lib.predicates.get(v)) is None
+                or not pred.needs(arg_index)
+                or have & set(pred.needs(arg_index))
+            ]
+            fixed = {param: choice([Lit(n) for n in self.names_of(inst)])}
+            c = self._call(skill, d, held, fixed, _narrowed(d.keywords, keyword, values))
+            if c is not None:
+                calls.append(c)
+        return choice(calls) if calls else None
+
+    def _constrained(self, d: SkillDef, keyword: str) -> tuple[str, int] | None:
+        """The one parameter (and its argument position) that the ``{keyword}`` success check's predicates
+        need kinds of; None when there is none or more than one."""
+        found: set[tuple[str, int]] = set()
+        for check in d.success:
+            if check.predicate != "{" + keyword + "}":
+                continue
+            for value in d.keywords[keyword].choices:
+                pred = self.lib.predicates.get(value)
+                for i, arg in enumerate(check.args):
+                    if pred is not None and pred.needs(i):
+                        found.add((arg, i))
+        return found.pop() if len(found) == 1 else None
+
+    def _call(
+        self, skill: str, d: SkillDef, held: str | None, fixed: dict[str, Expr], decls: dict[str, Keyword]
+    ) -> Expr | None:
+        """A call of ``skill`` with the parameters of ``fixed`` given, and keywords ``decls``."""
         held_param = Hand.held(d.hand.before) or Hand.held(d.hand.after)
         parts: list[Expr | str] = [skill, "("]
         for i, p in enumerate(d.params):
@@ -125,12 +172,14 @@ class _Builder:
                 if self.scene is not None and not set(self.scene.objects[held].kinds) & set(p.kinds):
                     return None
                 arg: Expr | None = choice([Lit(n) for n in self.names_of(held)])
+            elif p.name in fixed:
+                arg = fixed[p.name]
             else:
                 arg = self.objects(p.kinds, but=held)  # an object is never its own target
             if arg is None:
                 return None
             parts.append(arg)
-        kws = self.keywords(d.keywords, leading_comma=bool(d.params))
+        kws = self.keywords(decls, leading_comma=bool(d.params))
         if kws is not None:
             parts.append(kws if d.params else opt(kws))
         parts.append(")")
@@ -142,13 +191,14 @@ class _Builder:
     # goal ----------------------------------------------------------------------------------------
     def goal(self) -> Ref | None:
         atoms: list[Expr] = []
-        anything = self.objects(None)
         for pred, d in self.lib.predicates.items():
-            if d.arity and anything is None:
+            # An argument needs one of the predicate's kinds for it (L203 otherwise), else any object.
+            objects = [self.objects(d.needs(i) or None) for i in range(d.arity)]
+            if any(o is None for o in objects):
                 continue
             args: list[Expr | str] = []
-            for i in range(d.arity):
-                args.extend([",", anything] if i else [anything])  # type: ignore[list-item]
+            for i, o in enumerate(objects):
+                args.extend([",", o] if i else [o])  # type: ignore[list-item]
             atoms.append(seq(pred, "(", *args, ")"))
         if not atoms:
             return None
@@ -172,6 +222,20 @@ class _Builder:
         assert entries is not None
         out.append(opt(seq("budget", "(", entries, ")")))
         return out
+
+
+def _predicate_keyword(d: SkillDef) -> str | None:
+    """The choice keyword whose value is the predicate of one of the skill's success checks (``relation``)."""
+    for check in d.success:
+        name = check.predicate[1:-1] if check.predicate.startswith("{") else None
+        if name is not None and name in d.keywords and d.keywords[name].type == "choice":
+            return name
+    return None
+
+
+def _narrowed(decls: dict[str, Keyword], name: str, values: list[str]) -> dict[str, Keyword]:
+    """``decls`` with keyword ``name`` taking only ``values``."""
+    return {**decls, name: decls[name].model_copy(update={"choices": tuple(values)})}
 
 
 def _role(d: SkillDef) -> str:

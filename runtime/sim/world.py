@@ -23,7 +23,7 @@ from lilo_dsl.yamlio import Located, read_yaml
 
 from . import arm, bodies, predicates
 from .camera import CameraConfig, RenderedView, camera_pose, render
-from .layout import Layout, parse_layout, sample_placements
+from .layout import Layout, LayoutError, parse_layout, sample_placements
 from .models import ObjectModel, model
 from .transforms import (
     Array,
@@ -97,7 +97,7 @@ class SimWorld:
             doc: The located manifest document, so layout errors name lines.
         """
         self.scene = scene
-        self.layout: Layout = parse_layout(scene, file or f"<scene {scene.scene}>", doc)
+        self.layout: Layout = parse_layout(scene, file, doc)
         self.camera_config = camera or CameraConfig()
         use_gui = gui and bool(os.environ.get("DISPLAY"))
         self.client_id: int = p.connect(p.GUI if use_gui else p.DIRECT)
@@ -137,7 +137,11 @@ class SimWorld:
         """Called after every :meth:`step` with the world (used by ``lilo run --record``)."""
         self._q_target = np.array(bodies.HOME_Q_RAD)
         self._ee_target = np.eye(4)
-        self.reset(seed)
+        try:
+            self.reset(seed)
+        except LayoutError:  # this seed's layout cannot be placed: nothing to keep connected
+            self.close()
+            raise
 
     @classmethod
     def from_manifest(cls, path: Path, **kw: Any) -> SimWorld:

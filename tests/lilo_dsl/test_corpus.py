@@ -23,6 +23,8 @@ ROOT = Path(__file__).resolve().parents[2]
 TASKS = ROOT / "tasks"
 SIM = sorted(TASKS.glob("*.lilo"))
 REAL = sorted((TASKS / "real").glob("*.lilo"))
+EXAMPLES = sorted((ROOT / "docs" / "scenes" / "example").glob("*.lilo"))
+"""Programs over the documented example scenes (docs/scenes/README.md), found beside them."""
 WORLDS = Worlds()
 
 SIM_SEQUENCES = {
@@ -97,6 +99,16 @@ def test_program_checks_clean_and_is_formatted(path: Path) -> None:
     assert result.plan is not None and result.program is not None
     for header in ("task", "scene", "goal"):
         assert result.program.header(header) is not None, f"{path.name} has no `{header}` header"
+    text = path.read_text(encoding="utf-8")
+    assert format_text(text, str(path)) == text, f"run `lilo fmt --write {path}`"
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.name)
+def test_example_program_checks_clean_against_its_own_scene(path: Path) -> None:
+    result = _check(path)
+    assert result.diagnostics == [] and result.scene is not None and result.plan is not None
+    assert result.scene.layout is not None, "an example scene is a simulator scene"
+    assert Path(result.scene.where(("scene",))[0]).parent == path.parent / "scenes"
     text = path.read_text(encoding="utf-8")
     assert format_text(text, str(path)) == text, f"run `lilo fmt --write {path}`"
 
