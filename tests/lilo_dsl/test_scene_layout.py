@@ -13,8 +13,8 @@ import pytest
 from lilo_dsl.check import check_text
 from lilo_dsl.cli import main
 from lilo_dsl.layout import PROBE_SEEDS, PlacementError, sample_placements
-from lilo_dsl.scene import load_scene
-from lilo_dsl.yamlio import ConfigError
+from lilo_dsl.scene import Scene, load_scene
+from lilo_dsl.yamlio import ConfigError, load_yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 PROGRAM = "pick(alphabet_soup_1) -> place(alphabet_soup_1, basket_1)\n"
@@ -150,9 +150,6 @@ def test_a_tight_layout_fails_for_some_seeds_with_the_object_named() -> None:
         "  basket_1: {category: basket",
         "  tomato_sauce_1: {category: tomato_sauce, kinds: [graspable]}\n  basket_1: {category: basket",
     )
-    from lilo_dsl.yamlio import load_yaml
-    from lilo_dsl.scene import Scene
-
     doc = load_yaml(text, "tight.yaml")
     scene = Scene.model_validate(doc.data)
     assert scene.layout is not None
