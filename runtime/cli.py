@@ -2,8 +2,9 @@
 a text trace or the JSON of LANGUAGE.md §6. Registered through the ``lilo.commands`` entry point; the
 handler imports the runtime only when called.
 
-Exit codes: 0 success, 1 the program has errors, 2 bad usage or a missing file, 3 the task ran and
-failed, 4 the world or a policy server broke.
+Exit codes: 0 the task succeeded (SR 1 and the goal not false), 1 the program has errors, 2 bad usage
+or a missing file, 3 the task ran and failed (a step exhausted, the budget, a skip, or the goal false at
+the end), 4 the world or a policy server broke.
 """
 
 from __future__ import annotations
@@ -186,4 +187,6 @@ def run_command(args: argparse.Namespace) -> int:
     if trace.reason == "world":
         _err(trace.message)
         return EXIT_WORLD
-    return EXIT_OK if trace.result == "success" else EXIT_FAILED
+    # The task succeeded when SR = 1 and the goal is not false (LANGUAGE.md §5): a chain that ran to its
+    # end with the goal false is a task that ran and failed.
+    return EXIT_OK if trace.task_success else EXIT_FAILED

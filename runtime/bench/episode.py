@@ -57,6 +57,8 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
         "sr": contract["sr"],
         "ap": contract["ap"],
         "goal": contract["goal"],
+        "task_success": contract["task_success"],
+        "goal_conjuncts": contract["goal_conjuncts"],
         "steps": contract["steps"],
         "completed": contract["completed"],
         "executions": len(contract["events"]),
@@ -64,6 +66,10 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
         # Per execution: the skill's instruction, its outcome and the phase that failed (None on
         # success), so the results can say how often each skill succeeded inside the tasks.
         "attempts": [[plan.steps[e.step - 1].instruction, e.outcome, e.phase] for e in trace.events],
+        # Per failed execution: step, the kind of failure, its cause and message (docs/interpreter.md).
+        "failures": [
+            [e.step, e.failure_kind, e.failure, e.message] for e in trace.events if e.outcome != "success"
+        ],
         "episode_s": round(time.perf_counter() - t0, 3),
         "timings": timings,
     }

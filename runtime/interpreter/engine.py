@@ -10,12 +10,13 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from lilo_dsl import ast
+from lilo_dsl.fmt import format_cond
 from lilo_dsl.plan import Check, Plan, PlanStep
 
 from .inject import FailureSchedule
 from .protocols import Backend, FailureKind, Outcome, Phase, World, WorldError
 from .structure import AltFrame, Structure
-from .trace import Decision, Event, EventOutcome, Reason, Trace, completed_steps
+from .trace import Conjunct, Decision, Event, EventOutcome, Reason, Trace, completed_steps
 
 Listener = Callable[[Event], None]
 Clock = Callable[[], float]
@@ -253,11 +254,13 @@ class _Run:
 
     def finish(self, reason: Reason | None, message: str) -> Trace:
         goal: bool | None = None
+        conjuncts: tuple[Conjunct, ...] | None = None
         if self.plan.goal is not None:
             try:
                 goal = holds(self.world, self.plan.goal)
+                conjuncts = goal_conjuncts(self.world, self.plan.goal)
             except WorldError:
-                goal = False
+                goal, conjuncts = False, None
         n = len(self.plan.steps)
         return Trace(
             result="success" if reason is None else "failure",
@@ -272,6 +275,7 @@ class _Run:
             seed=self.seed,
             duration_s=self.i.clock() - self.t0,
             world=self.i.world_name,
+            goal_conjuncts=conjuncts,
         )
 
 
@@ -300,6 +304,28 @@ def verify(world: World, check: Check) -> str | None:
     if check.settled and not world.evaluate("settled", (obj,)):
         return f"`{check.predicate}({args})` holds but `{obj}` has not settled"
     return None
+
+
+def goal_conjuncts(world: World, cond: ast.Cond) -> tuple[Conjunct, ...]:
+    """The top-level conjuncts of ``cond`` (itself when it is no conjunction), each with its value and
+    the value of every atom in it."""
+    parts = cond.operands if isinstance(cond, ast.And) else (cond,)
+    return tuple(
+        Conjunct(
+            format_cond(part),
+            holds(world, part),
+            tuple((format_cond(a), holds(world, a)) for a in _atoms(part)),
+        )
+        for part in parts
+    )
+
+
+def _atoms(cond: ast.Cond) -> list[ast.Atom]:
+    if isinstance(cond, ast.Atom):
+        return [cond]
+    if isinstance(cond, ast.Not):
+        return _atoms(cond.operand)
+    return [a for c in cond.operands for a in _atoms(c)]
 
 
 def holds(world: World, cond: ast.Cond) -> bool:

@@ -40,11 +40,22 @@ def summary_lines(trace: Trace) -> list[str]:
     """The closing lines of a text trace: result and reason, SR, AP, goal, executions and time."""
     goal = "none" if trace.goal is None else "holds" if trace.goal else "does not hold"
     head = trace.result if trace.reason is None else f"{trace.result} ({trace.reason}: {trace.message})"
-    return [
+    lines = [
         f"result: {head}",
         f"SR {trace.sr}  AP {trace.ap:.3f} ({trace.completed}/{trace.steps})  goal {goal}"
         f"  executions {trace.executions}  time {trace.duration_s:.3f} s",
     ]
+    false = [c.text for c in trace.goal_conjuncts or () if not c.value]
+    if false:
+        lines.append(f"goal: does not hold: {'; '.join(false)}")
+    lines.append(
+        "task: success"
+        if trace.task_success
+        else "task: failed (the goal does not hold at the end)"
+        if trace.sr
+        else "task: failed"
+    )
+    return lines
 
 
 class TextTrace:

@@ -20,7 +20,19 @@ DECISIONS: tuple[Decision, ...] = (
     "restart",
     "abort",
 )
+FailureClass = Literal["perception", "reach", "policy", "verify"]
 EVENT_KEYS = ("step", "call", "execution", "outcome", "decision", "goto")
+"""The event fields of LANGUAGE.md §6; ``lilo run --json`` adds :data:`EVENT_EXTRA_KEYS`."""
+EVENT_EXTRA_KEYS = ("failure_kind", "failure", "message")
+"""What a failed execution's JSON event says beyond the contract: the kind of failure (the phase it
+failed in: ``perception``, ``reach``, ``policy``, ``verify``), its cause and its message."""
+FAILURE_CLASS: dict[str, FailureClass] = {
+    "perceive": "perception",
+    "reach": "reach",
+    "interact": "policy",
+    "verify": "verify",
+}
+"""The phase a step execution failed in → the kind of its failure."""
 
 
 @dataclass(frozen=True)
@@ -63,13 +75,44 @@ class Event:
     started_s: float = 0.0
     duration_s: float = 0.0
 
+    @property
+    def failure_kind(self) -> FailureClass | None:
+        """The kind of failure (``perception``, ``reach``, ``policy``, ``verify``): the phase the execution
+        failed in; None on success, or when a broken world ended it outside every phase."""
+        return None if self.outcome == "success" or self.phase is None else FAILURE_CLASS.get(self.phase)
+
     def contract(self) -> dict[str, Any]:
-        """The event as LANGUAGE.md §6 prints it: ``step, call, execution, outcome, decision, goto``."""
-        return {k: getattr(self, k) for k in EVENT_KEYS}
+        """The event as LANGUAGE.md §6 prints it (``step, call, execution, outcome, decision, goto``),
+        then ``failure_kind``, ``failure`` and ``message`` (null, null and "" on success)."""
+        return {k: getattr(self, k) for k in (*EVENT_KEYS, *EVENT_EXTRA_KEYS)}
 
     def record(self) -> dict[str, Any]:
-        """Every field, for the trace file (``kind: "event"`` first)."""
-        return {"kind": "event", **{k: getattr(self, k) for k in self.__dataclass_fields__}}
+        """Every field, for the trace file (``kind: "event"`` first, ``failure_kind`` last)."""
+        fields = {k: getattr(self, k) for k in self.__dataclass_fields__}
+        return {"kind": "event", **fields, "failure_kind": self.failure_kind}
+
+
+@dataclass(frozen=True)
+class Conjunct:
+    """One conjunct of the goal at the end of a run, and its atoms.
+
+    Attributes:
+        text: the conjunct as the formatter writes it (``in(alphabet_soup_1, basket_1)``).
+        value: whether it holds.
+        atoms: each atom inside it (itself, for an atom) and whether it holds, in source order.
+    """
+
+    text: str
+    value: bool
+    atoms: tuple[tuple[str, bool], ...]
+
+    def contract(self) -> dict[str, Any]:
+        """``{"conjunct", "value", "atoms": [{"atom", "value"}]}``."""
+        return {
+            "conjunct": self.text,
+            "value": self.value,
+            "atoms": [{"atom": a, "value": v} for a, v in self.atoms],
+        }
 
 
 @dataclass(frozen=True)
@@ -89,6 +132,8 @@ class Trace:
         seed: the seed of the run.
         duration_s: wall time of the run, seconds.
         world: the kind of world it ran in (``symbolic``, ``sim``), if known.
+        goal_conjuncts: the goal's conjuncts at the end and their atoms; None without a goal, or when the
+            world broke while evaluating it.
     """
 
     result: Result
@@ -103,6 +148,12 @@ class Trace:
     seed: int = 0
     duration_s: float = 0.0
     world: str | None = None
+    goal_conjuncts: tuple[Conjunct, ...] | None = None
+
+    @property
+    def task_success(self) -> bool:
+        """LANGUAGE.md §5: SR = 1 and the goal does not evaluate false (what benchmarks count)."""
+        return self.sr == 1 and self.goal is not False
 
     @property
     def sr(self) -> int:
@@ -128,7 +179,9 @@ class Trace:
         return [e.step for e in self.events]
 
     def contract(self) -> dict[str, Any]:
-        """The run as ``lilo run --json`` prints it (LANGUAGE.md §6), with exactly the contract's keys."""
+        """The run as ``lilo run --json`` prints it: the keys of LANGUAGE.md §6 in its order, then
+        ``task_success`` and ``goal_conjuncts`` before the events (docs/interpreter.md)."""
+        conjuncts = None if self.goal_conjuncts is None else [c.contract() for c in self.goal_conjuncts]
         return {
             "result": self.result,
             "reason": self.reason,
@@ -137,6 +190,8 @@ class Trace:
             "sr": self.sr,
             "ap": self.ap,
             "goal": self.goal,
+            "task_success": self.task_success,
+            "goal_conjuncts": conjuncts,
             "events": [e.contract() for e in self.events],
         }
 

@@ -33,8 +33,21 @@ def test_lilo_run_stove_and_moka_in_the_simulator(tmp_path: Path) -> None:
     )
     assert done.returncode == 0, done.stderr
     run = json.loads(done.stdout)
-    assert set(run) == {"result", "reason", "steps", "completed", "sr", "ap", "goal", "events"}
-    assert (run["result"], run["sr"], run["ap"], run["goal"]) == ("success", 1, 1.0, True)
+    assert set(run) == {
+        *("result", "reason", "steps", "completed", "sr", "ap", "goal", "events"),
+        *("task_success", "goal_conjuncts"),
+    }
+    assert (run["result"], run["sr"], run["ap"], run["goal"], run["task_success"]) == (
+        "success",
+        1,
+        1.0,
+        True,
+        True,
+    )
+    assert {c["conjunct"]: c["value"] for c in run["goal_conjuncts"]} == {
+        "turned_on(stove_1)": True,
+        "on(moka_pot_1, stove_1)": True,
+    }
     assert [e["call"] for e in run["events"]][-1] == "place(moka_pot_1, stove_1)"
     lines = [json.loads(line) for line in trace.read_text().splitlines()]
     assert len(lines) == len(run["events"]) + 1

@@ -78,12 +78,20 @@ def test_text_trace_has_one_line_per_event_with_the_steps_position(
     assert re.fullmatch(r"SR 1  AP 1\.000 \(3/3\)  goal holds  executions 5  time \d+\.\d{3} s", out[6])
 
 
-def test_json_has_exactly_the_contracts_keys(program: Path, capsys: pytest.CaptureFixture[str]) -> None:
+CONTRACT_KEYS = ["result", "reason", "steps", "completed", "sr", "ap", "goal"]
+"""LANGUAGE.md §6's keys, in its order; docs/interpreter.md adds `task_success` and `goal_conjuncts`
+before the events, and `failure_kind`, `failure` and `message` to each event."""
+EVENT_KEYS = ["step", "call", "execution", "outcome", "decision", "goto"]
+
+
+def test_json_has_the_contracts_keys_then_the_documented_ones(
+    program: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     fails = ["--fail", "3", "--fail", "3:2", "--fail", "3:3", "--fail", "3:4"]
     code = main([*lilo("run", program, "--world", "symbolic", "--scene", SCENE, "--json"), *fails])
     doc = json.loads(capsys.readouterr().out)
     assert code == 3
-    assert list(doc) == ["result", "reason", "steps", "completed", "sr", "ap", "goal", "events"]
+    assert list(doc) == [*CONTRACT_KEYS, "task_success", "goal_conjuncts", "events"]
     assert {k: doc[k] for k in list(doc)[:7]} == {
         "result": "failure",
         "reason": "exhausted",
@@ -93,7 +101,8 @@ def test_json_has_exactly_the_contracts_keys(program: Path, capsys: pytest.Captu
         "ap": 2 / 3,
         "goal": True,
     }
-    assert all(list(e) == ["step", "call", "execution", "outcome", "decision", "goto"] for e in doc["events"])
+    assert doc["task_success"] is False
+    assert all(list(e) == [*EVENT_KEYS, "failure_kind", "failure", "message"] for e in doc["events"])
     assert doc["events"][2:] == [
         {
             "step": 3,
@@ -102,9 +111,13 @@ def test_json_has_exactly_the_contracts_keys(program: Path, capsys: pytest.Captu
             "outcome": "failure",
             "decision": d,
             "goto": g,
+            "failure_kind": "policy",
+            "failure": "injected",
+            "message": f"injected failure of execution {n}",
         }
         for n, d, g in [(1, "retry", 3), (2, "retry", 3), (3, "retry", 3), (4, "abort", None)]
     ]
+    assert all((e["failure_kind"], e["failure"], e["message"]) == (None, None, "") for e in doc["events"][:2])
 
 
 def test_fail_rate_is_deterministic_for_a_seed(program: Path, capsys: pytest.CaptureFixture[str]) -> None:
