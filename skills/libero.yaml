@@ -108,7 +108,7 @@ skills:
       - {predicate: open, args: [obj]}
     approach:
       frame: obj
-      offset_m: [0.18, 0.0, 0.10]
+      offset_m: [0.22, 0.0, 0.10]
     instruction: open the {obj}
 
   close:

@@ -189,7 +189,10 @@ class Slide:
         grip: grasp at the contact before moving (pulling) instead of pushing with closed fingers.
         yaw_rad: gripper yaw at the contact.
         tilt_rad: tilt of the fingers toward the motion, about the horizontal axis across it, so the
-            wrist stays back from the cabinet while the fingertips push low.
+            wrist stays back from the cabinet while the fingertips push low (negative: away from the
+            motion, for a pull that moves away from the cabinet).
+        above_m: where the hand lines up before it moves onto the contact, relative to the contact
+            (a pull comes in from the front, level with its pull, and the fingers pass either side of it).
     """
 
     contact_m: Vec3
@@ -198,6 +201,7 @@ class Slide:
     grip: bool = False
     yaw_rad: float = 0.0
     tilt_rad: float = 0.0
+    above_m: Vec3 = (0.0, 0.0, 0.04)
 
 
 CLOSES: dict[str, Slide] = {
@@ -206,9 +210,18 @@ CLOSES: dict[str, Slide] = {
 """Articulated category → how to push it closed."""
 
 OPENS: dict[str, Slide] = {
-    "drawer": Slide((0.116, 0.0, 0.086), (1.0, 0.0, 0.0), 0.20, grip=True, yaw_rad=float(np.pi / 2.0))
+    "drawer": Slide(
+        (0.147, 0.0, 0.050),
+        (1.0, 0.0, 0.0),
+        0.20,
+        grip=True,
+        yaw_rad=0.0,
+        tilt_rad=-0.6,
+        above_m=(0.05, 0.0, 0.02),
+    )
 }
-"""Articulated category → how to pull it open (grasping the top edge of its front panel)."""
+"""Articulated category → how to pull it open: pinch its pull across its width (the fingers closing
+along the front), the hand leaning out away from the cabinet above the drawer, and pull."""
 
 
 def release_tcp(

@@ -425,11 +425,15 @@ def _slide(slide: Slide, T: FloatArray) -> list[Phase]:
     direction = np.array(slide.direction)
     axis = np.cross(direction, [0.0, 0.0, 1.0])
     R = exp_so3(slide.tilt_rad * axis / max(float(np.linalg.norm(axis)), 1e-9)) @ face_down(slide.yaw_rad)
+    # Of the grasp and its half turn about the fingers' axis, the one the hand arrives nearer: the
+    # wrist's last joint cannot spin half a turn at the cabinet.
+    R = nearest_symmetric(T[:3, :3], R)
     contact = np.array(slide.contact_m)
     end = contact + slide.max_travel_m * np.array(slide.direction)
     fingers = OPEN if slide.grip else CLOSE
+    away = (0.05 if slide.grip else -0.05) * direction
     phases = [
-        Phase("above", _lifted(contact, 0.04), R, fingers, tol_m=0.008),
+        Phase("above", contact + np.array(slide.above_m), R, fingers, tol_m=0.008),
         Phase("contact", contact, R, fingers, tol_m=0.004, speed_m=0.008),
     ]
     if slide.grip:
@@ -437,6 +441,7 @@ def _slide(slide: Slide, T: FloatArray) -> list[Phase]:
     phases += [
         Phase("slide", end, R, CLOSE, speed_m=0.008, max_steps=60, stall=True),
         Phase("release", np.zeros(3), R, OPEN, hold_steps=6, relative=True),
-        Phase("retreat", _lifted(-0.05 * direction, 0.03), R, OPEN, tol_m=0.01, tol_rad=0.1, relative=True),
+        # Away from the fixture: back against a push, on along a pull (off the front of the pull).
+        Phase("retreat", _lifted(away, 0.03), R, OPEN, tol_m=0.01, tol_rad=0.1, relative=True),
     ]
     return phases

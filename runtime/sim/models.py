@@ -317,6 +317,10 @@ def _stove() -> ObjectModel:
 
 CABINET_FRONT_X_M = 0.130
 DRAWER_TRAVEL_M = 0.22
+HANDLE_HALF_M: Vec3 = (0.019, 0.020, 0.009)
+"""Half extents of a drawer's pull (depth out of the front, width, height): narrower than the open
+hand, so a face-down grasp pinches its ends, and deep enough that the fingers close on it clear of
+the front (with the drawer shut the cabinet stands right above it, so nothing can reach behind it)."""
 
 
 def _cabinet() -> ObjectModel:
@@ -344,7 +348,7 @@ def _cabinet() -> ObjectModel:
         _box((ix + w, w / 2.0, iz / 2.0), (0.0, -iy - w / 2.0, iz / 2.0), wood),
         _box((w / 2.0, iy, iz / 2.0), (-ix - w / 2.0, 0.0, iz / 2.0), wood),
         _box((t / 2.0, hy - t - 0.002, 0.052), (ix + t / 2.0, 0.0, 0.044), front),
-        _box((0.012, 0.045, 0.007), (ix + t + 0.012, 0.0, 0.050), handle),
+        _box(HANDLE_HALF_M, (ix + t + HANDLE_HALF_M[0], 0.0, 0.050), handle),
     )
     drawer = JointModel(
         kind="prismatic",
