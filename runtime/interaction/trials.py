@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import re
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -257,6 +258,7 @@ def run_trial(
     masking: bool = True,
     setup_policy: SkillPolicy | None = None,
     setup_tries: int = 1,
+    prepare: Callable[[SimWorld], None] | None = None,
 ) -> TrialOutcome:
     """One trial of a benchmark skill: reset by ``seed``, set up, start (perturbed or not), run, check.
 
@@ -266,12 +268,16 @@ def run_trial(
             as inside a task.
         setup_tries: layouts to try (seeds ``seed``, ``seed + SETUP_SEED_STRIDE``, …) until the setup
             succeeds; a trial whose every setup fails is a failure that says so.
+        prepare: changes the laid-out world before the setup (the state a failed attempt leaves:
+            an object knocked over, a drawer left half open); None keeps the layout.
     """
     start = time.perf_counter()
     rng = np.random.default_rng(seed)
     failed_setup = ""
     for k in range(max(setup_tries, 1)):
         world.reset(seed + k * SETUP_SEED_STRIDE)
+        if prepare is not None:
+            prepare(world)
         failed_setup = _set_up(world, case, setup_policy or ScriptedPolicy())
         if not failed_setup:
             break
