@@ -7,15 +7,13 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from lilo_dsl.errors import LiloError
 from lilo_dsl.plan import Plan
 from lilo_dsl.scene import Scene
 from lilo_dsl.skills import SkillLibrary
+from runtime.errors import WorldUnavailable
 from runtime.interpreter.protocols import Backend
 
-
-class WorldUnavailable(LiloError):
-    """The chosen world cannot be built here (not wired yet, or a dependency is missing)."""
+__all__ = ["WORLDS", "WorldFactory", "WorldRequest", "WorldUnavailable", "build_backend"]
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,51 @@
+"""The interpreter's :class:`~runtime.interpreter.protocols.World` over the pybullet world (oracle poses)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from runtime.interpreter.protocols import FailureKind, FloatArray, Outcome
+
+if TYPE_CHECKING:
+    from runtime.sim.world import SimWorld
+
+
+class SimWorldAdapter:
+    """The interpreter's :class:`World` over a :class:`SimWorld` (oracle perception, as in the paper)."""
+
+    def __init__(self, sim: SimWorld) -> None:
+        self.sim = sim
+
+    def reset(self, seed: int) -> None:
+        """Lay the scene out anew for ``seed``, robot at home."""
+        self.sim.reset(seed)
+
+    def perceive(self, name: str) -> FloatArray | Outcome:
+        """The ground-truth pose of ``name``; an object that fell off the table is not perceived."""
+        T = self.sim.object_pose(name)
+        if not np.all(np.isfinite(T)) or T[2, 3] < -0.5:
+            return Outcome.fail(FailureKind.NOT_PERCEIVED, f"`{name}` is not in view (it left the table)")
+        return T
+
+    def holding(self) -> str | None:
+        """The object between the fingers, lifted off its support."""
+        return self.sim.holding()
+
+    def release(self) -> None:
+        """Open the gripper and retreat."""
+        self.sim.release()
+
+    def mark(self, name: str) -> None:
+        """Remember ``name``'s height before the skill."""
+        self.sim.mark(name)
+
+    def rise_m(self, name: str) -> float:
+        """Height of ``name`` above its mark."""
+        return self.sim.rise_m(name)
+
+    def evaluate(self, predicate: str, args: Sequence[str]) -> bool:
+        """LIBERO-style geometric predicates on the simulated state."""
+        return self.sim.evaluate(predicate, args)

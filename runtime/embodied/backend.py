@@ -1,0 +1,50 @@
+"""The ``sim`` backend's assembly: a scene's pybullet world, reacher and policy executor, built together."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from lilo_dsl.scene import Scene
+from runtime.interpreter.protocols import Backend
+
+from .adapter import SimWorldAdapter
+from .executor import PolicyExecutor
+from .policies import make_policy
+from .reachers import PlannedReacher, StayReacher
+from .release_spots import ReleaseSpots
+from .timings import Timings
+
+if TYPE_CHECKING:
+    from runtime.sim.world import SimWorld
+
+
+def sim_backend(
+    scene: Scene | Path,
+    *,
+    seed: int = 0,
+    policy: str = "embedded",
+    gui: bool = False,
+    ablation: str | None = None,
+) -> tuple[Backend, Timings, SimWorld]:
+    """Build the embodied backend for a scene manifest: world, reacher, policy executor."""
+    from runtime.reaching.reacher import Reacher
+    from runtime.sim.world import SimWorld
+
+    skill_policy, needs_pixels = make_policy(policy, seed)  # a bad name fails before pybullet loads
+    sim = (
+        SimWorld.from_manifest(scene, seed=seed, gui=gui)
+        if isinstance(scene, Path)
+        else SimWorld(scene, seed=seed, gui=gui)
+    )
+    timings = Timings()
+    spots = ReleaseSpots(sim)
+    reacher = (
+        StayReacher()
+        if ablation == "no-reaching"
+        else PlannedReacher(sim, Reacher.from_world(sim, seed=seed), timings, spots)
+    )
+    executor = PolicyExecutor(
+        sim, skill_policy, timings, masking=ablation != "no-masking", render=needs_pixels, spots=spots
+    )
+    return Backend(SimWorldAdapter(sim), reacher, executor), timings, sim

@@ -1,0 +1,29 @@
+"""The skill-policy factory: the policy a ``--policy`` name stands for (embedded or a remote server)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from runtime.errors import WorldUnavailable
+
+if TYPE_CHECKING:
+    from runtime.interaction.policy import SkillPolicy
+
+
+def make_policy(spec: str, seed: int) -> tuple[SkillPolicy, bool]:
+    """The skill policy named by ``--policy``, and whether it needs the wrist image rendered.
+
+    ``embedded`` is the clean scripted policy; ``embedded:LEVEL`` adds the imperfection of a learned
+    policy (``embedded:noisy-80``: each skill calibrated to about 80% success); ``openpi://HOST:PORT``
+    and ``http://HOST:PORT`` reach an openpi or OpenVLA-OFT server.
+    """
+    from runtime.interaction.embedded import PolicyNameError, embedded_policy
+
+    if spec == "embedded" or spec.startswith("embedded:"):
+        try:
+            return embedded_policy(spec, seed), False
+        except PolicyNameError as e:
+            raise WorldUnavailable(str(e)) from e
+    from runtime.interaction.remote.factory import remote_policy
+
+    return remote_policy(spec), True

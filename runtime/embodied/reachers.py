@@ -1,0 +1,94 @@
+"""The embodied reachers: the Reaching Module run in the pybullet world, and the ``no-reaching`` ablation."""
+
+from __future__ import annotations
+
+import time
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from lilo_dsl.plan import PlanStep
+from runtime.interpreter.protocols import FailureKind, FloatArray, Outcome, World
+
+from .release_spots import ReleaseSpots
+from .timings import Timings
+
+if TYPE_CHECKING:
+    from runtime.reaching.reacher import Reacher
+    from runtime.sim.world import SimWorld
+
+ARRIVAL_TOLERANCE_M = 0.01
+BACK_OFFS = 2
+"""How many times a reach that starts touching something backs 10 cm straight up and plans again."""
+
+
+class PlannedReacher:
+    """Reaching Module: IK → direct segment or RRT-Connect → TOPP-RA/ruckig, executed in the world."""
+
+    def __init__(
+        self, sim: SimWorld, reacher: Reacher, timings: Timings, spots: ReleaseSpots | None = None
+    ) -> None:
+        self.sim = sim
+        self.reacher = reacher
+        self.timings = timings
+        self.spots = spots or ReleaseSpots(sim)
+
+    def reach(self, world: World, T_world_obj: FloatArray, step: PlanStep) -> Outcome:
+        """Plan from the current configuration to the step's approach pose and track the trajectory.
+
+        A ``place ... in`` a container that already holds something approaches over a free spot in it.
+        """
+        from runtime.reaching.approach import approach_pose
+        from runtime.reaching.reacher import ReachFailure
+
+        T_world_target = approach_pose(T_world_obj, step.approach_offset_m)
+        spot = self.spots.plan(step, T_world_target[:3, :3])
+        if spot is not None:
+            T_world_target = approach_pose(T_world_obj, tuple(np.asarray(step.approach_offset_m) + spot))
+        t0 = time.perf_counter()
+        if self.sim.holding() is None and self.sim.finger_contacts():
+            # A failed grasp can leave the object against (or wedged between) the open fingers: lift
+            # straight off it first, or the reach drags it along (off the table, at worst).
+            self.sim.release()
+        result = self.reacher.reach(self.sim.joint_positions(), T_world_target, held=self.sim.holding())
+        for _ in range(BACK_OFFS):
+            if result.ok or self.sim.holding() is not None or not self._in_contact():
+                break
+            # A failed grasp or place can leave the fingers touching the object: back straight off
+            # (again, while something still touches), and plan again.
+            self.sim.release()
+            result = self.reacher.reach(self.sim.joint_positions(), T_world_target, held=None)
+        self.timings.reach_plan_s += time.perf_counter() - t0
+        self.timings.reaches += 1
+        if not result.ok or result.trajectory is None:
+            kind = {
+                ReachFailure.UNREACHABLE: FailureKind.UNREACHABLE,
+                ReachFailure.TIMED_OUT: FailureKind.TIMED_OUT,
+            }.get(result.failure or ReachFailure.NO_PATH, FailureKind.NO_PATH)
+            return Outcome.fail(kind, result.message, "reach")
+        t1 = time.perf_counter()
+        traj = result.trajectory
+        if len(traj.t_s) > 1:
+            self.sim.execute_joint_trajectory(traj.t_s, traj.q_rad)
+        self.timings.reach_move_s += time.perf_counter() - t1
+        error = float(np.linalg.norm(self.sim.ee_pose()[:3, 3] - T_world_target[:3, 3]))
+        if error > ARRIVAL_TOLERANCE_M:
+            if self._in_contact():
+                self.sim.release()
+                why = f"the arm was stopped {error * 100:.1f} cm short by a contact"
+            else:
+                why = f"the arm stopped {error * 100:.1f} cm short of the approach pose"
+            return Outcome.fail(FailureKind.NO_PATH, why, "reach")
+        return Outcome.success("reach", result.message)
+
+    def _in_contact(self) -> bool:
+        """Whether the arm, as it stands, touches something (the collision checker's view)."""
+        return self.reacher.checker.explain(self.sim.joint_positions()) is not None
+
+
+class StayReacher:
+    """The ``no-reaching`` ablation: the policy starts wherever the previous skill ended."""
+
+    def reach(self, world: World, T_world_obj: FloatArray, step: PlanStep) -> Outcome:
+        """Do not move."""
+        return Outcome.success("reach", "reaching disabled (ablation)")

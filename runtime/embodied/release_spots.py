@@ -1,0 +1,158 @@
+"""Release-spot geometry: where in a container a ``place ... in`` lets its object go."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from lilo_dsl.plan import PlanStep
+from runtime.interpreter.protocols import FloatArray
+
+if TYPE_CHECKING:
+    from runtime.sim.world import SimWorld
+
+SPOT_GRID_M = 0.01
+"""Spacing of the candidate release spots in a container's inner box."""
+SPOT_GAP_M = 0.01
+"""Least gap between a released object's footprint and an occupant's, or between spots worth packing."""
+SPOT_WALL_M = 0.008
+"""Least gap between a released object's footprint and the container's inner walls."""
+OCCUPANT_SLACK_M = 0.02
+"""An object counts as inside a container when its origin lies in the inner box grown by this (xy)."""
+SPOT_PREFER_WORLD_XY_M = (0.45, 0.0)
+"""Of a free-standing container's equally good release spots, the one nearest this point is taken: the
+middle of the arm's comfortable reach in front of its base. A near basket then fills from its far end
+and a far one from its near end; the end nearest the base would put a release over the table's near
+edge, where the elbow folds and a missed release drops the object off the table. A drawer fills from
+the end nearest the base instead: its other end lies under the cabinet."""
+
+
+def aligned_half_extents(R_c_o: FloatArray, half_footprint_m: Sequence[float]) -> FloatArray:
+    """Half extents (2,) along a container's x and y of a footprint turned by ``R_c_o`` (3, 3)."""
+    out: FloatArray = np.abs(R_c_o[:2, :2]) @ np.asarray(half_footprint_m, dtype=np.float64)
+    return out
+
+
+def free_release_spot(
+    inner_lo_m: FloatArray,
+    inner_hi_m: FloatArray,
+    held_half_m: FloatArray,
+    occupants: Sequence[tuple[FloatArray, FloatArray]],
+    prefer_xy_m: FloatArray | None = None,
+) -> FloatArray:
+    """Where in a container to let an object go: a spot (3,) in the container frame, z = 0.
+
+    Candidates are a grid (symmetric about the middle, reaching the bounds) over the part of the
+    inner box where the held footprint keeps :data:`SPOT_WALL_M` from the walls. A candidate is free
+    when its footprint keeps :data:`SPOT_GAP_M` from every occupant's (axis-aligned rectangles in the
+    container frame). Of the free ones, the spot nearest the walls along every axis with room for
+    another object of this size, and nearest the middle along the others, is taken: a container fills
+    from its ends and a lone large object goes in the middle (ties: the spot nearest
+    ``prefer_xy_m``). When none is free, the spot farthest from the occupants.
+
+    Args:
+        inner_lo_m: (3,) the inner box's lower corner in the container frame.
+        inner_hi_m: (3,) its upper corner.
+        held_half_m: (2,) the held object's half extents along the container's x and y.
+        occupants: (centre (2,), half extents (2,)) of every object already inside, container frame.
+        prefer_xy_m: (2,) a point in the container frame that breaks ties (:data:`SPOT_PREFER_WORLD_XY_M`).
+    """
+    lo, hi = np.asarray(inner_lo_m, dtype=np.float64)[:2], np.asarray(inner_hi_m, dtype=np.float64)[:2]
+    mid = (lo + hi) / 2.0
+    a = np.minimum(lo + held_half_m + SPOT_WALL_M, mid)
+    b = np.maximum(hi - held_half_m - SPOT_WALL_M, mid)
+    axes = []
+    for k in (0, 1):
+        n = int((b[k] - mid[k]) // SPOT_GRID_M)
+        axes.append(np.unique(np.r_[mid[k] + SPOT_GRID_M * np.arange(-n, n + 1), a[k], b[k]]))
+    xx, yy = np.meshgrid(axes[0], axes[1], indexing="ij")
+    spots = np.stack([xx.ravel(), yy.ravel()], axis=1)
+    clearance = np.full(len(spots), np.inf)
+    for centre, half in occupants:
+        apart = np.abs(spots - centre) - (held_half_m + half)
+        clearance = np.minimum(clearance, apart.max(axis=1))
+    room = (b - a) >= 2.0 * held_half_m + SPOT_GAP_M
+    span = np.maximum((b - a) / 2.0, 1e-9)
+    toward_walls = np.abs(spots - mid) / span
+    score = np.where(room, toward_walls, -toward_walls).sum(axis=1)
+    toward = mid if prefer_xy_m is None else np.asarray(prefer_xy_m, dtype=np.float64)
+    score = score - 1e-6 * np.linalg.norm(spots - toward, axis=1)
+    free = clearance >= SPOT_GAP_M
+    best = int(np.argmax(np.where(free, score, -np.inf))) if free.any() else int(np.argmax(clearance))
+    return np.array([spots[best, 0], spots[best, 1], 0.0])
+
+
+class ReleaseSpots:
+    """Chooses where a ``place ... in`` lets go, from the oracle poses of what the container holds.
+
+    The reacher asks first (it shifts the approach pose over the spot); the executor then takes the
+    same spot for the step and hands it to the policy as ``extras["release_offset_m"]``.
+    """
+
+    def __init__(self, sim: SimWorld) -> None:
+        self.sim = sim
+        self._last: tuple[int, FloatArray | None] | None = None
+
+    def plan(self, step: PlanStep, R_world_ee_at_release: FloatArray | None = None) -> FloatArray | None:
+        """The release spot (3,) for ``step`` in its reference's frame; None where none applies.
+
+        Args:
+            step: the plan step (a ``place`` with relation ``in`` into a container gets a spot).
+            R_world_ee_at_release: (3, 3) the gripper orientation the release will have, to turn the held
+                object's footprint; None takes the gripper as it is now.
+        """
+        spot = self._compute(step, R_world_ee_at_release)
+        self._last = (step.index, spot)
+        return spot
+
+    def take(self, step: PlanStep) -> FloatArray | None:
+        """The spot planned for ``step`` by the reach before it, else one planned now."""
+        if self._last is not None and self._last[0] == step.index:
+            return self._last[1]
+        return self.plan(step)
+
+    def _compute(self, step: PlanStep, R_world_ee_at_release: FloatArray | None) -> FloatArray | None:
+        sim, container, held = self.sim, step.reference, self.sim.holding()
+        if step.skill != "place" or step.params.get("relation") != "in" or container is None or held is None:
+            return None
+        holder = sim.entity(container)
+        box = holder.model.inner_box_m
+        if box is None:
+            return None
+        lo, hi = np.asarray(box[0]), np.asarray(box[1])
+        # A drawer offers only the part pulled out of its cabinet; objects anywhere in it are occupants.
+        sliding = holder.link >= 0
+        spot_box = holder.model.open_inner_box(sim.joint_state(container)) if sliding else box
+        assert spot_box is not None
+        T_c_world = np.linalg.inv(sim.object_pose(container))
+        T_world_ee = sim.ee_pose()
+        R_ee_held = T_world_ee[:3, :3].T @ sim.object_pose(held)[:3, :3]
+        R_world_ee = T_world_ee[:3, :3] if R_world_ee_at_release is None else R_world_ee_at_release
+        held_half = aligned_half_extents(
+            T_c_world[:3, :3] @ R_world_ee @ R_ee_held, sim.entity(held).model.half_footprint_m
+        )
+        occupants: list[tuple[FloatArray, FloatArray]] = []
+        for name in sim.object_names():
+            entity = sim.entity(name)
+            if name in (container, held) or entity.link >= 0 or entity.model.mass_kg == 0.0:
+                continue
+            T_c_o = T_c_world @ sim.object_pose(name)
+            p = T_c_o[:3, 3]
+            inside_xy = np.all(p[:2] >= lo[:2] - OCCUPANT_SLACK_M) and np.all(
+                p[:2] <= hi[:2] + OCCUPANT_SLACK_M
+            )
+            if inside_xy and lo[2] - 0.03 <= p[2] <= hi[2] + 0.05:
+                occupants.append(
+                    (p[:2].copy(), aligned_half_extents(T_c_o[:3, :3], entity.model.half_footprint_m))
+                )
+        toward = (0.0, 0.0) if sliding else SPOT_PREFER_WORLD_XY_M
+        prefer = T_c_world @ np.array([*toward, 0.0, 1.0])
+        return free_release_spot(
+            np.asarray(spot_box[0]),
+            np.asarray(spot_box[1]),
+            held_half,
+            occupants,
+            prefer[:2].astype(np.float64),
+        )
