@@ -19,7 +19,7 @@ def register(sub: Any) -> None:
     p.add_argument(
         "tasks", nargs="*", metavar="TASK", help="task ids (T1…T21) or program files; default: all 21"
     )
-    p.add_argument("--trials", type=int, default=10, help="episodes per task (default 10)")
+    p.add_argument("--trials", type=int, default=None, help="episodes per task (default 10)")
     p.add_argument(
         "--seed", type=argtypes.seed, default=0, help="base seed of the episodes' layouts (default 0)"
     )
@@ -31,6 +31,21 @@ def register(sub: Any) -> None:
     p.add_argument("--policy", default="embedded", help="skill policy: embedded[:LEVEL] or a server URL")
     p.add_argument("--ablation", choices=ABLATIONS, default=None)
     p.add_argument("--name", default=None, help="row name in the table (default: from policy and ablation)")
+    p.add_argument(
+        "--generated",
+        type=int,
+        default=None,
+        metavar="N",
+        help="run N random programs that check clean (the zero-shot benchmark), generated from --seed, "
+        "instead of the benchmark tasks; --trials episodes each (default 1 with --generated)",
+    )
+    p.add_argument(
+        "--scene",
+        action="append",
+        default=[],
+        metavar="NAME|PATH",
+        help="with --generated: a scene to generate over (repeatable; default: the shipped simulator scenes)",
+    )
     p.set_defaults(func=_bench)
 
 
@@ -39,8 +54,15 @@ def _bench(args: argparse.Namespace) -> int:
     from .bench.runner import plan_episodes, run_all
     from .bench.table import aggregate, bar_chart, benchmark_tasks, csv_text, markdown
 
+    if args.trials is None:
+        args.trials = 1 if args.generated is not None else 10
     if args.trials < 1 or args.workers < 1:
         print("lilo bench: --trials and --workers must be at least 1", file=sys.stderr)
+        return 2
+    if args.generated is not None:
+        return _generated(args)
+    if args.scene:
+        print("lilo bench: --scene goes with --generated", file=sys.stderr)
         return 2
     known = benchmark_tasks()
     chosen: list[tuple[str, Path]] = []
@@ -92,5 +114,65 @@ def _bench(args: argparse.Namespace) -> int:
     print(
         f"{len(records)} episodes ({sum('error' in r for r in records)} crashed; a rerun retries them), "
         f"{wall:.0f} s wall; table in {args.out / 'table1.md'}, chart in {args.out / 'table1.png'}"
+    )
+    return 0
+
+
+def _progress(record: dict[str, Any], finished: int, total: int) -> None:
+    ok = "success" if record.get("sr") else f"failure ({record.get('reason')})"
+    if record.get("sr") and record.get("goal") is False:
+        ok = "failure (the goal does not hold)"
+    print(
+        f"[{finished}/{total}] {record['task']} trial {record['trial']}: {ok},"
+        f" AP {float(record['ap']):.2f}, {float(record.get('wall_s', 0)):.1f} s",
+        flush=True,
+    )
+
+
+def _generated(args: argparse.Namespace) -> int:
+    """``lilo bench --generated N``: generate, write, run and summarise the zero-shot programs."""
+    from .bench.episode import run_episode
+    from .bench.generated import GeneratedError, resolve_scene, shipped_sim_scenes, summary, write_programs
+    from .bench.results import ResultsFile
+    from .bench.runner import plan_episodes, run_all
+
+    if args.tasks:
+        print("lilo bench: --generated runs generated programs, not TASK arguments", file=sys.stderr)
+        return 2
+    if not 1 <= args.generated <= 10_000:
+        print("lilo bench: --generated must be between 1 and 10000", file=sys.stderr)
+        return 2
+    if args.out.exists() and not args.out.is_dir():
+        print(f"lilo bench: --out `{args.out}` is a file, not a directory", file=sys.stderr)
+        return 2
+    scenes = [resolve_scene(s) for s in args.scene] or shipped_sim_scenes()
+    missing = [str(p) for p in scenes if not p.is_file()]
+    if missing:
+        print(f"lilo bench: no scene manifest {', '.join(missing)}", file=sys.stderr)
+        return 2
+    try:
+        tasks = write_programs(args.generated, args.seed, scenes, args.out / "programs")
+    except GeneratedError as e:
+        print(f"lilo bench: {e}", file=sys.stderr)
+        return 1
+    scene_of = {tid: path.stem.split("_", 1)[1] for tid, path in tasks}
+    specs = plan_episodes(tasks, args.trials, args.seed, args.world, args.policy, args.ablation)
+    started = time.perf_counter()
+    records = run_all(
+        specs, ResultsFile(args.out / "results.jsonl"), run_episode, workers=args.workers, on_record=_progress
+    )
+    wall = time.perf_counter() - started
+    name = args.name or (args.policy + (f" {args.ablation}" if args.ablation else ""))
+    table = summary(records, scene_of)
+    text = (
+        f"# Generated programs: {name}\n\n`lilo bench --generated {args.generated} --seed {args.seed}`"
+        f" ({args.world}, {args.trials} episode(s) each); programs in `{args.out / 'programs'}`.\n\n{table}"
+    )
+    (args.out / "generated.md").write_text(text, encoding="utf-8")
+    print()
+    print(table)
+    print(
+        f"{len(records)} episodes ({sum('error' in r for r in records)} crashed; a rerun retries them), "
+        f"{wall:.0f} s wall; summary in {args.out / 'generated.md'}"
     )
     return 0

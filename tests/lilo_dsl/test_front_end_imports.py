@@ -28,7 +28,9 @@ def _run(setup: str) -> dict[str, object]:
 
 
 def test_import_lilo_dsl_is_light() -> None:
-    assert _run("import lilo_dsl, lilo_dsl.check, lilo_dsl.fmt, lilo_dsl.export\ncode = 0") == {
+    assert _run(
+        "import lilo_dsl, lilo_dsl.check, lilo_dsl.fmt, lilo_dsl.export, lilo_dsl.generate\ncode = 0"
+    ) == {
         "code": 0,
         "heavy": [],
     }
