@@ -14,12 +14,22 @@ from .release_spots import ReleaseSpots
 from .timings import Timings
 
 if TYPE_CHECKING:
-    from runtime.reaching.reacher import Reacher
+    from runtime.reaching.reacher import Reacher, ReachResult
     from runtime.sim.world import SimWorld
 
 ARRIVAL_TOLERANCE_M = 0.01
 BACK_OFFS = 2
 """How many times a reach that starts touching something backs 10 cm straight up and plans again."""
+LIFT_HELD_M = 0.10
+"""How far a reach holding an object whose start collides lifts it straight up before planning again."""
+GEOMETRIC_FAILURES = ("unreachable", "collide", "joint limits")
+"""Words of a reach failure that another approach (or start) can change: no free IK solution, none
+within the joint limits, a start that collides."""
+
+
+def geometric(message: str) -> bool:
+    """Whether a reach failure's message names a geometric cause (:data:`GEOMETRIC_FAILURES`)."""
+    return any(word in message for word in GEOMETRIC_FAILURES)
 
 
 class PlannedReacher:
@@ -37,8 +47,13 @@ class PlannedReacher:
         """Plan from the current configuration to the step's approach pose and track the trajectory.
 
         A ``place ... in`` a container that already holds something approaches over a free spot in it.
+        When the approach fails for its geometry (no IK solution is free or within the limits, or the
+        start collides), the reach tries what can change that before it answers: the approach turned
+        about the vertical (:data:`~runtime.reaching.approach.APPROACH_TURNS_RAD`), and, holding an
+        object whose start collides, a lift straight up first. A success that needed a variant says
+        which in its ``note`` (the trace keeps it); a failure says what each variant hit.
         """
-        from runtime.reaching.approach import approach_pose
+        from runtime.reaching.approach import approach_pose, approach_variants
         from runtime.reaching.reacher import ReachFailure
 
         T_world_target = approach_pose(T_world_obj, step.approach_offset_m)
@@ -50,14 +65,12 @@ class PlannedReacher:
             # A failed grasp can leave the object against (or wedged between) the open fingers: lift
             # straight off it first, or the reach drags it along (off the table, at worst).
             self.sim.release()
-        result = self.reacher.reach(self.sim.joint_positions(), T_world_target, held=self.sim.holding())
-        for _ in range(BACK_OFFS):
-            if result.ok or self.sim.holding() is not None or not self._in_contact():
+        tried: list[str] = []
+        for turn, T_variant in approach_variants(T_world_target):
+            result = self._plan(T_variant)
+            if result.ok or not geometric(result.message):
                 break
-            # A failed grasp or place can leave the fingers touching the object: back straight off
-            # (again, while something still touches), and plan again.
-            self.sim.release()
-            result = self.reacher.reach(self.sim.joint_positions(), T_world_target, held=None)
+            tried.append(f"turned {np.degrees(turn):+.0f}°: {result.message}" if turn else result.message)
         self.timings.reach_plan_s += time.perf_counter() - t0
         self.timings.reaches += 1
         if not result.ok or result.trajectory is None:
@@ -65,7 +78,11 @@ class PlannedReacher:
                 ReachFailure.UNREACHABLE: FailureKind.UNREACHABLE,
                 ReachFailure.TIMED_OUT: FailureKind.TIMED_OUT,
             }.get(result.failure or ReachFailure.NO_PATH, FailureKind.NO_PATH)
-            return Outcome.fail(kind, result.message, "reach")
+            message = result.message
+            if len(tried) > 1:
+                message = "every approach variant failed: " + "; ".join(tried)
+            return Outcome.fail(kind, message, "reach")
+        T_world_target = T_variant
         t1 = time.perf_counter()
         traj = result.trajectory
         if len(traj.t_s) > 1:
@@ -79,7 +96,28 @@ class PlannedReacher:
             else:
                 why = f"the arm stopped {error * 100:.1f} cm short of the approach pose"
             return Outcome.fail(FailureKind.NO_PATH, why, "reach")
+        if tried:
+            note = f"reach: approach turned {np.degrees(turn):+.0f}° (the canonical one: {tried[0]})"
+            return Outcome.success("reach", result.message, note)
         return Outcome.success("reach", result.message)
+
+    def _plan(self, T_world_target: FloatArray) -> ReachResult:
+        """One reach plan to ``T_world_target``, backing off a contact at the start first (an empty
+        hand: 10 cm up, up to :data:`BACK_OFFS` times; holding: the object lifted :data:`LIFT_HELD_M`)."""
+        result = self.reacher.reach(self.sim.joint_positions(), T_world_target, held=self.sim.holding())
+        if not result.ok and self.sim.holding() is not None and self._in_contact():
+            # The held object (or the arm) touches something where the last skill left it: lift it
+            # straight up, still holding, and plan from there.
+            self.sim.lift_holding(LIFT_HELD_M)
+            return self.reacher.reach(self.sim.joint_positions(), T_world_target, held=self.sim.holding())
+        for _ in range(BACK_OFFS):
+            if result.ok or self.sim.holding() is not None or not self._in_contact():
+                break
+            # A failed grasp or place can leave the fingers touching the object: back straight off
+            # (again, while something still touches), and plan again.
+            self.sim.release()
+            result = self.reacher.reach(self.sim.joint_positions(), T_world_target, held=None)
+        return result
 
     def _in_contact(self) -> bool:
         """Whether the arm, as it stands, touches something (the collision checker's view)."""

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from lilo_dsl.plan import PlanStep
+from runtime.interaction.grasps import upright
 from runtime.interpreter.protocols import FloatArray
 
 if TYPE_CHECKING:
@@ -41,8 +42,11 @@ def free_release_spot(
     held_half_m: FloatArray,
     occupants: Sequence[tuple[FloatArray, FloatArray]],
     prefer_xy_m: FloatArray | None = None,
+    tops_m: Sequence[float] | None = None,
+    rest_limit_m: float | None = None,
 ) -> FloatArray:
-    """Where in a container to let an object go: a spot (3,) in the container frame, z = 0.
+    """Where in a container to let an object go: a spot (3,) in the container frame, z the height
+    above the inner floor the object comes to rest at (0 unless it goes on top of others).
 
     Candidates are a grid (symmetric about the middle, reaching the bounds) over the part of the
     inner box where the held footprint keeps :data:`SPOT_WALL_M` from the walls. A candidate is free
@@ -50,7 +54,10 @@ def free_release_spot(
     container frame). Of the free ones, the spot nearest the walls along every axis with room for
     another object of this size, and nearest the middle along the others, is taken: a container fills
     from its ends and a lone large object goes in the middle (ties: the spot nearest
-    ``prefer_xy_m``). When none is free, the spot farthest from the occupants.
+    ``prefer_xy_m``). When none is free and the occupants' heights are given, the spot where the
+    object rests lowest on the occupants it overlaps, if that keeps it in the container (its resting
+    height within ``rest_limit_m``; ties: the spot farthest from the occupants): a seventh object
+    goes on the boxes, not on the cans. Otherwise the spot farthest from the occupants.
 
     Args:
         inner_lo_m: (3,) the inner box's lower corner in the container frame.
@@ -58,6 +65,8 @@ def free_release_spot(
         held_half_m: (2,) the held object's half extents along the container's x and y.
         occupants: (centre (2,), half extents (2,)) of every object already inside, container frame.
         prefer_xy_m: (2,) a point in the container frame that breaks ties (:data:`SPOT_PREFER_WORLD_XY_M`).
+        tops_m: the height of each occupant's top above the inner floor, metres; None: unknown.
+        rest_limit_m: the highest the object may rest above the inner floor and still be inside.
     """
     lo, hi = np.asarray(inner_lo_m, dtype=np.float64)[:2], np.asarray(inner_hi_m, dtype=np.float64)[:2]
     mid = (lo + hi) / 2.0
@@ -80,7 +89,21 @@ def free_release_spot(
     toward = mid if prefer_xy_m is None else np.asarray(prefer_xy_m, dtype=np.float64)
     score = score - 1e-6 * np.linalg.norm(spots - toward, axis=1)
     free = clearance >= SPOT_GAP_M
-    best = int(np.argmax(np.where(free, score, -np.inf))) if free.any() else int(np.argmax(clearance))
+    if free.any():
+        best = int(np.argmax(np.where(free, score, -np.inf)))
+        return np.array([spots[best, 0], spots[best, 1], 0.0])
+    if tops_m is not None and rest_limit_m is not None and len(occupants):
+        rest = np.zeros(len(spots))
+        for (centre, half), top in zip(occupants, tops_m, strict=True):
+            under = (np.abs(spots - centre) - (held_half_m + half)).max(axis=1) < 0.0
+            rest = np.where(under, np.maximum(rest, top), rest)
+        fits = rest <= rest_limit_m
+        if fits.any():
+            # Lowest rest first; of equal rests (within a centimetre), the most clearance.
+            key = np.where(fits, -np.round(rest, 2) * 1e3 + clearance, -np.inf)
+            best = int(np.argmax(key))
+            return np.array([spots[best, 0], spots[best, 1], float(rest[best])])
+    best = int(np.argmax(clearance))
     return np.array([spots[best, 0], spots[best, 1], 0.0])
 
 
@@ -126,14 +149,18 @@ class ReleaseSpots:
         sliding = holder.link >= 0
         spot_box = holder.model.open_inner_box(sim.joint_state(container)) if sliding else box
         assert spot_box is not None
-        T_c_world = np.linalg.inv(sim.object_pose(container))
+        T_c_world: FloatArray = np.asarray(np.linalg.inv(sim.object_pose(container)), dtype=np.float64)
         T_world_ee = sim.ee_pose()
         R_ee_held = T_world_ee[:3, :3].T @ sim.object_pose(held)[:3, :3]
         R_world_ee = T_world_ee[:3, :3] if R_world_ee_at_release is None else R_world_ee_at_release
-        held_half = aligned_half_extents(
-            T_c_world[:3, :3] @ R_world_ee @ R_ee_held, sim.entity(held).model.half_footprint_m
-        )
+        R_c_held = T_c_world[:3, :3] @ R_world_ee @ R_ee_held
+        if upright(sim.object_pose(held)[:3, :3]):
+            held_half = aligned_half_extents(R_c_held, sim.entity(held).model.half_footprint_m)
+        else:  # held lying (picked after it fell over): its footprint is its side's
+            _, held_half, _ = _box_in(sim, held, T_c_world)
+        held_lo, held_hi = sim.object_aabb(held)
         occupants: list[tuple[FloatArray, FloatArray]] = []
+        tops: list[float] = []
         for name in sim.object_names():
             entity = sim.entity(name)
             if name in (container, held) or entity.link >= 0 or entity.model.mass_kg == 0.0:
@@ -144,15 +171,32 @@ class ReleaseSpots:
                 p[:2] <= hi[:2] + OCCUPANT_SLACK_M
             )
             if inside_xy and lo[2] - 0.03 <= p[2] <= hi[2] + 0.05:
-                occupants.append(
-                    (p[:2].copy(), aligned_half_extents(T_c_o[:3, :3], entity.model.half_footprint_m))
-                )
+                centre, half, top = _box_in(sim, name, T_c_world)
+                if upright(T_c_o[:3, :3]):
+                    centre = p[:2].copy()
+                    half = aligned_half_extents(T_c_o[:3, :3], entity.model.half_footprint_m)
+                occupants.append((centre, half))
+                tops.append(top - float(lo[2]))
         toward = (0.0, 0.0) if sliding else SPOT_PREFER_WORLD_XY_M
         prefer = T_c_world @ np.array([*toward, 0.0, 1.0])
+        # It stays in when the middle of its body does (``in``'s test, less a centimetre to spare).
+        limit = float(hi[2] - lo[2]) - float(held_hi[2] - held_lo[2]) / 2.0
         return free_release_spot(
             np.asarray(spot_box[0]),
             np.asarray(spot_box[1]),
             held_half,
             occupants,
             prefer[:2].astype(np.float64),
+            tops,
+            limit,
         )
+
+
+def _box_in(sim: SimWorld, name: str, T_c_world: FloatArray) -> tuple[FloatArray, FloatArray, float]:
+    """The world bounding box of ``name`` seen in a container's frame: its centre (2,) and half extents
+    (2,) in the container's xy, and its top's height (container frame)."""
+    lo, hi = sim.object_aabb(name)
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    c = corners @ T_c_world[:3, :3].T + T_c_world[:3, 3]
+    c_lo, c_hi = c.min(axis=0), c.max(axis=0)
+    return (c_lo[:2] + c_hi[:2]) / 2.0, (c_hi[:2] - c_lo[:2]) / 2.0, float(c_hi[2])

@@ -141,8 +141,10 @@ class _Run:
         return None
 
     def execute(self, step: PlanStep) -> Outcome:
-        """Perceive → reach → interact → verify; the first failing phase answers."""
+        """Perceive → reach → interact → verify; the first failing phase answers. A success says
+        what a phase did beyond its usual course (its ``note``: another approach variant)."""
         injected = self.i.inject is not None and self.i.inject.fails(step.index, self.executions[step.index])
+        note = ""
         if step.reference is not None:
             self.phase = "perceive"
             pose = self.world.perceive(step.reference)
@@ -152,6 +154,7 @@ class _Run:
             reached = self.i.backend.reacher.reach(self.world, pose, step)
             if not reached.ok:
                 return _in_phase(reached, "reach")
+            note = reached.note
         self.phase = "interact"
         if injected:
             return Outcome.fail(
@@ -170,7 +173,7 @@ class _Run:
             if problem is not None:
                 return Outcome.fail(FailureKind.CHECK_FAILED, problem, "verify")
         self.phase = None
-        return Outcome.success()
+        return Outcome.success(message=note)
 
     def succeeded(self, step: PlanStep, held_before: str | None) -> _Next:
         """Remember the step that put an object in the hand; go on along the chain."""

@@ -58,17 +58,20 @@ class Outcome:
         failure: why not, when ``ok`` is false.
         message: what happened, for people and logs.
         phase: the phase that answered (``perceive``, ``reach``, ``interact`` or ``verify``).
+        note: what the phase did beyond its usual course to succeed (a reach that took another
+            approach variant after the canonical one failed); the trace keeps it.
     """
 
     ok: bool
     failure: FailureKind | None = None
     message: str = ""
     phase: Phase | None = None
+    note: str = ""
 
     @staticmethod
-    def success(phase: Phase | None = None, message: str = "") -> Outcome:
+    def success(phase: Phase | None = None, message: str = "", note: str = "") -> Outcome:
         """A successful outcome."""
-        return Outcome(True, None, message, phase)
+        return Outcome(True, None, message, phase, note)
 
     @staticmethod
     def fail(failure: FailureKind, message: str, phase: Phase | None = None) -> Outcome:

@@ -55,3 +55,16 @@ def yaw_twins(T_world_target: FloatArray) -> FloatArray:
     """
     flip = make_T(rot_z(np.pi), np.zeros(3))
     return np.stack([T_world_target, T_world_target @ flip])
+
+
+APPROACH_TURNS_RAD = (0.0, np.pi / 2.0, np.pi / 4.0, -np.pi / 4.0)
+"""The approach yaws a reach tries, in turn, about the reference object's vertical (each with its
+half-turn twin): the hand is 21 cm long across its fingers, so a turn of its yaw is what changes the
+outcome when every solution of the canonical approach puts it into a wall (a cabinet over a drawer, a
+basket's rim). The skill policy turns the hand to its grasp from wherever the approach leaves it."""
+
+
+def approach_variants(T_world_target: FloatArray) -> list[tuple[float, FloatArray]]:
+    """The approach pose and its turned variants, ``(turn_rad, T_world_target (4, 4))`` in the order of
+    :data:`APPROACH_TURNS_RAD`: the same position, the face-down gripper turned about the world z."""
+    return [(turn, T_world_target @ make_T(rot_z(turn), np.zeros(3))) for turn in APPROACH_TURNS_RAD]

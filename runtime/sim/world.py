@@ -520,6 +520,14 @@ class SimWorld:
             self.apply_action([0.0, 0.0, 0.025, 0.0, 0.0, 0.0, -1.0])
         self.step(SUBSTEPS)
 
+    def lift_holding(self, dz_m: float) -> None:
+        """Raise the hand ``dz_m`` straight up with the gripper as it is (an object in it stays held)."""
+        closed = 1.0 if self._gripper_closed else -1.0
+        steps = max(1, int(np.ceil(dz_m / 0.025)))
+        for _ in range(steps):
+            self.apply_action([0.0, 0.0, dz_m / steps, 0.0, 0.0, 0.0, closed])
+        self.step(SUBSTEPS)
+
     def settle(self, max_s: float) -> bool:
         """Step with the robot holding still until every free body is at rest; whether it came to rest."""
         movers = [n for n, e in self._entities.items() if e.model.mass_kg > 0.0 or e.link >= 0]

@@ -61,6 +61,18 @@ def test_a_full_container_gives_the_spot_farthest_from_its_occupants() -> None:
     assert np.isclose(np.max(np.abs(spot[:2]) - limit), 0.0, atol=1e-9)
 
 
+def test_in_a_full_container_an_object_goes_on_the_low_occupants_not_the_tall_ones() -> None:
+    # Cans (10 cm) fill the near half, boxes (3.6 cm) the far half: nothing is free.
+    cans = [(np.array([x, y]), CAN) for x in (-0.10, -0.03) for y in (-0.055, 0.055)]
+    boxes = [(np.array([0.085, y]), BOX) for y in (-0.07, 0.0, 0.07)]
+    tops = [0.10] * len(cans) + [0.036] * len(boxes)
+    spot = free_release_spot(BASKET_LO, BASKET_HI, CAN, cans + boxes, tops_m=tops, rest_limit_m=0.05)
+    assert spot[0] > 0.03 and spot[2] == pytest.approx(0.036)
+    # Where even the lowest occupant is too tall to stay inside on top of it, the old rule holds.
+    spot = free_release_spot(BASKET_LO, BASKET_HI, CAN, cans + boxes, tops_m=tops, rest_limit_m=0.02)
+    assert spot[2] == 0.0
+
+
 @pytest.mark.sim
 def test_a_second_object_in_the_basket_lands_beside_the_first() -> None:
     checked = check_file(TASKS / "soup_cheese.lilo")

@@ -4,14 +4,19 @@ leaves behind (a drawer shut, with a bowl inside; a crowded basket; objects knoc
 from __future__ import annotations
 
 from collections.abc import Iterator
+from pathlib import Path
 
+import numpy as np
 import pytest
 
 from lilo_dsl.check import check_text
 from lilo_dsl.plan import PlanStep
 from lilo_dsl.worlds import shipped_library, shipped_scene
+from runtime.embodied import SimWorldAdapter, free_release_spot, sim_backend
 from runtime.interaction.scripted import ScriptedPolicy
 from runtime.interaction.trials import approach_of, check, execute, teleport_to
+from runtime.interpreter import Interpreter
+from runtime.interpreter.protocols import Backend
 from runtime.sim import SimWorld
 
 pytestmark = pytest.mark.sim
@@ -81,3 +86,46 @@ def test_a_drawer_opens_again_after_it_was_closed(kitchen: SimWorld) -> None:
     kitchen.reset(5)
     assert run_from_approach(kitchen, close) is None
     assert run_from_approach(kitchen, open_) is None
+
+
+CROWDED = Path(__file__).resolve().parent / "scenes" / "crowded_basket.yaml"
+SIX = ("tomato_sauce_1", "tomato_sauce_2", "alphabet_soup_1", "alphabet_soup_2", "cream_cheese_1")
+SIX += ("cream_cheese_2",)
+
+
+class SixInTheBasket(SimWorldAdapter):
+    """The world as six earlier steps leave it: six groceries packed in the basket, from its ends (where
+    the release spots put them), before the program's first step."""
+
+    def reset(self, seed: int) -> None:
+        super().reset(seed)
+        basket = self.sim.entity("basket_1").model
+        assert basket.inner_box_m is not None
+        lo, hi = (np.asarray(v) for v in basket.inner_box_m)
+        T_world_basket = self.sim.object_pose("basket_1")
+        placed: list[tuple[np.ndarray, np.ndarray]] = []
+        for name in SIX:
+            half = np.asarray(self.sim.entity(name).model.half_footprint_m)
+            spot = free_release_spot(lo, hi, half, placed)
+            placed.append((spot[:2], half))
+            T = T_world_basket.copy()
+            T[:3, 3] = (T_world_basket @ np.array([spot[0], spot[1], lo[2] + 0.002, 1.0]))[:3]
+            self.sim.set_object_pose(name, T)
+        self.sim.settle(1.0)
+
+
+@pytest.mark.parametrize("seventh", ["butter_1", "milk_1"])
+def test_a_seventh_object_goes_into_a_basket_that_holds_six(seventh: str) -> None:
+    checked = check_text(f"pick({seventh}) -> place({seventh}, basket_1)", "<test>", scene_path=CROWDED)
+    assert checked.plan is not None
+    backend, _timings, sim = sim_backend(CROWDED, seed=0)
+    world = SixInTheBasket(sim)
+    try:
+        done = 0
+        for seed in range(3):
+            trace = Interpreter(checked.plan, Backend(world, backend.reacher, backend.executor)).run(seed)
+            inside = [n for n in (*SIX, seventh) if sim.evaluate("in", [n, "basket_1"])]
+            done += trace.result == "success" and len(inside) == 7
+        assert done >= 2, done
+    finally:
+        sim.close()
