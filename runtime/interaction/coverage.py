@@ -202,10 +202,10 @@ def sample_cells(cells: list[Cell], count: int, seed: int) -> list[Cell]:
     rng = random.Random(seed)
     order = list(cells)
     rng.shuffle(order)
-    need = {(c.skill, c.category) for c in cells} | {(c.skill, c.target) for c in cells if c.target}
+    need = {("ref", c.skill, c.category) for c in cells} | {("to", c.skill, c.target) for c in cells}
     chosen: list[Cell] = []
     for cell in order:
-        covers = {(cell.skill, cell.category), (cell.skill, cell.target)} & need
+        covers = {("ref", cell.skill, cell.category), ("to", cell.skill, cell.target)} & need
         if covers:
             chosen.append(cell)
             need -= covers

@@ -129,3 +129,28 @@ def test_a_seventh_object_goes_into_a_basket_that_holds_six(seventh: str) -> Non
         assert done >= 2, done
     finally:
         sim.close()
+
+
+def test_a_reach_into_a_wall_takes_a_turned_approach_and_says_so() -> None:
+    # A bowl lying where a failed drawer place let it go, turned so that the canonical approach puts
+    # the hand (21 cm across its fingers) into the cabinet over the drawer.
+    from runtime.reaching.approach import approach_pose
+
+    (step,) = resolved("pick(black_bowl_1)", "table_org")
+    backend, _timings, sim = sim_backend(shipped_scene("table_org"), seed=0)
+    try:
+        sim.reset(0)
+        T_world_drawer = sim.object_pose("bottom_drawer")
+        c, s_ = np.cos(np.pi / 2.0), np.sin(np.pi / 2.0)
+        T_drawer_bowl = np.array([[c, -s_, 0, 0.014], [s_, c, 0, 0.052], [0, 0, 1, 0.002], [0, 0, 0, 1.0]])
+        sim.set_object_pose("black_bowl_1", T_world_drawer @ T_drawer_bowl)
+        sim.settle(1.0)
+        T_world_bowl = sim.object_pose("black_bowl_1")
+        reacher = backend.reacher.reacher  # type: ignore[attr-defined]
+        canonical = reacher.reach(sim.joint_positions(), approach_pose(T_world_bowl, step.approach_offset_m))
+        assert not canonical.ok and "collide" in canonical.message, canonical.message
+        outcome = backend.reacher.reach(backend.world, T_world_bowl, step)
+        assert outcome.ok, outcome.message
+        assert outcome.note.startswith("reach: approach turned") and "collide" in outcome.note
+    finally:
+        sim.close()

@@ -398,3 +398,25 @@ def test_goal_is_evaluated_at_the_end_even_when_the_run_fails() -> None:
 def test_ap_counts_the_highest_step_reached() -> None:
     trace = run_symbolic(SOUP_CHEESE, scene=SCENE, fail={4: [1, 2, 3, 4]})
     assert_result(trace, "failure", "exhausted", ap=3 / 4)
+
+
+def test_a_reach_that_needed_another_approach_says_so_in_the_step_event() -> None:
+    from lilo_dsl.check import check_text
+    from runtime.interpreter import Interpreter
+    from runtime.interpreter.protocols import Backend, Outcome
+    from runtime.symbolic.world import symbolic_backend
+
+    class TurnedReacher:
+        """A scripted test double: the reach of step 1 needed a turned approach; the others did not."""
+
+        def reach(self, world: object, T_world_obj: object, step: object) -> Outcome:
+            note = "reach: approach turned +90°" if getattr(step, "index", 0) == 1 else ""
+            return Outcome.success("reach", "direct", note)
+
+    checked = check_text(SOUP, "<test>", scene_path=SCENE)
+    assert checked.plan is not None and checked.library is not None
+    plain = symbolic_backend(checked.plan, checked.scene, checked.library)
+    backend = Backend(plain.world, TurnedReacher(), plain.executor)
+    trace = Interpreter(checked.plan, backend).run(seed=0)
+    assert_decisions(trace, [(1, "next", 2), (2, "done", None)])
+    assert [e.message for e in trace.events] == ["reach: approach turned +90°", ""]

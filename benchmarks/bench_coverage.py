@@ -1,0 +1,227 @@
+"""Coverage of the skill library: every combination the checker accepts, as atomic trials.
+
+Enumerates the cells (skill × reference category × target and relation) of ``skills/libero.yaml``
+over the categories that have an object model (:mod:`runtime.interaction.coverage`), keeps those whose
+call checks clean against a scene generated for the cell, and runs each from canonical, perturbed
+and "after a failure" starts (the object knocked against a basket's wall, lying where its category
+can be picked lying; a drawer half open; a knob part-turned), ``--trials`` trials per cell and start
+kind. It prints the matrix (skill × category × target) with the success of each cell and the mean.
+Targets: every cell >= 90 %, the mean >= 97 % (clean policy).
+
+``--cells N`` samples N cells with ``--sample-seed`` (at least enough that every skill meets each of
+its categories and targets once) and reports the sampled fraction; without it every cell runs:
+
+    .venv/bin/python benchmarks/bench_coverage.py --trials 5 --jobs 2 --seed S              # all cells
+    .venv/bin/python benchmarks/bench_coverage.py --trials 5 --jobs 2 --seed S --cells 42   # a sample
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from collections import Counter
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+CELL_TARGET = 0.90
+MEAN_TARGET = 0.97
+START_SEED_STRIDE = 100_003
+"""Seed offset between the start kinds of a cell, so their layouts differ."""
+
+
+@dataclass(frozen=True)
+class Unit:
+    """The trials of one cell from one kind of start."""
+
+    skill: str
+    category: str
+    target: str | None
+    relation: str | None
+    start: str
+    trials: int
+    seed: int
+    policy: str = "embedded"
+
+
+@dataclass
+class Tally:
+    """The outcome of one unit."""
+
+    unit: Unit
+    successes: int = 0
+    failures: Counter[str] = field(default_factory=Counter)
+    wall_s: float = 0.0
+
+
+_WORLD: dict[str, Any] = {}
+_DIR: list[Path] = []
+
+
+def _world(path: Path) -> Any:
+    """The worker's world of a generated scene; one at a time."""
+    from runtime.sim import SimWorld
+
+    key = str(path)
+    if key not in _WORLD:
+        for old in _WORLD.values():
+            old.close()
+        _WORLD.clear()
+        _WORLD[key] = SimWorld.from_manifest(path)
+    return _WORLD[key]
+
+
+def run_unit(unit: Unit) -> Tally:
+    """Run one unit's trials in this process."""
+    from runtime.interaction.coverage import Cell, after_failure, category_kinds, resolve
+    from runtime.interaction.embedded import embedded_policy
+    from runtime.interaction.trials import Perturbation, run_trial
+
+    if not _DIR:
+        _DIR.append(Path(tempfile.mkdtemp(prefix="lilo-coverage-")))
+    cell = Cell(unit.skill, unit.category, unit.target, unit.relation)
+    kinds = category_kinds()
+    t0 = time.perf_counter()
+    tally = Tally(unit)
+    resolved = resolve(cell, kinds, _DIR[0])
+    if isinstance(resolved, str):
+        tally.failures[f"does not check: {resolved}"] += unit.trials
+        return tally
+    path, case = resolved
+    world = _world(path)
+    names = list(case.step.objects)
+    prepare = after_failure(cell, names[0], names[1] if len(names) > 1 else None)
+    for k in range(unit.trials):
+        seed = unit.seed + k
+        try:
+            outcome = run_trial(
+                world,
+                case,
+                embedded_policy(unit.policy, seed=seed),
+                seed=seed,
+                perturbation=Perturbation() if unit.start == "perturbed" else None,
+                prepare=prepare if unit.start == "after_failure" else None,
+            )
+        except (ValueError, KeyError) as e:  # a predicate the target cannot hold: the cell is broken
+            tally.failures[f"error: {e}"] += 1
+            continue
+        tally.successes += outcome.success
+        if outcome.failed is not None:
+            tally.failures[outcome.failed] += 1
+    tally.wall_s = time.perf_counter() - t0
+    return tally
+
+
+def units_for(cells: list[Any], trials: int, seed: int, policy: str) -> list[Unit]:
+    """One unit per cell and start kind; seeds differ per start kind."""
+    from runtime.interaction.coverage import STARTS
+
+    return [
+        Unit(c.skill, c.category, c.target, c.relation, start, trials, seed + k * START_SEED_STRIDE, policy)
+        for c in cells
+        for k, start in enumerate(STARTS)
+    ]
+
+
+def run_all(units: list[Unit], jobs: int) -> list[Tally]:
+    """Run units, in this process or a pool of ``jobs`` workers."""
+    if jobs <= 1:
+        return [run_unit(u) for u in units]
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        return list(pool.map(run_unit, units))
+
+
+def matrix(tallies: list[Tally]) -> tuple[str, float, float]:
+    """The markdown matrix (a row per skill × category, a column per target and relation … as one table
+    of cells), the mean cell success and the fraction of cells at or above :data:`CELL_TARGET`."""
+    from runtime.interaction.coverage import STARTS
+
+    by: dict[tuple[str, str, str | None, str | None], dict[str, Tally]] = {}
+    for t in tallies:
+        u = t.unit
+        by.setdefault((u.skill, u.category, u.target, u.relation), {})[u.start] = t
+    lines = [
+        "| skill | category | target (relation) | canonical | perturbed | after failure | cell | failures |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    rates = []
+    for (skill, category, target, relation), starts in by.items():
+        cols = []
+        ok = n = 0
+        fails: Counter[str] = Counter()
+        for start in STARTS:
+            t = starts.get(start)
+            if t is None:
+                cols.append("-")
+                continue
+            cols.append(f"{t.successes}/{t.unit.trials}")
+            ok += t.successes
+            n += t.unit.trials
+            fails += t.failures
+        rate = ok / max(n, 1)
+        rates.append(rate)
+        where = "-" if target is None else f"{target}" + (f" ({relation})" if relation else "")
+        why = "; ".join(f"{k} ×{v}" for k, v in fails.most_common(2)) or "-"
+        lines.append(f"| {skill} | {category} | {where} | {' | '.join(cols)} | {rate:.0%} | {why} |")
+    mean = sum(rates) / max(len(rates), 1)
+    at_target = sum(r >= CELL_TARGET for r in rates) / max(len(rates), 1)
+    lines.append(f"| **mean** | | | | | | **{mean:.1%}** | {at_target:.0%} of cells >= 90% |")
+    return "\n".join(lines), mean, at_target
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--trials", type=int, default=5, help="trials per cell and start kind (default 5)")
+    parser.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
+    parser.add_argument("--seed", type=int, default=0, help="first trial seed (default 0)")
+    parser.add_argument("--cells", type=int, default=0, help="sample this many cells (default: all)")
+    parser.add_argument("--sample-seed", type=int, default=15, help="seed of the cell sample (default 15)")
+    parser.add_argument("--skills", default="", help="comma-separated skills to keep (default: all)")
+    parser.add_argument("--policy", default="embedded", help="embedded policy name (default: embedded)")
+    parser.add_argument("--list", action="store_true", help="print the cells and exit")
+    parser.add_argument("--json", type=Path, help="write the raw tallies here")
+    args = parser.parse_args(argv)
+    if args.trials < 1 or args.jobs < 1 or args.cells < 0:
+        parser.error("--trials and --jobs must be >= 1 and --cells >= 0")
+
+    from runtime.interaction.coverage import enumerate_cells, sample_cells
+
+    cells = enumerate_cells()
+    if args.skills:
+        keep = set(args.skills.split(","))
+        cells = [c for c in cells if c.skill in keep]
+    total = len(cells)
+    chosen = sample_cells(cells, args.cells, args.sample_seed) if args.cells else cells
+    if args.list:
+        for c in chosen:
+            print(c.label)
+        print(f"{len(chosen)} of {total} cells")
+        return 0
+    t0 = time.perf_counter()
+    tallies = run_all(units_for(chosen, args.trials, args.seed, args.policy), args.jobs)
+    table, mean, at_target = matrix(tallies)
+    print(table)
+    print()
+    fraction = len(chosen) / max(total, 1)
+    print(
+        f"{len(chosen)} of {total} cells ({fraction:.0%}; sample seed {args.sample_seed}), "
+        f"{args.trials} trials per cell and start kind, seed {args.seed}, policy {args.policy}: "
+        f"mean {mean:.1%}, {at_target:.0%} of cells >= {CELL_TARGET:.0%} "
+        f"(targets: every cell >= {CELL_TARGET:.0%}, mean >= {MEAN_TARGET:.0%}), "
+        f"{sum(t.unit.trials for t in tallies)} trials in {time.perf_counter() - t0:.0f} s "
+        f"with {args.jobs} jobs"
+    )
+    if args.json:
+        rows = [{**asdict(t.unit), "successes": t.successes, "failures": dict(t.failures)} for t in tallies]
+        args.json.write_text(json.dumps({"cells": total, "sampled": len(chosen), "tallies": rows}, indent=1))
+    return 0 if mean >= MEAN_TARGET and at_target >= 1.0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

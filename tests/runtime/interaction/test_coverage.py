@@ -1,0 +1,79 @@
+"""The coverage benchmark's enumeration (from the library and the checker) and a tiny matrix in the world."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+from types import ModuleType
+
+import pytest
+
+from lilo_dsl.skills import load_library
+from lilo_dsl.worlds import shipped_library
+from runtime.interaction.coverage import (
+    RELATION_KINDS,
+    Cell,
+    category_kinds,
+    enumerate_cells,
+    resolve,
+    sample_cells,
+)
+
+ROOT = Path(__file__).resolve().parents[3]
+
+
+def test_the_enumeration_covers_every_skill_and_every_category_of_its_kinds() -> None:
+    kinds = category_kinds()
+    cells = enumerate_cells(kinds=kinds)
+    library = load_library(shipped_library("libero"))
+    assert {c.skill for c in cells} == set(library.skills)
+    graspable = {c for c, k in kinds.items() if "graspable" in k}
+    assert {c.category for c in cells if c.skill == "pick"} == graspable
+    assert {"milk", "ketchup", "orange_juice", "butter"} <= graspable
+    assert {c.category for c in cells if c.skill in ("open", "close")} == {"drawer"}
+    places = [c for c in cells if c.skill == "place"]
+    assert {c.relation for c in places} == {"in", "on", "right_of", "left_of"}
+    for c in places:
+        need = RELATION_KINDS.get(c.relation or "")
+        assert need is None or need in kinds[c.target or ""], c
+    assert Cell("place", "milk", "basket", "in") in cells
+    assert Cell("place", "milk", "plate", "in") not in cells
+
+
+def test_every_enumerated_cell_checks_clean_against_its_generated_scene(tmp_path: Path) -> None:
+    kinds = category_kinds()
+    results = {c.label: resolve(c, kinds, tmp_path) for c in enumerate_cells(kinds=kinds)}
+    assert not {label: r for label, r in results.items() if isinstance(r, str)}
+
+
+def test_a_sample_meets_every_category_of_every_skill_at_least_once() -> None:
+    cells = enumerate_cells()
+    sample = sample_cells(cells, 10, seed=3)
+    assert len(sample) < len(cells)
+    assert {(c.skill, c.category) for c in sample} == {(c.skill, c.category) for c in cells}
+    targets = {(c.skill, c.target) for c in cells if c.target}
+    assert targets <= {(c.skill, c.target) for c in sample}
+    assert sample == sample_cells(cells, 10, seed=3)
+
+
+def _bench() -> ModuleType:
+    spec = importlib.util.spec_from_file_location("bench_coverage", ROOT / "benchmarks" / "bench_coverage.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["bench_coverage"] = module  # dataclasses look their module up
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.sim
+def test_a_tiny_matrix_runs_one_trial_of_two_cells() -> None:
+    bench = _bench()
+    cells = [Cell("pick", "butter"), Cell("place", "alphabet_soup", "basket", "in")]
+    units = [u for u in bench.units_for(cells, 1, 7, "embedded") if u.start != "perturbed"]
+    tallies = bench.run_all(units, 1)
+    table, mean, at_target = bench.matrix(tallies)
+    assert table.count("\n| pick | butter |") == 1 and "| place | alphabet_soup | basket (in) |" in table
+    assert sum(t.unit.trials for t in tallies) == 4
+    assert 0.0 <= at_target <= 1.0 and 0.0 <= mean <= 1.0
+    assert all(not any(k.startswith(("error", "does not check")) for k in t.failures) for t in tallies)
