@@ -14,7 +14,7 @@ from typing import Any
 
 from .errors import LiloError
 
-BUILTIN = ("check", "fmt", "parse", "schema", "grammar", "convert", "prompt")
+BUILTIN = ("check", "fmt", "parse", "schema", "grammar", "convert", "prompt", "lsp")
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
 
 
@@ -152,6 +152,18 @@ def cmd_schema(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_lsp(args: argparse.Namespace) -> int:
+    try:
+        import pygls  # noqa: F401
+    except ImportError:
+        _err("`lilo lsp` needs pygls: install it with `pip install 'lilo[lsp]'` (or 'pygls>=2,<3')")
+        return EXIT_USAGE
+    from .lsp.server import serve
+
+    serve()
+    return EXIT_OK
+
+
 def _builtin(sub: Any) -> None:
     p = sub.add_parser("check", help="check programs against their scenes and skill libraries")
     p.add_argument("files", nargs="+", metavar="FILE")
@@ -182,6 +194,9 @@ def _builtin(sub: Any) -> None:
     p.add_argument("--scene", type=Path, metavar="PATH", help="with --planner: object names as enums")
     p.add_argument("--skills", type=Path, metavar="PATH", help="with --planner: skill names as enums")
     p.set_defaults(func=cmd_schema)
+
+    p = sub.add_parser("lsp", help="run the language server on stdin/stdout (for editors)")
+    p.set_defaults(func=cmd_lsp)
 
     from .planner.commands import add_commands
 

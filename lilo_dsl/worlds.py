@@ -78,6 +78,11 @@ class Worlds:
         self._found[("skills", path, name, base)] = found
         return self._load(self._libraries, found, _library_from, "E003")
 
+    def found(self, kind: str, path: Path | None, name: str | None, base: Path) -> Path | None:
+        """The file an earlier :meth:`scene` (``kind="scene"``) or :meth:`library` (``"skills"``) look-up
+        with the same arguments loaded, or None (editors use it to jump to an object's line)."""
+        return self._found.get((kind, path, name, base))
+
     @staticmethod
     def _load(
         cache: dict[tuple[Path, float], T | ConfigError],

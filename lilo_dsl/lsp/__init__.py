@@ -1,0 +1,1 @@
+"""Editor support: the ``lilo lsp`` language server (needs pygls, the ``lsp`` extra)."""
