@@ -64,6 +64,12 @@ def register_run(sub: Any) -> None:
     p.add_argument(
         "--record", type=Path, metavar="PATH", help="write a GIF or MP4 of the third-person and wrist views"
     )
+    p.add_argument(
+        "--report",
+        type=Path,
+        metavar="PATH",
+        help="write an HTML report of the run (steps, timeline, time, failures, recording frames)",
+    )
     p.set_defaults(func=run_command)
 
 
@@ -111,6 +117,9 @@ def run_command(args: argparse.Namespace) -> int:
         schedule.validate(len(plan.steps))
     except InjectionError as e:
         _err(str(e))
+        return EXIT_USAGE
+    if args.report is not None and not (args.report.parent.is_dir() and not args.report.is_dir()):
+        _err(f"cannot write the report `{args.report}`: no such directory")
         return EXIT_USAGE
     import time
 
@@ -164,16 +173,47 @@ def run_command(args: argparse.Namespace) -> int:
             trace_file.__exit__(None, None, None)
         if recorder is not None:
             recorder.close()
+    timings = getattr(backend.executor, "timings", None)
+    if args.report is not None:
+        code = _write_report(
+            args, trace, result.text, time_split(timings, trace.duration_s) if timings else None
+        )
+        if code != EXIT_OK:
+            return code
     if args.json:
         print(json.dumps(trace.contract(), indent=2, ensure_ascii=False))
     else:
         print("\n".join(summary_lines(trace)))
-        timings = getattr(backend.executor, "timings", None)
         if timings is not None:
             print(time_split(timings, trace.duration_s))
         if recorder is not None:
             print(f"recorded {recorder.frames} frames to {args.record}")
+        if args.report is not None:
+            print(f"report: {args.report}")
     if trace.reason == "world":
         _err(trace.message)
         return EXIT_WORLD
     return EXIT_OK if trace.result == "success" else EXIT_FAILED
+
+
+def _write_report(args: argparse.Namespace, trace: Any, program: str, timings: str | None) -> int:
+    """Write ``--report``: the trace's records as the trace file has them, with the recording's frames."""
+    from runtime.report.cli import write_html
+    from runtime.report.frames import sample_frames
+    from runtime.report.html import render_report
+    from runtime.report.load import TraceError, TraceRecords
+
+    records = TraceRecords(str(args.trace or args.file), [e.record() for e in trace.events], trace.summary())
+    frames = None
+    if args.record is not None:
+        try:
+            sampled, total = sample_frames(args.record)
+            frames = (sampled, total, str(args.record))
+        except TraceError as e:
+            _err(f"the report has no frames: {e}")
+    try:
+        write_html(args.report, render_report(records, program, frames=frames, timings=timings))
+    except OSError as e:
+        _err(f"cannot write the report `{args.report}`: {e.strerror or e}")
+        return EXIT_USAGE
+    return EXIT_OK

@@ -1,0 +1,1 @@
+"""``lilo report``: a run's trace as one self-contained HTML page (see ``docs/report.md``)."""
