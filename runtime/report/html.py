@@ -44,7 +44,7 @@ pre.program .mark{display:inline-block;min-width:9.5em;margin-left:1.2em;
 .mark.skipped{color:#777}
 .mark.unreached{color:#aaa}
 svg text.axis{font:11px sans-serif;fill:#555}
-svg text.label{font:bold 10px sans-serif}
+svg text.label{font:bold 10px sans-serif;paint-order:stroke;stroke:#fff;stroke-width:3px}
 svg text.end{font:bold 12px sans-serif}
 .legend span{margin-right:14px;font-size:12px}
 .legend i{display:inline-block;width:18px;height:4px;margin-right:4px;vertical-align:middle}

@@ -18,7 +18,7 @@ DECISION_COLOUR = {
     "abort": "#d23c3c",
 }
 LEFT_PX = 64
-TOP_PX = 28
+TOP_PX = 44
 ROW_PX = 20
 
 
@@ -52,9 +52,7 @@ def timeline_svg(events: list[dict[str, Any]], steps: int) -> str:
         )
         out.append(f'<text x="{LEFT_PX - 8}" y="{y + 4}" text-anchor="end" class="axis">step {step}</text>')
     for i in range(0, n, max(1, n // 12)):
-        out.append(
-            f'<text x="{_x(i, cell)}" y="{TOP_PX - 10}" text-anchor="middle" class="axis">{i + 1}</text>'
-        )
+        out.append(f'<text x="{_x(i, cell)}" y="14" text-anchor="middle" class="axis">{i + 1}</text>')
     for i, e in enumerate(events[:-1]):
         nxt = events[i + 1]
         x0, y0, x1, y1 = _x(i, cell), _y(e["step"]), _x(i + 1, cell), _y(nxt["step"])
@@ -72,9 +70,14 @@ def timeline_svg(events: list[dict[str, Any]], steps: int) -> str:
             f' class="decision {decision}"/>'
         )
         if decision not in ("next", "done"):
-            ly = min(y0, y1) - 8 if decision == "retry" else (y0 + y1) / 2
+            # A retry's label sits over its loop; another's left of the execution it leaves.
+            if decision == "retry" and e["step"] == nxt["step"]:
+                lx, ly, anchor = (x0 + x1) / 2, y0 - 19, "middle"
+            else:
+                lx, ly, anchor = x0 - 7, y0 + 4, "end"
             out.append(
-                f'<text x="{(x0 + x1) / 2 + 3}" y="{ly}" class="label" fill="{colour}">{decision}</text>'
+                f'<text x="{lx:.1f}" y="{ly:.1f}" text-anchor="{anchor}" class="label"'
+                f' fill="{colour}">{decision}</text>'
             )
     for i, e in enumerate(events):
         x, y = _x(i, cell), _y(e["step"])
