@@ -83,6 +83,8 @@ def role_at(text: str, offset: int) -> Role | None:
     if not word or word[0].isdigit():
         return None
     ctx = context_at(text, start)
+    if ctx.in_text:
+        return None
     after = text[end:].lstrip(" \t")
     frame = ctx.frame
     if ctx.header_arg:
@@ -150,6 +152,8 @@ def completion(doc: Document, offset: int) -> list[types.CompletionItem]:
     ctx = context_at(doc.text, offset)
     lib, scene = doc.library, doc.scene
     frame = ctx.frame
+    if ctx.in_text:
+        return []
     if ctx.header_arg:
         return _names(ctx.prev or "", doc)
     if frame is not None and frame.kind in ("call", "options", "budget"):

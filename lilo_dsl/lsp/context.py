@@ -53,6 +53,8 @@ class Context:
     """The position is where a ``task``, ``scene`` or ``skills`` header's name goes."""
     word_start: int = 0
     """Start offset of the word the position is in (the position itself when not in a word)."""
+    in_text: bool = False
+    """The position is inside a comment or a string, where nothing is completed."""
 
     @property
     def frame(self) -> Frame | None:
@@ -81,6 +83,8 @@ def context_at(text: str, offset: int) -> Context:
     for m in _TOKEN.finditer(text, 0, start):
         kind = m.lastgroup
         tok = m.group()
+        open_string = kind == "string" and (len(tok) == 1 or not tok.endswith('"') or tok.endswith('\\"'))
+        ctx.in_text = m.end() == start and (kind == "comment" or open_string)
         if kind in ("space", "comment"):
             continue
         frame = ctx.frame

@@ -193,3 +193,19 @@ def test_the_report_renders_in_headless_chromium_with_its_steps(
     assert int((table.sum(axis=2) < 330).sum()) > 5000
     green = (table[:, :, 1] > 120) & (table[:, :, 0] < 90) & (table[:, :, 2] < 110)
     assert int(green.sum()) > 300
+
+
+@pytest.mark.sim
+def test_a_recorded_sim_run_reports_its_frames_and_time_split(tmp_path: Path) -> None:
+    program = tmp_path / "one.lilo"
+    program.write_text(
+        "scene table_org\npick(tomato_sauce_1) -> place(tomato_sauce_1, basket_1)\n", encoding="utf-8"
+    )
+    gif, report = tmp_path / "rec.gif", tmp_path / "r.html"
+    code = lilo("run", program, "--seed", "3", "--record", gif, "--report", report)
+    assert code in (0, 3)  # whether the clean policy's pick and place succeed is not what is tested
+    html = report.read_text(encoding="utf-8")
+    assert html.count("src='data:image/jpeg;base64,") == 12
+    assert "(third-person and wrist views, simulated time)" in html
+    assert "time: reach planning" in html and "arm motion" in html
+    assert "id='step-2' class='step" in html
