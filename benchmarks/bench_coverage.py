@@ -23,7 +23,7 @@ import sys
 import tempfile
 import time
 from collections import Counter
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -127,12 +127,27 @@ def units_for(cells: list[Any], trials: int, seed: int, policy: str) -> list[Uni
     ]
 
 
-def run_all(units: list[Unit], jobs: int) -> list[Tally]:
-    """Run units, in this process or a pool of ``jobs`` workers."""
+def _progress(k: int, n: int, t: Tally) -> None:
+    u = t.unit
+    where = f" → {u.target} ({u.relation})" if u.target else ""
+    print(f"[{k}/{n}] {u.skill} {u.category}{where} {u.start}: {t.successes}/{u.trials}", flush=True)
+
+
+def run_all(units: list[Unit], jobs: int, progress: bool = False) -> list[Tally]:
+    """Run units, in this process or a pool of ``jobs`` workers; ``progress`` prints each as it ends."""
     if jobs <= 1:
-        return [run_unit(u) for u in units]
+        out = []
+        for k, u in enumerate(units, 1):
+            out.append(run_unit(u))
+            if progress:
+                _progress(k, len(units), out[-1])
+        return out
     with ProcessPoolExecutor(max_workers=jobs) as pool:
-        return list(pool.map(run_unit, units))
+        futures = [pool.submit(run_unit, u) for u in units]
+        if progress:
+            for k, done in enumerate(as_completed(futures), 1):
+                _progress(k, len(units), done.result())
+        return [f.result() for f in futures]
 
 
 def matrix(tallies: list[Tally]) -> tuple[str, float, float]:
@@ -204,7 +219,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{len(chosen)} of {total} cells")
         return 0
     t0 = time.perf_counter()
-    tallies = run_all(units_for(chosen, args.trials, args.seed, args.policy), args.jobs)
+    tallies = run_all(units_for(chosen, args.trials, args.seed, args.policy), args.jobs, progress=True)
     table, mean, at_target = matrix(tallies)
     print(table)
     print()
