@@ -1,13 +1,16 @@
 """Joint-space path planning: the direct segment when it is free, else a lift-and-go detour through
 via points above the start and the goal, else OMPL RRT-Connect with path simplification. Paths are
 densified so that consecutive configurations are at most ``max_step_rad`` apart (L2 over the seven
-joints) and every densified configuration is checked."""
+joints) and every densified configuration is checked.
+
+No clock decides anything here: RRT-Connect stops after a fixed number of iterations and the
+simplification runs a fixed number of passes, both drawing from OMPL's seeded generator, so a plan is
+the same on a fast machine and on a loaded one."""
 
 from __future__ import annotations
 
 import enum
 import itertools
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -21,13 +24,30 @@ from runtime.reaching.kinematics import DATASHEET_Q_MAX_RAD, DATASHEET_Q_MIN_RAD
 from runtime.reaching.se3 import FloatArray
 
 DOF = 7
+RRT_ITERATIONS = 400
+"""RRT-Connect's iteration cap. The wall crossing of the planner tests takes 3 to 19; an iteration costs
+about 5 ms here, so the cap is about the 2 s wall-clock budget it replaces (on this machine)."""
 
 
 def drop_duplicates(waypoints_rad: FloatArray, tol_rad: float = 1e-6) -> FloatArray:
-    """Waypoints ``(K, 7)`` without consecutive repeats (closer than ``tol_rad``); the first is kept."""
+    """Waypoints ``(K, 7)`` without near repeats (closer than ``tol_rad`` to the vertex kept before).
+
+    The first and the last waypoint are always kept, exactly, so a path starts at its start and ends at
+    its goal: a last waypoint that repeats the vertex before it takes that vertex's place, or follows it
+    when that vertex is the first and differs from it at all (a start and a goal closer than
+    ``tol_rad`` stay two vertices; exact repeats of the start collapse into it).
+    """
     w = np.atleast_2d(np.asarray(waypoints_rad, dtype=np.float64))
-    keep = np.ones(len(w), dtype=bool)
-    keep[1:] = np.linalg.norm(np.diff(w, axis=0), axis=1) > tol_rad
+    keep = [0]
+    for k in range(1, len(w)):
+        if np.linalg.norm(w[k] - w[keep[-1]]) > tol_rad:
+            keep.append(k)
+    last = len(w) - 1
+    if keep[-1] != last:
+        if len(keep) > 1:
+            keep[-1] = last
+        elif np.any(w[last] != w[0]):
+            keep.append(last)
     return w[keep]
 
 
@@ -67,7 +87,8 @@ class PlanStatus(enum.Enum):
 
     FOUND = "found"
     NO_PATH = "no_path"
-    TIMED_OUT = "timed_out"
+    EXHAUSTED = "exhausted"
+    """RRT-Connect used up its iterations (:attr:`PlannerConfig.rrt_iterations`) without a path."""
 
 
 @dataclass(frozen=True)
@@ -81,7 +102,10 @@ class PlannerConfig:
         lift_m: height of the detour's via points above the start and the goal.
         rrt_goals: how many goal configurations RRT-Connect may connect to.
         rrt_range_rad: RRT-Connect's extension step.
-        simplify_time_s: time given to OMPL's path simplification.
+        rrt_iterations: how many iterations RRT-Connect may run (OMPL asks its termination condition
+            once per iteration; this many asks, then it stops).
+        simplify_passes: passes of OMPL's vertex reduction and partial shortcutting over a found
+            path (fewer when a pass changes nothing).
     """
 
     max_step_rad: float = 0.05
@@ -89,7 +113,8 @@ class PlannerConfig:
     lift_m: float = 0.2
     rrt_goals: int = 4
     rrt_range_rad: float = 0.6
-    simplify_time_s: float = 0.05
+    rrt_iterations: int = RRT_ITERATIONS
+    simplify_passes: int = 4
 
 
 @dataclass(frozen=True)
@@ -170,13 +195,12 @@ class PathPlanner:
         dense = densify(np.stack([q_a_rad, q_b_rad]), self.config.max_step_rad)
         return self.checker.all_free(dense[coarse_to_fine(len(dense))])
 
-    def plan(self, q_start_rad: FloatArray, q_goals_rad: FloatArray, deadline_s: float) -> PlannedPath:
+    def plan(self, q_start_rad: FloatArray, q_goals_rad: FloatArray) -> PlannedPath:
         """Find a path from a (free) start to any of the (free) goals, best goal first.
 
         Args:
             q_start_rad: the start configuration ``(7,)``.
             q_goals_rad: goal configurations ``(C, 7)``, in order of preference.
-            deadline_s: ``time.perf_counter()`` value by which planning must end.
 
         Returns:
             The path, or why there is none.
@@ -195,7 +219,7 @@ class PathPlanner:
                 ):
                     if all(self.segment_free(a, b) for a, b in itertools.pairwise(waypoints)):
                         return self._found(waypoints, "detour")
-        return self._rrt_connect(q_start_rad, q_goals_rad[: cfg.rrt_goals], deadline_s)
+        return self._rrt_connect(q_start_rad, q_goals_rad[: cfg.rrt_goals])
 
     def _found(self, waypoints: FloatArray, method: str) -> PlannedPath:
         waypoints = drop_duplicates(waypoints)
@@ -208,9 +232,7 @@ class PathPlanner:
             state[i] = float(q_rad[i])
         return state
 
-    def _rrt_connect(
-        self, q_start_rad: FloatArray, q_goals_rad: FloatArray, deadline_s: float
-    ) -> PlannedPath:
+    def _rrt_connect(self, q_start_rad: FloatArray, q_goals_rad: FloatArray) -> PlannedPath:
         cfg = self.config
         setup = og.SimpleSetup(self._space)
         checker = self.checker
@@ -224,14 +246,20 @@ class PathPlanner:
         for q in q_goals_rad:
             goals.addState(self._state(q))
         setup.setGoal(goals)
-        budget_s = deadline_s - time.perf_counter() - cfg.simplify_time_s
-        if budget_s <= 0.0:
-            return _failed(PlanStatus.TIMED_OUT, "no time left for RRT-Connect")
-        setup.solve(budget_s)
+        if cfg.rrt_iterations <= 0:
+            return _failed(PlanStatus.EXHAUSTED, "RRT-Connect has no iterations to run")
+        asks = itertools.count(1)
+        setup.solve(ob.PlannerTerminationCondition(lambda: next(asks) > cfg.rrt_iterations))
         if not setup.haveExactSolutionPath():
-            return _failed(PlanStatus.TIMED_OUT, f"RRT-Connect found no path in {budget_s:.3f} s")
-        setup.simplifySolution(cfg.simplify_time_s)
+            return _failed(
+                PlanStatus.EXHAUSTED, f"RRT-Connect found no path in {cfg.rrt_iterations} iterations"
+            )
         path = setup.getSolutionPath()
+        simplifier = og.PathSimplifier(info)
+        for _ in range(cfg.simplify_passes):
+            reduced = simplifier.reduceVertices(path)
+            if not simplifier.partialShortcutPath(path) and not reduced:
+                break
         waypoints = drop_duplicates(
             np.array([[path.getState(k)[i] for i in range(DOF)] for k in range(path.getStateCount())])
         )

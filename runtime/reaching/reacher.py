@@ -7,6 +7,10 @@ usable); the collision-free solutions ordered by distance from the start; a dire
 lift-and-go detour, else an RRT-Connect path; ruckig (straight segments) or TOPP-RA timing; a check
 of the trajectory against the limits. Expected failures are values (:class:`ReachFailure` with a
 message).
+
+Every search in a reach stops on counts (IK iterations and seeds, escape samples, RRT-Connect
+iterations, simplification passes) and draws from seeded generators; the clock is read only to
+report where the time went (:class:`PhaseTimes`), never to decide.
 """
 
 from __future__ import annotations
@@ -48,15 +52,15 @@ class ReachFailure(enum.Enum):
     """No collision-free IK solution within the joint limits for the target (or its yaw twin)."""
     NO_PATH = "no_path"
     """The start collides, or no collision-free path was found for another reason than time."""
-    TIMED_OUT = "timed_out"
-    """The time budget ran out before a path was found."""
+    EXHAUSTED = "exhausted"
+    """RRT-Connect used up its iterations without a path."""
     LIMITS = "limits"
     """The start lies outside the joint limits, or no trajectory within the limits was produced."""
 
 
 @dataclass(frozen=True)
 class PhaseTimes:
-    """Wall-clock seconds spent in each phase of a reach."""
+    """Wall-clock seconds spent in each phase of a reach: measurements only, nothing depends on them."""
 
     ik_s: float = 0.0
     plan_s: float = 0.0
@@ -187,7 +191,6 @@ class Reacher:
         T_world_target: FloatArray,
         *,
         held: str | None = None,
-        time_budget_s: float = 2.0,
     ) -> ReachResult:
         """Plan a timed, collision-free motion from ``q_start_rad`` to the grasp pose ``T_world_target``.
 
@@ -197,13 +200,11 @@ class Reacher:
             T_world_target: target pose of ``panda_grasptarget`` ``(4, 4)``; its half-turn twin about
                 the grasp axis is an equally good target.
             held: name of the object in the hand, checked for collisions along the way.
-            time_budget_s: wall-clock budget for the whole reach.
 
         Returns:
             The trajectory and timings, or the failure and why.
         """
         t0 = time.perf_counter()
-        deadline = t0 + time_budget_s
         q_start = np.asarray(q_start_rad, dtype=np.float64)
         if not self.check_limits.contains(q_start, tol_rad=1e-6):
             return self._fail(
@@ -213,14 +214,12 @@ class Reacher:
             self.checker.attach(held)
         try:
             with self.checker.session(), single_torch_thread():
-                return self._reach(q_start, np.asarray(T_world_target, dtype=np.float64), t0, deadline)
+                return self._reach(q_start, np.asarray(T_world_target, dtype=np.float64), t0)
         finally:
             if held is not None:
                 self.checker.detach()
 
-    def _reach(
-        self, q_start: FloatArray, T_world_target: FloatArray, t0: float, deadline: float
-    ) -> ReachResult:
+    def _reach(self, q_start: FloatArray, T_world_target: FloatArray, t0: float) -> ReachResult:
         cfg = self.config
         contact = self.checker.explain(q_start)
         q_folded: FloatArray | None = None  # the start, when the plan starts from its way out instead
@@ -264,14 +263,12 @@ class Reacher:
                 "already_there",
                 PhaseTimes(ik_s=ik_s, total_s=time.perf_counter() - t0),
             )
-        if time.perf_counter() >= deadline:
-            return self._fail(ReachFailure.TIMED_OUT, "time budget spent in IK", t0, ik_s=ik_s)
 
         t_plan = time.perf_counter()
-        path = self.planner.plan(q_start, free, deadline)
+        path = self.planner.plan(q_start, free)
         plan_s = time.perf_counter() - t_plan
         if path.status is not PlanStatus.FOUND:
-            failure = ReachFailure.TIMED_OUT if path.status is PlanStatus.TIMED_OUT else ReachFailure.NO_PATH
+            failure = ReachFailure.EXHAUSTED if path.status is PlanStatus.EXHAUSTED else ReachFailure.NO_PATH
             return self._fail(failure, path.message, t0, ik_s=ik_s, plan_s=plan_s)
 
         t_timing = time.perf_counter()

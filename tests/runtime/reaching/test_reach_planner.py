@@ -3,11 +3,9 @@ configuration collision-free."""
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from reach_scene import Scene
 
@@ -32,6 +30,8 @@ polylines = st.lists(st.lists(st.floats(-3.0, 3.0), min_size=7, max_size=7), min
 
 @settings(max_examples=100, deadline=None)
 @given(polylines, st.floats(0.01, 0.5))
+# Found by this test: a goal 1.19e-07 from the start was dropped as a repeat, so the path ended short.
+@example(np.array([[0.0] * 7, [1.1920929e-07] + [0.0] * 6]), 0.5)
 def test_densify_bounds_steps_and_keeps_vertices(waypoints: np.ndarray, step: float) -> None:
     dense = densify(waypoints, step)
     assert np.all(np.linalg.norm(np.diff(dense, axis=0), axis=1) <= step + 1e-12)
@@ -77,7 +77,7 @@ def _assert_path_free(scene: Scene, q_start: np.ndarray, q_goal: np.ndarray, pat
 def test_free_space_uses_the_direct_segment(scene: Scene, kinematics: PandaKinematics) -> None:
     planner = PathPlanner(scene.checker)
     q_goal = _goal(kinematics, [0.35, 0.15, 0.35], Q_HOME_RAD)
-    path = planner.plan(Q_HOME_RAD, q_goal[None], time.perf_counter() + 1.0)
+    path = planner.plan(Q_HOME_RAD, q_goal[None])
     assert path.status is PlanStatus.FOUND and path.method == "direct"
     _assert_path_free(scene, Q_HOME_RAD, q_goal, path.dense_rad)
 
@@ -87,7 +87,7 @@ def test_crossing_the_wall_needs_a_collision_free_detour(scene: Scene, kinematic
     assert scene.checker.is_free(q_left) and scene.checker.is_free(q_right)
     planner = PathPlanner(scene.checker, lift=kinematics.lifted)
     assert not planner.segment_free(q_left, q_right)
-    path = planner.plan(q_left, q_right[None], time.perf_counter() + 1.0)
+    path = planner.plan(q_left, q_right[None])
     assert path.status is PlanStatus.FOUND and path.method == "detour"
     _assert_path_free(scene, q_left, q_right, path.dense_rad)
 
@@ -95,15 +95,16 @@ def test_crossing_the_wall_needs_a_collision_free_detour(scene: Scene, kinematic
 def test_rrt_connect_finds_a_collision_free_path(scene: Scene, kinematics: PandaKinematics) -> None:
     q_left, q_right = _either_side_of_the_wall(kinematics, scene)
     planner = PathPlanner(scene.checker, PlannerConfig(direct_candidates=0))
-    path = planner.plan(q_left, q_right[None], time.perf_counter() + 2.0)
+    path = planner.plan(q_left, q_right[None])
     assert path.status is PlanStatus.FOUND and path.method == "rrt_connect"
     assert len(path.waypoints_rad) >= 3
     _assert_path_free(scene, q_left, q_right, path.dense_rad)
 
 
-def test_no_time_means_timed_out(scene: Scene, kinematics: PandaKinematics) -> None:
+def test_no_iterations_means_exhausted(scene: Scene, kinematics: PandaKinematics) -> None:
     q_left, q_right = _either_side_of_the_wall(kinematics, scene)
-    planner = PathPlanner(scene.checker, PlannerConfig(direct_candidates=0))
-    path = planner.plan(q_left, q_right[None], time.perf_counter())
-    assert path.status is PlanStatus.TIMED_OUT
-    assert len(path.waypoints_rad) == 0
+    for iterations in (0, 1):
+        planner = PathPlanner(scene.checker, PlannerConfig(direct_candidates=0, rrt_iterations=iterations))
+        path = planner.plan(q_left, q_right[None])
+        assert path.status is PlanStatus.EXHAUSTED, iterations
+        assert len(path.waypoints_rad) == 0

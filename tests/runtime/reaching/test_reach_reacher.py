@@ -162,16 +162,16 @@ def test_start_outside_the_limits(reacher: Reacher) -> None:
     assert not result.ok and result.failure is ReachFailure.LIMITS
 
 
-def test_an_exhausted_budget_times_out(scene: Scene) -> None:
+def test_a_search_out_of_iterations_is_exhausted(scene: Scene) -> None:
     kinematics = PandaKinematics(scene.checker.T_world_base, seed=4)
-    no_shortcuts = ReacherConfig(planner=PlannerConfig(direct_candidates=0))
-    reacher = Reacher(kinematics, scene.checker, no_shortcuts, seed=4)
-    left = reacher.reach(Q_HOME_RAD, face_down(np.array([0.5, 0.15, 0.12]), np.pi / 2))
-    assert left.ok and left.q_goal_rad is not None
-    result = reacher.reach(
-        left.q_goal_rad, face_down(np.array([0.5, -0.15, 0.12]), np.pi / 2), time_budget_s=0.0
+    left = Reacher(kinematics, scene.checker, seed=4).reach(
+        Q_HOME_RAD, face_down(np.array([0.5, 0.15, 0.12]), np.pi / 2)
     )
-    assert not result.ok and result.failure is ReachFailure.TIMED_OUT
+    assert left.ok and left.q_goal_rad is not None
+    no_shortcuts = ReacherConfig(planner=PlannerConfig(direct_candidates=0, rrt_iterations=1))
+    reacher = Reacher(kinematics, scene.checker, no_shortcuts, seed=4)
+    result = reacher.reach(left.q_goal_rad, face_down(np.array([0.5, -0.15, 0.12]), np.pi / 2))
+    assert not result.ok and result.failure is ReachFailure.EXHAUSTED, result.message
 
 
 def test_reach_holding_an_object_keeps_it_clear(scene: Scene, reacher: Reacher) -> None:
