@@ -255,6 +255,8 @@ class _Run:
         goal: bool | None = None
         if self.plan.goal is not None:
             try:
+                # The goal is a statement about the world the robot leaves: nothing in the hand, at rest.
+                self.world.come_to_rest()
                 goal = holds(self.world, self.plan.goal)
             except WorldError:
                 goal = False

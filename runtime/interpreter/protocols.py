@@ -111,6 +111,11 @@ class World(Protocol):
         """Whether ``predicate(args...)`` holds now (success checks and the task goal)."""
         ...
 
+    def come_to_rest(self) -> None:
+        """Let go of whatever the hand holds and wait, for a bounded (simulated) time, until nothing
+        moves; called once when a run ends, before its goal is evaluated."""
+        ...
+
 
 class Reacher(Protocol):
     """Moves the end effector to a step's approach pose.

@@ -1,4 +1,5 @@
-"""Geometric predicates over ground-truth poses, with LIBERO's thresholds (contact tests live in the world).
+"""Geometric predicates over ground-truth poses, with LIBERO's thresholds; :mod:`runtime.sim.checks`
+adds the contact and rest tests and evaluates them on the world.
 
 Conventions: ``right_of``/``left_of`` are seen from the third-person camera, which faces the robot across
 the table as LIBERO's agentview does: right is world +y, left is world -y (LIBERO's ``plate_right_region``
@@ -9,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .models import ObjectModel
 from .transforms import Array
 
 PREDICATES: tuple[str, ...] = (
@@ -28,8 +30,15 @@ ARITY: dict[str, int] = {"in": 2, "on": 2, "right_of": 2, "left_of": 2}
 
 LIFT_M = 0.03
 """``lifted(x)``: x rose at least this much over its marked height (the paper's pick check)."""
-IN_SLACK_M = 0.01
-"""``in(a, c)``: a's origin or the middle of its body lies in c's inner box grown by this much."""
+IN_WALL_TOL_M = 0.004
+"""``in(a, c)``: a's body box may reach this far past c's inner walls (contacts sink a few millimetres
+into the walls' collision margin); less than any wall is thick, so a body on a wall is outside."""
+BELOW_RIM_M = 0.005
+"""``in(a, c)``: a's lowest point lies at least this far below c's rim (the top of its inner box)."""
+SUPPORT_NORMAL_Z = 0.3
+"""A contact carries an object when the carrier's surface normal there is within about 72° of up (a
+bowl nested in a bowl rests on the lower one's sloping wall, 63° from up); a wall touched from the side
+carries nothing."""
 ON_BELOW_SLACK_M = 0.005
 """``on(a, b)``: a's origin may sit at most this far below b's origin (z order)."""
 CONTACT_M = 0.004
@@ -53,12 +62,26 @@ def on_xy(T_world_a: Array, T_world_b: Array, tolerance_m: float) -> bool:
     return bool(np.hypot(d[0], d[1]) <= tolerance_m and T_world_a[2, 3] >= T_world_b[2, 3] - ON_BELOW_SLACK_M)
 
 
-def in_box(T_world_a: Array, T_world_c: Array, inner_box_m: tuple[Array, Array]) -> bool:
-    """The position of ``T_world_a`` inside container c's inner box (min, max in c's frame), grown by
-    ``IN_SLACK_M``."""
-    p_c = np.linalg.inv(T_world_c) @ np.append(T_world_a[:3, 3], 1.0)
-    lo, hi = np.asarray(inner_box_m[0]) - IN_SLACK_M, np.asarray(inner_box_m[1]) + IN_SLACK_M
-    return bool(np.all(p_c[:3] >= lo) and np.all(p_c[:3] <= hi))
+def body_box(T_frame_obj: Array, m: ObjectModel) -> tuple[Array, Array]:
+    """The centre (3,) and half extents (3,) along a frame's axes of an object's body, given its pose
+    ``T_frame_obj`` (4, 4) in that frame: its model's footprint box (a cylinder of the larger half
+    footprint for round ones) from its origin to ``height_m``."""
+    R = T_frame_obj[:3, :3]
+    half_h = m.height_m / 2.0
+    centre = T_frame_obj[:3, :3] @ np.array([0.0, 0.0, half_h]) + T_frame_obj[:3, 3]
+    if m.round_footprint:
+        axis = R[:, 2]
+        half = half_h * np.abs(axis) + max(m.half_footprint_m) * np.sqrt(np.clip(1.0 - axis**2, 0.0, 1.0))
+    else:
+        half = np.abs(R) @ np.array([m.half_footprint_m[0], m.half_footprint_m[1], half_h])
+    return centre, half
+
+
+def within_walls(centre_m: Array, half_m: Array, inner_lo_m: Array, inner_hi_m: Array) -> bool:
+    """A body box (centre, half extents (3,), container frame) inside the inner box's walls in xy,
+    within ``IN_WALL_TOL_M``."""
+    lo, hi = centre_m[:2] - half_m[:2], centre_m[:2] + half_m[:2]
+    return bool(np.all(lo >= inner_lo_m[:2] - IN_WALL_TOL_M) and np.all(hi <= inner_hi_m[:2] + IN_WALL_TOL_M))
 
 
 def side_of(

@@ -21,7 +21,7 @@ import pybullet as p
 from lilo_dsl.scene import Scene, scene_from
 from lilo_dsl.yamlio import Located, read_yaml
 
-from . import arm, bodies, predicates
+from . import arm, bodies, checks, predicates
 from .camera import CameraConfig, RenderedView, camera_pose, render
 from .layout import Layout, parse_layout, sample_placements
 from .models import ObjectModel, model
@@ -31,7 +31,6 @@ from .transforms import (
     pose_to_matrix,
     rotation_angle_rad,
     rotvec_to_matrix,
-    translation,
     yaw_matrix,
 )
 
@@ -559,57 +558,16 @@ class SimWorld:
 
     # -- predicates --------------------------------------------------------------------------------------
     def evaluate(self, predicate: str, args: Sequence[str]) -> bool:
-        """Evaluate a predicate on the current state (see :mod:`runtime.sim.predicates` for thresholds).
+        """Evaluate a predicate on the current state (:mod:`runtime.sim.checks`; thresholds in
+        :mod:`runtime.sim.predicates`).
 
-        ``in(a, c)`` a's origin, or the middle of its body, in c's inner box; ``on(a, b)`` xy within b's
-        tolerance (3 cm, plates and stoves 5 cm), a not below b, and touching; ``right_of``/``left_of``
-        beside b along world ±y; ``lifted(x)`` risen >= 3 cm over its mark; ``open``/``closed`` drawer;
-        ``turned_on``/``turned_off`` stove knob; ``holding(x)``; ``settled(x)`` at rest, untouched by the
-        robot, gripper open.
+        ``in(a, c)``: a's body inside c's inner walls, its lowest point below the rim, and a resting on
+        c's floor or on what is in c. ``on(a, b)``: a's origin within b's xy tolerance (3 cm; plates and
+        stoves 5 cm), not below b's, and resting on b. ``right_of``/``left_of``: beside b along world ±y
+        and resting on something that carries b too. "Resting" is a support contact (the carrier's
+        surface faces up there) with a not in the closed hand. ``settled(x)``: carried by something, at
+        rest, the gripper open and no part of the robot touching x. ``lifted(x)``: risen >= 3 cm over
+        its mark; ``open``/``closed`` drawer; ``turned_on``/``turned_off`` stove knob; ``holding(x)``.
         Unknown predicates, names or a wrong arity raise ``ValueError``/``KeyError`` (a caller's bug).
         """
-        if predicate not in predicates.PREDICATES:
-            raise ValueError(f"unknown predicate `{predicate}` (known: {', '.join(predicates.PREDICATES)})")
-        arity = predicates.ARITY.get(predicate, 1)
-        if len(args) != arity:
-            raise ValueError(f"`{predicate}` takes {arity} argument(s), got {list(args)}")
-        a = self.entity(args[0])
-        if arity == 2:
-            b = self.entity(args[1])
-            return self._relation(predicate, a, b)
-        if predicate == "lifted":
-            return self.rise_m(a.name) >= predicates.LIFT_M
-        if predicate == "holding":
-            return self.holding() == a.name
-        if predicate == "settled":
-            touched = self.touching(a.name, self.robot_id)
-            return self.at_rest(a.name) and not touched and not self._gripper_closed
-        if predicate in ("open", "closed"):
-            if a.category != "drawer":
-                raise ValueError(f"`{predicate}` needs a drawer, `{a.name}` is a {a.category}")
-            q = self.joint_state(a.name)
-            return q >= predicates.DRAWER_OPEN_M if predicate == "open" else q <= predicates.DRAWER_CLOSED_M
-        if a.category != "stove":
-            raise ValueError(f"`{predicate}` needs a stove, `{a.name}` is a {a.category}")
-        on = self.joint_state(a.name) >= predicates.KNOB_ON_RAD
-        return on if predicate == "turned_on" else not on
-
-    def _relation(self, predicate: str, a: Entity, b: Entity) -> bool:
-        T_a, T_b = self.object_pose(a.name), self.object_pose(b.name)
-        if predicate == "in":
-            if b.model.inner_box_m is None:
-                raise ValueError(f"`in` needs a container, `{b.name}` is a {b.category}")
-            box_lo, box_hi = b.model.inner_box_m
-            box = (np.asarray(box_lo), np.asarray(box_hi))
-            if predicates.in_box(T_a, T_b, box):
-                return True
-            # Its origin (its bottom centre) is not inside when a stands on its top, as a dropped can or
-            # box may: then the middle of its body is.
-            a_lo, a_hi = self.object_aabb(a.name)
-            return predicates.in_box(translation((a_lo + a_hi) / 2.0), T_b, box)
-        if predicate == "on":
-            return predicates.on_xy(T_a, T_b, b.model.on_tolerance_m) and self.touching(a.name, b.name)
-        lo, hi = self.object_aabb(b.name)
-        a_lo, a_hi = self.object_aabb(a.name)
-        side = 1.0 if predicate == "right_of" else -1.0
-        return predicates.side_of(T_a[:2, 3], lo, hi, side, float(a_hi[1] - a_lo[1]) / 2.0)
+        return checks.evaluate(self, predicate, args)

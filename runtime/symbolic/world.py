@@ -89,6 +89,10 @@ class SymbolicWorld:
             self.xyz_m[self.hand][2] = 0.0
             self.hand = None
 
+    def come_to_rest(self) -> None:
+        """Drop the held object back to the table (nothing else moves here)."""
+        self.release()
+
     def mark(self, name: str) -> None:
         """Remember the object's height."""
         if name in self.xyz_m:

@@ -186,3 +186,26 @@ def test_the_world_is_reset_with_the_seed(seed: int) -> None:
         seed=seed
     )
     assert seeds[-1] == seed
+
+
+def test_the_goal_is_evaluated_after_the_hand_lets_go_and_the_world_rests() -> None:
+    result = checked("goal holding(alphabet_soup_1)\npick(alphabet_soup_1)")
+    assert result.plan is not None and result.library is not None
+    calls: list[str] = []
+
+    class Recording(SymbolicWorld):
+        def come_to_rest(self) -> None:
+            calls.append(f"rest holding={self.hand}")
+            super().come_to_rest()
+
+        def evaluate(self, predicate: str, args: Sequence[str]) -> bool:
+            calls.append(predicate)
+            return super().evaluate(predicate, args)
+
+    world = Recording(["alphabet_soup_1", "basket_1"])
+    trace = Interpreter(
+        result.plan, Backend(world, SymbolicReacher(), SymbolicExecutor(result.library))
+    ).run()
+    assert trace.result == "success"
+    assert calls[-2:] == ["rest holding=alphabet_soup_1", "holding"]
+    assert trace.goal is False, "a goal is never met by what is still in the hand"

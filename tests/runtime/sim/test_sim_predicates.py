@@ -215,3 +215,96 @@ def test_bad_predicates_are_errors(worlds: Worlds) -> None:
         world.evaluate("open", ["stove_1"])
     with pytest.raises(ValueError, match="needs a container"):
         world.evaluate("in", ["moka_pot_1", "stove_1"])
+
+
+# -- Sound predicates: each false positive the loose predicates gave, next to its true positive. --------
+
+
+def test_a_box_resting_on_the_baskets_wall_is_not_in_it(worlds: Worlds) -> None:
+    world = worlds("soup_cheese")
+    world.reset(0)
+    B = world.object_pose("basket_1")
+    model = world.entity("basket_1").model
+    assert model.inner_box_m is not None
+    wall_x = model.inner_box_m[1][0] + 0.004  # the middle of the 8 mm wall at the basket's +x end
+    top = B @ np.array([wall_x, 0.0, model.height_m + 0.001, 1.0])
+    world.set_object_pose(
+        "cream_cheese_1", yaw_matrix(top[0], top[1], top[2], np.pi / 2 + float(np.arctan2(B[1, 0], B[0, 0])))
+    )
+    assert world.settle(3.0)
+    T = world.object_pose("cream_cheese_1")
+    assert T[2, 3] > B[2, 3] + model.height_m - 0.003, "the box still lies on the wall"
+    assert not world.evaluate("in", ["cream_cheese_1", "basket_1"])
+    inside = B @ np.array([0.06, 0.0, 0.012, 1.0])
+    put(world, "cream_cheese_1", inside[0], inside[1], inside[2])
+    assert world.evaluate("in", ["cream_cheese_1", "basket_1"])
+    assert world.evaluate("settled", ["cream_cheese_1"])
+    world.reset(0)
+
+
+def test_in_needs_the_object_to_rest_in_the_container(worlds: Worlds) -> None:
+    world = worlds("soup_cheese")
+    world.reset(0)
+    B = world.object_pose("basket_1")
+    above = B @ np.array([0.06, 0.0, 0.03, 1.0])
+    put(world, "alphabet_soup_1", above[0], above[1], above[2], settle=False)  # hanging inside the walls
+    assert not world.evaluate("in", ["alphabet_soup_1", "basket_1"])
+    assert not world.evaluate("settled", ["alphabet_soup_1"])
+    assert world.settle(3.0)
+    assert world.evaluate("in", ["alphabet_soup_1", "basket_1"])
+    world.reset(0)
+
+
+def test_a_box_on_a_box_in_the_basket_is_in_it(worlds: Worlds) -> None:
+    world = worlds("table_org")
+    world.reset(0)
+    B = world.object_pose("basket_1")
+    yaw = float(np.arctan2(B[1, 0], B[0, 0]))
+    low, high = B @ np.array([0.05, 0.0, 0.012, 1.0]), B @ np.array([0.05, 0.0, 0.05, 1.0])
+    world.set_object_pose("cream_cheese_1", yaw_matrix(low[0], low[1], low[2], yaw))
+    world.set_object_pose("cream_cheese_2", yaw_matrix(high[0], high[1], high[2], yaw))
+    assert world.settle(3.0)
+    assert world.object_pose("cream_cheese_2")[2, 3] > world.object_pose("cream_cheese_1")[2, 3] + 0.03
+    assert not world.touching("cream_cheese_2", "basket_1")
+    assert world.evaluate("in", ["cream_cheese_2", "basket_1"]) and world.evaluate(
+        "in", ["cream_cheese_1", "basket_1"]
+    )
+    world.reset(0)
+
+
+def test_a_bowl_stacked_on_a_bowl_on_a_plate(worlds: Worlds) -> None:
+    world = worlds("kitchen_org")
+    world.reset(0)
+    P = world.object_pose("plate_1")
+    put(world, "black_bowl_1", P[0, 3], P[1, 3], P[2, 3] + 0.02)
+    put(world, "black_bowl_2", P[0, 3], P[1, 3], P[2, 3] + 0.06)
+    assert world.evaluate("on", ["black_bowl_1", "plate_1"])
+    assert world.evaluate("on", ["black_bowl_2", "black_bowl_1"])
+    assert not world.evaluate("on", ["black_bowl_2", "plate_1"]), "it rests on the bowl, not the plate"
+    assert world.evaluate("settled", ["black_bowl_2"]) and world.evaluate("settled", ["black_bowl_1"])
+    world.reset(0)
+
+
+def test_beside_needs_the_same_support_as_the_reference(worlds: Worlds) -> None:
+    world = worlds("mug_pudding")
+    world.reset(0)
+    P = world.object_pose("plate_1")
+    put(world, "chocolate_pudding_1", P[0, 3], P[1, 3] + 0.16, 0.40, settle=False)
+    assert not world.evaluate("right_of", ["chocolate_pudding_1", "plate_1"]), "40 cm in the air"
+    put(world, "chocolate_pudding_1", P[0, 3], P[1, 3] - 0.16, -0.745)
+    assert world.object_pose("chocolate_pudding_1")[2, 3] < -0.7
+    assert not world.evaluate("left_of", ["chocolate_pudding_1", "plate_1"]), "on the floor under the table"
+    put(world, "chocolate_pudding_1", P[0, 3], P[1, 3] - 0.16, 0.0)
+    assert world.evaluate("left_of", ["chocolate_pudding_1", "plate_1"])
+    world.reset(0)
+
+
+def test_settled_needs_a_support(worlds: Worlds) -> None:
+    world = worlds("stove_moka")
+    world.reset(0)
+    T = world.object_pose("moka_pot_1")
+    world.set_object_pose("moka_pot_1", translation([0.0, 0.0, 0.30]) @ T)  # still, in the air
+    assert world.at_rest("moka_pot_1") and not world.evaluate("settled", ["moka_pot_1"])
+    world.set_object_pose("moka_pot_1", T)
+    assert world.settle(2.0) and world.evaluate("settled", ["moka_pot_1"])
+    world.reset(0)
