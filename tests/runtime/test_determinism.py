@@ -30,7 +30,9 @@ def _episode() -> tuple[list[tuple[Any, ...]], dict[str, np.ndarray], dict[str, 
 
     checked = check_file(ROOT / "tasks" / f"{TASK}.lilo")
     assert checked.plan is not None
-    backend, _timings, sim = sim_backend(ROOT / "tasks" / "scenes" / f"{SCENE}.yaml", seed=SEED, policy=POLICY)
+    backend, _timings, sim = sim_backend(
+        ROOT / "tasks" / "scenes" / f"{SCENE}.yaml", seed=SEED, policy=POLICY
+    )
     try:
         trace = Interpreter(checked.plan, backend, world_name="sim").run(seed=SEED)
         poses = {name: sim.object_pose(name) for name in sim.object_names()}
