@@ -60,6 +60,13 @@ def register_run(sub: Any) -> None:
         help="skill policy of the sim world: embedded, embedded:LEVEL (clean, noisy-80 or a number), "
         "openpi://HOST:PORT or http://HOST:PORT (default: embedded)",
     )
+    p.add_argument(
+        "--ablation",
+        choices=("no-reaching", "no-masking"),
+        default=None,
+        help="run the sim world without reaching (the policy starts where the last skill ended) or "
+        "without masking the wrist image (only for a policy that reads pixels)",
+    )
     p.add_argument("--gui", action="store_true", help="open a simulator window (where a display exists)")
     p.add_argument(
         "--record", type=Path, metavar="PATH", help="write a GIF or MP4 of the third-person and wrist views"
@@ -112,6 +119,15 @@ def run_command(args: argparse.Namespace) -> int:
     except InjectionError as e:
         _err(str(e))
         return EXIT_USAGE
+    if args.ablation is not None:
+        from runtime.ablations import refusal
+
+        refused = (
+            "--ablation needs --world sim" if args.world != "sim" else refusal(args.policy, args.ablation)
+        )
+        if refused is not None:
+            _err(refused)
+            return EXIT_USAGE
     import time
 
     try:
@@ -136,6 +152,7 @@ def run_command(args: argparse.Namespace) -> int:
             time.monotonic,
             policy=args.policy,
             gui=args.gui,
+            ablation=args.ablation,
             attach=attach,
         )
         backend = build_backend(args.world, request)

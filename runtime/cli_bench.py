@@ -9,8 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from runtime import argtypes
-
-ABLATIONS = ("no-recovery", "no-reaching", "no-masking")
+from runtime.ablations import ABLATIONS, refusal
 
 
 def register(sub: Any) -> None:
@@ -41,6 +40,10 @@ def _bench(args: argparse.Namespace) -> int:
 
     if args.trials < 1 or args.workers < 1:
         print("lilo bench: --trials and --workers must be at least 1", file=sys.stderr)
+        return 2
+    refused = refusal(args.policy, args.ablation)
+    if refused is not None:
+        print(f"lilo bench: {refused}", file=sys.stderr)
         return 2
     known = benchmark_tasks()
     chosen: list[tuple[str, Path]] = []

@@ -46,6 +46,9 @@ the end nearest the base instead: its other end lies under the cabinet."""
 SETTLE_AFTER_RELEASE_S = 1.5
 """After a skill that lets an object go, the robot holds still up to this long (simulated) for it to come
 to rest before the step is verified (a bowl rocks on a drawer floor for about a second)."""
+GOAL_SETTLE_S = 3.0
+"""At the end of a run, the world is given up to this long (simulated) to come to rest before the goal
+is evaluated."""
 BACK_OFFS = 2
 """How many times a reach that starts touching something backs 10 cm straight up and plans again."""
 RELEASE_OFFSET_EXTRA = "release_offset_m"
@@ -108,6 +111,13 @@ class SimWorldAdapter:
     def evaluate(self, predicate: str, args: Sequence[str]) -> bool:
         """LIBERO-style geometric predicates on the simulated state."""
         return self.sim.evaluate(predicate, args)
+
+    def come_to_rest(self) -> None:
+        """Open the hand and back off (when it is closed or touches an object), then step the world with
+        the robot still until every free body is at rest, for at most :data:`GOAL_SETTLE_S`."""
+        if self.sim.gripper_closed or self.sim.finger_contacts():
+            self.sim.release()
+        self.sim.settle(GOAL_SETTLE_S)
 
 
 def aligned_half_extents(R_c_o: FloatArray, half_footprint_m: Sequence[float]) -> FloatArray:
@@ -278,10 +288,8 @@ class PlannedReacher:
         self.timings.reach_plan_s += time.perf_counter() - t0
         self.timings.reaches += 1
         if not result.ok or result.trajectory is None:
-            kind = {
-                ReachFailure.UNREACHABLE: FailureKind.UNREACHABLE,
-                ReachFailure.TIMED_OUT: FailureKind.TIMED_OUT,
-            }.get(result.failure or ReachFailure.NO_PATH, FailureKind.NO_PATH)
+            unreachable = result.failure is ReachFailure.UNREACHABLE
+            kind = FailureKind.UNREACHABLE if unreachable else FailureKind.NO_PATH
             return Outcome.fail(kind, result.message, "reach")
         t1 = time.perf_counter()
         traj = result.trajectory

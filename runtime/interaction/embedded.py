@@ -1,5 +1,9 @@
 """Named embedded policies: ``embedded`` (the clean scripted controllers) and noisy versions of it.
 
+Every one is the scripted expert of :mod:`runtime.interaction.scripted`: it reads privileged simulator
+state (true poses, the held object's category and bounding box, the true poses of what a container
+holds, tables written from the object models; the list is in that module) and no pixels.
+
 A name is ``embedded``, ``embedded:clean``, ``embedded:<profile>`` (a calibrated noise profile shipped in
 ``noise_profiles/<profile>.yaml``, such as ``noisy-80``) or ``embedded:<float>`` (one raw noise level for
 every skill, see :meth:`~runtime.interaction.scripted.Noise.at_level`).

@@ -1,5 +1,10 @@
 """Build the observation LiLo-VLA gives a skill policy from a world: the masked wrist image, the
-end-effector pose in the reference object's frame, the gripper opening and the instruction."""
+end-effector pose in the reference object's frame, the gripper opening and the instruction.
+
+A remote (VLA) policy gets the rendered, masked wrist image. The embedded scripted policy gets no image
+(:data:`NO_IMAGE`) and reads what the image would show from privileged state instead: the true
+end-effector pose (``T_world_ee``) and the reference object's live tilt (``reference_tip_rad``), besides
+the extras the backend adds (:mod:`runtime.interaction.scripted` lists them)."""
 
 from __future__ import annotations
 

@@ -1,11 +1,29 @@
-"""The embedded skill policy: scripted object-centric controllers for every skill of ``skills/libero.yaml``.
+"""The embedded skill policy: a scripted expert with privileged simulator state, one object-centric
+controller for every skill of ``skills/libero.yaml``. It is not a learned policy and renders no pixels.
 
 Each skill is a short list of phases (waypoints in the reference object's frame, gripper commands,
-waits). The policy reads only the observation's ``T_obj_ee``, ``T_world_ee`` (to turn object-frame
-motions into world-frame delta actions) and ``gripper``, plus the skill, category and extras, so a
-learned policy can take its place behind the same interface. It answers chunks of 8 actions and
-re-reads the observation between chunks (closed loop). A :class:`Noise` adds the imperfection of a
-learned policy: action noise on every step and an offset of the skill's grasp or release point.
+waits). What it reads, all of it ground truth from the simulator:
+
+* every control step (:func:`~runtime.interaction.observation.build_observation`): ``T_obj_ee`` (the
+  reference object's true pose when the skill began, inverted, times the end effector's true pose),
+  ``T_world_ee`` (the end effector's true pose, to turn object-frame motions into world-frame delta
+  actions), ``gripper`` (the finger opening from the joint states), the skill and the reference's
+  category, and the extra ``reference_tip_rad`` (how far the reference object has tipped since the skill
+  began, from its live true pose);
+* once per skill (:func:`~runtime.interaction.trials.skill_extras` and the embodied backend's release
+  spots): ``held_category`` (the category of the object the simulator's contact test finds between the
+  fingers), ``held_bottom_m`` (for a held object that is not upright, how far its lowest point, from its
+  true bounding box, hangs below the tool-centre point) and ``release_offset_m`` (a free spot in a
+  container, computed from the container's inner box, a drawer's joint opening, the true poses and
+  footprints of the objects already inside and the held object's true orientation in the hand);
+  ``relation`` and ``offset_m`` come from the plan and the skill library;
+* built in: per-category grasp, release, push and knob tables (:mod:`runtime.interaction.grasps`)
+  written from the simulator's object models (sizes, grasp heights, the stove knob's position).
+
+Its wrist image is empty (:data:`~runtime.interaction.observation.NO_IMAGE`), so masking cannot change
+what it does. It answers chunks of 8 actions and re-reads the observation between chunks (closed
+loop). A :class:`Noise` adds the imperfection of a learned policy: action noise on every step and an
+offset of the skill's grasp or release point.
 """
 
 from __future__ import annotations
