@@ -1,5 +1,8 @@
-"""Gather `lilo bench` runs into docs/results.md: one Table 1 with a row per configuration, the
-paper's rows beside them, and the command and wall time of each run.
+"""Gather `lilo bench` runs into docs/results.md: one Table 1 with a row per configuration and seed set
+(development and held-out), the paper's rows beside them, and the command and wall time of each run.
+
+Only the block between the :data:`BEGIN` and :data:`END` markers is rewritten; the sections other
+benchmarks add to results.md (after :data:`OTHERS`) are kept.
 
 Run: ``.venv/bin/python benchmarks/make_results.py runs/results`` after the runs of
 ``docs/results.md``'s commands (each run's directory holds the ``results.jsonl`` that
@@ -18,6 +21,7 @@ sys.path.insert(0, str(ROOT))
 
 from runtime.bench.results import ResultsFile  # noqa: E402
 from runtime.bench.table import (  # noqa: E402
+    BenchTask,
     aggregate,
     atomic_success,
     bar_chart,
@@ -26,16 +30,48 @@ from runtime.bench.table import (  # noqa: E402
     markdown,
 )
 
+HELDOUT_SEED = 1887519870
+"""The held-out base seed: drawn once (``secrets.randbelow(2**31)``) on 2026-12-17 before the final runs,
+never used while developing and never looked at per episode. Base seed 0 is the development seed: the
+embedded policy's behaviours were added while watching its episodes."""
+SEEDS = (("dev", 0, "development seed 0"), ("heldout", HELDOUT_SEED, f"held-out seed {HELDOUT_SEED}"))
+
 RUNS = [
-    ("embedded", "LiLo, embedded policy (clean)", "--policy embedded"),
-    ("embedded_noisy-80", "LiLo, embedded:noisy-80 (80% per skill)", "--policy embedded:noisy-80"),
+    ("embedded", "clean", "--policy embedded"),
+    ("embedded_noisy-80", "noisy-80", "--policy embedded:noisy-80"),
     (
         "embedded_noisy-80_no-recovery",
-        "embedded:noisy-80, w/o recovery",
+        "noisy-80, w/o recovery",
         "--policy embedded:noisy-80 --ablation no-recovery",
     ),
-    ("embedded_no-recovery", "embedded (clean), w/o recovery", "--policy embedded --ablation no-recovery"),
+    ("embedded_no-recovery", "clean, w/o recovery", "--policy embedded --ablation no-recovery"),
 ]
+"""(run name, row title, ``lilo bench`` flags); a run of the held-out seed is ``heldout_<name>``."""
+
+BEGIN = "<!-- make_results.py: generated block; edit benchmarks/make_results.py, not the text below -->"
+END = "<!-- make_results.py: end of the generated block -->"
+OTHERS = "<!-- sections below are written by other benchmarks -->"
+
+
+def run_dir(name: str, which: str) -> str:
+    """The directory (under the runs directory) of run ``name`` on seed set ``which``."""
+    return name if which == "dev" else f"heldout_{name}"
+
+
+def merge_into(existing: str | None, generated: str) -> str:
+    """``existing`` results.md with its generated block replaced by ``generated``; everything else kept.
+
+    The block lies between :data:`BEGIN` and :data:`END`. A file without them (written before they
+    existed) keeps what follows :data:`OTHERS`; without that either, it was generated whole.
+    """
+    block = f"{BEGIN}\n{generated.rstrip()}\n{END}\n"
+    if existing and BEGIN in existing and END in existing:
+        head, rest = existing.split(BEGIN, 1)
+        tail = rest.split(END, 1)[1]
+        return head + block + ("\n" + tail.lstrip("\n") if tail.strip() else "")
+    if existing and OTHERS in existing:
+        return block + "\n" + OTHERS + existing.split(OTHERS, 1)[1]
+    return block + "\n" + OTHERS + "\n"
 
 
 def main() -> int:
@@ -56,56 +92,146 @@ def main() -> int:
             parts = line.split()
             if len(parts) == 3:
                 times[parts[0]] = int(parts[1])
-    rows = {}
+    rows: dict[str, list[tuple[float, float] | None]] = {}
     lines = []
     runs: dict[str, list[dict[str, object]]] = {}
+    by_config: dict[tuple[str, str], list[dict[str, object]]] = {}
     for name, title, flags in RUNS:
-        records = list(ResultsFile(args.runs / name / "results.jsonl").records())
-        if not records:
-            continue
-        runs[title] = records
-        rows[title] = aggregate(records, tasks)
-        wall = f"{times[name] / 60:.1f} min" if name in times else "still running"
-        episode_s = sum(float(r.get("episode_s", 0.0)) for r in records)
-        lines.append(
-            f"| {title} | `lilo bench --trials 10 --seed 0 --workers 2 {flags} --out runs/results/{name}` |"
-            f" {len(records)} | {wall} | {episode_s / max(len(records), 1):.1f} s |"
-        )
+        for which, seed, label in SEEDS:
+            directory = run_dir(name, which)
+            records = list(ResultsFile(args.runs / directory / "results.jsonl").records())
+            if not records:
+                continue
+            row = f"{title} · {label}"
+            runs[row] = records
+            by_config[(name, which)] = records
+            rows[row] = aggregate(records, tasks)
+            wall = f"{times[directory] / 60:.1f} min" if directory in times else "not timed"
+            episode_s = sum(float(r.get("episode_s", 0.0)) for r in records)
+            lines.append(
+                f"| {row} | `lilo bench --trials 10 --seed {seed} --workers 2 {flags} --out"
+                f" runs/results/{directory}` | {len(records)} of 210 | {wall} |"
+                f" {episode_s / max(len(records), 1):.1f} s |"
+            )
     text = [
-        "# Results: the paper's Table 1, reproduced in the embedded simulation",
+        "# Results: the paper's Table 1 in the embedded simulation",
         "",
-        "All 21 tasks (T1–T21 of `tasks/benchmark.yaml`) × 10 trials per configuration, seeded layouts",
-        "(`--seed 0`), SR / AP in percent, on the 2-core development machine. Our rows are bold; the",
-        "paper's rows (its VLA policies on LIBERO) follow. Produced by `lilo bench` (one run per row)",
-        "and gathered by `benchmarks/make_results.py runs/results`.",
+        "All 21 tasks (T1–T21 of `tasks/benchmark.yaml`) × 10 trials per configuration, on two sets of",
+        "seeded layouts: the **development seed** (`--seed 0`) and the **held-out seed**",
+        f"(`--seed {HELDOUT_SEED}`).",
+        "The development seed's episodes were watched while the embedded policy's behaviours were added",
+        "(commit messages cite their counts), so its rows flatter the policy; the held-out seed was drawn",
+        "once, after that work, and its episodes were never looked at one by one. The held-out rows are",
+        "the ones to quote.",
+        "",
+        "Cells are **task success / AP** in percent. Task success is LANGUAGE.md §5's: SR = 1 (every step",
+        "succeeded in order) and the goal not false at the end, evaluated after the hand has let go and",
+        "the world has come to rest; it is the paper's SR. The policy is the embedded one: a scripted",
+        "expert with privileged simulator state, not a learned policy (README; `runtime/interaction/",
+        "scripted.py` lists what it reads). Produced by `lilo bench` (one run per row) and gathered by",
+        "`benchmarks/make_results.py runs/results` (`bash benchmarks/table1.sh` runs them all).",
         "",
         markdown(rows),
+        *_side_by_side(by_config, tasks),
         "| row | command | episodes | wall time | mean episode |",
         "|---|---|---|---|---|",
         *lines,
         "",
-        "`embedded:noisy-80` is the embedded scripted policy with action noise and grasp/release",
-        "offsets, each skill at its own noise level, fitted by `benchmarks/bench_skills.py --fit` to 80%",
-        "success (the paper's average skill success for its VLA; see *The calibrated noise* below).",
-        "`--ablation no-recovery`",
-        "sets every step's `retries` to 0, so the first failure ends the episode. Per-episode records",
-        "(decisions, each execution's outcome, time split) are in each run's `results.jsonl`; `lilo bench`",
-        "resumes a run that was stopped. Every episode runs in a world, reacher and policy built for it and",
-        "seeded with its own seed, so any one of them replays alone: `lilo run FILE --seed SEED --policy",
-        "POLICY` with the `file`, `seed` and `policy` of its record (exactly, unless a motion plan runs out",
-        "of its wall-clock budget on a loaded machine).",
+        "Missing rows were not run in time for this report. `embedded:noisy-80` is the embedded scripted",
+        "policy with action noise and grasp/release offsets, each skill at its own noise level, fitted by",
+        "`benchmarks/bench_skills.py --fit` to 80% success (the paper's average skill success for its",
+        "VLA; see *The calibrated noise* below). `--ablation no-recovery` sets every step's `retries` to",
+        "0, so the first failure ends the episode. Per-episode records (decisions, each execution's",
+        "outcome, time split) are in each run's `results.jsonl`; `lilo bench` resumes a run that was",
+        "stopped. Every episode runs in a world, reacher and policy built for it and seeded with its own",
+        "seed, and no clock decides anything in it (motion planning stops on iteration counts), so any",
+        "one of them replays alone and exactly: `lilo run FILE --seed SEED --policy POLICY` with the",
+        "`file`, `seed` and `policy` of its record.",
         "",
+        *_comparison_section(),
         *_calibration_section(args.calibration),
-        *_targets_section(rows, times),
+        *_targets_section(by_config, tasks, times),
         *_atomic_section(runs),
         *_retry_section(runs),
         *_failure_section(runs),
         *_goal_section(runs),
     ]
-    args.out.write_text("\n".join(text), encoding="utf-8")
+    existing = args.out.read_text(encoding="utf-8") if args.out.exists() else None
+    args.out.write_text(merge_into(existing, "\n".join(text)), encoding="utf-8")
     bar_chart(rows, args.out.with_suffix(".png"))
     print(json.dumps({"rows": list(rows), "out": str(args.out)}))
     return 0
+
+
+def _overall(
+    records: list[dict[str, object]] | None, tasks: dict[str, BenchTask]
+) -> tuple[float, float] | None:
+    """The overall (task success, AP) cell of a run, or None."""
+    return aggregate(records, tasks)[-1] if records else None
+
+
+def _cell(c: tuple[float, float] | None) -> str:
+    return f"{c[0]:.1f} / {c[1]:.1f}" if c else "not run"
+
+
+def _side_by_side(
+    by_config: dict[tuple[str, str], list[dict[str, object]]], tasks: dict[str, BenchTask]
+) -> list[str]:
+    """Overall task success / AP per configuration, development seed beside held-out seed."""
+    lines = [
+        "Overall, development seed beside held-out seed (task success / AP, and the steps-only SR of",
+        "LANGUAGE.md §5 that earlier versions of this page reported):",
+        "",
+        "| configuration | development (seed 0) | held-out | steps-only SR, dev / held-out |",
+        "|---|---|---|---|",
+    ]
+    for name, title, _flags in RUNS:
+        dev, held = by_config.get((name, "dev")), by_config.get((name, "heldout"))
+        if dev is None and held is None:
+            continue
+        sr = [
+            f"{100.0 * sum(r.get('sr') == 1 for r in rs) / len(rs):.1f}" if rs else "–" for rs in (dev, held)
+        ]
+        lines.append(
+            f"| {title} | {_cell(_overall(dev, tasks))} | {_cell(_overall(held, tasks))} | {' / '.join(sr)} |"
+        )
+    lines.append("| LiLo-VLA (paper) | 69 / 86 | | |")
+    lines.append("| w/o recovery (paper) | 8 / 33 | | |")
+    return [*lines, ""]
+
+
+def _comparison_section() -> list[str]:
+    """Which comparisons with the paper are like-for-like and which are not."""
+    return [
+        "## What compares with the paper and what does not",
+        "",
+        "Like for like:",
+        "",
+        "* the 21 tasks, their skill sequences and orders (BENCHMARK.md), 10 trials per task;",
+        "* the metrics: task success is the paper's SR (every skill in order and the goal at the end),",
+        "  AP is the paper's AP;",
+        "* the method's structure: oracle perception in simulation (as the paper), reach to the approach",
+        "  pose, hand-over to a skill policy, geometric checks, the paper's recovery rules, and the",
+        "  no-recovery ablation as the same change of those rules.",
+        "",
+        "Not like for like:",
+        "",
+        "* **the policy**: ours is a scripted expert that reads privileged simulator state and no pixels;",
+        "  the paper's is a VLA (OpenVLA-OFT) fine-tuned on demonstrations, reading the masked wrist",
+        "  image. The clean row measures the language, reaching and recovery around a near-perfect skill",
+        "  policy. The noisy-80 row injects noise calibrated so each skill succeeds about as often as the",
+        "  paper's VLA does on average (80%): its failures are of another kind (offsets and jitter, not a",
+        "  learned policy's), so its numbers compare only in that one respect;",
+        "* **the world**: our own pybullet scenes built from primitives (sizes after LIBERO's objects),",
+        "  not LIBERO's MuJoCo assets; layouts, distractors and contact physics differ, and so do the",
+        "  success checks in detail (LIBERO's thresholds, with the contact and rest tests of",
+        "  `docs/scenes/README.md`);",
+        "* **the rows without a counterpart**: the paper's w/o-masking and w/o-reaching ablations and its",
+        "  Pi0.5 and OpenVLA-OFT end-to-end baselines. `--ablation no-masking` is refused for the",
+        "  embedded policy (it reads no pixels, so masking cannot change it);",
+        "* **the development seed**: tuned on; only the held-out rows are free of that.",
+        "",
+    ]
 
 
 def _calibration_section(path: Path | None) -> list[str]:
@@ -156,41 +282,41 @@ def _shown(path: Path) -> str:
         return str(path)
 
 
-def _targets_section(rows: dict[str, list[tuple[float, float] | None]], times: dict[str, int]) -> list[str]:
-    """The issue's targets against the overall column of our rows."""
-    titles = {name: title for name, title, _ in RUNS}
-
-    def overall(name: str) -> tuple[float, float] | None:
-        cells = rows.get(titles[name])
-        return cells[-1] if cells else None
-
+def _targets_section(
+    by_config: dict[tuple[str, str], list[dict[str, object]]],
+    tasks: dict[str, BenchTask],
+    times: dict[str, int],
+) -> list[str]:
+    """The earlier issues' targets against the overall column, held-out seed first."""
     lines = ["## Against the targets", ""]
-    clean, noisy, collapse = (
-        overall("embedded"),
-        overall("embedded_noisy-80"),
-        overall("embedded_noisy-80_no-recovery"),
-    )
-    if clean:
-        verdict = "met" if clean[0] >= 90 else "missed"
-        lines.append(f"* Clean embedded policy: overall SR {clean[0]:.1f}% (target at least 90%: {verdict}).")
-    if noisy:
-        said = [
-            f"{name} {'beaten' if ours > paper else 'not beaten'}"
-            for name, ours, paper in (("SR", noisy[0], 69), ("AP", noisy[1], 86))
-        ]
-        lines.append(
-            f"* Calibrated noise (`embedded:noisy-80`): SR {noisy[0]:.1f}% / AP {noisy[1]:.1f}% against the"
-            f" paper's 69% / 86% (to beat both: {', '.join(said)})."
-        )
-    if collapse and noisy:
-        lines.append(
-            f"* Without recovery at the same noise: SR {collapse[0]:.0f}% / AP {collapse[1]:.0f}% (the paper:"
-            f" 8% / 33%), {noisy[0] - collapse[0]:.0f} points of SR that recovery wins back."
-        )
-    slowest = max((t for name, t in times.items() if name in titles), default=0)
+    for which, _seed, label in reversed(SEEDS):
+        clean = _overall(by_config.get(("embedded", which)), tasks)
+        noisy = _overall(by_config.get(("embedded_noisy-80", which)), tasks)
+        collapse = _overall(by_config.get(("embedded_noisy-80_no-recovery", which)), tasks)
+        if clean:
+            verdict = "met" if clean[0] >= 90 else "missed"
+            lines.append(f"* {label}, clean: task success {clean[0]:.1f}% (target at least 90%: {verdict}).")
+        if noisy:
+            said = [
+                f"{name} {'beaten' if ours > paper else 'not beaten'}"
+                for name, ours, paper in (("task success", noisy[0], 69), ("AP", noisy[1], 86))
+            ]
+            lines.append(
+                f"* {label}, noisy-80: task success {noisy[0]:.1f}% / AP {noisy[1]:.1f}% against the paper's"
+                f" 69% / 86% ({', '.join(said)}; not like for like, see above)."
+            )
+        if collapse and noisy:
+            lines.append(
+                f"* {label}, noisy-80 without recovery: {collapse[0]:.0f}% / {collapse[1]:.0f}% (the paper:"
+                f" 8% / 33%), {noisy[0] - collapse[0]:.0f} points of task success that recovery wins back."
+            )
+    slowest = max(times.values(), default=0)
     if slowest:
         verdict = "met" if slowest <= 45 * 60 else "missed"
-        lines.append(f"* Slowest 210-episode run: {slowest / 60:.1f} min (target within 45 min: {verdict}).")
+        lines.append(
+            f"* Slowest 210-episode run: {slowest / 60:.1f} min on the shared 2-core machine (target within"
+            f" 45 min: {verdict})."
+        )
     return [*lines, ""] if len(lines) > 2 else []
 
 
@@ -275,23 +401,22 @@ def _failure_section(runs: dict[str, list[dict[str, object]]]) -> list[str]:
 
 
 def _goal_section(runs: dict[str, list[dict[str, object]]]) -> list[str]:
-    """How many successful episodes (SR 1: every step succeeded in order) end with the goal holding."""
+    """How many steps-only successes (SR 1) are task successes (their goal holds at the end)."""
     lines = [
-        "## The goal at the end",
+        "## Steps-only SR and task success",
         "",
-        "SR counts an episode whose every step succeeded in order (LANGUAGE.md §5). The paper's SR also",
-        "asks that the goal hold at the end, and a later step can undo an earlier one (knock a placed",
-        "object out of the basket or off its plate). Per run, the successful episodes whose goal holds",
-        "at the end:",
+        "A later step can undo an earlier one (knock a placed object out of the basket or off its plate),",
+        "so an episode whose every step succeeded can still miss its goal. Per run, the SR-1 episodes",
+        "whose goal holds at the end (the task successes Table 1 counts):",
         "",
-        "| run | SR-1 episodes with the goal holding | SR counting the goal too |",
-        "|---|---|---|",
+        "| run | SR-1 episodes with the goal holding | steps-only SR | task success |",
+        "|---|---|---|---|",
     ]
     for title, records in runs.items():
         ok = [r for r in records if r.get("sr") == 1]
         held = sum(1 for r in ok if r.get("goal") is not False)
-        rate = 100.0 * held / len(records) if records else 0.0
-        lines.append(f"| {title} | {held}/{len(ok)} | {rate:.0f}% |")
+        n = max(len(records), 1)
+        lines.append(f"| {title} | {held}/{len(ok)} | {100.0 * len(ok) / n:.1f}% | {100.0 * held / n:.1f}% |")
     return [*lines, ""]
 
 

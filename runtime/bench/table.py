@@ -60,13 +60,20 @@ def _mean(xs: list[float]) -> float | None:
     return sum(xs) / len(xs) if xs else None
 
 
+def task_success(record: dict[str, Any]) -> float:
+    """1.0 when an episode is a task success (LANGUAGE.md §5: SR = 1 and its goal not false), else 0.0:
+    the paper's SR, which counts a task only when its goal holds at the end."""
+    return 1.0 if record.get("sr") == 1 and record.get("goal") is not False else 0.0
+
+
 def aggregate(
     records: Iterable[dict[str, Any]], tasks: dict[str, BenchTask]
 ) -> list[tuple[float, float] | None]:
-    """SR and AP (percent) per Table 1 column; the averages are over the columns' task means."""
+    """Task success and AP (percent) per Table 1 column (the paper's SR and AP); the averages are over
+    the columns' task means."""
     per_task: dict[str, list[tuple[float, float]]] = defaultdict(list)
     for r in records:
-        per_task[str(r["task"])].append((float(r["sr"]), float(r["ap"])))
+        per_task[str(r["task"])].append((task_success(r), float(r["ap"])))
     task_means = {
         t: (sum(s for s, _ in v) / len(v) * 100, sum(a for _, a in v) / len(v) * 100)
         for t, v in per_task.items()

@@ -18,6 +18,7 @@ from runtime.bench.table import (
     csv_text,
     exhausted_steps,
     markdown,
+    task_success,
 )
 
 
@@ -76,6 +77,19 @@ def test_aggregate_averages_task_means_per_column() -> None:
     assert cells["S2 original"] == (100.0, 100.0)
     assert cells["S2 var 1"] is None
     assert cells["overall"] == (50.0, (75.0 + 25.0 + 100.0) / 3)
+
+
+def test_the_table_counts_task_success_an_sr_1_episode_whose_goal_fails_counts_0() -> None:
+    tasks = {"T1": BenchTask("T1", Path("a"), "long_plus", "original")}
+    records = [
+        {**_rec("T1", 0, 1, 1.0), "goal": True},
+        {**_rec("T1", 1, 1, 1.0), "goal": False},  # every step succeeded, the goal did not hold at the end
+        {**_rec("T1", 2, 1, 1.0), "goal": None},  # a program without a goal
+        {**_rec("T1", 3, 0, 0.5), "goal": True},
+    ]
+    cells = dict(zip([label for _, _, label in COLUMNS], aggregate(records, tasks), strict=True))
+    assert cells["S1 original"] == (50.0, 87.5)
+    assert [task_success(r) for r in records] == [1.0, 0.0, 1.0, 0.0]
 
 
 def test_markdown_and_csv_carry_ours_and_the_papers_rows() -> None:
