@@ -31,10 +31,14 @@ def into_basket(world: SimWorld, names: list[str]) -> None:
 
 
 def into_drawer(world: SimWorld, name: str) -> None:
+    # Over the middle of the part pulled out of the cabinet (in the drawer's frame: its AABB includes the
+    # pull, whose size is no measure of where the inside begins).
     assert pick_up(world, name)
     D = world.object_pose("bottom_drawer")
-    lo, _ = world.object_aabb("bottom_drawer")
-    place_at(world, name, np.array([lo[0] + 0.09, D[1, 3]]), D[2, 3] + 0.01)
+    box = world.entity("bottom_drawer").model.open_inner_box(world.joint_state("bottom_drawer"))
+    assert box is not None
+    middle = D @ np.array([(box[0][0] + box[1][0]) / 2.0, 0.0, 0.0, 1.0])
+    place_at(world, name, middle[:2], D[2, 3] + 0.01)
     world.settle(1.0)
 
 
