@@ -12,6 +12,10 @@ from runtime.interpreter.protocols import FailureKind, FloatArray, Outcome
 if TYPE_CHECKING:
     from runtime.sim.world import SimWorld
 
+GOAL_SETTLE_S = 3.0
+"""At the end of a run, the world is given up to this long (simulated) to come to rest before the goal
+is evaluated."""
+
 
 class SimWorldAdapter:
     """The interpreter's :class:`World` over a :class:`SimWorld` (oracle perception, as in the paper)."""
@@ -49,3 +53,10 @@ class SimWorldAdapter:
     def evaluate(self, predicate: str, args: Sequence[str]) -> bool:
         """LIBERO-style geometric predicates on the simulated state."""
         return self.sim.evaluate(predicate, args)
+
+    def come_to_rest(self) -> None:
+        """Open the hand and back off (when it is closed or touches an object), then step the world with
+        the robot still until every free body is at rest, for at most :data:`GOAL_SETTLE_S`."""
+        if self.sim.gripper_closed or self.sim.finger_contacts():
+            self.sim.release()
+        self.sim.settle(GOAL_SETTLE_S)

@@ -58,17 +58,20 @@ class Outcome:
         failure: why not, when ``ok`` is false.
         message: what happened, for people and logs.
         phase: the phase that answered (``perceive``, ``reach``, ``interact`` or ``verify``).
+        note: what the phase did beyond its usual course to succeed (a reach that took another
+            approach variant after the canonical one failed); the trace keeps it.
     """
 
     ok: bool
     failure: FailureKind | None = None
     message: str = ""
     phase: Phase | None = None
+    note: str = ""
 
     @staticmethod
-    def success(phase: Phase | None = None, message: str = "") -> Outcome:
+    def success(phase: Phase | None = None, message: str = "", note: str = "") -> Outcome:
         """A successful outcome."""
-        return Outcome(True, None, message, phase)
+        return Outcome(True, None, message, phase, note)
 
     @staticmethod
     def fail(failure: FailureKind, message: str, phase: Phase | None = None) -> Outcome:
@@ -109,6 +112,11 @@ class World(Protocol):
 
     def evaluate(self, predicate: str, args: Sequence[str]) -> bool:
         """Whether ``predicate(args...)`` holds now (success checks and the task goal)."""
+        ...
+
+    def come_to_rest(self) -> None:
+        """Let go of whatever the hand holds and wait, for a bounded (simulated) time, until nothing
+        moves; called once when a run ends, before its goal is evaluated."""
         ...
 
 
