@@ -14,7 +14,8 @@ from typing import Any
 from lark.exceptions import UnexpectedToken
 from lark.lexer import Token
 
-from .parser import _ESCAPES, RESERVED, Grammar, Tok, _lark_tokens, _Problem, _tok, grammar
+from .lalr import ESCAPES, RESERVED, Grammar, SyntaxProblem, Tok, as_tok, grammar, lark_tokens
+from .syntax_fixes import char_fixes, token_fixes
 
 _DESCRIBE = {"NAME": "a name", "NUMBER": "a number", "STRING": "a string", "$END": "the end of the program"}
 
@@ -78,7 +79,7 @@ def join_or(phrases: Sequence[str]) -> str:
     return ", ".join(phrases[:-1]) + " or " + phrases[-1]
 
 
-def _bad_escape(text: str, start: int) -> _Problem | None:
+def _bad_escape(text: str, start: int) -> SyntaxProblem | None:
     """L001 at the first escape the language does not know in the string literal opening at ``start``
     (the grammar's STRING rejects it, so the lexer stops at its quote), or None."""
     i, end = start + 1, len(text)
@@ -89,13 +90,13 @@ def _bad_escape(text: str, start: int) -> _Problem | None:
         code = text[i + 1 : i + 2]
         if code in ("", "\n"):
             return None  # the string runs to the end of the line: unterminated
-        if code in _ESCAPES:
+        if code in ESCAPES:
             i += 2
         elif code == "u" and re.fullmatch(r"[0-9a-fA-F]{4}", text[i + 2 : i + 6]):
             i += 6
         else:
             shown = f"\\{code}" if code.isprintable() and not code.isspace() else repr(f"\\{code}")
-            return _Problem(
+            return SyntaxProblem(
                 "L001",
                 f"unknown escape `{shown}` in a string",
                 i,
@@ -128,7 +129,7 @@ def _advance(g: Grammar, stack: list[int], kind: str) -> bool:
         stack.append(state)
 
 
-def _accepted_after(tokens: Sequence[Tok]) -> set[str] | None:
+def accepted_after(tokens: Sequence[Tok]) -> set[str] | None:
     """The terminals that can come after ``tokens``, or None when the table rejects one of them.
 
     Exact: each terminal of the state's row is tried through the reductions it would trigger, so a
@@ -144,14 +145,14 @@ def _accepted_after(tokens: Sequence[Tok]) -> set[str] | None:
     return {k for k in g.table[stack[-1]] if k.isupper() and _advance(g, list(stack), k)}
 
 
-def bad_character(text: str, pos: int, tokens: list[Tok]) -> _Problem:
+def bad_character(text: str, pos: int, tokens: list[Tok]) -> SyntaxProblem:
     ch = text[pos]
     if ch == '"':
         bad = _bad_escape(text, pos)
         if bad is not None:
             return bad
         eol = text.find("\n", pos)
-        return _Problem(
+        return SyntaxProblem(
             "L001", "unterminated string", pos, eol if eol != -1 else len(text), 'close the string with `"`'
         )
     help = None
@@ -165,21 +166,19 @@ def bad_character(text: str, pos: int, tokens: list[Tok]) -> _Problem:
     elif ch == ".":
         help = "a number has digits on both sides of its point, as `0.5` or `2.0`"
     shown = ch if ch.isprintable() and not ch.isspace() else repr(ch)
-    accepts = _accepted_after(tokens)
+    accepts = accepted_after(tokens)
     phrases = describe_expected(accepts) if accepts else []
     message = f"unexpected character `{shown}`" + (f"; expected {join_or(phrases)}" if phrases else "")
-    problem = _Problem("L001", message, pos, pos + 1, help)
-    problem.expected = phrases  # type: ignore[attr-defined]
-    from .planner.syntax import char_fixes
-
-    problem.suggestions = char_fixes(text, pos, _lark_tokens(tokens[-1:]))  # type: ignore[attr-defined]
+    problem = SyntaxProblem("L001", message, pos, pos + 1, help)
+    problem.expected = phrases
+    problem.suggestions = char_fixes(text, pos, lark_tokens(tokens[-1:]))
     return problem
 
 
-def unexpected(e: UnexpectedToken, text: str, tokens: list[Token], index: int) -> _Problem:
+def unexpected(e: UnexpectedToken, text: str, tokens: list[Token], index: int) -> SyntaxProblem:
     """The L001 of lark's error at ``tokens[index]`` (lark tokens: the replay's)."""
     tok: Token = e.token
-    exact = _accepted_after([_tok(t) for t in tokens[:index]])
+    exact = accepted_after([as_tok(t) for t in tokens[:index]])
     accepts: set[str] = exact if exact is not None else set(e.accepts or e.expected or ())
     phrases = describe_expected(accepts)
     if tok.type == "$END":
@@ -193,16 +192,14 @@ def unexpected(e: UnexpectedToken, text: str, tokens: list[Token], index: int) -
         message = f"unexpected {kind}`{tok}`"
     if phrases:
         message += f"; expected {join_or(phrases)}"
-    problem = _Problem("L001", message, start, end, _hint(tok, accepts, tokens, index))
-    problem.expected = phrases  # type: ignore[attr-defined]
-    problem.suggestions = _token_fixes(text, tokens, index, accepts)  # type: ignore[attr-defined]
+    problem = SyntaxProblem("L001", message, start, end, _hint(tok, accepts, tokens, index))
+    problem.expected = phrases
+    problem.suggestions = _token_fixes(text, tokens, index, accepts)
     return problem
 
 
 def _token_fixes(text: str, tokens: list[Token], index: int, accepts: set[str]) -> tuple[Any, ...]:
-    """One-token edits that make the program parse (imported only on a syntax error)."""
-    from .planner.syntax import token_fixes
-
+    """One-token edits that make the program parse."""
     return token_fixes(
         text, tokens, index, accepts, lambda: grammar().lark.parse_interactive(None).parser_state
     )

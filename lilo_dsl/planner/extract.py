@@ -10,7 +10,8 @@ from dataclasses import dataclass
 from lark.exceptions import UnexpectedInput, VisitError
 from lark.lexer import Token
 
-from ..parser import _Problem, grammar, parse
+from ..lalr import SyntaxProblem, grammar
+from ..parser import parse
 
 _FENCE = re.compile(r"```[ \t]*([A-Za-z0-9_+-]*)[^\n]*\n(.*?)```", re.DOTALL)
 _START = re.compile(r"(?m)^[ \t]*(?:task|scene|skills|goal|budget)\b|[A-Za-z_][A-Za-z0-9_]*[ \t]*\(|\{")
@@ -73,12 +74,12 @@ def _longest_prefix(reply: str, start: int) -> int | None:
         kind = g.keywords.get(value, "NAME") if kind == "NAME" else g.punct.get(value, kind)
         try:
             state.feed_token(Token(kind, value, m.start(), end_pos=m.end()))
-        except (UnexpectedInput, VisitError, _Problem):
+        except (UnexpectedInput, VisitError, SyntaxProblem):
             break
         if kind in _ENDERS:
             try:
                 program = state.copy(deepcopy_values=False).feed_token(_END, True)
-            except (UnexpectedInput, VisitError, _Problem):
+            except (UnexpectedInput, VisitError, SyntaxProblem):
                 continue
             if program is not None and program.chain is not None:
                 best = pos

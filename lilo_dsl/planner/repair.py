@@ -3,7 +3,7 @@
 A fix is applied when the diagnostic's suggestion is marked safe, or when the context leaves exactly
 one of its suggestions standing (``repair`` says which in each :class:`Change`):
 
-- syntax errors (L001): the one-token edits of :mod:`lilo_dsl.planner.syntax`;
+- syntax errors (L001): the one-token edits of :mod:`lilo_dsl.syntax_fixes`;
 - unknown skills (L101): the close matches that take as many objects as the call passes;
 - unknown objects (L201): the close matches whose kinds fit the parameter, or that all name one instance;
 - a ``place`` of an object the hand does not hold, with the hand empty (L301): ``pick(obj) ->`` before it;

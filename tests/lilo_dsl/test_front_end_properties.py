@@ -278,16 +278,17 @@ def test_the_expected_set_is_exactly_what_lark_accepts(text: str, cut: float) ->
     from lark.exceptions import UnexpectedInput
     from lark.lexer import Token
 
-    from lilo_dsl.parser import _lark_tokens, _lex
-    from lilo_dsl.syntax_errors import _accepted_after
+    from lilo_dsl.lalr import lark_tokens
+    from lilo_dsl.parser import lex
+    from lilo_dsl.syntax_errors import accepted_after
 
-    tokens = _lex(text, [])
+    tokens = lex(text, [])
     prefix = tokens[: int(cut * len(tokens))]
-    accepted = _accepted_after(prefix)
+    accepted = accepted_after(prefix)
     assert accepted is not None  # a prefix of a valid program
     g = grammar()
     state = g.lark.parse_interactive(None).parser_state
-    for tok in _lark_tokens(prefix):
+    for tok in lark_tokens(prefix):
         state.feed_token(tok)
     terminals = {t.name for t in g.lark.terminals if t.name not in ("WS", "COMMENT")} | {"$END"}
     for kind in terminals:

@@ -15,9 +15,9 @@ from typing import Any
 from lark.exceptions import UnexpectedInput, VisitError
 from lark.lexer import Token
 
-from ..ast import SourceMap
-from ..diagnostics import Edit, Suggestion
-from ..parser import _Problem
+from .ast import SourceMap
+from .diagnostics import Edit, Suggestion
+from .lalr import SyntaxProblem
 
 _INSERTABLE = ("COMMA", "RPAR", "LPAR", "RSQB", "RBRACE", "ARROW")
 _PUNCT = frozenset({"COMMA", "RPAR", "LPAR", "RSQB", "RBRACE", "LSQB", "LBRACE", "ARROW", "BAR", "EQUAL"})
@@ -57,7 +57,7 @@ def _parses(state: Any, rest: Sequence[Token], end: Token) -> bool:
         state.feed_token(end, True)
     except (UnexpectedInput, VisitError, ValueError, AssertionError):
         return False
-    except _Problem:  # a limit the AST builder enforces: not a fix either
+    except SyntaxProblem:  # a limit the AST builder enforces: not a fix either
         return False
     return True
 
