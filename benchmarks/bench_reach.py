@@ -31,10 +31,10 @@ import numpy as np
 import torch
 
 from lilo_dsl.check import check_file
+from runtime.geometry import make_T
 from runtime.reaching import IkConfig, PandaKinematics, Reacher, ReachFailure, ReachResult
 from runtime.reaching.approach import approach_pose, face_down, object_yaw, yaw_twins
 from runtime.reaching.kinematics import Q_HOME_RAD, THOROUGH_IK
-from runtime.reaching.se3 import make_T
 from runtime.sim.world import SimWorld
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .frames import FloatArray
+from runtime.geometry import FloatArray
 
 Vec3 = tuple[float, float, float]
 

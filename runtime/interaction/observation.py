@@ -9,7 +9,8 @@ from typing import Any, Protocol
 import numpy as np
 import numpy.typing as npt
 
-from .frames import FloatArray, inverse
+from runtime.geometry import FloatArray, inverse
+
 from .masking import ImageArray, SegArray, mask_non_targets
 from .policy import Observation
 

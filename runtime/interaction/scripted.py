@@ -14,7 +14,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .frames import FloatArray, exp_so3, log_so3, rot_z
+from runtime.geometry import FloatArray, exp_so3, log_so3, rot_z
+
 from .grasps import (
     CLOSES,
     DEFAULT_GRASP,

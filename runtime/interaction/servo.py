@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .frames import R_FACE_DOWN, FloatArray, exp_so3, log_so3, make_pose, rot_z
+from runtime.geometry import R_FACE_DOWN, FloatArray, exp_so3, log_so3, make_pose, rot_z
 
 
 @dataclass(frozen=True)

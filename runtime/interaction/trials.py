@@ -21,10 +21,9 @@ from lilo_dsl.check import check_text
 from lilo_dsl.plan import PlanStep
 from lilo_dsl.skills import load_library
 from lilo_dsl.worlds import shipped_library, shipped_scene
+from runtime.geometry import FloatArray, log_so3, se3_exp
 from runtime.reaching.approach import approach_pose, yaw_twins
-from runtime.reaching.se3 import se3_exp
 
-from .frames import FloatArray, log_so3
 from .grasps import upright
 from .policy import SkillPolicy
 from .runner import SkillResult, run_skill

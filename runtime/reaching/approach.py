@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from runtime.reaching.se3 import FloatArray, make_T, rot_z
+from runtime.geometry import FloatArray, make_T, rot_z
 
 R_FACE_DOWN = np.diag([1.0, -1.0, -1.0])
 """``Rx(π)``: the grasp frame's z axis (the approach direction) pointing down, world x kept."""

@@ -9,7 +9,7 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from runtime.reaching.se3 import FloatArray
+from runtime.geometry import FloatArray
 
 
 class CollisionChecker(Protocol):

@@ -20,7 +20,7 @@ import torch
 from numpy.typing import NDArray
 from pytorch_kinematics.urdf_parser_py.xml_reflection import core as _urdf_core
 
-from runtime.reaching.se3 import FloatArray, invert_T
+from runtime.geometry import FloatArray, invert_T
 
 PANDA_URDF = os.path.join(pybullet_data.getDataPath(), "franka_panda", "panda.urdf")
 EE_LINK = "panda_grasptarget"

@@ -16,9 +16,9 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
+from runtime.geometry import FloatArray
 from runtime.reaching.collision import CollisionChecker
 from runtime.reaching.kinematics import DATASHEET_Q_MAX_RAD, DATASHEET_Q_MIN_RAD
-from runtime.reaching.se3 import FloatArray
 
 DOF = 7
 

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from runtime.geometry import FloatArray
 from runtime.reaching.approach import yaw_twins
 from runtime.reaching.collision import CollisionChecker, IkSeeder
 from runtime.reaching.kinematics import (
@@ -29,7 +30,6 @@ from runtime.reaching.kinematics import (
     single_torch_thread,
 )
 from runtime.reaching.planner import PathPlanner, PlannerConfig, PlanStatus, densify
-from runtime.reaching.se3 import FloatArray
 from runtime.reaching.timing import (
     TimingConfig,
     Trajectory,

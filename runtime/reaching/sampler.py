@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from runtime.reaching.se3 import FloatArray, se3_exp
+from runtime.geometry import FloatArray, se3_exp
 
 
 def perturbation_covariance(sigma_pos_m: float, sigma_rot_rad: float) -> FloatArray:

@@ -20,9 +20,9 @@ import toppra
 import toppra.algorithm
 import toppra.constraint
 
+from runtime.geometry import FloatArray
 from runtime.reaching.kinematics import JointLimits
 from runtime.reaching.planner import drop_duplicates
-from runtime.reaching.se3 import FloatArray
 
 DOF = 7
 

@@ -6,8 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pybullet as p
 
+from runtime.geometry import FloatArray as Array
+from runtime.geometry import matrix_to_pose
+
 from . import bodies
-from .transforms import Array, matrix_to_pose
 
 LIMIT_MARGIN_RAD = bodies.LIMIT_MARGIN_RAD + 0.005
 """Joint targets stay this far inside the datasheet's limits."""

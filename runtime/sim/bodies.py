@@ -8,8 +8,10 @@ import numpy as np
 import pybullet as p
 import pybullet_data
 
+from runtime.geometry import FloatArray as Array
+from runtime.geometry import matrix_to_pose, translation
+
 from .models import ObjectModel, Part
-from .transforms import Array, matrix_to_pose, translation
 
 TABLE_TOP_Z_M = 0.0
 """World height of the table top; the robot base stands at the world origin on the same plane."""

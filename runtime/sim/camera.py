@@ -12,7 +12,7 @@ import numpy as np
 import pybullet as p
 from numpy.typing import NDArray
 
-from .transforms import Array
+from runtime.geometry import FloatArray as Array
 
 CAMERAS: tuple[str, ...] = ("wrist", "agentview")
 

@@ -19,7 +19,7 @@ import numpy as np
 import pybullet as p
 from numpy.typing import NDArray
 
-from runtime.reaching.se3 import FloatArray, invert_T, make_T, matrix_from_quat_xyzw, quat_xyzw_from_matrix
+from runtime.geometry import FloatArray, invert_T, make_T, matrix_from_quat_xyzw, quat_xyzw_from_matrix
 
 BASE_LINK = -1
 LINK7, HAND, LEFT_FINGER, RIGHT_FINGER = 6, 8, 9, 10

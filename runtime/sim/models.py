@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
-from .transforms import quat_from_euler
+from runtime.geometry import quat_from_euler
 
 Vec3 = tuple[float, float, float]
 Rgba = tuple[float, float, float, float]

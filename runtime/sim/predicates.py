@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .transforms import Array
+from runtime.geometry import FloatArray as Array
 
 PREDICATES: tuple[str, ...] = (
     "in",

@@ -20,13 +20,8 @@ import pybullet as p
 
 from lilo_dsl.scene import Scene, scene_from
 from lilo_dsl.yamlio import Located, read_yaml
-
-from . import arm, bodies, predicates
-from .camera import CameraConfig, RenderedView, camera_pose, render
-from .layout import Layout, parse_layout, sample_placements
-from .models import ObjectModel, model
-from .transforms import (
-    Array,
+from runtime.geometry import FloatArray as Array
+from runtime.geometry import (
     matrix_to_pose,
     pose_to_matrix,
     rotation_angle_rad,
@@ -34,6 +29,11 @@ from .transforms import (
     translation,
     yaw_matrix,
 )
+
+from . import arm, bodies, predicates
+from .camera import CameraConfig, RenderedView, camera_pose, render
+from .layout import Layout, parse_layout, sample_placements
+from .models import ObjectModel, model
 
 PHYSICS_HZ = 240
 CONTROL_HZ = 20

@@ -130,7 +130,7 @@ def test_runner_stops_at_the_budget_and_on_an_empty_chunk(world: SimWorld) -> No
 
 def _knock_over(world: SimWorld, name: str, yaw_rad: float) -> None:
     """Lay ``name`` on its side where it stands (as a failed grasp leaves it), resting on the table."""
-    from runtime.interaction.frames import rot_z
+    from runtime.geometry import rot_z
 
     T = world.object_pose(name)
     floor = world.object_aabb(name)[0][2]

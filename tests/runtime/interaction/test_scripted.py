@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from runtime.interaction.frames import exp_so3, inverse, make_pose, rot_z
+from runtime.geometry import exp_so3, inverse, make_pose, rot_z
 from runtime.interaction.grasps import GRASPS, RELEASES
 from runtime.interaction.policy import CHUNK, Observation, SkillPolicy
 from runtime.interaction.scripted import EXTRA_HELD, EXTRA_RELATION, Noise, ScriptedPolicy

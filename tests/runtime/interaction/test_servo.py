@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from runtime.interaction.frames import exp_so3, inverse, log_so3, make_pose, rot_z
+from runtime.geometry import exp_so3, inverse, log_so3, make_pose, rot_z
 from runtime.interaction.servo import (
     ServoLimits,
     apply_step,

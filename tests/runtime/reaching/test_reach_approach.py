@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from runtime.geometry import make_T, rot_z, se3_exp
 from runtime.reaching.approach import R_FACE_DOWN, approach_pose, face_down, object_yaw, yaw_twins
-from runtime.reaching.se3 import make_T, rot_z, se3_exp
 
 
 @pytest.mark.parametrize("yaw", [0.0, 0.7, -2.5, np.pi])

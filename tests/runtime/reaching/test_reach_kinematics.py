@@ -8,9 +8,9 @@ import pytest
 import torch
 from reach_scene import Scene
 
+from runtime.geometry import make_T, matrix_from_quat_xyzw, rot_z, rotation_angle
 from runtime.reaching import JointLimits, PandaKinematics
 from runtime.reaching.kinematics import DATASHEET_Q_MAX_RAD, DATASHEET_Q_MIN_RAD, Q_HOME_RAD, THOROUGH_IK
-from runtime.reaching.se3 import make_T, matrix_from_quat_xyzw, rot_z, rotation_angle
 
 
 @pytest.mark.sim

@@ -12,11 +12,11 @@ import pybullet as p
 import pytest
 from reach_scene import Scene
 
+from runtime.geometry import make_T, rot_z, rotation_angle
 from runtime.reaching import PandaKinematics, Reacher, ReacherConfig, ReachFailure, ReachResult
 from runtime.reaching.approach import approach_pose, face_down, yaw_twins
 from runtime.reaching.kinematics import Q_HOME_RAD, JointLimits
 from runtime.reaching.planner import PlannerConfig, densify
-from runtime.reaching.se3 import make_T, rot_z, rotation_angle
 
 pytestmark = pytest.mark.sim
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from runtime.geometry import invert_T, se3_log
 from runtime.reaching.approach import face_down
 from runtime.reaching.sampler import perturbation_covariance, sample_perturbed_poses
-from runtime.reaching.se3 import invert_T, se3_log
 
 
 def test_sample_statistics_match_sigma() -> None:

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from runtime.geometry import FloatArray as Array
 from runtime.sim import SimWorld
 from runtime.sim.bodies import HOME_Q_RAD
-from runtime.sim.transforms import Array
 
 OPEN, CLOSE = -1.0, 1.0
 

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from sim_scripted import CLOSE, pick, servo
 
+from runtime.geometry import translation, yaw_matrix
 from runtime.sim import SimWorld
 from runtime.sim.predicates import SIDE_BAND_M
-from runtime.sim.transforms import translation, yaw_matrix
 
 pytestmark = pytest.mark.sim
 Worlds = Callable[[str], SimWorld]

@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from runtime.reaching.se3 import (
+from runtime.geometry import (
     invert_T,
     matrix_from_quat_xyzw,
     quat_xyzw_from_matrix,
