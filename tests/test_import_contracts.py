@@ -42,7 +42,7 @@ def test_the_code_keeps_every_contract() -> None:
 
 
 BREAKS = {
-    "runtime/sim/predicates.py": ("from runtime.embodied import Timings", "runtime: the commands on top"),
+    "runtime/sim/predicates.py": ("from runtime.embodied import Timings", "runtime: the commands, the bench"),
     "runtime/interaction/masking.py": ("import pybullet", "Only runtime.sim imports pybullet"),
     "lilo_dsl/check.py": ("import runtime.worlds", "never imports runtime"),
     "lilo_dsl/parser.py": ("import lilo_dsl.planner.repair", "below the planner"),
