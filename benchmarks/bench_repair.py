@@ -9,7 +9,16 @@ give another valid program, such as ``black_bowl_1`` misspelt as ``black_bowl_2`
 A mutant is *repaired* when ``repair`` returns a program that checks clean; it *means what the
 original meant* when its AST equals the original's (spans and comments aside).
 
+With ``--replies [PATH]`` it reads a corpus of planner replies instead (default
+``benchmarks/replies.yaml``: a YAML ``replies:`` list of ``{id, kind, scene, reply, intended}``; ``intended``
+is the program the reply means, or null when the reply is ambiguous and must stay broken). Each reply goes
+through ``read_reply`` (extract, then repair) against ``tasks/scenes/<scene>.yaml``, and ends *intended*
+(checks clean and means the intended program: the same steps with the same resolved objects, parameters
+and options, and the same goal), *clean but different* (checks clean, means something else: the failure
+that matters), or *broken* (does not check clean). A null ``intended`` counts as intended when broken.
+
     .venv/bin/python benchmarks/bench_repair.py [--per-type N] [--seed S] [--json] [--show K]
+    .venv/bin/python benchmarks/bench_repair.py --replies [PATH] [--json] [--show K]
 """
 
 from __future__ import annotations
@@ -195,14 +204,138 @@ def corpus(per_type: int, seed: int) -> list[tuple[str, Path, str, str]]:
     return out
 
 
+def meaning(text: str, scene: Path, worlds: Worlds) -> tuple[object, ...] | None:
+    """What a program does, names resolved: its plan's steps (skill, objects, parameters, options, groups,
+    alternatives), its structure and its goal; None when it does not check clean."""
+    from lilo_dsl.check import check_text
+
+    result = check_text(text, worlds=worlds, scene_path=scene)
+    if not result.ok or result.plan is None:
+        return None
+    plan = result.plan
+    steps = tuple(
+        (
+            s.skill,
+            s.objects,
+            tuple(sorted(s.params.items())),
+            s.retries,
+            s.on_fail,
+            s.timeout_s,
+            s.groups,
+            s.alternative,
+        )
+        for s in plan.steps
+    )
+    goal = None
+    if plan.goal is not None and result.scene is not None:
+        goal = _resolved_goal(plan.goal, result.scene)
+    return steps, _shape(plan.root), goal, plan.budget
+
+
+def _shape(node: object) -> object:
+    """A plan node's structure without its spans."""
+    from lilo_dsl.plan import AltNode, GroupNode, SeqNode, StepNode
+
+    if isinstance(node, StepNode):
+        return node.index
+    if isinstance(node, SeqNode):
+        return ("seq", tuple(_shape(i) for i in node.items))
+    if isinstance(node, AltNode):
+        return ("alt", tuple(_shape(c) for c in node.choices))
+    assert isinstance(node, GroupNode)
+    return ("group", node.retries, _shape(node.body))
+
+
+def _resolved_goal(cond: object, scene: object) -> object:
+    from lilo_dsl import ast
+
+    cats = scene.by_category()  # type: ignore[attr-defined]
+
+    def name(n: str) -> str:
+        return n if n in scene.objects or len(cats.get(n, [])) != 1 else cats[n][0]  # type: ignore[attr-defined]
+
+    if isinstance(cond, ast.Atom):
+        return (cond.predicate.name, tuple(name(a.name) for a in cond.args))
+    if isinstance(cond, ast.Not):
+        return ("not", _resolved_goal(cond.operand, scene))
+    assert isinstance(cond, ast.And | ast.Or)
+    return (cond.kind, tuple(_resolved_goal(c, scene) for c in cond.operands))
+
+
+def replies_bench(path: Path, as_json: bool, show: int) -> int:
+    """Read every reply of the corpus at ``path``, print intended / clean-but-different / broken."""
+    from lilo_dsl.planner.read import read_reply
+
+    data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    items = data["replies"]
+    worlds = Worlds()
+    t0 = time.perf_counter()
+    per: dict[str, list[int]] = {}
+    outcomes = []
+    for item in items:
+        scene = ROOT / "tasks" / "scenes" / f"{item['scene']}.yaml"
+        result = read_reply(item["reply"], scene=scene, worlds=worlds)
+        got = meaning(result.text, scene, worlds) if result.ok else None
+        if item["intended"] is None:
+            outcome = "broken" if got is None else "clean but different"
+            outcome = "intended" if outcome == "broken" else outcome
+        else:
+            want = meaning(item["intended"], scene, worlds)
+            if want is None:
+                raise SystemExit(f"bench_repair: the intended program of `{item['id']}` does not check clean")
+            outcome = "broken" if got is None else "intended" if got == want else "clean but different"
+        row = per.setdefault(item["kind"], [0, 0, 0, 0])
+        row[0] += 1
+        row[1 + ("intended", "clean but different", "broken").index(outcome)] += 1
+        outcomes.append((item, outcome, result))
+    total = [sum(r[i] for r in per.values()) for i in range(4)]
+    elapsed = time.perf_counter() - t0
+    if as_json:
+        keys = ("replies", "intended", "clean_but_different", "broken")
+        print(
+            json.dumps(
+                {
+                    **dict(zip(keys, total, strict=True)),
+                    "by_kind": {k: dict(zip(keys, v, strict=True)) for k, v in per.items()},
+                    "seconds": round(elapsed, 2),
+                },
+                indent=2,
+            )
+        )
+    else:
+        print(f"{'kind':<12} {'replies':>7} {'intended':>9} {'clean≠':>7} {'broken':>7}")
+        for k, (n, i, c, b) in per.items():
+            print(f"{k:<12} {n:>7} {i:>9} {c:>7} {b:>7}")
+        n, i, c, b = total
+        share = 100 * i / max(n, 1)
+        print(f"{'all':<12} {n:>7} {i:>9} {c:>7} {b:>7}   intended {share:.1f}%  [{elapsed:.1f} s]")
+        shown = 0
+        for item, outcome, result in outcomes:
+            if outcome == "intended" or shown >= show:
+                continue
+            shown += 1
+            left = "; ".join(f"{d.code} {d.message}" for d in result.diagnostics if d.is_error)
+            print(f"\n--- {item['id']} ({outcome}): {left}\n{item['reply']}\n=> {result.text}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Build the corpus, repair every mutant, print the figures."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument(
+        "--replies",
+        nargs="?",
+        const=str(ROOT / "benchmarks" / "replies.yaml"),
+        metavar="PATH",
+        help="read a corpus of planner replies instead (default benchmarks/replies.yaml)",
+    )
     ap.add_argument("--per-type", type=int, default=3, help="mutants of each kind per task (default 3)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", action="store_true", help="print the figures as JSON")
     ap.add_argument("--show", type=int, default=0, help="print this many failures")
     args = ap.parse_args(argv)
+    if args.replies is not None:
+        return replies_bench(Path(args.replies), args.json, args.show)
     t0 = time.perf_counter()
     items = corpus(args.per_type, args.seed)
     worlds = Worlds()

@@ -13,6 +13,7 @@ from .scene import Kind
 from .yamlio import read_yaml, validate
 
 ValueType = Literal["length", "angle", "time", "number", "int", "bool", "string", "choice"]
+_ALIAS = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _HAND = re.compile(r"(empty|any|unchanged)|holding\((\w+)\)")
 
 
@@ -111,6 +112,11 @@ class SkillDef(Strict):
     approach: Approach
     instruction: str = Field(description="Template: {param} is the object's words, {keyword} its value's.")
     retries: int | None = Field(default=None, ge=0)
+    aliases: tuple[str, ...] = Field(
+        default=(),
+        description="Other names planners use for the skill (grab, pick_up); repair maps them to it. "
+        "The checker does not accept them: a program names the skill.",
+    )
 
     @model_validator(mode="after")
     def _references(self) -> SkillDef:
@@ -160,6 +166,26 @@ class SkillLibrary(Strict):
         default={}, description="How instructions say a relation value (right_of: to the right of)."
     )
     catalogue: dict[str, CatalogueEntry] = Field(default={}, description="Benchmark skills by id (S1…).")
+
+    @model_validator(mode="after")
+    def _aliases(self) -> SkillLibrary:
+        owner: dict[str, str] = {name.lower(): name for name in self.skills}
+        for name, skill in self.skills.items():
+            for alias in skill.aliases:
+                if not _ALIAS.fullmatch(alias):
+                    raise ValueError(f"alias `{alias}` of `{name}` is not a NAME ([A-Za-z_][A-Za-z0-9_]*)")
+                other = owner.setdefault(alias.lower(), name)
+                if other != name:
+                    raise ValueError(f"alias `{alias}` of `{name}` is also the name or an alias of `{other}`")
+        return self
+
+    def by_alias(self, name: str) -> str | None:
+        """The skill that ``name`` names in any case, or that declares it as an alias; None for neither."""
+        low = name.lower()
+        for skill, d in self.skills.items():
+            if skill.lower() == low or any(a.lower() == low for a in d.aliases):
+                return skill
+        return None
 
 
 def load_library(path: Path) -> SkillLibrary:

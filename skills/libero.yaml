@@ -15,6 +15,7 @@ relation_words:
 skills:
   pick:
     doc: Grasp an object and lift it off its support.
+    aliases: [grab, pick_up, grasp, take, lift]
     params:
       - {name: obj, kinds: [graspable], doc: the object to pick up}
     hand: {before: empty, after: holding(obj)}
@@ -37,6 +38,7 @@ skills:
 
   place:
     doc: Put the held object in, on, or beside a target and let go.
+    aliases: [put, put_down, place_on, place_in, drop, set_down]
     params:
       - {name: obj, kinds: [graspable], doc: the held object}
       - {name: target, kinds: [container, surface], doc: where it goes}
@@ -64,6 +66,7 @@ skills:
 
   stack:
     doc: Stack the held object on another object of a stackable kind (a bowl on a bowl).
+    aliases: [stack_on, put_on_top]
     params:
       - {name: obj, kinds: [graspable]}
       - {name: target, kinds: [surface]}
@@ -77,6 +80,7 @@ skills:
 
   turn_on:
     doc: Turn a switch (a stove's knob) on.
+    aliases: [switch_on, power_on, activate, ignite]
     params:
       - {name: obj, kinds: [switch]}
     hand: {before: empty, after: empty}
@@ -89,6 +93,7 @@ skills:
 
   turn_off:
     doc: Turn a switch (a stove's knob) off.
+    aliases: [switch_off, power_off, deactivate]
     params:
       - {name: obj, kinds: [switch]}
     hand: {before: empty, after: empty}
@@ -101,6 +106,7 @@ skills:
 
   open:
     doc: Pull an articulated object (a drawer) open.
+    aliases: [open_drawer, pull_open]
     params:
       - {name: obj, kinds: [articulated]}
     hand: {before: empty, after: empty}
@@ -113,6 +119,7 @@ skills:
 
   close:
     doc: Push an articulated object (a drawer) closed.
+    aliases: [close_drawer, push_closed, shut]
     params:
       - {name: obj, kinds: [articulated]}
     hand: {before: empty, after: empty}

@@ -13,6 +13,7 @@ relation_words:
 skills:
   pick:
     doc: Grasp an object and lift it off the table.
+    aliases: [grab, pick_up, grasp, take, lift]
     params:
       - {name: obj, kinds: [graspable], doc: the object to pick up}
     hand: {before: empty, after: holding(obj)}
@@ -31,6 +32,7 @@ skills:
 
   place:
     doc: Put the held object in or on a target and let go.
+    aliases: [put, put_down, place_on, place_in, drop, set_down]
     params:
       - {name: obj, kinds: [graspable], doc: the held object}
       - {name: target, kinds: [container, surface], doc: where it goes}
@@ -55,6 +57,7 @@ skills:
     doc: >-
       Hang the held object (a roll of tape) on a hook of a rack and let go. The rack is a `surface`
       in the scene's kinds: something an object is left resting on.
+    aliases: [hang_up]
     params:
       - {name: obj, kinds: [graspable], doc: the held object}
       - {name: target, kinds: [surface], doc: the rack whose hook takes the object}

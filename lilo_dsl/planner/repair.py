@@ -24,18 +24,10 @@ from ..diagnostics import Diagnostic, Edit, Suggestion
 from ..scene import Scene
 from ..skills import Hand, SkillDef, SkillLibrary
 from ..worlds import Worlds
+from .changes import Change
+from .fixes import Fix, by_name_pending, keyword_fix, object_fix, skill_fix, value_fix, word_holders
 
-
-@dataclass(frozen=True)
-class Change:
-    """One applied fix: the diagnostic it answers, what it did, and why it was applied."""
-
-    code: str
-    message: str
-    line: int
-    column: int
-    edits: tuple[Edit, ...]
-    why: str
+__all__ = ["Change", "RepairResult", "repair"]
 
 
 @dataclass
@@ -126,24 +118,55 @@ class _Context:
         return None, False
 
     # fixes ---------------------------------------------------------------------------------------
-    def choose(self, d: Diagnostic) -> tuple[Suggestion, str] | None:
-        """The one suggestion of ``d`` to apply and why, or None."""
+    def choose(self, d: Diagnostic) -> Fix | None:
+        """The one fix for ``d`` to apply, or None."""
+        offset = _offset(self.r.text, d.line, d.column)
+        named = self.named(d, offset)
+        if named is not None:
+            return named
         if d.code == "L001":
             glued = self.glued()
             if glued is not None:
-                return glued
+                return Fix(glued[0], glued[1], "glued-skill", False)
+        if d.code == "L201" and self.scene is not None:
+            end = _offset(self.r.text, d.end_line, d.end_column)
+            if len(word_holders(self.scene, self.r.text[offset:end])) > 1:
+                return None  # `mug` among three mugs: a spelling match would be a guess
         safe = [s for s in d.suggestions if s.safe]
         if len(safe) == 1:
-            return safe[0], "marked safe"
+            return Fix(safe[0], "marked safe", _SAFE_NAMES.get(d.code, "safe-suggestion"), True)
+        pair: tuple[Suggestion, str] | None = None
+        name = ""
         if d.code == "L101" and d.suggestions and self.lib is not None:
-            return self._skill(d)
-        if d.code == "L201" and d.suggestions:
-            return self._object(d)
-        offset = _offset(self.r.text, d.line, d.column)
-        if d.code == "L301":
-            return self._missing_pick(offset)
-        if d.code == "L102":
-            return self._arity(offset)
+            pair, name = self._skill(d), "skill-spelling"
+        elif d.code == "L201" and d.suggestions:
+            pair, name = self._object(d), "object-spelling"
+        elif d.code == "L301":
+            pair, name = self._missing_pick(offset), "missing-pick"
+        elif d.code == "L102":
+            call = self.call_at(offset)
+            if call is not None and self.lib is not None and by_name_pending(call, self.lib):
+                return None
+            pair, name = self._arity(offset), "arity"
+        return Fix(pair[0], pair[1], name, False) if pair is not None else None
+
+    def named(self, d: Diagnostic, offset: int) -> Fix | None:
+        """The fixes of :mod:`~lilo_dsl.planner.fixes` (names, synonyms, values, keywords)."""
+        if self.program is None:
+            return None
+        src = self.r.source
+        if d.code == "L101" and self.lib is not None:
+            call = self.call_at(offset)
+            return skill_fix(self.lib, call, src) if call is not None else None
+        if d.code == "L201" and self.scene is not None:
+            end = _offset(self.r.text, d.end_line, d.end_column)
+            return object_fix(self.scene, self.r.text[offset:end], offset, end, src)
+        if d.code == "L103":
+            fixed = value_fix(self.program, self.lib, offset, src)
+            if fixed is not None or self.lib is None:
+                return fixed
+            call = next((c for c in self.calls if any(k.name.start == offset for k in c.keywords)), None)
+            return keyword_fix(call, self.lib, offset, src) if call is not None else None
         return None
 
     def _skill(self, d: Diagnostic) -> tuple[Suggestion, str] | None:
@@ -460,6 +483,14 @@ class _Context:
         return targets.pop() if len(targets) == 1 else None
 
 
+_SAFE_NAMES = {
+    "L001": "syntax",
+    "L101": "skill-spelling",
+    "L103": "value-spelling",
+    "L201": "object-spelling",
+}
+
+
 def _predicates(template: str, skill: SkillDef) -> list[str]:
     """The predicates a success check can name: ``{relation}`` stands for each choice of ``relation``."""
     m = re.fullmatch(r"\{(\w+)\}", template)
@@ -533,7 +564,7 @@ def repair(
         if result.program is None:
             scene_obj, lib_obj = _headers_world(out.text, worlds, base_dir, scene_path, library_path)
         ctx = _Context(result, scene_obj, lib_obj)
-        chosen: list[tuple[Diagnostic, Suggestion, str]] = []
+        chosen: list[tuple[Diagnostic, Fix]] = []
         taken: list[tuple[int, int]] = []
         for d in result.diagnostics:
             if not d.is_error:
@@ -541,14 +572,26 @@ def repair(
             pick = ctx.choose(d)
             if pick is None:
                 continue
-            sugg, why = pick
-            spans = [(e.start, e.end) for e in sugg.edits]
+            spans = [(e.start, e.end) for e in pick.suggestion.edits]
             if any((s < te and ts < e) or (s == e == ts) for s, e in spans for ts, te in taken):
                 continue
             taken.extend(spans)
-            chosen.append((d, sugg, why))
+            chosen.append((d, pick))
         if not chosen:
             break
-        out.text = _apply(out.text, [e for _, s, _ in chosen for e in s.edits])
-        out.changes.extend(Change(d.code, s.message, d.line, d.column, s.edits, why) for d, s, why in chosen)
+        out.text = _apply(out.text, [e for _, f in chosen for e in f.suggestion.edits])
+        out.changes.extend(
+            Change(
+                d.code,
+                f.suggestion.message,
+                d.line,
+                d.column,
+                f.suggestion.edits,
+                f.why,
+                fix=f.fix,
+                safe=f.safe,
+                round=round_no,
+            )
+            for d, f in chosen
+        )
     return out
