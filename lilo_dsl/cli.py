@@ -14,7 +14,7 @@ from typing import Any
 
 from .errors import LiloError
 
-BUILTIN = ("check", "fmt", "parse", "schema", "grammar", "convert", "prompt")
+BUILTIN = ("check", "fmt", "parse", "schema", "grammar", "convert", "prompt", "plan")
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
 
 

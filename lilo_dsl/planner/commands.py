@@ -1,8 +1,8 @@
-"""The planner commands of ``lilo``: ``grammar``, ``convert`` and ``prompt``.
+"""The planner commands of ``lilo``: ``grammar``, ``convert``, ``prompt`` and ``plan``.
 
 Registered by :mod:`lilo_dsl.cli`; this module imports nothing heavy, each handler imports what it
 needs. Exit codes as LANGUAGE.md §6: 0 ok, 1 the program (or JSON) has errors, 2 bad usage or a
-missing or invalid scene or library file.
+missing or invalid scene or library file, 4 the chat endpoint broke (``plan``).
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
+EXIT_OK, EXIT_ERRORS, EXIT_USAGE, EXIT_SERVER = 0, 1, 2, 4
 
 
 def _world(args: argparse.Namespace, need_scene: bool) -> tuple[Any, Any, int]:
@@ -88,8 +88,79 @@ def cmd_prompt(args: argparse.Namespace) -> int:
     scene, library, code = _world(args, need_scene=True)
     if code:
         return code
-    sys.stdout.write(build_prompt(args.task, scene, library, shots=args.shots))
+    image_note = None
+    if args.image is not None:
+        image_note = _scene_image(args.scene, args.image)
+        if image_note is None:
+            return EXIT_USAGE
+    text = build_prompt(args.task, scene, library, shots=args.shots)
+    if image_note:
+        text += image_note + "\n"
+    sys.stdout.write(text)
     return EXIT_OK
+
+
+def _scene_image(scene: Path, out: Path) -> str | None:
+    """Render the scene with names marked through the ``lilo.scene_image`` entry point (the runtime);
+    the line for the prompt, or None after saying why not."""
+    from importlib.metadata import entry_points
+
+    found = list(entry_points(group="lilo.scene_image"))
+    if not found:
+        print("lilo: --image needs the simulator (the `runtime` package is not installed)", file=sys.stderr)
+        return None
+    render = found[0].load()
+    marked = render(scene, out)
+    print(f"wrote {out} ({len(marked)} objects marked)", file=sys.stderr)
+    return (
+        f"The image `{out.name}` shows the scene from the camera facing the robot, each object's name"
+        f" written where it stands ({', '.join(marked)})."
+    )
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    """``lilo plan``: ask a chat endpoint for a program, check and repair it, feed errors back."""
+    import json
+
+    from .loop import ChatClient, ServerError, plan
+
+    scene, library, code = _world(args, need_scene=True)
+    if code:
+        return code
+    if args.rounds < 1:
+        print("lilo: --rounds must be at least 1", file=sys.stderr)
+        return EXIT_USAGE
+    client = ChatClient(args.llm, model=args.model, timeout_s=args.timeout)
+    try:
+        trace = plan(
+            args.task, scene, library, client, rounds=args.rounds, constrain=args.constrain, shots=args.shots
+        )
+    except ServerError as e:
+        print(f"lilo: {e}", file=sys.stderr)
+        return EXIT_SERVER
+    if args.json:
+        out = {
+            "task": trace.task,
+            "ok": trace.ok,
+            "program": trace.program,
+            "rounds": [r.to_json() for r in trace.rounds],
+        }
+        print(json.dumps(out, indent=2, ensure_ascii=False))
+    else:
+        for r in trace.rounds:
+            res = r.result
+            state = "ok" if res.ok else f"{sum(d.is_error for d in res.diagnostics)} error(s)"
+            print(
+                f"round {r.round} ({r.constraint}): {res.how}, {len(res.changes)} change(s), "
+                f"{len(res.left_out)} left out, {state}",
+                file=sys.stderr,
+            )
+            for c in res.changes:
+                print(f"  {c.fix}: {c.message} (reply {c.reply_start}..{c.reply_end})", file=sys.stderr)
+            for d in res.left_out:
+                print(f"  left out: {d.message} (reply {d.line}:{d.column})", file=sys.stderr)
+        sys.stdout.write(trace.program if trace.program.endswith("\n") else trace.program + "\n")
+    return EXIT_OK if trace.ok else EXIT_ERRORS
 
 
 def planner_schema_for(args: argparse.Namespace) -> int:
@@ -97,21 +168,15 @@ def planner_schema_for(args: argparse.Namespace) -> int:
     to the library (and the scene's object references) when either is given."""
     import json
 
-    from .flat import planner_schema, specialise_schema
+    from .flat import planner_schema
+    from .schema import specialise_schema
 
     schema = planner_schema()
     if args.scene is not None or args.skills is not None:
         scene, library, code = _world(args, need_scene=False)
         if code:
             return code
-        objects: list[str] = []
-        if scene is not None:
-            cats = scene.by_category()
-            objects = [
-                *scene.objects,
-                *(c for c, i in cats.items() if len(i) == 1 and c not in scene.objects),
-            ]
-        specialise_schema(schema, list(library.skills), list(library.predicates), objects)
+        schema = specialise_schema(schema, library, scene)
     print(json.dumps(schema, indent=2, ensure_ascii=False))
     return EXIT_OK
 
@@ -139,4 +204,25 @@ def add_commands(sub: Any) -> None:
     p.add_argument("--skills", type=Path, metavar="PATH", help="skill library (default: libero)")
     p.add_argument("--task", required=True, help="the task, in words")
     p.add_argument("--shots", type=int, default=2, help="example programs to include (default 2)")
+    p.add_argument(
+        "--image",
+        type=Path,
+        metavar="PNG",
+        help="also render the scene with each object's name marked (needs the simulator, `runtime`)",
+    )
     p.set_defaults(func=cmd_prompt)
+
+    p = sub.add_parser(
+        "plan", help="ask an LLM (OpenAI-compatible chat endpoint) for a program, check, repair"
+    )
+    p.add_argument("--task", required=True, help="the task, in words")
+    p.add_argument("--scene", type=Path, metavar="PATH", required=True, help="scene manifest")
+    p.add_argument("--skills", type=Path, metavar="PATH", help="skill library (default: libero)")
+    p.add_argument("--llm", required=True, metavar="URL", help="the server, e.g. http://127.0.0.1:8080")
+    p.add_argument("--model", default="lilo-planner", help="the `model` field of each request")
+    p.add_argument("--rounds", type=int, default=3, help="requests at most, the first included (default 3)")
+    p.add_argument("--constrain", choices=("auto", "gbnf", "json", "none"), default="auto")
+    p.add_argument("--shots", type=int, default=2, help="example programs in the prompt (default 2)")
+    p.add_argument("--timeout", type=float, default=120.0, metavar="S", help="seconds per request")
+    p.add_argument("--json", action="store_true", help="print the trace of every round as JSON")
+    p.set_defaults(func=cmd_plan)

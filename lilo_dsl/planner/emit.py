@@ -10,6 +10,7 @@ comments, no priorities, templates, imports or lookaround. GBNF (llama.cpp): ``r
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from typing import Any
 
 from ..errors import LiloError
@@ -39,18 +40,46 @@ def _lark_expr(e: Expr, top: bool = False) -> str:
 
 
 def to_lark(model: GrammarModel) -> str:
-    """The model as a portable Lark grammar (entry rule ``start``)."""
+    """The model as a portable Lark grammar (entry rule ``start``) with whitespace written out.
+
+    No ``%ignore``: whitespace and comments are one terminal ``WS`` placed between lexemes, optional
+    (``WS?``) where the two sides cannot run together and mandatory (``WS``) where two word characters
+    would touch — engines that lex greedily (llguidance) or not at all (XGrammar) would otherwise write
+    ``scenekitchen_org``. A comment runs to its newline inside ``WS``, so no engine can end it early,
+    and ``start: WS? program WS?`` allows blanks and comments before and after the program.
+    """
+    writer = _lark_writer(model)
     out = [f"// {line}" for line in model.comment]
+    out.append(f"start: WS? {_lark_rule(model.start)} WS?")
     for name, expr in model.rules.items():
-        out.append(f"{name}: {_lark_expr(expr, top=True)}")
+        body = writer.expr(expr)
+        if body.startswith("(") and _balanced(body[1:-1]):
+            body = body[1:-1]
+        out.append(f"{_lark_rule(name)}: {body}")
     out.append("")
     for name, term in model.terminals.items():
+        if name in model.ignore:
+            continue
         if "/" in term.pattern:
             raise LiloError(f"terminal {name} has a `/` in its pattern")
         out.append(f"{name}: /{_regex_source(term.pattern)}/")
-    for name in model.ignore:
-        out.append(f"%ignore {name}")
+    comment = r"|#[^\n]*\n" if "COMMENT" in model.ignore else ""
+    out.append(f"WS: /([ \\t\\f\\r\\n]{comment})+/")
     return "\n".join(out) + "\n"
+
+
+def _lark_rule(name: str) -> str:
+    return "program" if name == "start" else name
+
+
+def _lark_writer(model: GrammarModel) -> _Gbnf:
+    """The whitespace-threading writer of :class:`_Gbnf` (below), spelling literals, names and the two
+    separators the Lark way."""
+    writer = _Gbnf(model)
+    writer.literal = lambda text: json.dumps(text, ensure_ascii=False)
+    writer.name = _lark_rule
+    writer.blank, writer.blank1 = "WS?", "WS"
+    return writer
 
 
 def _regex_source(pattern: str) -> str:
@@ -160,20 +189,24 @@ def _sre_item(op: Any, av: Any) -> str:
 
 
 class _Gbnf:
-    """Writes rule bodies with whitespace threaded between lexemes."""
+    """Writes rule bodies with whitespace threaded between lexemes (GBNF by default; ``to_lark``
+    swaps in Lark's spelling of literals, names and the two separators)."""
 
     def __init__(self, model: GrammarModel) -> None:
         self.model = model
         self.edges = Edges(model)
+        self.literal: Callable[[str], str] = _string
+        self.name: Callable[[str], str] = _gbnf_name
+        self.blank, self.blank1 = "ws", "ws1"
 
     def sep(self, before: frozenset[str], after: frozenset[str]) -> str:
-        return "ws1" if WORD in before and WORD in after else "ws"
+        return self.blank1 if WORD in before and WORD in after else self.blank
 
     def expr(self, e: Expr) -> str:
         if isinstance(e, Lit):
-            return _string(e.text)
+            return self.literal(e.text)
         if isinstance(e, Ref):
-            return _gbnf_name(e.name)
+            return self.name(e.name)
         if isinstance(e, Choice):
             return "(" + " | ".join(self.expr(i) for i in e.items) + ")"
         if isinstance(e, Repeat):

@@ -3,7 +3,8 @@
 - ``skill-case``, ``skill-alias`` (L101): ``PICK``, ``Pick`` → ``pick``; a synonym the skill library
   declares (``aliases:``: ``grab``, ``put``, ``switch_on``) → its skill. Safe.
 - ``object-case`` (L201): ``Black_Bowl_1`` → ``black_bowl_1``. Safe.
-- ``object-label`` (L201): the words of an object's label (``left_plate``, ``"left plate"``) → it. Safe.
+- ``object-label`` (L201): the words of an object's label or place name (``left_plate``, ``"left plate"``,
+  :mod:`~lilo_dsl.planner.places`) → it. Safe.
 - ``object-word`` (L201): words that only one object's name, category or label holds (``soup`` in a scene
   with one soup) → it. Not safe (a guess), applied because it is the only one.
 - ``keyword-by-name`` (L103): ``pick(obj=bowl_1)``, ``place(target=plate, obj=bowl)`` → positional
@@ -27,6 +28,7 @@ from ..diagnostics import Edit, Suggestion
 from ..parser import UNITS
 from ..scene import Scene
 from ..skills import Keyword, SkillLibrary
+from .places import place_names
 
 NUMBER_WORDS = {
     w: i
@@ -106,11 +108,16 @@ def object_fix(scene: Scene, written: str, start: int, end: int, source: ast.Sou
     words = _words(written)
     if not words:
         return None
-    labelled = [n for n, o in scene.objects.items() if o.label is not None and _words(o.label) == words]
+    places = place_names(scene)
+    labelled = [
+        n
+        for n, o in scene.objects.items()
+        if (o.label is not None and _words(o.label) == words) or (n in places and _words(places[n]) == words)
+    ]
     if len(labelled) == 1:
         name = labelled[0]
         sugg = _replace(source, start, end, name, f"replace `{written}` with `{name}`")
-        return Fix(sugg, f"`{written}` is the label of `{name}`", "object-label", True)
+        return Fix(sugg, f"`{written}` is the label or the place name of `{name}`", "object-label", True)
     holders = word_holders(scene, written)
     if len(holders) == 1:
         name = holders[0]
@@ -126,10 +133,17 @@ def word_holders(scene: Scene, written: str) -> list[str]:
     words = set(_words(written))
     if not words:
         return []
+    places = place_names(scene)
     return [
         n
         for n, o in scene.objects.items()
-        if words <= {*_words(n), *_words(o.category), *(_words(o.label) if o.label else ())}
+        if words
+        <= {
+            *_words(n),
+            *_words(o.category),
+            *(_words(o.label) if o.label else ()),
+            *_words(places.get(n, "")),
+        }
     ]
 
 

@@ -79,19 +79,6 @@ def planner_schema() -> dict[str, Any]:
     return schema
 
 
-def specialise_schema(
-    schema: dict[str, Any], skills: list[str], predicates: list[str], objects: list[str]
-) -> None:
-    """Close the vocabularies of a planner schema in place: skill, predicate and object names as enums."""
-    defs = schema["$defs"]
-    step, cond = defs["FlatStep"]["properties"], defs["FlatCond"]["properties"]
-    step["skill"]["enum"] = [*skills, None]
-    cond["predicate"]["enum"] = [*predicates, None]
-    if objects:
-        step["objects"]["items"]["enum"] = objects
-        cond["args"]["items"]["enum"] = objects
-
-
 def _strip(node: Any) -> None:
     """anyOf[T, null] → type [T, null]; drop titles and defaults; every property required."""
     if isinstance(node, dict):

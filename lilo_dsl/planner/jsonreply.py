@@ -159,6 +159,11 @@ def read_json(text: str, start: int, end: int) -> JsonProgram | None:
     if text[root.end : end].strip():
         return None
     out = JsonProgram(Built())
+    flat = _strict_flat(root)
+    if flat is not None:
+        out.built.add(flat, root.start, root.end, False)
+        out.shape = "the flat JSON schema"
+        return out
     steps: JNode | None = None
     if isinstance(root.value, list):
         steps, out.shape = root, "a JSON list of calls"
@@ -182,6 +187,20 @@ def read_json(text: str, start: int, end: int) -> JsonProgram | None:
         out.built.add(call, node.start, node.end, False)
     out.built.add("\n", steps.end, steps.end, False)
     return out
+
+
+def _strict_flat(root: JNode) -> str | None:
+    """The program of a reply in the flat schema exactly (groups and alternatives too), or None."""
+    from pydantic import ValidationError
+
+    from .flat import FlatError, FlatProgram, to_text
+
+    if not isinstance(root.value, dict):
+        return None
+    try:
+        return to_text(FlatProgram.model_validate(root.value))
+    except (ValidationError, FlatError):
+        return None
 
 
 def _headers(root: JNode, steps_key: str, out: JsonProgram) -> None:

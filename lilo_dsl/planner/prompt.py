@@ -12,6 +12,7 @@ from ..resources import resource_dir
 from ..scene import Scene
 from ..skills import Keyword, SkillDef, SkillLibrary
 from ..worlds import Worlds
+from .places import centres, place_names
 
 GRAMMAR_SUMMARY = """\
 A program is optional headers, then a chain of steps:
@@ -52,12 +53,20 @@ def signature(name: str, s: SkillDef) -> str:
 
 
 def objects_lines(scene: Scene) -> list[str]:
-    """The scene's objects with categories and kinds, and the category names that refer to one object."""
+    """The scene's objects with categories and kinds, the category names that refer to one object, the
+    labels and the place names people use ("left plate"), and where the layout puts them."""
     cats = scene.by_category()
+    places = place_names(scene)
+    at = centres(scene)
     out = []
     for name, obj in scene.objects.items():
         alias = f" (also `{obj.category}`)" if len(cats[obj.category]) == 1 and obj.category != name else ""
-        out.append(f"- {name}{alias}: {obj.category}; {', '.join(obj.kinds)}")
+        said = [w for w in (obj.label, places.get(name)) if w]
+        words = "; " + " / ".join(f'"{w}"' for w in dict.fromkeys(said)) if said else ""
+        where = f"; at x={at[name][0]:.2f} m, y={at[name][1]:.2f} m" if name in at else ""
+        out.append(f"- {name}{alias}: {obj.category}; {', '.join(obj.kinds)}{words}{where}")
+    if places:
+        out.append("Left and right are seen from the camera facing the robot: right is +y.")
     if scene.initial:
         out.append("Initially: " + ", ".join(str(f) for f in scene.initial) + ".")
     return out
@@ -73,7 +82,10 @@ def examples(scene: Scene, shots: int, worlds: Worlds, tasks_dir: Path | None = 
         if not result.ok or result.program is None or result.plan is None or result.plan.scene in seen:
             continue
         seen.add(result.plan.scene or "")
-        chosen.append(format_program(result.program))
+        # No `task` header: the grammar specialised to a scene has none (its free name could be a
+        # reserved word), so each example is a sentence of its own scene's grammar.
+        headers = tuple(h for h in result.program.headers if h.kind != "task")
+        chosen.append(format_program(result.program.model_copy(update={"headers": headers})))
         if len(chosen) == shots:
             break
     return chosen

@@ -137,3 +137,56 @@ def test_cli_grammar_convert_schema(tmp_path: Path) -> None:
     bad = tmp_path / "bad.json"
     bad.write_text('{"steps": 3}', encoding="utf-8")
     assert main(["convert", str(bad), "--to", "lilo"]) == 1
+
+
+def test_prompt_examples_are_sentences_of_their_scenes_grammar() -> None:
+    pytest.importorskip("llguidance")
+    from lilo_dsl.planner.emit import to_lark
+    from lilo_dsl.planner.engines import Llguidance, accepts
+    from lilo_dsl.planner.specialise import specialise
+
+    library = load_library(ROOT / "skills" / "libero.yaml")
+    text = build_prompt(
+        "put the white mug on the left plate", load_scene(ROOT / "tasks/scenes/two_mugs.yaml"), library
+    )
+    blocks = [b.split("```")[0] for b in text.split("```lilo\n")[1:]]
+    assert blocks and all("task " not in b for b in blocks)
+    for block in blocks:
+        program = parse(block).program
+        assert program is not None
+        scene = load_scene(ROOT / "tasks" / "scenes" / f"{program.header('scene').name.name}.yaml")
+        assert accepts(Llguidance("lark", to_lark(specialise(library, scene))), block), block
+
+
+def test_prompt_lists_labels_and_place_names() -> None:
+    library = load_library(ROOT / "skills" / "libero.yaml")
+    text = build_prompt("x", load_scene(ROOT / "tasks/scenes/two_mugs.yaml"), library)
+    assert '- plate_1: plate; surface; "left plate"; at x=0.00 m, y=-0.30 m' in text
+    text = build_prompt("x", load_scene(ROOT / "tasks/scenes/cooking_prep.yaml"), library)
+    assert '"left moka pot"' in text and '"right moka pot"' in text
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [
+        "place(chocolate_pudding_1, plate_1, relation=onto)",  # not a choice
+        "pick(plate_1)",  # a plate is not graspable
+        "pick(chocolate_pudding_1) [retries=three]",  # not digits
+        "pick(chocolate_pudding_1, plate_1)",  # arity
+        "pick(chocolate_pudding_1) [speed=2]",  # no such option
+        "place(chocolate_pudding_1, plate_1, height=2)",  # no such parameter
+    ],
+)
+def test_specialised_schema_types_parameters_and_options(
+    bad: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["schema", "--planner", "--scene", str(ROOT / "tasks/scenes/mug_pudding.yaml")]) == 0
+    schema = json.loads(capsys.readouterr().out)
+    jsonschema.Draft202012Validator.check_schema(schema)
+    good, _ = to_json_text((ROOT / "tasks" / "mug_pudding.lilo").read_text(encoding="utf-8"))
+    assert good is not None
+    jsonschema.validate(json.loads(good), schema)
+    data, _ = to_json_text(bad)
+    assert data is not None
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(json.loads(data), schema)
