@@ -544,3 +544,39 @@ replies:
   scene: kitchen_org
   reply: pick(black_bowl_1) => place(black_bowl_1, plate_1) | place(black_bowl_1, plate_2)
   intended: pick(black_bowl_1) -> place(black_bowl_1, plate_1) | place(black_bowl_1, plate_2)
+- id: md-bold-backticks
+  kind: separator
+  scene: soup_cheese
+  reply: 'Sure! Here''s the plan:
+
+
+    **Step 1:** `pick(alphabet_soup_1)`
+
+    **Step 2:** `place(alphabet_soup_1, basket_1)`
+
+
+    This puts the soup in the basket.'
+  intended: pick(alphabet_soup_1) -> place(alphabet_soup_1, basket_1)
+- id: md-bullets-explained
+  kind: separator
+  scene: soup_cheese
+  reply: '- `pick(cream_cheese)`: grab the cheese
+
+    - `place(cream_cheese, basket)`: drop it'
+  intended: pick(cream_cheese_1) -> place(cream_cheese_1, basket_1)
+- id: list-prose-arrow
+  kind: separator
+  scene: stove_moka
+  reply: 'Action sequence:
+
+    1. Turn on the stove -> turn_on(stove_1)
+
+    2. Pick up the moka pot -> pick(moka_pot_1)
+
+    3. Place it -> place(moka_pot_1, stove_1)'
+  intended: turn_on(stove_1) -> pick(moka_pot_1) -> place(moka_pot_1, stove_1)
+- id: json-object-target
+  kind: json
+  scene: stove_moka
+  reply: '{"plan": [{"skill": "turn_on", "object": "stove_1"}, {"skill": "pick", "object": "moka_pot_1"}, {"skill": "place", "object": "moka_pot_1", "target": "stove_1"}]}'
+  intended: turn_on(stove_1) -> pick(moka_pot_1) -> place(moka_pot_1, stove_1)

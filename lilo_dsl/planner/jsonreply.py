@@ -28,6 +28,8 @@ _OPTION_KEYS = ("retries", "on_fail", "timeout")
 _QUIET = frozenset(
     {"id", "parent", "kind", "step", "description", "comment", "reason", "thought", "explanation"}
 )
+_FIRST = ("object", "obj", "item", "entity")
+_SECOND = ("target", "destination", "location", "to", "onto", "into")
 _LIST_KEYS = ("steps", "plan", "actions", "program", "calls")
 
 
@@ -289,6 +291,8 @@ def _call(node: JNode, out: JsonProgram) -> str | None:
         out.left_out.append((node.start, node.end, "a group or alternatives outside the flat schema"))
         return None
     args: list[str] = []
+    first: list[str] = []
+    second: list[str] = []
     options: list[str] = []
     used = {skill_key.lower()}
     for key, ks, _ke, val in node.members:
@@ -307,13 +311,15 @@ def _call(node: JNode, out: JsonProgram) -> str | None:
             options.extend(_kwargs(val))
         elif k in _OPTION_KEYS and val.value is not None:
             options.append(f"{k}={value_text(val.value)}")
-        elif k in ("target", "object", "obj") and isinstance(val.value, str):
-            args.append(f"{k}={_object_name(val.value)}")
+        elif k in _FIRST and isinstance(val.value, str):
+            first.append(_object_name(val.value))
+        elif k in _SECOND and isinstance(val.value, str):
+            second.append(_object_name(val.value))
         elif k in _QUIET or val.value in (None, [], {}):
             continue
         else:
             out.left_out.append((ks, val.end, f"the key `{key}` of a step is not part of the call"))
-    positional = [a for a in args if "=" not in a]
+    positional = [*first, *second, *(a for a in args if "=" not in a)]
     keywords = [a for a in args if "=" in a]
     opts = f" [{', '.join(options)}]" if options else ""
     return f"{str(skill.value).strip()}({', '.join(positional + keywords)}){opts}"

@@ -422,7 +422,7 @@ class _Context:
                         "a repeated object argument",
                     )
             return None
-        if len(skill.params) == 1 and not objs:
+        if len(skill.params) == 1 and not call.args:
             want = self.expected_arg(call, 0)
             if want is None:
                 return None
