@@ -12,7 +12,7 @@ from typing import Any
 from lilo_dsl.parser import parse
 from runtime.report.frames import Frame
 from runtime.report.load import TraceRecords
-from runtime.report.timeline import DECISION_COLOUR, time_bars_svg, timeline_svg
+from runtime.report.timeline import DECISION_COLOUR, seconds, time_bars_svg, timeline_svg
 
 CSS = """
 body{font:14px/1.45 system-ui,-apple-system,"Segoe UI","DejaVu Sans",sans-serif;margin:0;
@@ -120,7 +120,7 @@ def _header(records: TraceRecords) -> str:
         ("AP", f"{float(s.get('ap', 0.0)):.3f} ({s['completed']}/{s['steps']})"),
         ("goal", goal),
         ("executions", s.get("executions", len(records.events))),
-        ("time", f"{float(s.get('duration_s', 0.0)):.2f} s"),
+        ("time", seconds(float(s.get("duration_s", 0.0)))),
         ("seed", s.get("seed", "?")),
         ("world", s.get("world") or "?"),
     ]
@@ -138,7 +138,8 @@ def _step_table(views: list[StepView]) -> str:
         f"<tr id='step-{v.step}' class='step {v.outcome}'><td class='num'>{v.step}</td>"
         f"<td><code>{escape(v.call)}</code></td><td class='num'>{v.line or ''}</td>"
         f"<td class='num'>{v.executions}</td><td class='num'>{v.failures}</td>"
-        f"<td class='state'>{_state_words(v)}</td><td class='num'>{v.success_s + v.failure_s:.2f} s</td></tr>"
+        f"<td class='state'>{_state_words(v)}</td>"
+        f"<td class='num'>{seconds(v.success_s + v.failure_s)}</td></tr>"
         for v in views
     ]
     return (
@@ -198,7 +199,8 @@ def _time(views: list[StepView], events: list[dict[str, Any]], timings: str | No
     share = f" ({100 * bad / total:.0f}%)" if total > 0 else ""
     slow = max(views, key=lambda v: v.success_s + v.failure_s, default=None)
     words = (
-        f"<p>{len(events)} executions took {total:.2f} s: {ok:.2f} s in successful ones and {bad:.2f} s in"
+        f"<p>{len(events)} executions took {seconds(total)}: {seconds(ok)} in successful ones and"
+        f" {seconds(bad)} in"
         f" failed ones{share}."
         + (
             f" The slowest step is {slow.step} <code>{escape(slow.call)}</code>."

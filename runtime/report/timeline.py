@@ -22,6 +22,11 @@ TOP_PX = 44
 ROW_PX = 20
 
 
+def seconds(t_s: float) -> str:
+    """A duration for people: ``12.34 s``, or ``3.2 ms`` under a second."""
+    return f"{t_s:.2f} s" if t_s >= 1.0 or t_s == 0.0 else f"{t_s * 1000:.1f} ms"
+
+
 def _x(index: int, cell: float) -> float:
     return LEFT_PX + (index + 0.5) * cell
 
@@ -131,6 +136,6 @@ def time_bars_svg(per_step: list[tuple[int, str, float, float]]) -> str:
             f'<rect x="{260 + w_ok:.1f}" y="{y + 3}" width="{w_bad:.1f}" height="{ROW_PX - 6}"'
             ' fill="#d23c3c"/>'
         )
-        out.append(f'<text x="{266 + w_ok + w_bad:.1f}" y="{y + 14}" class="axis">{ok + bad:.2f} s</text>')
+        out.append(f'<text x="{266 + w_ok + w_bad:.1f}" y="{y + 14}" class="axis">{seconds(ok + bad)}</text>')
     out.append("</svg>")
     return "\n".join(out)
