@@ -4,6 +4,7 @@ then completion, hover, definition, formatting, code actions and symbols, answer
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from collections.abc import Iterator
@@ -335,3 +336,27 @@ def test_the_server_imports_neither_the_runtime_nor_torch_nor_pybullet() -> None
     )
     done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
     assert done.stdout.strip() == "[]"
+
+
+def test_a_broken_scene_manifests_diagnostics_are_published_for_the_manifest(
+    editor: Editor, tmp_path: Path
+) -> None:
+    (tmp_path / "scenes").mkdir()
+    scene = tmp_path / "scenes" / "bad.yaml"
+    scene.write_text("scene: bad\nobjects:\n  cup_1: {category: cup, kinds: [edible]}\n", encoding="utf-8")
+    program = tmp_path / "bad.lilo"
+    editor.open(program, "scene bad\npick(cup_1) -> place(cup_1, cup_1)\n")
+    params = editor.client.wait_notification(
+        "textDocument/publishDiagnostics", lambda p: p["uri"] == uri_of(scene)
+    )
+    (diag,) = params["diagnostics"]
+    assert diag["code"] == "E002" and "kinds" in diag["message"]
+    assert diag["range"]["start"]["line"] == 2
+    scene.write_text("scene: bad\nobjects:\n  cup_1: {category: cup, kinds: [graspable]}\n", encoding="utf-8")
+    later = scene.stat().st_mtime + 10  # the server reloads a manifest whose mtime changed
+    os.utime(scene, (later, later))
+    editor.change(program, "scene bad\npick(cup_1) -> place(cup_1, cup_1)\n")
+    cleared = editor.client.wait_notification(
+        "textDocument/publishDiagnostics", lambda p: p["uri"] == uri_of(scene)
+    )
+    assert cleared["diagnostics"] == []
