@@ -3,7 +3,9 @@ interpreter's :class:`~runtime.interpreter.protocols.Backend` (the ``sim`` world
 
 Per step the interpreter perceives (oracle poses), then :class:`PlannedReacher` plans and executes a
 collision-free, timed reach to the approach pose, then :class:`PolicyExecutor` hands over to the skill
-policy (masked wrist image, object-frame proprioception), then the world's predicates verify.
+policy (a policy server gets the masked wrist image and object-frame proprioception; the embedded
+scripted expert gets no image and reads privileged simulator state, see
+:mod:`runtime.interaction.scripted`), then the world's predicates verify.
 
 One module per role: ``adapter`` (the World), ``release_spots`` (where a place lets go), ``reachers``,
 ``executor``, ``policies`` (``--policy`` names), ``backend`` (the assembly), ``recorder`` (video) and

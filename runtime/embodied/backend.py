@@ -6,6 +6,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from lilo_dsl.scene import Scene
+from runtime.ablations import refusal
+from runtime.errors import WorldUnavailable
 from runtime.interpreter.protocols import Backend
 
 from .adapter import SimWorldAdapter
@@ -27,10 +29,18 @@ def sim_backend(
     gui: bool = False,
     ablation: str | None = None,
 ) -> tuple[Backend, Timings, SimWorld]:
-    """Build the embodied backend for a scene manifest: world, reacher, policy executor."""
+    """Build the embodied backend for a scene manifest: world, reacher, policy executor.
+
+    Raises:
+        WorldUnavailable: the policy name is unknown, or ``ablation`` cannot change the policy
+            (:func:`runtime.ablations.refusal`: ``no-masking`` for a policy that reads no pixels).
+    """
     from runtime.reaching.reacher import Reacher
     from runtime.sim.world import SimWorld
 
+    refused = refusal(policy, ablation)
+    if refused is not None:
+        raise WorldUnavailable(refused)
     skill_policy, needs_pixels = make_policy(policy, seed)  # a bad name fails before pybullet loads
     sim = (
         SimWorld.from_manifest(scene, seed=seed, gui=gui)
