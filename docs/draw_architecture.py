@@ -150,9 +150,22 @@ def _classes() -> list[tuple[str, ast.ClassDef]]:
     return classes
 
 
-def _defined_in(name: str) -> str:
-    """The one module that defines a top-level class ``name``."""
-    (module,) = {m for m, cls in _classes() if cls.name == name}
+def _imported_by(module: str) -> set[str]:
+    """The modules ``module`` imports from (``from X import ...``, relative ones resolved)."""
+    found = {module}
+    package = module if (ROOT / Path(*module.split("."))).is_dir() else module.rsplit(".", 1)[0]
+    for node in ast.walk(_source(module)):
+        if isinstance(node, ast.ImportFrom):
+            base = package.rsplit(".", node.level - 1)[0] if node.level else ""
+            name = ".".join(p for p in (base, node.module or "") if p)
+            found |= {name} | {f"{name}.{alias.name}" for alias in node.names}
+    return found
+
+
+def _defined_in(name: str, used_in: str) -> str:
+    """The module that defines the class ``name`` as ``used_in`` sees it (the one it imports)."""
+    candidates = {m for m, cls in _classes() if cls.name == name}
+    (module,) = candidates if len(candidates) == 1 else candidates & _imported_by(used_in)
     return module
 
 
@@ -164,8 +177,9 @@ def data_flow() -> tuple[Stage, ...]:
         node = _find_def(tree, function)
         assert isinstance(node, ast.FunctionDef), function
         result = _annotation_name(node.returns)
+        owner = _defined_in(result, module)
         if attribute is not None:
-            cls = _find_def(_source(_defined_in(result)), result)
+            cls = _find_def(_source(owner), result)
             field = next(
                 n
                 for n in ast.walk(cls)
@@ -174,7 +188,8 @@ def data_flow() -> tuple[Stage, ...]:
             )
             annotation = field.annotation if isinstance(field, ast.AnnAssign) else field.returns
             result = _annotation_name(annotation)
-        stages.append(Stage(module, function, result, _defined_in(result)))
+            owner = _defined_in(result, owner)
+        stages.append(Stage(module, function, result, owner))
     return tuple(stages)
 
 
