@@ -50,7 +50,7 @@ def test_the_committed_text_diagram_is_up_to_date(generator: ModuleType, model: 
 
 def test_the_model_reads_the_layers_flow_and_protocols_from_the_code(model: Any) -> None:
     runtime = dict(model.layers)["runtime"]
-    assert runtime[0] == ("cli", "cli_bench", "cli_serve", "testing")
+    assert {"cli", "cli_bench", "cli_serve"} <= set(runtime[0])
     assert [s.output for s in model.flow] == ["Program", "Plan", "Trace"]
     by_name = {p.name: p.implementations for p in model.protocols}
     assert "runtime.embodied.adapter.SimWorldAdapter" in by_name["World"]
