@@ -194,18 +194,26 @@ def resolve(cell: Cell, kinds: dict[str, frozenset[str]], directory: Path) -> tu
 
 
 def sample_cells(cells: list[Cell], count: int, seed: int) -> list[Cell]:
-    """``count`` cells drawn with ``seed`` such that every skill meets each of its reference and target
-    categories at least once (more cells than ``count`` when that needs more); all when ``count`` covers
-    them. The order is the enumeration's."""
+    """``count`` cells drawn with ``seed`` such that every skill meets each of its reference categories,
+    target categories and relations at least once (more cells than ``count`` when that needs more);
+    all when ``count`` covers them. The order is the enumeration's."""
     if count >= len(cells):
         return list(cells)
     rng = random.Random(seed)
     order = list(cells)
     rng.shuffle(order)
-    need = {("ref", c.skill, c.category) for c in cells} | {("to", c.skill, c.target) for c in cells}
+
+    def pairs(c: Cell) -> set[tuple[str, ...]]:
+        return {
+            ("ref", c.skill, c.category),
+            ("to", c.skill, str(c.target)),
+            ("rel", c.skill, str(c.relation)),
+        }
+
+    need = set().union(*(pairs(c) for c in cells))
     chosen: list[Cell] = []
     for cell in order:
-        covers = {("ref", cell.skill, cell.category), ("to", cell.skill, cell.target)} & need
+        covers = pairs(cell) & need
         if covers:
             chosen.append(cell)
             need -= covers

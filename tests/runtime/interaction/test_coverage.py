@@ -52,8 +52,8 @@ def test_a_sample_meets_every_category_of_every_skill_at_least_once() -> None:
     sample = sample_cells(cells, 10, seed=3)
     assert len(sample) < len(cells)
     assert {(c.skill, c.category) for c in sample} == {(c.skill, c.category) for c in cells}
-    targets = {(c.skill, c.target) for c in cells if c.target}
-    assert targets <= {(c.skill, c.target) for c in sample}
+    for key in (lambda c: (c.skill, c.target), lambda c: (c.skill, c.relation)):
+        assert {key(c) for c in cells} == {key(c) for c in sample}
     assert sample == sample_cells(cells, 10, seed=3)
 
 
