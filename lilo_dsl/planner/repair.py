@@ -130,8 +130,9 @@ class _Context:
                 return Fix(glued[0], glued[1], "glued-skill", False)
         if d.code == "L201" and self.scene is not None:
             end = _offset(self.r.text, d.end_line, d.end_column)
-            if len(word_holders(self.scene, self.r.text[offset:end])) > 1:
-                return None  # `mug` among three mugs: a spelling match would be a guess
+            holders = word_holders(self.scene, self.r.text[offset:end])
+            if len(holders) > 1:  # `mug` among three mugs: only the program's context may choose
+                return self._context_object(d, offset, end, holders)
         safe = [s for s in d.suggestions if s.safe]
         if len(safe) == 1:
             return Fix(safe[0], "marked safe", _SAFE_NAMES.get(d.code, "safe-suggestion"), True)
@@ -168,6 +169,18 @@ class _Context:
             call = next((c for c in self.calls if any(k.name.start == offset for k in c.keywords)), None)
             return keyword_fix(call, self.lib, offset, src) if call is not None else None
         return None
+
+    def _context_object(self, d: Diagnostic, offset: int, end: int, holders: list[str]) -> Fix | None:
+        """The one of ``holders`` the rest of the program names at ``offset`` (a spelling match would be
+        a guess between objects the written words fit equally)."""
+        expected = self.expected_at(offset)
+        if expected is None or expected not in holders:
+            return None
+        written = self.r.text[offset:end]
+        name = self._spelling(expected)
+        edit = Edit.replace(self.r.source.span(offset, end), name)
+        sugg = Suggestion(message=f"replace `{written}` with `{name}`", edits=(edit,))
+        return Fix(sugg, "the program's context names that object", "object-spelling", False)
 
     def _skill(self, d: Diagnostic) -> tuple[Suggestion, str] | None:
         assert self.lib is not None
