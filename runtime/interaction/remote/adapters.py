@@ -225,10 +225,10 @@ def check_chunk(spec: ActionSpec, actions: Any) -> FloatArray:
         raise ProtocolError(f"actions must be an array, got {type(actions).__name__}")
     if actions.dtype.kind != "f":
         raise ProtocolError(f"actions must be floating point, got dtype {actions.dtype}")
-    horizon_ok = (
+    horizon_ok = actions.ndim == 2 and (
         0 <= actions.shape[0] <= spec.horizon if spec.variable_horizon else actions.shape[0] == spec.horizon
     )
-    if actions.ndim != 2 or actions.shape[1] != spec.dim or not horizon_ok:
+    if not horizon_ok or actions.shape[1] != spec.dim:
         wanted = (
             f"(0..{spec.horizon}, {spec.dim})" if spec.variable_horizon else f"({spec.horizon}, {spec.dim})"
         )

@@ -115,12 +115,15 @@ def json_loads(text: str | bytes) -> Any:
     """Decode JSON text, turning json-numpy objects back into read-only arrays (scalars for shape ``[]``).
 
     Raises:
-        ProtocolError: the text is not JSON or holds a malformed json-numpy object.
+        ProtocolError: the text is not JSON, nests too deeply for the decoder, or holds a malformed
+            json-numpy object.
     """
     try:
         return json.loads(text, object_hook=_json_hook)
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise ProtocolError(f"reply is not valid JSON: {exc}") from exc
+    except RecursionError as exc:
+        raise ProtocolError("reply nests JSON arrays or objects too deeply to decode") from exc
 
 
 def _msgpack_default(obj: Any) -> Any:
@@ -185,4 +188,7 @@ def msgpack_unpackb(data: bytes) -> Any:
     except ProtocolError:
         raise
     except (ValueError, TypeError, msgpack.UnpackException) as exc:
+        # msgpack's StackError (too deeply nested) is a ValueError too.
         raise ProtocolError(f"reply is not valid msgpack: {exc}") from exc
+    except RecursionError as exc:
+        raise ProtocolError("reply nests msgpack maps or arrays too deeply to decode") from exc

@@ -3,7 +3,10 @@
 ``openpi://HOST:PORT[/PATH]`` (or ``ws://``, ``wss://``) reaches an openpi websocket server;
 ``http://HOST:PORT[/act]`` (or ``https://``) an OpenVLA-OFT server, whose path defaults to ``/act``.
 Query parameters: ``checkpoint=NAME|FILE`` (default ``lilo-embedded``, what ``lilo serve`` speaks),
-``double_encode=1`` (OpenVLA-OFT only), ``timeout_s=SECONDS`` (per call).
+``double_encode=1`` (OpenVLA-OFT only), ``timeout_s=SECONDS`` (the limit of every call, the first
+included), ``first_timeout_s=SECONDS`` (a longer limit for the very first call only, for servers that
+compile on it; default: ``timeout_s``), ``max_reply_mb=MB`` (the reply size cap, default 16).
+Without ``timeout_s`` a call may take 10 s and the first 60 s.
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ from runtime.interaction.remote.transport import ClientSettings
 DEFAULT_CHECKPOINT = "lilo-embedded"
 _OPENPI_SCHEMES = {"openpi": "ws", "ws": "ws", "wss": "wss"}
 _HTTP_SCHEMES = {"http", "https"}
-_KNOWN_PARAMS = {"checkpoint", "double_encode", "timeout_s"}
+_KNOWN_PARAMS = {"checkpoint", "double_encode", "timeout_s", "first_timeout_s", "max_reply_mb"}
 
 
 def remote_policy(spec: str) -> OpenPIClient | OpenVLAOFTClient:
@@ -45,12 +48,7 @@ def remote_policy(spec: str) -> OpenPIClient | OpenVLAOFTClient:
             f"policy address {spec!r}: unknown parameters {unknown} (known: {sorted(_KNOWN_PARAMS)})"
         )
     checkpoint = load_checkpoint(params.get("checkpoint", DEFAULT_CHECKPOINT))
-    settings = ClientSettings()
-    if "timeout_s" in params:
-        try:
-            settings = ClientSettings(call_timeout_s=float(params["timeout_s"]))
-        except ValueError as exc:
-            raise RemoteConfigError(f"policy address {spec!r}: timeout_s must be a positive number") from exc
+    settings = _settings(spec, params)
     if parts.scheme in _OPENPI_SCHEMES:
         if "double_encode" in params:
             raise RemoteConfigError(
@@ -63,3 +61,31 @@ def remote_policy(spec: str) -> OpenPIClient | OpenVLAOFTClient:
         raise RemoteConfigError(f"policy address {spec!r}: double_encode must be 0 or 1")
     url = urlunsplit((parts.scheme, parts.netloc, parts.path or "/act", "", ""))
     return OpenVLAOFTClient(url, checkpoint, settings, double_encode=double == "1")
+
+
+def _positive(spec: str, params: dict[str, str], name: str) -> float | None:
+    if name not in params:
+        return None
+    try:
+        value = float(params[name])
+    except ValueError:
+        value = -1.0
+    if not value > 0 or value == float("inf"):
+        raise RemoteConfigError(f"policy address {spec!r}: {name} must be a positive number")
+    return value
+
+
+def _settings(spec: str, params: dict[str, str]) -> ClientSettings:
+    """The client settings an address's query asks for; every timeout holds from the first call on."""
+    timeout_s = _positive(spec, params, "timeout_s")
+    first_s = _positive(spec, params, "first_timeout_s")
+    max_mb = _positive(spec, params, "max_reply_mb")
+    update: dict[str, object] = {}
+    if timeout_s is not None:
+        update["call_timeout_s"] = timeout_s
+        update["first_call_timeout_s"] = first_s  # None: the first call gets timeout_s too
+    elif first_s is not None:
+        update["first_call_timeout_s"] = first_s
+    if max_mb is not None:
+        update["max_reply_bytes"] = max(1024, int(max_mb * 2**20))
+    return ClientSettings.model_validate(update)

@@ -29,10 +29,18 @@ from runtime.interaction.remote.errors import (
     ProtocolError,
     RemoteConfigError,
 )
-from runtime.interaction.remote.transport import ClientSettings, ClosingClient, connect_with_retries
+from runtime.interaction.remote.transport import (
+    ClientSettings,
+    ClosingClient,
+    check_nesting,
+    connect_with_retries,
+    one_line,
+)
 
 INTERNAL_ERROR = 1011
 """Close code an openpi server sends after the text frame of a failed inference."""
+MESSAGE_TOO_BIG = 1009
+"""Close code the client sends when a frame's header announces more than ``max_reply_bytes``."""
 
 _RETRYABLE = (OSError, websockets.exceptions.InvalidMessage, websockets.exceptions.ConnectionClosed)
 """Connect failures worth another attempt: refused, reset, timed out, closed during the handshake."""
@@ -103,7 +111,7 @@ class OpenPIClient(ClosingClient):
                 close_timeout=self.settings.close_timeout_s,
                 ping_interval=None,  # our own recv timeout bounds every call; pings die on busy servers
                 compression=None,
-                max_size=None,
+                max_size=self.settings.max_reply_bytes,  # refused from the frame header, before reading
                 additional_headers=self._headers,
                 legacy=True,  # websockets >= 17.1: a connection we manage ourselves, not a context manager
             )
@@ -115,7 +123,7 @@ class OpenPIClient(ClosingClient):
             frame = ws.recv(timeout=timeout_s)
             if isinstance(frame, str):
                 raise PolicyServerError(
-                    f"openpi server {self.uri} sent an error instead of metadata:\n{frame}"
+                    f"openpi server {self.uri} sent an error instead of metadata: {one_line(frame)}"
                 )
             metadata = msgpack_unpackb(frame)
             if not isinstance(metadata, dict):
@@ -147,12 +155,12 @@ class OpenPIClient(ClosingClient):
         self.connect()
         assert self._ws is not None
         timeout_s = self.settings.call_timeout(self._calls)
+        self._calls += 1
         try:
             chunk = self._exchange(self._ws, payload, timeout_s)
         except BaseException:
             self.close()
             raise
-        self._calls += 1
         self._first_after_reset = False
         return executed_rows(self.checkpoint.actions, chunk)
 
@@ -165,6 +173,10 @@ class OpenPIClient(ClosingClient):
         except websockets.exceptions.ConnectionClosed as exc:
             if exc.rcvd is not None and exc.rcvd.code == INTERNAL_ERROR:
                 raise PolicyServerError(f"openpi server {self.uri} failed: {exc.rcvd.reason}") from exc
+            if exc.sent is not None and exc.sent.code == MESSAGE_TOO_BIG:
+                cap = self.settings.max_reply_bytes
+                message = f"openpi server {self.uri}: reply exceeds the cap of {cap} bytes"
+                raise ProtocolError(message) from exc
             raise PolicyUnavailable(
                 f"openpi server {self.uri}: connection dropped mid-request ({exc})"
             ) from exc
@@ -173,8 +185,9 @@ class OpenPIClient(ClosingClient):
                 f"openpi server {self.uri}: connection failed mid-request ({exc})"
             ) from exc
         if isinstance(reply, str):
-            raise PolicyServerError(f"openpi server {self.uri} reported an error:\n{reply}")
+            raise PolicyServerError(f"openpi server {self.uri} reported an error: {one_line(reply)}")
         result = msgpack_unpackb(reply)
+        check_nesting(result, self.settings.max_nesting)
         if not isinstance(result, dict) or "actions" not in result:
             keys = sorted(map(str, result)) if isinstance(result, dict) else type(result).__name__
             raise ProtocolError(f"openpi reply must be a map with key 'actions', got {keys}")

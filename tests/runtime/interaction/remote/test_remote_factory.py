@@ -46,3 +46,12 @@ def test_openvla_oft_addresses() -> None:
 def test_bad_addresses_are_config_errors(spec: str, message: str) -> None:
     with pytest.raises(RemoteConfigError, match=message):
         remote_policy(spec)
+
+
+def test_timeout_s_bounds_the_first_call_too() -> None:
+    # It used to leave the 60 s first-call limit in force, whatever timeout_s said.
+    client = remote_policy("openpi://127.0.0.1:8000?timeout_s=1.5")
+    assert client.settings.call_timeout(0) == client.settings.call_timeout(1) == 1.5
+    client = remote_policy("http://127.0.0.1:8777?timeout_s=1.5&first_timeout_s=30&max_reply_mb=2")
+    assert (client.settings.call_timeout(0), client.settings.call_timeout(1)) == (30.0, 1.5)
+    assert client.settings.max_reply_bytes == 2 * 2**20

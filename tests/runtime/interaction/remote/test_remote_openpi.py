@@ -35,6 +35,13 @@ FAST = ClientSettings(
 STALE, FRESH = 9.0, 0.5
 
 
+def _nested(depth: int) -> list[object]:
+    value: list[object] = []
+    for _ in range(depth - 1):
+        value = [value]
+    return value
+
+
 @pytest.fixture
 def embedded() -> Checkpoint:
     return load_checkpoint("lilo-embedded")
@@ -203,6 +210,11 @@ def test_never_answering_server_times_out(pi05: Checkpoint, libero_obs: Observat
         ({"actions": chunk(FRESH, 10)[:, :6]}, ProtocolError, r"got \(10, 6\)"),
         ({"actions": chunk(1, 10, np.int64)}, ProtocolError, "floating point, got dtype int64"),
         ({"actions": chunk(np.inf, 10)}, ProtocolError, "NaN or infinity"),
+        ({"actions": chunk(np.nan, 10)}, ProtocolError, "NaN or infinity"),
+        ({"actions": np.array(0.5)}, ProtocolError, r"got \(\)"),  # 0-d: an IndexError before
+        ({"actions": np.zeros((10, 7, 1))}, ProtocolError, r"got \(10, 7, 1\)"),
+        ({"actions": chunk(FRESH, 10), "x": _nested(40)}, ProtocolError, "deeper than 16 levels"),
+        (b"\x91" * 2000 + b"\x90", ProtocolError, "not valid msgpack"),  # 2000 nested arrays
         ({"action": chunk(FRESH, 10)}, ProtocolError, r"key 'actions', got \['action'\]"),
         ({"actions": [[0.0] * 7] * 10}, ProtocolError, "must be an array, got list"),
         ([1, 2, 3], ProtocolError, "got list"),
@@ -306,3 +318,46 @@ def test_wrong_server_or_address_is_unavailable(pi05: Checkpoint) -> None:
             OpenPIClient(url, pi05, FAST).connect()
     with pytest.raises(PolicyUnavailable, match="invalid URI"):
         OpenPIClient("127.0.0.1:8000", pi05, FAST).connect()
+
+
+def test_reply_over_the_size_cap_is_refused_unread(pi05: Checkpoint, libero_obs: Observation) -> None:
+    def huge(index: int, ws: ServerConnection, stop: threading.Event) -> None:
+        send_metadata(ws)
+        ws.recv()
+        send_actions(ws, np.zeros((40_000, 7)))  # 2.2 MB
+        stop.wait(1.0)
+
+    settings = FAST.model_copy(update={"max_reply_bytes": 2**20})
+    with (
+        FakeOpenPIServer(huge) as fake,
+        OpenPIClient(fake.url, pi05, settings) as client,
+        pytest.raises(ProtocolError, match=f"exceeds the cap of {2**20} bytes"),
+    ):
+        client.act(libero_obs)
+
+
+def test_server_error_is_one_line(pi05: Checkpoint, libero_obs: Observation) -> None:
+    def traceback_frame(index: int, ws: ServerConnection, stop: threading.Event) -> None:
+        send_metadata(ws)
+        ws.recv()
+        ws.send("Traceback (most recent call last):\n  File \"x.py\"\nKeyError: 'observation/image'\n")
+        ws.close(1011, "Internal server error. Traceback included in previous frame.")
+
+    with (
+        FakeOpenPIServer(traceback_frame) as fake,
+        OpenPIClient(fake.url, pi05, FAST) as client,
+        pytest.raises(PolicyServerError) as caught,
+    ):
+        client.act(libero_obs)
+    assert "\n" not in str(caught.value) and str(caught.value).endswith("KeyError: 'observation/image'")
+
+
+def test_connect_retries_are_reported(
+    pi05: Checkpoint, libero_obs: Observation, caplog: pytest.LogCaptureFixture
+) -> None:
+    with FakeOpenPIServer(lambda *_: None, listen=False) as fake:
+        client = OpenPIClient(fake.url, pi05, FAST, sleep=lambda _: None)
+        with pytest.raises(PolicyUnavailable, match="no connection after 3 attempts"):
+            client.act(libero_obs)
+    retries = [r.getMessage() for r in caplog.records if "retrying" in r.getMessage()]
+    assert len(retries) == 2 and "(attempt 1 of 3)" in retries[0] and "(attempt 2 of 3)" in retries[1]

@@ -176,9 +176,10 @@ def test_trickled_reply_hits_the_call_deadline(oft: Checkpoint, libero_obs: Obse
 
     with FakeOFTServer(trickle) as fake:
         started = time.monotonic()
-        with pytest.raises(PolicyTimeout, match="reply not complete"):
+        with pytest.raises(PolicyTimeout, match=r"no reply within 0\.3 s"):
             OpenVLAOFTClient(fake.url, oft, FAST).act(libero_obs)
-        assert time.monotonic() - started < 1.0
+        # Every read waits only for what is left of the call's deadline.
+        assert time.monotonic() - started < 0.6
 
 
 def test_drop_mid_request_and_truncated_reply(oft: Checkpoint, libero_obs: Observation) -> None:
@@ -236,6 +237,11 @@ def test_half_open_server_times_out(oft: Checkpoint, libero_obs: Observation) ->
         (json_dumps({"actions": chunk(0.5)}), 200, ProtocolError, "must be an array, got dict"),
         (json_dumps(list(chunk(np.nan))), 200, ProtocolError, "NaN or infinity"),
         (json_dumps([]), 200, ProtocolError, r"got \(0, 7\)"),
+        (json_dumps(np.array(0.5)), 200, ProtocolError, "must be an array, got float64"),
+        (json_dumps(np.zeros((8, 7, 1))), 200, ProtocolError, r"got \(8, 7, 1\)"),
+        ("[" * 100_000 + "]" * 100_000, 200, ProtocolError, "too deeply"),  # a RecursionError before
+        ("[" * 40 + "]" * 40, 200, ProtocolError, "deeper than 16 levels"),
+        ("Internal Server Error\nTraceback (most recent call last)", 500, PolicyServerError, "HTTP 500"),
     ],
 )
 def test_bad_replies_fail_closed(
@@ -268,3 +274,36 @@ def test_lilos_server_answers_error_for_bad_requests(oft: Checkpoint) -> None:
 def test_wrong_protocol_checkpoint_is_refused() -> None:
     with pytest.raises(RemoteConfigError, match="does not speak the openvla-oft protocol"):
         OpenVLAOFTClient("http://127.0.0.1:1/act", load_checkpoint("openpi-pi05-libero"))
+
+
+def test_reply_over_the_size_cap_is_refused(oft: Checkpoint, libero_obs: Observation) -> None:
+    def huge(index: int, exchange: OFTExchange, stop: threading.Event) -> None:
+        if index == 0:
+            exchange.reply(" " * 3 * 2**20)  # declared in Content-Length: refused before it is read
+        else:  # no Content-Length: the cap holds on the bytes as they arrive
+            exchange.handler.send_response(200)
+            exchange.handler.send_header("Connection", "close")
+            exchange.handler.end_headers()
+            for _ in range(64):
+                exchange.handler.wfile.write(b" " * 65536)
+            exchange.handler.close_connection = True
+
+    settings = FAST.model_copy(update={"max_reply_bytes": 2**20})
+    with FakeOFTServer(huge) as fake:
+        client = OpenVLAOFTClient(fake.url, oft, settings)
+        with pytest.raises(ProtocolError, match=r"reply of \d+ bytes exceeds the cap of 1048576"):
+            client.act(libero_obs)
+        with pytest.raises(ProtocolError, match="reply exceeds the cap of 1048576 bytes"):
+            client.act(libero_obs)
+
+
+def test_first_timeout_is_spent_by_a_failed_first_call(oft: Checkpoint, libero_obs: Observation) -> None:
+    # Once the first call has been tried, every call gets the ordinary limit, even if none succeeded.
+    settings = FAST.model_copy(update={"first_call_timeout_s": 0.6})
+    with FakeOFTServer(_never) as fake:
+        client = OpenVLAOFTClient(fake.url, oft, settings)
+        for limit in (0.6, 0.3):
+            started = time.monotonic()
+            with pytest.raises(PolicyTimeout, match=f"no reply within {limit:g} s"):
+                client.act(libero_obs)
+            assert time.monotonic() - started < limit + 0.25
