@@ -23,3 +23,24 @@ def seed(text: str) -> int:
 def port(text: str) -> int:
     """A TCP port, 0 (any free port) to 65535."""
     return _bounded_int(text, 0, 65535, "a port")
+
+
+def positive_seconds(text: str) -> float:
+    """A duration in seconds, more than 0 and at most a day."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"a duration must be a number of seconds, not `{text}`") from None
+    if not 0 < value <= 86400:
+        raise argparse.ArgumentTypeError(f"a duration must be more than 0 and at most 86400 s, not {value}")
+    return value
+
+
+def connections(text: str) -> int:
+    """A number of connections, 1 to 1024."""
+    return _bounded_int(text, 1, 1024, "a number of connections")
+
+
+def megabytes(text: str) -> int:
+    """A size in whole megabytes (MiB), 1 to 4096."""
+    return _bounded_int(text, 1, 4096, "a size in MB")

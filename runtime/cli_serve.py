@@ -3,13 +3,17 @@
 Registered through the ``lilo.commands`` entry point; imports nothing heavy until the command runs.
 The server binds to 127.0.0.1 unless told otherwise, prints one line ``serving <protocol> <checkpoint>
 at <url>`` once it listens (with ``--port 0`` that is how a caller learns the port), and runs until
-interrupted (SIGINT or SIGTERM), then exits 0.
+interrupted (SIGINT or SIGTERM), then exits 0. It bounds what clients can make it hold
+(``--max-message-mb``, ``--read-timeout-s``, ``--idle-timeout-s``, ``--max-connections``) and, given a
+token (``--token`` or the environment variable ``LILO_SERVE_TOKEN``), refuses every request that does
+not carry ``Authorization: Api-Key <token>``.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import signal
 import sys
 import threading
@@ -21,6 +25,7 @@ DEFAULT_PORTS = {"openpi": 8000, "openvla-oft": 8777}
 """The upstream servers' default ports."""
 
 EXIT_USAGE = 2
+TOKEN_ENV = "LILO_SERVE_TOKEN"
 
 
 def register(sub: Any) -> None:
@@ -43,6 +48,36 @@ def register(sub: Any) -> None:
         default="lilo-embedded",
         metavar="NAME|FILE",
         help="wire conventions to serve with (a shipped checkpoint name or a YAML file)",
+    )
+    p.add_argument(
+        "--token",
+        default=None,
+        metavar="TOKEN",
+        help=f"require `Authorization: Api-Key TOKEN` on every request (default: ${TOKEN_ENV}, else none)",
+    )
+    p.add_argument(
+        "--max-message-mb", type=argtypes.megabytes, default=16, metavar="MB", help="largest request (16)"
+    )
+    p.add_argument(
+        "--read-timeout-s",
+        type=argtypes.positive_seconds,
+        default=10.0,
+        metavar="S",
+        help="limit for a request body (or websocket handshake) to arrive whole (10)",
+    )
+    p.add_argument(
+        "--idle-timeout-s",
+        type=argtypes.positive_seconds,
+        default=60.0,
+        metavar="S",
+        help="close a connection that sends no request for this long (60)",
+    )
+    p.add_argument(
+        "--max-connections",
+        type=argtypes.connections,
+        default=16,
+        metavar="N",
+        help="connections served at once; more are refused (16)",
     )
     p.set_defaults(func=run_serve)
 
@@ -74,15 +109,25 @@ def _load_policy(name: str, seed: int) -> Any:
 def run_serve(args: argparse.Namespace) -> int:
     """Serve until interrupted; the exit code is 0, or 2 when the address cannot be bound."""
     from runtime.interaction.remote.checkpoints import load_checkpoint
-    from runtime.interaction.remote.servers import make_server
+    from runtime.interaction.remote.servers import ServerLimits, make_server
 
     checkpoint = load_checkpoint(args.checkpoint)
     policy = _load_policy(args.policy, args.seed)
     port = DEFAULT_PORTS[args.protocol] if args.port is None else args.port
     if args.host not in ("127.0.0.1", "localhost", "::1"):
         print(f"lilo serve: warning: binding {args.host}, reachable beyond this machine", file=sys.stderr)
+    token = args.token if args.token is not None else os.environ.get(TOKEN_ENV)
+    limits = ServerLimits(
+        max_message_bytes=args.max_message_mb * 2**20,
+        read_timeout_s=args.read_timeout_s,
+        idle_timeout_s=args.idle_timeout_s,
+        max_connections=args.max_connections,
+        token=token or None,
+    )
+    if limits.token is None and args.host not in ("127.0.0.1", "localhost", "::1"):
+        print("lilo serve: warning: no --token, so anyone who reaches the port drives it", file=sys.stderr)
     try:
-        server = make_server(args.protocol, policy, checkpoint, args.host, port)
+        server = make_server(args.protocol, policy, checkpoint, args.host, port, limits)
     except OSError as exc:
         print(f"lilo serve: cannot listen on {args.host}:{port}: {exc.strerror or exc}", file=sys.stderr)
         return EXIT_USAGE

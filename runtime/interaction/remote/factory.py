@@ -6,11 +6,14 @@ Query parameters: ``checkpoint=NAME|FILE`` (default ``lilo-embedded``, what ``li
 ``double_encode=1`` (OpenVLA-OFT only), ``timeout_s=SECONDS`` (the limit of every call, the first
 included), ``first_timeout_s=SECONDS`` (a longer limit for the very first call only, for servers that
 compile on it; default: ``timeout_s``), ``max_reply_mb=MB`` (the reply size cap, default 16).
-Without ``timeout_s`` a call may take 10 s and the first 60 s.
+Without ``timeout_s`` a call may take 10 s and the first 60 s. When the environment variable
+``LILO_POLICY_TOKEN`` is set, every request carries it as ``Authorization: Api-Key <token>`` (what
+``lilo serve --token`` checks); a token is kept out of the address so that it stays out of logs.
 """
 
 from __future__ import annotations
 
+import os
 from urllib.parse import parse_qs, urlsplit, urlunsplit
 
 from runtime.interaction.remote.checkpoints import load_checkpoint
@@ -22,6 +25,7 @@ from runtime.interaction.remote.transport import ClientSettings
 DEFAULT_CHECKPOINT = "lilo-embedded"
 _OPENPI_SCHEMES = {"openpi": "ws", "ws": "ws", "wss": "wss"}
 _HTTP_SCHEMES = {"http", "https"}
+TOKEN_ENV = "LILO_POLICY_TOKEN"
 _KNOWN_PARAMS = {"checkpoint", "double_encode", "timeout_s", "first_timeout_s", "max_reply_mb"}
 
 
@@ -49,18 +53,19 @@ def remote_policy(spec: str) -> OpenPIClient | OpenVLAOFTClient:
         )
     checkpoint = load_checkpoint(params.get("checkpoint", DEFAULT_CHECKPOINT))
     settings = _settings(spec, params)
+    token = os.environ.get(TOKEN_ENV) or None
     if parts.scheme in _OPENPI_SCHEMES:
         if "double_encode" in params:
             raise RemoteConfigError(
                 f"policy address {spec!r}: double_encode applies to OpenVLA-OFT (http) only"
             )
         uri = urlunsplit((_OPENPI_SCHEMES[parts.scheme], parts.netloc, parts.path, "", ""))
-        return OpenPIClient(uri, checkpoint, settings)
+        return OpenPIClient(uri, checkpoint, settings, api_key=token)
     double = params.get("double_encode", "0")
     if double not in ("0", "1"):
         raise RemoteConfigError(f"policy address {spec!r}: double_encode must be 0 or 1")
     url = urlunsplit((parts.scheme, parts.netloc, parts.path or "/act", "", ""))
-    return OpenVLAOFTClient(url, checkpoint, settings, double_encode=double == "1")
+    return OpenVLAOFTClient(url, checkpoint, settings, double_encode=double == "1", api_key=token)
 
 
 def _positive(spec: str, params: dict[str, str], name: str) -> float | None:

@@ -202,7 +202,9 @@ class OpenPIClient(ClosingClient):
         scheme = "https" if parts.scheme == "wss" else "http"
         try:
             response = httpx.get(
-                f"{scheme}://{parts.netloc}/healthz", timeout=self.settings.connect_timeout_s
+                f"{scheme}://{parts.netloc}/healthz",
+                timeout=self.settings.connect_timeout_s,
+                headers=self._headers,
             )
         except httpx.HTTPError:
             return False

@@ -61,9 +61,13 @@ class OpenVLAOFTClient(ClosingClient):
         settings: ClientSettings | None = None,
         *,
         double_encode: bool = False,
+        api_key: str | None = None,
         sleep: Callable[[float], None] = time.sleep,
     ) -> None:
         """Prepare a client for ``url`` (``http://127.0.0.1:8777/act``); nothing is opened yet.
+
+        ``api_key``, when given, travels as ``Authorization: Api-Key <key>`` (what ``lilo serve --token``
+        checks).
 
         Raises:
             RemoteConfigError: the checkpoint is not described for the OpenVLA-OFT protocol.
@@ -76,6 +80,7 @@ class OpenVLAOFTClient(ClosingClient):
         self.double_encode = double_encode
         self._sleep = sleep
         self._path = urlsplit(url).path or "/act"
+        self._headers = {**_HEADERS, "Authorization": f"Api-Key {api_key}"} if api_key else _HEADERS
         self._conn: http.client.HTTPConnection | None = None
         self._ssl: ssl.SSLContext | None = None
         self._calls = 0
@@ -169,7 +174,7 @@ class OpenVLAOFTClient(ClosingClient):
             sock = conn.sock  # kept: a reply that closes the connection takes it off ``conn``
             assert sock is not None
             sock.settimeout(remaining())
-            conn.request("POST", self._path, body=body, headers=_HEADERS)
+            conn.request("POST", self._path, body=body, headers=self._headers)
             sock.settimeout(remaining())
             response = conn.getresponse()
             declared = response.getheader("Content-Length")

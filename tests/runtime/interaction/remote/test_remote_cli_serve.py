@@ -26,6 +26,8 @@ from lilo_dsl.cli import main
 from runtime.embodied import make_policy
 from runtime.interaction.policy import Observation
 from runtime.interaction.remote.checkpoints import load_checkpoint
+from runtime.interaction.remote.errors import PolicyServerError
+from runtime.interaction.remote.factory import remote_policy
 from runtime.interaction.remote.openpi import OpenPIClient
 from runtime.interaction.remote.openvla_oft import OpenVLAOFTClient
 from runtime.interaction.remote.transport import ClientSettings
@@ -36,8 +38,12 @@ SETTINGS = ClientSettings(connect_timeout_s=5.0, call_timeout_s=5.0, connect_att
 DOUBLE = "remote_doubles:EchoPolicy"
 
 
-def _lilo(*args: str) -> subprocess.Popen[str]:
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")])}
+def _lilo(*args: str, **extra_env: str) -> subprocess.Popen[str]:
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")]),
+        **extra_env,
+    }
     return subprocess.Popen(
         [sys.executable, "-m", "lilo_dsl.cli", *args],
         stdout=subprocess.PIPE,
@@ -197,3 +203,32 @@ def test_bad_invocations_are_clear_errors(
             assert main(["serve", *args]) == 2, args
             err = capsys.readouterr().err
             assert message in err, (args, err)
+    for flags, message in [
+        (("--max-connections", "0"), "between 1 and 1024"),
+        (("--idle-timeout-s", "-3"), "more than 0"),
+        (("--max-message-mb", "x"), "whole number"),
+    ]:
+        with pytest.raises(SystemExit) as done:
+            main(["serve", "--protocol", "openpi", *flags])
+        assert done.value.code == 2 and message in capsys.readouterr().err
+
+
+def test_serve_token_from_the_environment(monkeypatch: pytest.MonkeyPatch) -> None:
+    proc = _lilo(
+        "serve", "--protocol", "openvla-oft", "--port", "0", "--policy", DOUBLE, LILO_SERVE_TOKEN="t0k"
+    )
+    try:
+        url = _serving_url(proc)
+        assert url.startswith("http://127.0.0.1:")  # the default bind is loopback only
+        monkeypatch.delenv("LILO_POLICY_TOKEN", raising=False)
+        refused = remote_policy(url + "?timeout_s=5")
+        with pytest.raises(PolicyServerError, match="HTTP 401"):
+            refused.act(observation(1))
+        monkeypatch.setenv("LILO_POLICY_TOKEN", "t0k")
+        accepted = remote_policy(url + "?timeout_s=5")
+        accepted.reset("pick up the black bowl")
+        obs = observation(1)
+        np.testing.assert_allclose(accepted.act(obs), expected_chunk(obs, 1))
+        accepted.close()
+    finally:
+        _stop(proc)
