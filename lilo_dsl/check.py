@@ -30,6 +30,7 @@ from .plan import (
 )
 from .scene import Scene
 from .skills import Hand, Keyword, SkillDef, SkillLibrary
+from .textio import read_text
 from .values import type_value
 from .worlds import Worlds
 
@@ -621,7 +622,7 @@ def check_file(
 ) -> CheckResult:
     """Read and check a program file; an unreadable file is an E001 diagnostic."""
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_text(path)
     except (OSError, UnicodeDecodeError) as e:
         reason = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
         src = ast.SourceMap("")

@@ -6,13 +6,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 from .errors import LiloError
+from .textio import read_text, write_text_atomic
 
 BUILTIN = ("check", "fmt", "parse", "schema", "grammar", "convert", "prompt")
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
@@ -59,21 +59,21 @@ def _fix(path: Path, args: argparse.Namespace, worlds: Any) -> None:
     from .planner.repair import repair
 
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_text(path)
     except (OSError, UnicodeDecodeError):
         return  # check_file reports it
     result = repair(
         text, scene=args.scene, library=args.skills, base_dir=path.parent, file=str(path), worlds=worlds
     )
     if result.text != text:
-        _atomic_write(path, result.text)
+        write_text_atomic(path, result.text)
     for c in result.changes:
         print(f"fixed: {path}:{c.line}:{c.column}: {c.code}: {c.message} ({c.why})", file=sys.stderr)
 
 
 def _read(name: str) -> str | None:
     try:
-        return Path(name).read_text(encoding="utf-8")
+        return read_text(Path(name))
     except (OSError, UnicodeDecodeError) as e:
         _err(f"cannot read `{name}`: {getattr(e, 'strerror', None) or e}")
         return None
@@ -99,24 +99,14 @@ def cmd_fmt(args: argparse.Namespace) -> int:
         return EXIT_OK
     if args.write:
         if out != text:
-            _atomic_write(Path(args.file), out)
+            try:
+                write_text_atomic(Path(args.file), out)
+            except OSError as e:
+                _err(f"cannot write `{args.file}`: {e.strerror or e}")
+                return EXIT_USAGE
         return EXIT_OK
     sys.stdout.write(out)
     return EXIT_OK
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    """Replace ``path`` with ``text`` so that a crash leaves either the old or the new file, never half."""
-    import tempfile
-
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def cmd_parse(args: argparse.Namespace) -> int:

@@ -10,6 +10,7 @@ import yaml
 from pydantic import BaseModel, ValidationError
 
 from .errors import LiloError
+from .textio import read_text
 
 Loc = tuple[str | int, ...]
 M = TypeVar("M", bound=BaseModel)
@@ -108,8 +109,10 @@ def load_yaml(text: str, file: str) -> Located:
 def read_yaml(path: Path) -> Located:
     """Read and parse a YAML file; an unreadable file is a :class:`ConfigError` too."""
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
+        text = read_text(path)
+    except OSError as e:
+        raise ConfigError(str(path), [(1, 1, f"cannot read the file: {e.strerror or e}")]) from None
+    except UnicodeDecodeError as e:
         raise ConfigError(str(path), [(1, 1, f"cannot read the file: {e}")]) from None
     return load_yaml(text, str(path))
 

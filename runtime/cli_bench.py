@@ -35,7 +35,7 @@ def register(sub: Any) -> None:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from .bench.results import ResultsFile
+    from .bench.results import ResultsError, ResultsFile
     from .bench.runner import plan_episodes, run_all
     from .bench.table import aggregate, bar_chart, benchmark_tasks, csv_text, markdown
 
@@ -70,6 +70,8 @@ def _bench(args: argparse.Namespace) -> int:
 
     def progress(record: dict[str, Any], finished: int, total: int) -> None:
         ok = "success" if record.get("sr") else f"failure ({record.get('reason')})"
+        if "error" in record:
+            ok = f"broken ({record['error']}; left out of SR, rerun on resume)"
         print(
             f"[{finished}/{total}] {record['task']} trial {record['trial']}: {ok},"
             f" AP {float(record['ap']):.2f}, {float(record.get('wall_s', 0)):.1f} s",
@@ -78,7 +80,11 @@ def _bench(args: argparse.Namespace) -> int:
 
     from .bench.episode import run_episode
 
-    records = run_all(specs, results, run_episode, workers=args.workers, on_record=progress)
+    try:
+        records = run_all(specs, results, run_episode, workers=args.workers, on_record=progress)
+    except ResultsError as e:
+        print(f"lilo bench: {e}", file=sys.stderr)
+        return 2
     wall = time.perf_counter() - started
     name = args.name or (args.policy + (f" {args.ablation}" if args.ablation else ""))
     rows = {name: aggregate(records, known)}
@@ -90,7 +96,8 @@ def _bench(args: argparse.Namespace) -> int:
     print()
     print(table)
     print(
-        f"{len(records)} episodes ({sum('error' in r for r in records)} crashed; a rerun retries them), "
+        f"{len(records)} episodes ({sum('error' in r for r in records)} broken, left out of SR; a rerun "
+        "retries them), "
         f"{wall:.0f} s wall; table in {args.out / 'table1.md'}, chart in {args.out / 'table1.png'}"
     )
     return 0

@@ -56,10 +56,11 @@ def cmd_grammar(args: argparse.Namespace) -> int:
 
 def cmd_convert(args: argparse.Namespace) -> int:
     from ..diagnostics import render_text
+    from ..textio import read_text
     from .flat import FlatError, from_json_text, to_json_text
 
     try:
-        text = Path(args.file).read_text(encoding="utf-8")
+        text = read_text(Path(args.file))
     except (OSError, UnicodeDecodeError) as e:
         print(f"lilo: cannot read `{args.file}`: {getattr(e, 'strerror', None) or e}", file=sys.stderr)
         return EXIT_USAGE

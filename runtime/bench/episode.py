@@ -28,7 +28,7 @@ def _checked(file: str) -> CheckResult:
 
 
 def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
-    """Run one episode and return its record (metrics, reason, time split)."""
+    """Run one episode and return its record (metrics, reason, time split; ``error`` when it broke)."""
     from runtime.interpreter import Interpreter
 
     checked = _checked(spec.file)
@@ -51,6 +51,10 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
             sim.close()
         timings = timing.as_dict()
     contract = trace.contract()
+    broken: dict[str, Any] = {}
+    if contract["reason"] == "world":
+        # The world or the policy server broke: no sample of the policy's success; a rerun retries it.
+        broken["error"] = f"world: {trace.message}"
     return {
         "result": contract["result"],
         "reason": contract["reason"],
@@ -66,6 +70,7 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
         "attempts": [[plan.steps[e.step - 1].instruction, e.outcome, e.phase] for e in trace.events],
         "episode_s": round(time.perf_counter() - t0, 3),
         "timings": timings,
+        **broken,
     }
 
 

@@ -63,9 +63,15 @@ def _mean(xs: list[float]) -> float | None:
 def aggregate(
     records: Iterable[dict[str, Any]], tasks: dict[str, BenchTask]
 ) -> list[tuple[float, float] | None]:
-    """SR and AP (percent) per Table 1 column; the averages are over the columns' task means."""
+    """SR and AP (percent) per Table 1 column; the averages are over the columns' task means.
+
+    Broken episodes (records with an ``error``: a crash, a broken world or policy server) are left
+    out: they say nothing of the policy's success.
+    """
     per_task: dict[str, list[tuple[float, float]]] = defaultdict(list)
     for r in records:
+        if "error" in r:
+            continue
         per_task[str(r["task"])].append((float(r["sr"]), float(r["ap"])))
     task_means = {
         t: (sum(s for s, _ in v) / len(v) * 100, sum(a for _, a in v) / len(v) * 100)

@@ -15,6 +15,7 @@ from typing import Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from lilo_dsl.textio import read_text
 from runtime.interaction.policy import ACTION_DIM
 from runtime.interaction.remote.errors import RemoteConfigError
 
@@ -168,7 +169,9 @@ def load_checkpoint(name_or_path: str) -> Checkpoint:
     if name_or_path.endswith((".yaml", ".yml")) or "/" in name_or_path:
         path = Path(name_or_path)
         try:
-            text = path.read_text(encoding="utf-8")
+            text = read_text(path)
+        except UnicodeDecodeError as exc:
+            raise RemoteConfigError(f"{path}: cannot read checkpoint description: {exc}") from exc
         except OSError as exc:
             raise RemoteConfigError(f"{path}: cannot read checkpoint description: {exc.strerror}") from exc
         where = str(path)

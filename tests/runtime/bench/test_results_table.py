@@ -6,7 +6,10 @@ import csv
 import io
 from pathlib import Path
 
-from runtime.bench.results import ResultsFile
+import pytest
+
+from lilo_dsl.cli import main
+from runtime.bench.results import ResultsError, ResultsFile
 from runtime.bench.runner import episode_seed, plan_episodes
 from runtime.bench.table import (
     COLUMNS,
@@ -43,6 +46,40 @@ def test_torn_last_line_is_skipped_and_cut(tmp_path: Path) -> None:
     rf.repair_tail()
     rf.append(_rec("T1", 1, 1, 1.0))
     assert [r["trial"] for r in rf.records()] == [0, 1]
+
+
+def test_corrupt_line_in_the_middle_names_the_line_and_the_way_out(tmp_path: Path) -> None:
+    # It used to be skipped in silence: its episode counted as never run, its record lost.
+    path = tmp_path / "r.jsonl"
+    rf = ResultsFile(path)
+    rf.append(_rec("T1", 0, 1, 1.0))
+    with path.open("a") as f:
+        f.write('{"task": "T1", "tri\x00al": 1,,\n')
+    rf.append(_rec("T1", 2, 1, 1.0))
+    with pytest.raises(ResultsError, match=r"r\.jsonl:2: not JSON .*delete that line .* move the file aside"):
+        rf.done()
+    path.write_text('{"task": "T1"}\n' + path.read_text().split("\n", 1)[1])
+    with pytest.raises(ResultsError, match=r"r\.jsonl:1: not an episode record"):
+        list(rf.records())
+
+
+def test_bench_on_a_corrupt_results_file_is_a_clear_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    (tmp_path / "results.jsonl").write_text('{"task": "T1", "trial": 0, "config": "c"}\n[oops\n\n')
+    assert main(["bench", "T1", "--trials", "1", "--world", "symbolic", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "results.jsonl:2: not JSON" in err and "Traceback" not in err
+
+
+def test_broken_episodes_are_not_done_and_not_in_sr(tmp_path: Path) -> None:
+    rf = ResultsFile(tmp_path / "r.jsonl")
+    rf.append({**_rec("T1", 0, 0, 0.0), "error": "world: policy server answered HTTP 500"})
+    rf.append(_rec("T1", 1, 1, 1.0))
+    assert set(rf.done()) == {("T1", 1, "c")}
+    tasks = {"T1": BenchTask("T1", Path("a"), "long_plus", "original")}
+    cells = dict(zip([label for _, _, label in COLUMNS], aggregate(rf.records(), tasks), strict=True))
+    assert cells["S1 original"] == (100.0, 100.0)
 
 
 def test_seeds_are_stable_and_distinct() -> None:
