@@ -82,6 +82,7 @@ def build_observation(
     masking: bool = True,
     camera: str = "wrist",
     reference: str | None = None,
+    cameras: Collection[str] = (),
 ) -> Observation:
     """The observation of one control step.
 
@@ -98,6 +99,8 @@ def build_observation(
         camera: the camera to render.
         reference: the reference object's name: the observation's extras then say how far it has
             tipped since ``T_world_ref`` (:data:`EXTRA_REFERENCE_TIP`).
+        cameras: further cameras to render (``agentview``, the third-person view), each into the
+            extra ``<camera>_rgb``, unmasked: what a stock checkpoint was trained on.
 
     Returns:
         The observation, with ``T_obj_ee = inverse(T_world_ref) @ T_world_ee``.
@@ -113,6 +116,8 @@ def build_observation(
     if reference is not None:
         up_now = world.object_pose(reference)[:3, 2]
         named[EXTRA_REFERENCE_TIP] = float(np.arccos(np.clip(up_now @ T_world_ref[:3, 2], -1.0, 1.0)))
+    for name in cameras:
+        named[f"{name}_rgb"] = world.render(name).rgb
     return Observation(
         wrist_rgb=image,
         T_obj_ee=inverse(T_world_ref) @ T_world_ee,

@@ -66,6 +66,7 @@ def run_skill(
     masking: bool = True,
     render: bool = True,
     extras: Mapping[str, Any] | None = None,
+    cameras: Collection[str] = (),
 ) -> SkillResult:
     """Execute one skill: ``policy.reset``, then observe → act → apply, chunk by chunk.
 
@@ -81,6 +82,8 @@ def run_skill(
         masking: cover the other objects in the wrist image.
         render: render the wrist image at all (a scripted policy needs none).
         extras: further named inputs for the policy (``held_category``, ``relation``).
+        cameras: further cameras rendered into every observation (``agentview``; see
+            :func:`build_observation`).
 
     Returns:
         The execution's :class:`SkillResult`.
@@ -106,6 +109,7 @@ def run_skill(
             render=render,
             masking=masking,
             reference=reference,
+            cameras=cameras,
         )
         t0 = time.perf_counter()
         chunk = np.asarray(policy.act(obs), dtype=np.float64)

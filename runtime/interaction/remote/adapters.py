@@ -14,7 +14,13 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from runtime.interaction.policy import FloatArray, ImageArray, Observation
-from runtime.interaction.remote.checkpoints import STATE_WIDTHS, ActionSpec, Checkpoint, ImageSlot
+from runtime.interaction.remote.checkpoints import (
+    LIBERO_OSC_UNITS,
+    STATE_WIDTHS,
+    ActionSpec,
+    Checkpoint,
+    ImageSlot,
+)
 from runtime.interaction.remote.errors import ProtocolError, RemoteConfigError
 
 GRIPPER = 6
@@ -73,12 +79,14 @@ def _check_pose(pose: Any, what: str) -> FloatArray:
     return T
 
 
-def _state(layout: tuple[str, ...], obs: Observation) -> FloatArray:
+def _state(layout: tuple[str, ...], obs: Observation, origin_m: tuple[float, float, float]) -> FloatArray:
     pieces = _pose_pieces("obj", _check_pose(obs.T_obj_ee, "Observation.T_obj_ee"))
     if any("world" in c for c in layout):
         if obs.T_world_ee is None:
             raise ProtocolError(f"state layout {list(layout)} needs Observation.T_world_ee, which is None")
-        pieces.update(_pose_pieces("world", _check_pose(obs.T_world_ee, "Observation.T_world_ee")))
+        T_state_ee = _check_pose(obs.T_world_ee, "Observation.T_world_ee").copy()
+        T_state_ee[:3, 3] += origin_m
+        pieces.update(_pose_pieces("world", T_state_ee))
     g = float(obs.gripper)
     if not np.isfinite(g):
         raise ProtocolError(f"Observation.gripper must be finite, got {g}")
@@ -104,7 +112,7 @@ def encode_observation(
         if slot.resize_with_pad is not None:
             image = resize_with_pad(np.ascontiguousarray(image), *slot.resize_with_pad)
         request[slot.key] = image
-    request[spec.state_key] = _state(spec.state_layout, obs).astype(spec.state_dtype)
+    request[spec.state_key] = _state(spec.state_layout, obs, spec.state_origin_m).astype(spec.state_dtype)
     request[spec.instruction_key] = obs.instruction
     if spec.skill_key:
         request[spec.skill_key] = obs.skill
@@ -144,6 +152,13 @@ def _pose_from(parts: dict[str, FloatArray], frame: str) -> FloatArray | None:
     )
     T[:3, :3] = rotation.as_matrix()
     return T
+
+
+def cameras(checkpoint: Checkpoint) -> tuple[str, ...]:
+    """The cameras a checkpoint's image slots ask to be rendered: ``extras.<camera>_rgb`` names one."""
+    images = checkpoint.observation.images
+    extras = [s.source.removeprefix("extras.") for s in images if s.source.startswith("extras.")]
+    return tuple(dict.fromkeys(n.removesuffix("_rgb") for n in extras if n.endswith("_rgb")))
 
 
 def check_servable(checkpoint: Checkpoint) -> None:
@@ -195,6 +210,8 @@ def decode_observation(checkpoint: Checkpoint, request: Any) -> tuple[Observatio
     if T_obj_ee is None:
         raise RemoteConfigError(f"{checkpoint.name}: its state layout does not determine T_obj_ee")
     T_world_ee = _pose_from(parts, "world")
+    if T_world_ee is not None:
+        T_world_ee[:3, 3] -= spec.state_origin_m
     if spec.world_pose_key:
         world = _field(request, spec.world_pose_key, (np.ndarray, type(None)))
         if world is not None:
@@ -248,6 +265,8 @@ def executed_rows(spec: ActionSpec, chunk: FloatArray) -> FloatArray:
             rows[:, GRIPPER] = np.sign(rows[:, GRIPPER])
         elif op == "gripper_invert":
             rows[:, GRIPPER] = -rows[:, GRIPPER]
+        elif op == "libero_osc_to_si":
+            rows[:, :GRIPPER] = np.clip(rows[:, :GRIPPER], -1.0, 1.0) * LIBERO_OSC_UNITS
         else:
             np.clip(rows, -1.0, 1.0, out=rows)
     return rows
@@ -256,7 +275,8 @@ def executed_rows(spec: ActionSpec, chunk: FloatArray) -> FloatArray:
 def wire_actions(spec: ActionSpec, actions: FloatArray) -> FloatArray:
     """A server's inverse of :func:`executed_rows`: lilo-convention actions (H, 7) in the checkpoint's.
 
-    ``gripper_sign`` and ``clip_pm1`` are left as they are (lilo's grippers are already -1 or +1).
+    ``gripper_sign`` and ``clip_pm1`` are left as they are (lilo's grippers are already -1 or +1);
+    ``libero_osc_to_si`` divides by the units (motions beyond one unit cannot be expressed).
 
     Raises:
         ProtocolError: the chunk's shape does not fit ``spec``.
@@ -267,4 +287,6 @@ def wire_actions(spec: ActionSpec, actions: FloatArray) -> FloatArray:
             out[:, GRIPPER] = (out[:, GRIPPER] + 1.0) / 2.0
         elif op == "gripper_invert":
             out[:, GRIPPER] = -out[:, GRIPPER]
+        elif op == "libero_osc_to_si":
+            out[:, :GRIPPER] /= LIBERO_OSC_UNITS
     return out

@@ -1,9 +1,55 @@
 """What one policy checkpoint expects on the wire, as validated data (``checkpoint_specs/<name>.yaml``).
 
-A checkpoint description names the observation keys, how each image is prepared, the layout of the
-state vector, the action chunk's shape, how many of its steps to execute, and the post-processing that
-turns the model's actions into lilo's 7-D convention (-1 open, +1 close). Protocol facts and the
-upstream conventions behind the shipped files: ``shared/research/vla_protocols.md``.
+A checkpoint description names the observation keys, how each image is prepared, the layout and
+frame of the state vector, the action chunk's shape, how many of its steps to execute, and the
+post-processing that turns the model's actions into lilo's 7-D convention (metres and radians,
+-1 open, +1 close). An image slot whose source is ``extras.<camera>_rgb`` asks the executor to render
+that camera (``agentview``: the third-person view) for every request.
+
+The conventions of the two stock LIBERO checkpoints, and the upstream file that defines each
+(openpi at Physical-Intelligence/openpi, OpenVLA-OFT at moojink/openvla-oft, LIBERO at
+Lifelong-Robot-Learning/LIBERO, robosuite at ARISE-Initiative/robosuite):
+
+- Images. LIBERO renders ``agentview_image`` (third person) and ``robot0_eye_in_hand_image`` (wrist)
+  at 256x256 (openpi ``examples/libero/main.py`` ``LIBERO_ENV_RESOLUTION``; OpenVLA-OFT
+  ``experiments/robot/libero/run_libero_eval.py`` ``env_img_res``), upside down as MuJoCo's offscreen
+  buffer is, and both pipelines turn them 180 degrees (``img[::-1, ::-1]``, "to match train
+  preprocessing": openpi ``examples/libero/main.py``, OpenVLA-OFT ``experiments/robot/libero/
+  libero_utils.py`` ``get_libero_image``): the models saw upright images. lilo renders upright, so
+  ``rotate_180`` stays off. openpi resizes with padding to 224x224 uint8 on the client
+  (``examples/libero/main.py``, ``openpi_client/image_tools.py`` ``resize_with_pad``); OpenVLA-OFT's
+  server resizes any image that is not 224x224 itself (``experiments/robot/openvla_utils.py``
+  ``prepare_images_for_vla``), so lilo sends its (H, W, 3) uint8 renders as they are.
+- Keys. openpi LIBERO reads ``observation/image``, ``observation/wrist_image``, ``observation/state``,
+  ``prompt`` (``src/openpi/policies/libero_policy.py`` ``LiberoInputs``); OpenVLA-OFT's server reads
+  ``full_image``, every key containing ``wrist``, ``state`` and ``instruction`` (``vla-scripts/
+  deploy.py``, ``experiments/robot/openvla_utils.py`` ``get_vla_action``).
+- State (8,), float64: ``robot0_eef_pos`` (3, metres, LIBERO's world frame), the end-effector
+  orientation as an axis-angle vector (3, radians; robosuite's ``quat2axisangle``), and
+  ``robot0_gripper_qpos`` (2, the finger joints) (openpi ``examples/libero/main.py``, OpenVLA-OFT
+  ``experiments/robot/libero/run_libero_eval.py`` ``prepare_observation``). LIBERO's world frame has
+  the robot base at (-0.66, 0, 0.912) m with no rotation on its table scenes (``libero/libero/envs/
+  robots/mounted_panda.py`` ``base_xpos_offset["table"]`` with the 1.0 m table of ``libero/libero/envs/
+  problems/libero_tabletop_manipulation.py``; 0.912 m is the mounted Panda's base height), which is
+  ``state_origin_m``. OpenVLA-OFT's server normalises the state with the checkpoint's statistics
+  (``prismatic/vla/constants.py``: LIBERO proprio 8, ``BOUNDS_Q99``), so it travels raw.
+- Actions (7,): end-effector position and rotation deltas for robosuite's ``OSC_POSE`` controller,
+  which LIBERO builds with robosuite's default config (``libero/libero/envs/env_wrapper.py``,
+  ``robosuite/controllers/config/osc_pose.json``: input clipped to [-1, 1], output 0.05 m and 0.5 rad
+  per unit, deltas, rotations about the world axes), then the gripper. ``libero_osc_to_si`` turns
+  them into lilo's metres and radians. openpi's LIBERO actions already use LIBERO's -1 = open,
+  +1 = close and go to the environment unchanged (``examples/libero/main.py``); OpenVLA-OFT's gripper
+  is RLDS 0 = close, 1 = open, mapped to [-1, 1], binarised and flipped (``experiments/robot/
+  robot_utils.py`` ``normalize_gripper_action``, ``invert_gripper_action``; ``run_libero_eval.py``
+  ``process_action``).
+- Chunks. pi05_libero answers 10 steps (``src/openpi/training/config.py``, ``action_horizon=10``) of
+  which the LIBERO client executes 5 before asking again (``examples/libero/main.py``
+  ``replan_steps``); OpenVLA-OFT LIBERO answers 8 and executes all 8 open loop (``prismatic/vla/
+  constants.py`` ``NUM_ACTIONS_CHUNK``, ``run_libero_eval.py`` ``num_open_loop_steps``).
+- Stock checkpoints never answer an empty chunk: a skill driven by one runs until its step budget and
+  the interpreter's verification decides.
+
+Protocol facts beyond these: ``shared/research/vla_protocols.md``.
 """
 
 from __future__ import annotations
@@ -61,14 +107,21 @@ STATE_WIDTHS: dict[str, int] = {
     "gripper_qpos_m": 2,
 }
 
-PostOp = Literal["gripper_01_to_pm1", "gripper_sign", "gripper_invert", "clip_pm1"]
+PostOp = Literal["gripper_01_to_pm1", "gripper_sign", "gripper_invert", "clip_pm1", "libero_osc_to_si"]
 """Action post-processing steps, applied in order to the executed rows:
 
 - ``gripper_01_to_pm1``: gripper ``g -> 2 g - 1`` (RLDS 0 = close, 1 = open onto [-1, 1]).
 - ``gripper_sign``: gripper ``g -> sign(g)`` (binarise).
 - ``gripper_invert``: gripper ``g -> -g`` (RLDS +1 = open onto LIBERO's and lilo's -1 = open).
 - ``clip_pm1``: every dimension clipped to [-1, 1].
+- ``libero_osc_to_si``: the six motion dimensions clipped to [-1, 1] and scaled by
+  :data:`LIBERO_OSC_UNITS` (normalised OSC_POSE deltas onto metres and radians).
 """
+
+LIBERO_OSC_UNITS = (0.05, 0.05, 0.05, 0.5, 0.5, 0.5)
+"""What one unit of a LIBERO action's motion dimensions is: metres (dx, dy, dz), then radians of the
+axis-angle rotation (robosuite ``controllers/config/osc_pose.json``: ``output_max`` over ``input_max``).
+lilo's world then limits one step to 0.05 m and 0.5 rad in norm, a LIBERO arm per component."""
 
 
 class _Frozen(BaseModel):
@@ -93,6 +146,10 @@ class ObservationMap(_Frozen):
     state_key: str = Field(min_length=1)
     state_layout: tuple[StateComponent, ...] = Field(min_length=1)
     state_dtype: Literal["float32", "float64"] = "float64"
+    state_origin_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """Where lilo's world origin (the robot base) sits in the frame the checkpoint's ``*_world_*`` state
+    pieces were recorded in (no rotation between them): added to positions sent, taken off positions
+    received."""
     instruction_key: str = Field(min_length=1)
     skill_key: str | None = None
     category_key: str | None = None

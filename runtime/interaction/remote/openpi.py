@@ -19,7 +19,7 @@ import websockets
 from websockets.sync.client import ClientConnection, connect
 
 from runtime.interaction.policy import FloatArray, Observation
-from runtime.interaction.remote.adapters import check_chunk, encode_observation, executed_rows
+from runtime.interaction.remote.adapters import cameras, check_chunk, encode_observation, executed_rows
 from runtime.interaction.remote.checkpoints import Checkpoint
 from runtime.interaction.remote.codecs import msgpack_packb, msgpack_unpackb
 from runtime.interaction.remote.errors import (
@@ -73,6 +73,8 @@ class OpenPIClient(ClosingClient):
             raise RemoteConfigError(f"checkpoint {checkpoint.name!r} does not speak the openpi protocol")
         self.uri = uri
         self.checkpoint = checkpoint
+        self.cameras = cameras(checkpoint)
+        """The cameras besides the wrist one each request needs rendered (``agentview``)."""
         self.settings = settings or ClientSettings()
         self._headers = {"Authorization": f"Api-Key {api_key}"} if api_key else None
         self._sleep = sleep

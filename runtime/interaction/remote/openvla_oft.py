@@ -21,7 +21,7 @@ from urllib.parse import urlsplit
 import numpy as np
 
 from runtime.interaction.policy import FloatArray, Observation
-from runtime.interaction.remote.adapters import check_chunk, encode_observation, executed_rows
+from runtime.interaction.remote.adapters import cameras, check_chunk, encode_observation, executed_rows
 from runtime.interaction.remote.checkpoints import Checkpoint
 from runtime.interaction.remote.codecs import json_dumps, json_loads
 from runtime.interaction.remote.errors import (
@@ -76,6 +76,8 @@ class OpenVLAOFTClient(ClosingClient):
             raise RemoteConfigError(f"checkpoint {checkpoint.name!r} does not speak the openvla-oft protocol")
         self.url = url
         self.checkpoint = checkpoint
+        self.cameras = cameras(checkpoint)
+        """The cameras besides the wrist one each request needs rendered (``agentview``)."""
         self.settings = settings or ClientSettings()
         self.double_encode = double_encode
         self._sleep = sleep

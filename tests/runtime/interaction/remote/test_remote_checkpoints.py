@@ -13,6 +13,7 @@ from scipy.spatial.transform import Rotation
 
 from runtime.interaction.policy import Observation
 from runtime.interaction.remote.adapters import (
+    cameras,
     check_chunk,
     check_servable,
     decode_observation,
@@ -39,7 +40,12 @@ def test_shipped_contracts_match_the_upstream_servers() -> None:
     assert (oft.actions.horizon, oft.actions.execute, oft.observation.state_width) == (8, 8, 8)
     assert [s.key for s in oft.observation.images] == ["full_image", "wrist_image"]
     assert (pi05.actions.horizon, pi05.actions.execute, pi05.observation.state_width) == (10, 5, 8)
-    assert pi05.observation.instruction_key == "prompt" and pi05.actions.postprocess == ()
+    assert pi05.observation.instruction_key == "prompt" and pi05.actions.postprocess == ("libero_osc_to_si",)
+    assert oft.actions.postprocess[-1] == "libero_osc_to_si"
+    for ckpt in (oft, pi05):
+        assert ckpt.observation.state_origin_m == (-0.66, 0.0, 0.912)  # LIBERO's robot base
+        assert cameras(ckpt) == ("agentview",)
+    assert cameras(load_checkpoint("lilo-embedded")) == ()
 
 
 def test_unknown_checkpoint_names_the_shipped_ones() -> None:
@@ -99,7 +105,8 @@ def test_libero_request_layout() -> None:
     state = request["state"]
     assert state.dtype == np.float64 and state.shape == (8,)
     assert obs.T_world_ee is not None
-    np.testing.assert_allclose(state[:3], obs.T_world_ee[:3, 3])
+    # LIBERO's world frame: the robot base at (-0.66, 0, 0.912) m, axes as lilo's.
+    np.testing.assert_allclose(state[:3], obs.T_world_ee[:3, 3] + [-0.66, 0.0, 0.912])
     np.testing.assert_allclose(
         Rotation.from_rotvec(state[3:6]).as_matrix(), obs.T_world_ee[:3, :3], atol=1e-12
     )
@@ -203,19 +210,24 @@ def test_oft_gripper_post_processing_and_its_inverse() -> None:
     spec = load_checkpoint("openvla-oft-libero").actions
     raw = np.zeros((8, 7))
     raw[:, 6] = [0.0, 0.2, 0.49, 0.51, 0.9, 1.0, 0.0, 1.0]  # RLDS: 0 close, 1 open
+    raw[:, :6] = [0.2, -0.4, 1.0, 0.1, 0.0, -2.0]  # normalised OSC deltas; -2 is clipped to -1
     rows = executed_rows(spec, check_chunk(spec, raw))
     np.testing.assert_array_equal(rows[:, 6], [1, 1, 1, -1, -1, -1, 1, -1])  # lilo: +1 close, -1 open
+    np.testing.assert_allclose(rows[:, :6], np.tile([0.01, -0.02, 0.05, 0.05, 0.0, -0.5], (8, 1)))
     lilo = np.zeros((8, 7))
     lilo[:, 6] = [-1, 1, -1, 1, -1, 1, -1, 1]
-    np.testing.assert_array_equal(executed_rows(spec, wire_actions(spec, lilo)), lilo)
+    lilo[:, :3] = [0.01, -0.03, 0.002]
+    np.testing.assert_allclose(executed_rows(spec, wire_actions(spec, lilo)), lilo)
 
 
-def test_openpi_libero_executes_the_first_five_of_ten_unchanged() -> None:
+def test_openpi_libero_executes_the_first_five_of_ten_in_metres_and_radians() -> None:
     spec = load_checkpoint("openpi-pi05-libero").actions
-    raw = np.arange(70, dtype=np.float32).reshape(10, 7)
+    raw = np.linspace(-1.0, 1.0, 70, dtype=np.float32).reshape(10, 7)
     rows = executed_rows(spec, check_chunk(spec, raw))
     assert rows.dtype == np.float64 and rows.shape == (5, 7)
-    np.testing.assert_array_equal(rows, raw[:5])
+    np.testing.assert_allclose(rows[:, :3], raw[:5, :3] * 0.05, rtol=1e-6)  # 1 unit = 0.05 m
+    np.testing.assert_allclose(rows[:, 3:6], raw[:5, 3:6] * 0.5, rtol=1e-6)  # 1 unit = 0.5 rad
+    np.testing.assert_array_equal(rows[:, 6], raw[:5, 6])  # LIBERO's gripper is lilo's: unchanged
 
 
 @pytest.mark.parametrize(

@@ -35,6 +35,12 @@ FAST = ClientSettings(
 STALE, FRESH = 9.0, 0.5
 
 
+def _is_fresh(rows: FloatArray) -> bool:
+    """Whether ``rows`` are the FRESH chunk's first five steps in metres and radians."""
+    units = np.array([0.05, 0.05, 0.05, 0.5, 0.5, 0.5, 1.0])  # LIBERO's OSC_POSE: 1 unit = 5 cm, 0.5 rad
+    return rows.shape == (5, 7) and np.allclose(rows, FRESH * units)
+
+
 def _nested(depth: int) -> list[object]:
     value: list[object] = []
     for _ in range(depth - 1):
@@ -100,7 +106,7 @@ def test_refused_first_connections_are_retried(pi05: Checkpoint, libero_obs: Obs
         rows = client.act(libero_obs)
         client.close()
     assert waits == [0.01, 0.02]
-    assert rows.shape == (5, 7) and (rows == FRESH).all()
+    assert rows.shape == (5, 7) and _is_fresh(rows)
 
 
 def test_refused_forever_is_unavailable(pi05: Checkpoint, libero_obs: Observation) -> None:
@@ -150,7 +156,7 @@ def test_late_reply_is_discarded_and_never_executed(pi05: Checkpoint, libero_obs
         rows = client.act(libero_obs)
         client.close()
         assert fake.connections == 2  # the timed-out socket was not reused
-    assert (rows == FRESH).all()
+    assert _is_fresh(rows)
 
 
 def test_first_call_gets_the_warm_up_timeout(pi05: Checkpoint, libero_obs: Observation) -> None:
@@ -166,7 +172,7 @@ def test_first_call_gets_the_warm_up_timeout(pi05: Checkpoint, libero_obs: Obser
     settings = FAST.model_copy(update={"first_call_timeout_s": 2.0})
     with FakeOpenPIServer(slow_first) as fake:
         client = OpenPIClient(fake.url, pi05, settings)
-        assert (client.act(libero_obs) == FRESH).all()
+        assert _is_fresh(client.act(libero_obs))
         with pytest.raises(PolicyTimeout):
             client.act(libero_obs)
         client.close()
@@ -185,7 +191,7 @@ def test_drop_mid_request_is_unavailable_then_recovers(pi05: Checkpoint, libero_
         client = OpenPIClient(fake.url, pi05, FAST)
         with pytest.raises(PolicyUnavailable, match="connection dropped mid-request"):
             client.act(libero_obs)
-        assert (client.act(libero_obs) == FRESH).all()
+        assert _is_fresh(client.act(libero_obs))
         client.close()
 
 
@@ -238,7 +244,7 @@ def test_bad_replies_fail_closed(
         client = OpenPIClient(fake.url, pi05, FAST)
         with pytest.raises(error, match=message):
             client.act(libero_obs)
-        assert (client.act(libero_obs) == FRESH).all()
+        assert _is_fresh(client.act(libero_obs))
         client.close()
         assert fake.connections == 2
 

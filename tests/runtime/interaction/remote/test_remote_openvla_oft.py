@@ -49,8 +49,9 @@ def _fresh(exchange: OFTExchange) -> None:
 
 
 def _is_fresh(rows: np.ndarray) -> bool:
+    units = [0.05, 0.05, 0.05, 0.5, 0.5, 0.5]  # LIBERO's OSC_POSE: 1 unit = 5 cm, 0.5 rad
     return rows.shape == (8, 7) and bool(
-        (rows[:, :6] == FRESH_GRIPPER_OPEN).all() and (rows[:, 6] == -1).all()
+        np.allclose(rows[:, :6], np.multiply(FRESH_GRIPPER_OPEN, units)) and (rows[:, 6] == -1).all()
     )
 
 
@@ -80,6 +81,8 @@ def test_oft_gripper_convention_survives_the_round_trip(
     # the server turns the policy's -1/+1 gripper into RLDS 0..1, the client's post-processing undoes it.
     data = oft.model_dump(mode="json")
     data["observation"]["state_layout"] = ["ee_pos_obj_m", "ee_axisangle_obj_rad", "gripper_qpos_m"]
+    # EchoPolicy's motions exceed one OSC unit: this fine-tune answers metres and radians.
+    data["actions"]["postprocess"] = ["gripper_01_to_pm1", "gripper_sign", "gripper_invert"]
     path = tmp_path / "oft-lilo.yaml"
     path.write_text(yaml.safe_dump(data))
     oft = load_checkpoint(str(path))
