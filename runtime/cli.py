@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import sys
 from pathlib import Path
 from typing import Any
@@ -81,6 +82,20 @@ def _err(message: str) -> None:
     print(f"lilo run: {message}", file=sys.stderr)
 
 
+class _StderrLines(logging.Handler):
+    """Says each warning of the remote-policy clients (a connect retry) on stderr, one line each."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        _err(record.getMessage())
+
+
+def _say_policy_warnings() -> None:
+    log = logging.getLogger("runtime.interaction.remote")
+    if not any(isinstance(h, _StderrLines) for h in log.handlers):
+        handler = _StderrLines(logging.WARNING)
+        log.addHandler(handler)
+
+
 def run_command(args: argparse.Namespace) -> int:
     """Handle ``lilo run``; returns the exit code."""
     from lilo_dsl.check import check_file
@@ -114,6 +129,7 @@ def run_command(args: argparse.Namespace) -> int:
         return EXIT_USAGE
     import time
 
+    _say_policy_warnings()
     try:
         recorder = None
         if args.record is not None:
