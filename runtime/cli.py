@@ -68,6 +68,13 @@ def register_run(sub: Any) -> None:
     p.set_defaults(func=run_command)
 
 
+def close_policy(backend: Any) -> None:
+    """Close the connection of a remote skill policy, if the backend's executor holds one."""
+    close = getattr(getattr(backend.executor, "policy", None), "close", None)
+    if callable(close):
+        close()
+
+
 def time_split(timings: Any, total_s: float) -> str:
     """Where the time of an embodied run went: planning, arm motion, skills (and policy inference)."""
     rest = max(0.0, total_s - timings.reach_plan_s - timings.reach_move_s - timings.skill_s)
@@ -180,6 +187,7 @@ def run_command(args: argparse.Namespace) -> int:
             trace_file.__exit__(None, None, None)
         if recorder is not None:
             recorder.close()
+        close_policy(backend)
     if args.json:
         print(json.dumps(trace.contract(), indent=2, ensure_ascii=False))
     else:

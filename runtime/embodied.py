@@ -322,11 +322,18 @@ class PolicyExecutor:
     render: bool = False
     max_steps: int = SKILL_STEP_BUDGET
     spots: ReleaseSpots | None = None
+    cameras: tuple[str, ...] = ()
+    """Cameras besides the wrist one rendered into every observation (``agentview``), for policies
+    that ask for them (a stock checkpoint's third-person image)."""
 
     def run(self, world: World, step: PlanStep) -> Outcome:
-        """Drive the policy until it says done or the step budget runs out; verification follows."""
+        """Drive the policy until it says done or the step budget runs out; verification follows.
+
+        Raises:
+            WorldError: the policy broke: a policy server did not answer in time, answered an error or
+                something malformed, or could not be reached (a world fault: recovery cannot help).
+        """
         from .interaction.remote.errors import PolicyError as RemotePolicyError
-        from .interaction.remote.errors import PolicyServerError, PolicyTimeout
         from .interaction.runner import PolicyError, StopReason, run_skill
         from .interaction.trials import skill_extras
 
@@ -353,13 +360,11 @@ class PolicyExecutor:
                 masking=self.masking,
                 render=self.render,
                 extras=extras,
+                cameras=self.cameras,
             )
-        except (PolicyTimeout, PolicyServerError) as e:
-            # A late or failed answer: no action of it was executed; recovery may try again.
-            return Outcome.fail(FailureKind.SKILL_FAILED, f"policy server: {e}", "interact")
         except (PolicyError, RemotePolicyError) as e:
-            # Unreachable server or answers of the wrong shape: retrying cannot help.
-            raise WorldError(str(e)) from e
+            # No action of a failed exchange was executed; the run ends as a world fault (exit 4).
+            raise WorldError(f"policy server: {e}") from e
         settle_s = 0.0
         if result.stopped is StopReason.DONE and held is not None and step.hand_after is None:
             t0 = time.perf_counter()
@@ -421,7 +426,13 @@ def sim_backend(
         else PlannedReacher(sim, Reacher.from_world(sim, seed=seed), timings, spots)
     )
     executor = PolicyExecutor(
-        sim, skill_policy, timings, masking=ablation != "no-masking", render=needs_pixels, spots=spots
+        sim,
+        skill_policy,
+        timings,
+        masking=ablation != "no-masking",
+        render=needs_pixels,
+        spots=spots,
+        cameras=tuple(getattr(skill_policy, "cameras", ())),
     )
     return Backend(SimWorldAdapter(sim), reacher, executor), timings, sim
 

@@ -29,6 +29,7 @@ def _checked(file: str) -> CheckResult:
 
 def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
     """Run one episode and return its record (metrics, reason, time split; ``error`` when it broke)."""
+    from runtime.cli import close_policy
     from runtime.interpreter import Interpreter
 
     checked = _checked(spec.file)
@@ -49,6 +50,7 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
             trace = Interpreter(plan, backend, world_name=spec.world).run(seed=spec.seed)
         finally:
             sim.close()
+            close_policy(backend)
         timings = timing.as_dict()
     contract = trace.contract()
     broken: dict[str, Any] = {}

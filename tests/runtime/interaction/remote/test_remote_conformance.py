@@ -44,6 +44,8 @@ def _server(python: str, script: str, log: Path) -> Iterator[int]:
     finally:
         proc.kill()
         proc.wait(10.0)
+        if proc.stdout is not None:
+            proc.stdout.close()
 
 
 def _requests(log: Path) -> list[dict[str, Any]]:
