@@ -56,7 +56,7 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
     broken: dict[str, Any] = {}
     if contract["reason"] == "world":
         # The world or the policy server broke: no sample of the policy's success; a rerun retries it.
-        broken["error"] = f"world: {trace.message}"
+        broken["error"] = trace.message
     return {
         "result": contract["result"],
         "reason": contract["reason"],

@@ -200,3 +200,36 @@ def test_refused_connections_are_retried_a_bounded_number_of_times_and_said(
     retries = [line for line in err.splitlines() if "retrying" in line]
     assert len(retries) == 4 and all(line.startswith("lilo run: ") for line in retries), err
     assert "(attempt 4 of 5)" in retries[-1]
+
+
+def test_bench_keeps_a_broken_episode_out_of_sr_and_reruns_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # It used to be a task failure (SR 0) that a resumed bench never ran again.
+    program = tmp_path / "one.lilo"
+    program.write_text(
+        "scene soup_cheese\npick(alphabet_soup_1) [retries=0, timeout=0.5s]\n", encoding="utf-8"
+    )
+    healthy = threading.Event()
+
+    def serve(index: int, exchange: OFTExchange, stop: threading.Event) -> None:
+        if healthy.is_set():
+            exchange.reply(json_dumps([np.zeros(7)] * 8))  # stands still: the step times out, a failure
+        else:
+            exchange.reply("Internal Server Error", 500)
+
+    out = tmp_path / "bench"
+    with FakeOFTServer(serve) as fake:
+        args = ["bench", str(program), "--trials", "1", "--workers", "1", "--out", str(out)]
+        args += ["--policy", f"{fake.url}?checkpoint=openvla-oft-libero&timeout_s=2"]
+        assert main(args) == 0
+        first = capsys.readouterr().out
+        healthy.set()
+        assert main(args) == 0
+        second = capsys.readouterr().out
+    records = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+    assert len(records) == 2, records  # the broken episode ran again on resume
+    assert "HTTP 500" in records[0]["error"] and records[0]["reason"] == "world"
+    assert "error" not in records[1] and records[1]["reason"] == "exhausted"
+    assert "broken (the world broke: policy server" in first and "1 broken, left out of SR" in first
+    assert "0 broken" in second
