@@ -16,6 +16,7 @@ from urllib.parse import urlsplit
 
 import httpx
 import websockets
+from websockets.protocol import State
 from websockets.sync.client import ClientConnection, connect
 
 from runtime.interaction.policy import FloatArray, Observation
@@ -98,6 +99,8 @@ class OpenPIClient(ClosingClient):
             PolicyServerError: the server answered the handshake with a text (error) frame.
             ProtocolError: the metadata frame is not a msgpack map.
         """
+        if self._ws is not None and self._ws.state is not State.OPEN:
+            self.close()  # the server closed it while idle (lilo serve's idle timeout): open a new one
         if self._ws is None:
             self._ws, self._metadata = connect_with_retries(
                 self._open, _RETRYABLE, self.settings, f"openpi server {self.uri}", self._sleep

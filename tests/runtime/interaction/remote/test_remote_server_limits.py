@@ -219,3 +219,17 @@ def test_openpi_failures_carry_no_traceback(embedded: Checkpoint) -> None:
     assert isinstance(text, str) and "\n" not in text and "Traceback" not in text
     assert text.startswith("ProtocolError: request lacks key")
     assert closed.value.rcvd is not None and closed.value.rcvd.code == 1011
+
+
+@pytest.mark.parametrize("protocol", ["openpi", "openvla-oft"])
+def test_a_client_reconnects_after_the_idle_timeout(protocol: str, embedded: Checkpoint) -> None:
+    limits = ServerLimits(idle_timeout_s=0.3)
+    with make_server(protocol, EchoPolicy(), embedded, limits=limits).start() as server:  # type: ignore[arg-type]
+        if isinstance(server, OpenPIServer):
+            client: OpenPIClient | OpenVLAOFTClient = OpenPIClient(server.url, embedded, SETTINGS)
+        else:
+            client = OpenVLAOFTClient(server.url, embedded, SETTINGS)
+        assert client.act(observation(1)).shape == (8, 7)
+        time.sleep(1.0)  # the server has closed the idle connection by now
+        assert client.act(observation(2)).shape == (8, 7)
+        client.close()
