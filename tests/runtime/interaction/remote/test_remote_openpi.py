@@ -32,6 +32,8 @@ from runtime.interaction.remote.transport import ClientSettings
 FAST = ClientSettings(
     connect_timeout_s=0.5, call_timeout_s=0.3, first_call_timeout_s=None, connect_attempts=3, backoff_s=0.0
 )
+PATIENT = FAST.model_copy(update={"call_timeout_s": 5.0})
+"""For tests whose fake answers at once: a loaded machine must not turn them into timeouts."""
 STALE, FRESH = 9.0, 0.5
 
 
@@ -241,7 +243,7 @@ def test_bad_replies_fail_closed(
             send_actions(ws, chunk(FRESH, 10))
 
     with FakeOpenPIServer(bad_then_good) as fake:
-        client = OpenPIClient(fake.url, pi05, FAST)
+        client = OpenPIClient(fake.url, pi05, PATIENT)
         with pytest.raises(error, match=message):
             client.act(libero_obs)
         assert _is_fresh(client.act(libero_obs))

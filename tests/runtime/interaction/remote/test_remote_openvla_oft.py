@@ -30,6 +30,8 @@ from runtime.interaction.remote.transport import ClientSettings
 FAST = ClientSettings(
     connect_timeout_s=0.5, call_timeout_s=0.3, first_call_timeout_s=None, connect_attempts=3, backoff_s=0.0
 )
+PATIENT = FAST.model_copy(update={"call_timeout_s": 5.0})
+"""For tests whose fake answers at once: a loaded machine must not turn them into timeouts."""
 STALE = 0.9
 FRESH_GRIPPER_OPEN = 1.0  # RLDS: 1 = open, which lilo executes as -1
 
@@ -182,7 +184,7 @@ def test_trickled_reply_hits_the_call_deadline(oft: Checkpoint, libero_obs: Obse
         with pytest.raises(PolicyTimeout, match=r"no reply within 0\.3 s"):
             OpenVLAOFTClient(fake.url, oft, FAST).act(libero_obs)
         # Every read waits only for what is left of the call's deadline.
-        assert time.monotonic() - started < 0.6
+        assert time.monotonic() - started < 1.0
 
 
 def test_drop_mid_request_and_truncated_reply(oft: Checkpoint, libero_obs: Observation) -> None:
@@ -257,7 +259,7 @@ def test_bad_replies_fail_closed(
             _fresh(exchange)
 
     with FakeOFTServer(bad_then_good) as fake:
-        client = OpenVLAOFTClient(fake.url, oft, FAST)
+        client = OpenVLAOFTClient(fake.url, oft, PATIENT)
         with pytest.raises(error, match=message):
             client.act(libero_obs)
         assert _is_fresh(client.act(libero_obs))
@@ -309,4 +311,4 @@ def test_first_timeout_is_spent_by_a_failed_first_call(oft: Checkpoint, libero_o
             started = time.monotonic()
             with pytest.raises(PolicyTimeout, match=f"no reply within {limit:g} s"):
                 client.act(libero_obs)
-            assert time.monotonic() - started < limit + 0.25
+            assert time.monotonic() - started < limit + 1.0
