@@ -16,10 +16,11 @@ from urllib.parse import urlsplit
 
 import httpx
 import websockets
+from websockets.protocol import State
 from websockets.sync.client import ClientConnection, connect
 
 from runtime.interaction.policy import FloatArray, Observation
-from runtime.interaction.remote.adapters import check_chunk, encode_observation, executed_rows
+from runtime.interaction.remote.adapters import cameras, check_chunk, encode_observation, executed_rows
 from runtime.interaction.remote.checkpoints import Checkpoint
 from runtime.interaction.remote.codecs import msgpack_packb, msgpack_unpackb
 from runtime.interaction.remote.errors import (
@@ -29,10 +30,18 @@ from runtime.interaction.remote.errors import (
     ProtocolError,
     RemoteConfigError,
 )
-from runtime.interaction.remote.transport import ClientSettings, ClosingClient, connect_with_retries
+from runtime.interaction.remote.transport import (
+    ClientSettings,
+    ClosingClient,
+    check_nesting,
+    connect_with_retries,
+    one_line,
+)
 
 INTERNAL_ERROR = 1011
 """Close code an openpi server sends after the text frame of a failed inference."""
+MESSAGE_TOO_BIG = 1009
+"""Close code the client sends when a frame's header announces more than ``max_reply_bytes``."""
 
 _RETRYABLE = (OSError, websockets.exceptions.InvalidMessage, websockets.exceptions.ConnectionClosed)
 """Connect failures worth another attempt: refused, reset, timed out, closed during the handshake."""
@@ -65,6 +74,8 @@ class OpenPIClient(ClosingClient):
             raise RemoteConfigError(f"checkpoint {checkpoint.name!r} does not speak the openpi protocol")
         self.uri = uri
         self.checkpoint = checkpoint
+        self.cameras = cameras(checkpoint)
+        """The cameras besides the wrist one each request needs rendered (``agentview``)."""
         self.settings = settings or ClientSettings()
         self._headers = {"Authorization": f"Api-Key {api_key}"} if api_key else None
         self._sleep = sleep
@@ -88,6 +99,8 @@ class OpenPIClient(ClosingClient):
             PolicyServerError: the server answered the handshake with a text (error) frame.
             ProtocolError: the metadata frame is not a msgpack map.
         """
+        if self._ws is not None and self._ws.state is not State.OPEN:
+            self.close()  # the server closed it while idle (lilo serve's idle timeout): open a new one
         if self._ws is None:
             self._ws, self._metadata = connect_with_retries(
                 self._open, _RETRYABLE, self.settings, f"openpi server {self.uri}", self._sleep
@@ -103,7 +116,7 @@ class OpenPIClient(ClosingClient):
                 close_timeout=self.settings.close_timeout_s,
                 ping_interval=None,  # our own recv timeout bounds every call; pings die on busy servers
                 compression=None,
-                max_size=None,
+                max_size=self.settings.max_reply_bytes,  # refused from the frame header, before reading
                 additional_headers=self._headers,
                 legacy=True,  # websockets >= 17.1: a connection we manage ourselves, not a context manager
             )
@@ -115,7 +128,7 @@ class OpenPIClient(ClosingClient):
             frame = ws.recv(timeout=timeout_s)
             if isinstance(frame, str):
                 raise PolicyServerError(
-                    f"openpi server {self.uri} sent an error instead of metadata:\n{frame}"
+                    f"openpi server {self.uri} sent an error instead of metadata: {one_line(frame)}"
                 )
             metadata = msgpack_unpackb(frame)
             if not isinstance(metadata, dict):
@@ -147,12 +160,12 @@ class OpenPIClient(ClosingClient):
         self.connect()
         assert self._ws is not None
         timeout_s = self.settings.call_timeout(self._calls)
+        self._calls += 1
         try:
             chunk = self._exchange(self._ws, payload, timeout_s)
         except BaseException:
             self.close()
             raise
-        self._calls += 1
         self._first_after_reset = False
         return executed_rows(self.checkpoint.actions, chunk)
 
@@ -165,6 +178,10 @@ class OpenPIClient(ClosingClient):
         except websockets.exceptions.ConnectionClosed as exc:
             if exc.rcvd is not None and exc.rcvd.code == INTERNAL_ERROR:
                 raise PolicyServerError(f"openpi server {self.uri} failed: {exc.rcvd.reason}") from exc
+            if exc.sent is not None and exc.sent.code == MESSAGE_TOO_BIG:
+                cap = self.settings.max_reply_bytes
+                message = f"openpi server {self.uri}: reply exceeds the cap of {cap} bytes"
+                raise ProtocolError(message) from exc
             raise PolicyUnavailable(
                 f"openpi server {self.uri}: connection dropped mid-request ({exc})"
             ) from exc
@@ -173,8 +190,9 @@ class OpenPIClient(ClosingClient):
                 f"openpi server {self.uri}: connection failed mid-request ({exc})"
             ) from exc
         if isinstance(reply, str):
-            raise PolicyServerError(f"openpi server {self.uri} reported an error:\n{reply}")
+            raise PolicyServerError(f"openpi server {self.uri} reported an error: {one_line(reply)}")
         result = msgpack_unpackb(reply)
+        check_nesting(result, self.settings.max_nesting)
         if not isinstance(result, dict) or "actions" not in result:
             keys = sorted(map(str, result)) if isinstance(result, dict) else type(result).__name__
             raise ProtocolError(f"openpi reply must be a map with key 'actions', got {keys}")
@@ -189,7 +207,9 @@ class OpenPIClient(ClosingClient):
         scheme = "https" if parts.scheme == "wss" else "http"
         try:
             response = httpx.get(
-                f"{scheme}://{parts.netloc}/healthz", timeout=self.settings.connect_timeout_s
+                f"{scheme}://{parts.netloc}/healthz",
+                timeout=self.settings.connect_timeout_s,
+                headers=self._headers,
             )
         except httpx.HTTPError:
             return False
