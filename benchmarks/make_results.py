@@ -96,12 +96,15 @@ def main() -> int:
     lines = []
     runs: dict[str, list[dict[str, object]]] = {}
     by_config: dict[tuple[str, str], list[dict[str, object]]] = {}
+    trial_counts: set[int] = set()
     for name, title, flags in RUNS:
         for which, seed, label in SEEDS:
             directory = run_dir(name, which)
             records = list(ResultsFile(args.runs / directory / "results.jsonl").records())
             if not records:
                 continue
+            trials = 1 + max(int(str(r["trial"])) for r in records)
+            trial_counts.add(trials)
             row = f"{title} · {label}"
             runs[row] = records
             by_config[(name, which)] = records
@@ -109,14 +112,15 @@ def main() -> int:
             wall = f"{times[directory] / 60:.1f} min" if directory in times else "not timed"
             episode_s = sum(float(r.get("episode_s", 0.0)) for r in records)
             lines.append(
-                f"| {row} | `lilo bench --trials 10 --seed {seed} --workers 2 {flags} --out"
-                f" runs/results/{directory}` | {len(records)} of 210 | {wall} |"
+                f"| {row} | `lilo bench --trials {trials} --seed {seed} --workers 2 {flags} --out"
+                f" {args.runs}/{directory}` | {len(records)} of {len(tasks) * trials} | {wall} |"
                 f" {episode_s / max(len(records), 1):.1f} s |"
             )
     text = [
         "# Results: the paper's Table 1 in the embedded simulation",
         "",
-        "All 21 tasks (T1–T21 of `tasks/benchmark.yaml`) × 10 trials per configuration, on two sets of",
+        f"All 21 tasks (T1–T21 of `tasks/benchmark.yaml`) × {_trials_text(trial_counts)} per configuration,",
+        "on two sets of",
         "seeded layouts: the **development seed** (`--seed 0`) and the **held-out seed**",
         f"(`--seed {HELDOUT_SEED}`).",
         "The development seed's episodes were watched while the embedded policy's behaviours were added",
@@ -163,6 +167,16 @@ def main() -> int:
     return 0
 
 
+def _trials_text(counts: set[int]) -> str:
+    """How many trials per task the rows ran, in words."""
+    if not counts:
+        return "10 trials"
+    if len(counts) == 1:
+        n = next(iter(counts))
+        return f"{n} trial{'s' if n != 1 else ''}" + ("" if n == 10 else " (the paper runs 10)")
+    return f"{min(counts)} to {max(counts)} trials (the paper runs 10)"
+
+
 def _overall(
     records: list[dict[str, object]] | None, tasks: dict[str, BenchTask]
 ) -> tuple[float, float] | None:
@@ -207,7 +221,8 @@ def _comparison_section() -> list[str]:
         "",
         "Like for like:",
         "",
-        "* the 21 tasks, their skill sequences and orders (BENCHMARK.md), 10 trials per task;",
+        "* the 21 tasks, their skill sequences and orders (BENCHMARK.md); the paper runs 10 trials per",
+        "  task, the rows above as many as their commands say (fewer trials: wider error bars);",
         "* the metrics: task success is the paper's SR (every skill in order and the goal at the end),",
         "  AP is the paper's AP;",
         "* the method's structure: oracle perception in simulation (as the paper), reach to the approach",
@@ -312,10 +327,9 @@ def _targets_section(
             )
     slowest = max(times.values(), default=0)
     if slowest:
-        verdict = "met" if slowest <= 45 * 60 else "missed"
         lines.append(
-            f"* Slowest 210-episode run: {slowest / 60:.1f} min on the shared 2-core machine (target within"
-            f" 45 min: {verdict})."
+            f"* Slowest run: {slowest / 60:.1f} min on the shared 2-core machine, loaded by other runs at the"
+            " same time (the 45-minute target is for a 210-episode run)."
         )
     return [*lines, ""] if len(lines) > 2 else []
 

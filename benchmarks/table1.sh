@@ -11,6 +11,8 @@
 # after the embedded policy's behaviours were developed on seed 0. Its episodes are not to be looked at
 # one by one, nor anything tuned on it; benchmarks/make_results.py keeps the same number.
 HELDOUT_SEED=1887519870
+# TRIALS (default 10, the paper's protocol) sets the trials per task of the lilo bench rows.
+trials="${TRIALS:-10}"
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out="${1:-runs/results}"
@@ -31,7 +33,7 @@ run() {
       --setup-policy embedded:noisy-80 --setup-tries 5 --jobs 2 --json "$out/skills_noisy-80.json" \
       > "$out/$name.log" 2>&1 || true  # exit 1: the clean policy's targets do not apply to noise
   else
-    "$lilo" bench --trials 10 --seed "$seed" --workers 2 "$@" --out "$out/$name" > "$out/$name.log" 2>&1
+    "$lilo" bench --trials "$trials" --seed "$seed" --workers 2 "$@" --out "$out/$name" > "$out/$name.log" 2>&1
   fi
   grep -v "^$name " "$out/times.txt" > "$out/times.tmp" || true
   echo "$name $((SECONDS - start)) s" >> "$out/times.tmp"
