@@ -71,7 +71,34 @@ def merge_into(existing: str | None, generated: str) -> str:
         return head + block + ("\n" + tail.lstrip("\n") if tail.strip() else "")
     if existing and OTHERS in existing:
         return block + "\n" + OTHERS + existing.split(OTHERS, 1)[1]
-    return block + "\n" + OTHERS + "\n"
+    kept = [part for part in _sections(existing or "") if part.splitlines()[0][3:] not in OLD_SECTIONS]
+    return block + "\n" + OTHERS + "\n" + ("\n" + "\n".join(kept) if kept else "")
+
+
+OLD_SECTIONS = frozenset(
+    {
+        "The calibrated noise",
+        "Against the targets",
+        "Skill success inside the tasks",
+        "Before and after the first failure",
+        "Where the failed episodes ended",
+        "The goal at the end",
+    }
+)
+"""The ``##`` sections this script wrote before it marked its block: a file without markers keeps every
+other section (one another benchmark appended)."""
+
+
+def _sections(text: str) -> list[str]:
+    """The ``## `` sections of a Markdown text, each from its heading to the next one (the part before
+    the first heading left out)."""
+    parts: list[list[str]] = []
+    for line in text.splitlines(keepends=True):
+        if line.startswith("## "):
+            parts.append([])
+        if parts:
+            parts[-1].append(line)
+    return ["".join(p) for p in parts]
 
 
 def main() -> int:

@@ -33,6 +33,10 @@ def test_only_the_generated_block_is_rewritten() -> None:
     old = "# Results\nold table\n\n" + mr.OTHERS + "\n## Zero-shot\n\nkept\n"
     merged = mr.merge_into(old, "# Results\nv3")
     assert "old table" not in merged and merged.endswith(mr.OTHERS + "\n## Zero-shot\n\nkept\n")
+    # A file without any marker: its own old sections go, a section another benchmark appended stays.
+    bare = "# Results\nold\n\n## The goal at the end\n\nold goal\n\n## Coverage\n\ntheirs\n"
+    merged = mr.merge_into(bare, "# Results\nv4")
+    assert "old goal" not in merged and merged.endswith(mr.OTHERS + "\n\n## Coverage\n\ntheirs\n")
 
 
 def _records(path: Path, goal_of_t1: bool) -> None:
