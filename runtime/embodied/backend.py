@@ -55,6 +55,12 @@ def sim_backend(
         else PlannedReacher(sim, Reacher.from_world(sim, seed=seed), timings, spots)
     )
     executor = PolicyExecutor(
-        sim, skill_policy, timings, masking=ablation != "no-masking", render=needs_pixels, spots=spots
+        sim,
+        skill_policy,
+        timings,
+        masking=ablation != "no-masking",
+        render=needs_pixels,
+        spots=spots,
+        cameras=tuple(getattr(skill_policy, "cameras", ())),
     )
     return Backend(SimWorldAdapter(sim), reacher, executor), timings, sim

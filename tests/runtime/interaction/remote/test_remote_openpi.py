@@ -32,7 +32,22 @@ from runtime.interaction.remote.transport import ClientSettings
 FAST = ClientSettings(
     connect_timeout_s=0.5, call_timeout_s=0.3, first_call_timeout_s=None, connect_attempts=3, backoff_s=0.0
 )
+PATIENT = FAST.model_copy(update={"call_timeout_s": 5.0})
+"""For tests whose fake answers at once: a loaded machine must not turn them into timeouts."""
 STALE, FRESH = 9.0, 0.5
+
+
+def _is_fresh(rows: FloatArray) -> bool:
+    """Whether ``rows`` are the FRESH chunk's first five steps in metres and radians."""
+    units = np.array([0.05, 0.05, 0.05, 0.5, 0.5, 0.5, 1.0])  # LIBERO's OSC_POSE: 1 unit = 5 cm, 0.5 rad
+    return rows.shape == (5, 7) and np.allclose(rows, FRESH * units)
+
+
+def _nested(depth: int) -> list[object]:
+    value: list[object] = []
+    for _ in range(depth - 1):
+        value = [value]
+    return value
 
 
 @pytest.fixture
@@ -93,7 +108,7 @@ def test_refused_first_connections_are_retried(pi05: Checkpoint, libero_obs: Obs
         rows = client.act(libero_obs)
         client.close()
     assert waits == [0.01, 0.02]
-    assert rows.shape == (5, 7) and (rows == FRESH).all()
+    assert rows.shape == (5, 7) and _is_fresh(rows)
 
 
 def test_refused_forever_is_unavailable(pi05: Checkpoint, libero_obs: Observation) -> None:
@@ -143,7 +158,7 @@ def test_late_reply_is_discarded_and_never_executed(pi05: Checkpoint, libero_obs
         rows = client.act(libero_obs)
         client.close()
         assert fake.connections == 2  # the timed-out socket was not reused
-    assert (rows == FRESH).all()
+    assert _is_fresh(rows)
 
 
 def test_first_call_gets_the_warm_up_timeout(pi05: Checkpoint, libero_obs: Observation) -> None:
@@ -159,7 +174,7 @@ def test_first_call_gets_the_warm_up_timeout(pi05: Checkpoint, libero_obs: Obser
     settings = FAST.model_copy(update={"first_call_timeout_s": 2.0})
     with FakeOpenPIServer(slow_first) as fake:
         client = OpenPIClient(fake.url, pi05, settings)
-        assert (client.act(libero_obs) == FRESH).all()
+        assert _is_fresh(client.act(libero_obs))
         with pytest.raises(PolicyTimeout):
             client.act(libero_obs)
         client.close()
@@ -178,7 +193,7 @@ def test_drop_mid_request_is_unavailable_then_recovers(pi05: Checkpoint, libero_
         client = OpenPIClient(fake.url, pi05, FAST)
         with pytest.raises(PolicyUnavailable, match="connection dropped mid-request"):
             client.act(libero_obs)
-        assert (client.act(libero_obs) == FRESH).all()
+        assert _is_fresh(client.act(libero_obs))
         client.close()
 
 
@@ -203,6 +218,11 @@ def test_never_answering_server_times_out(pi05: Checkpoint, libero_obs: Observat
         ({"actions": chunk(FRESH, 10)[:, :6]}, ProtocolError, r"got \(10, 6\)"),
         ({"actions": chunk(1, 10, np.int64)}, ProtocolError, "floating point, got dtype int64"),
         ({"actions": chunk(np.inf, 10)}, ProtocolError, "NaN or infinity"),
+        ({"actions": chunk(np.nan, 10)}, ProtocolError, "NaN or infinity"),
+        ({"actions": np.array(0.5)}, ProtocolError, r"got \(\)"),  # 0-d: an IndexError before
+        ({"actions": np.zeros((10, 7, 1))}, ProtocolError, r"got \(10, 7, 1\)"),
+        ({"actions": chunk(FRESH, 10), "x": _nested(40)}, ProtocolError, "deeper than 16 levels"),
+        (b"\x91" * 2000 + b"\x90", ProtocolError, "not valid msgpack"),  # 2000 nested arrays
         ({"action": chunk(FRESH, 10)}, ProtocolError, r"key 'actions', got \['action'\]"),
         ({"actions": [[0.0] * 7] * 10}, ProtocolError, "must be an array, got list"),
         ([1, 2, 3], ProtocolError, "got list"),
@@ -223,10 +243,10 @@ def test_bad_replies_fail_closed(
             send_actions(ws, chunk(FRESH, 10))
 
     with FakeOpenPIServer(bad_then_good) as fake:
-        client = OpenPIClient(fake.url, pi05, FAST)
+        client = OpenPIClient(fake.url, pi05, PATIENT)
         with pytest.raises(error, match=message):
             client.act(libero_obs)
-        assert (client.act(libero_obs) == FRESH).all()
+        assert _is_fresh(client.act(libero_obs))
         client.close()
         assert fake.connections == 2
 
@@ -306,3 +326,46 @@ def test_wrong_server_or_address_is_unavailable(pi05: Checkpoint) -> None:
             OpenPIClient(url, pi05, FAST).connect()
     with pytest.raises(PolicyUnavailable, match="invalid URI"):
         OpenPIClient("127.0.0.1:8000", pi05, FAST).connect()
+
+
+def test_reply_over_the_size_cap_is_refused_unread(pi05: Checkpoint, libero_obs: Observation) -> None:
+    def huge(index: int, ws: ServerConnection, stop: threading.Event) -> None:
+        send_metadata(ws)
+        ws.recv()
+        send_actions(ws, np.zeros((40_000, 7)))  # 2.2 MB
+        stop.wait(1.0)
+
+    settings = FAST.model_copy(update={"max_reply_bytes": 2**20})
+    with (
+        FakeOpenPIServer(huge) as fake,
+        OpenPIClient(fake.url, pi05, settings) as client,
+        pytest.raises(ProtocolError, match=f"exceeds the cap of {2**20} bytes"),
+    ):
+        client.act(libero_obs)
+
+
+def test_server_error_is_one_line(pi05: Checkpoint, libero_obs: Observation) -> None:
+    def traceback_frame(index: int, ws: ServerConnection, stop: threading.Event) -> None:
+        send_metadata(ws)
+        ws.recv()
+        ws.send("Traceback (most recent call last):\n  File \"x.py\"\nKeyError: 'observation/image'\n")
+        ws.close(1011, "Internal server error. Traceback included in previous frame.")
+
+    with (
+        FakeOpenPIServer(traceback_frame) as fake,
+        OpenPIClient(fake.url, pi05, FAST) as client,
+        pytest.raises(PolicyServerError) as caught,
+    ):
+        client.act(libero_obs)
+    assert "\n" not in str(caught.value) and str(caught.value).endswith("KeyError: 'observation/image'")
+
+
+def test_connect_retries_are_reported(
+    pi05: Checkpoint, libero_obs: Observation, caplog: pytest.LogCaptureFixture
+) -> None:
+    with FakeOpenPIServer(lambda *_: None, listen=False) as fake:
+        client = OpenPIClient(fake.url, pi05, FAST, sleep=lambda _: None)
+        with pytest.raises(PolicyUnavailable, match="no connection after 3 attempts"):
+            client.act(libero_obs)
+    retries = [r.getMessage() for r in caplog.records if "retrying" in r.getMessage()]
+    assert len(retries) == 2 and "(attempt 1 of 3)" in retries[0] and "(attempt 2 of 3)" in retries[1]
