@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from runtime.errors import WorldUnavailable
 
@@ -27,3 +27,10 @@ def make_policy(spec: str, seed: int) -> tuple[SkillPolicy, bool]:
     from runtime.interaction.remote.factory import remote_policy
 
     return remote_policy(spec), True
+
+
+def close_policy(backend: Any) -> None:
+    """Close the connection of a remote skill policy, if the backend's executor holds one."""
+    close = getattr(getattr(backend.executor, "policy", None), "close", None)
+    if callable(close):
+        close()

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from runtime.embodied import SPOT_GAP_M, SPOT_WALL_M, SimWorldAdapter, free_release_spot, sim_backend
+from runtime.geometry import yaw_matrix
 from runtime.sim.models import model
-from runtime.sim.transforms import yaw_matrix
 
 BASKET_LO = np.array([-0.14, -0.10, 0.01])
 BASKET_HI = np.array([0.14, 0.10, 0.08])
