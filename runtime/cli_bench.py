@@ -1,4 +1,5 @@
-"""``lilo bench``: run benchmark tasks for N trials in parallel workers and print the paper's Table 1."""
+"""``lilo bench``: run benchmark tasks for N trials in parallel workers (local processes or Ray tasks)
+and print the paper's Table 1."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from runtime import argtypes
+from runtime.dispatch import add_backend_arguments, open_backend
 
 ABLATIONS = ("no-recovery", "no-reaching", "no-masking")
 
@@ -23,7 +25,6 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--seed", type=argtypes.seed, default=0, help="base seed of the episodes' layouts (default 0)"
     )
-    p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
     p.add_argument(
         "--out", type=Path, default=Path("runs/bench"), help="results directory (default runs/bench)"
     )
@@ -31,6 +32,7 @@ def register(sub: Any) -> None:
     p.add_argument("--policy", default="embedded", help="skill policy: embedded[:LEVEL] or a server URL")
     p.add_argument("--ablation", choices=ABLATIONS, default=None)
     p.add_argument("--name", default=None, help="row name in the table (default: from policy and ablation)")
+    add_backend_arguments(p)
     p.set_defaults(func=_bench)
 
 
@@ -68,17 +70,13 @@ def _bench(args: argparse.Namespace) -> int:
     results = ResultsFile(args.out / "results.jsonl")
     started = time.perf_counter()
 
-    def progress(record: dict[str, Any], finished: int, total: int) -> None:
-        ok = "success" if record.get("sr") else f"failure ({record.get('reason')})"
-        print(
-            f"[{finished}/{total}] {record['task']} trial {record['trial']}: {ok},"
-            f" AP {float(record['ap']):.2f}, {float(record.get('wall_s', 0)):.1f} s",
-            flush=True,
-        )
-
     from .bench.episode import run_episode
+    from .bench.progress import BenchProgress
 
-    records = run_all(specs, results, run_episode, workers=args.workers, on_record=progress)
+    with open_backend(args.backend, workers=args.workers, address=args.address, retries=args.retries) as be:
+        already = len({(s.task, s.trial, s.config) for s in specs} & results.done().keys())
+        with BenchProgress(len(specs), already, lambda: be.running) as bar:
+            records = run_all(specs, results, run_episode, backend=be, on_record=lambda r, *_: bar.record(r))
     wall = time.perf_counter() - started
     name = args.name or (args.policy + (f" {args.ablation}" if args.ablation else ""))
     rows = {name: aggregate(records, known)}

@@ -1,19 +1,18 @@
-"""Runs bench episodes in worker processes; the parent appends each finished episode to the results
-file as it arrives, skipping the ones a previous run already finished."""
+"""Runs bench episodes on a dispatch backend (worker processes here, or Ray tasks); this process
+appends each finished episode to the results file as it arrives, skipping the ones a previous run
+already finished."""
 
 from __future__ import annotations
 
 import hashlib
 import json
-import multiprocessing
-import os
-import threading
 import time
-from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass
+from functools import partial
 from pathlib import Path
-from typing import Any
+
+from runtime.dispatch.base import Backend
 
 from .results import Record, ResultsFile, episode_key
 
@@ -71,16 +70,18 @@ def run_all(
     results: ResultsFile,
     episode_fn: EpisodeFn,
     *,
-    workers: int,
+    backend: Backend,
     on_record: Callable[[Record, int, int], None] | None = None,
 ) -> list[Record]:
-    """Run the episodes not yet in ``results``; returns all records of ``specs`` (old and new)."""
+    """Run the episodes not yet in ``results`` on ``backend``; returns all records of ``specs`` (old
+    and new). Each record is appended to ``results`` the moment it comes back, so a run stopped at
+    any point resumes with the episodes it had not finished."""
     results.repair_tail()
     done = results.done()
     todo = [s for s in specs if (s.task, s.trial, s.config) not in done]
     total, finished = len(specs), len(specs) - len(todo)
     crashed: dict[tuple[str, int, str], Record] = {}
-    for record in _execute(todo, episode_fn, workers):
+    for record in backend.map_unordered(partial(_guarded, episode_fn), todo, lost_episode):
         results.append(record)
         (crashed if "error" in record else done)[episode_key(record)] = record
         finished += 1
@@ -90,39 +91,14 @@ def run_all(
     return [done.get(k) or crashed[k] for k in keys if k in done or k in crashed]
 
 
-def _execute(todo: list[EpisodeSpec], episode_fn: EpisodeFn, workers: int) -> Iterator[Record]:
-    if workers <= 1:
-        for spec in todo:
-            yield _guarded(episode_fn, spec)
-        return
-    ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(
-        max_workers=workers, mp_context=ctx, initializer=watch_parent, initargs=(os.getpid(),)
-    ) as pool:
-        pending: set[Future[Record]] = set()
-        queue = list(reversed(todo))
-        while queue or pending:
-            while queue and len(pending) < workers * 2:
-                pending.add(pool.submit(_guarded, episode_fn, queue.pop()))
-            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in finished:
-                yield fut.result()
+def _spec_fields(spec: EpisodeSpec) -> Record:
+    return {**asdict(spec), "config": spec.config}
 
 
-PARENT_POLL_S = 1.0
-
-
-def watch_parent(parent_pid: int) -> None:
-    """Worker initializer: end this worker within :data:`PARENT_POLL_S` once the bench process that
-    started it is gone. A bench killed on its own (``kill PID``) cannot shut its pool down, and its
-    workers would otherwise run on, holding a simulator each."""
-
-    def watch() -> None:
-        while os.getppid() == parent_pid:
-            time.sleep(PARENT_POLL_S)
-        os._exit(1)
-
-    threading.Thread(target=watch, name="watch-parent", daemon=True).start()
+def _crashed(spec: EpisodeSpec, error: str, wall_s: float | None) -> Record:
+    # Kept for the record, but not counted as done: a rerun tries the episode again.
+    record = {"result": "failure", "reason": "world", "sr": 0, "ap": 0.0, "goal": None, "error": error}
+    return {**_spec_fields(spec), **record, **({} if wall_s is None else {"wall_s": wall_s})}
 
 
 def _guarded(episode_fn: EpisodeFn, spec: EpisodeSpec) -> Record:
@@ -131,9 +107,22 @@ def _guarded(episode_fn: EpisodeFn, spec: EpisodeSpec) -> Record:
     try:
         record = episode_fn(spec)
     except Exception as e:
-        # Kept for the record, but not counted as done: a rerun tries the episode again.
-        record = {"result": "failure", "reason": "world", "sr": 0, "ap": 0.0, "goal": None, "error": repr(e)}
-    base: dict[str, Any] = {**asdict(spec), "config": spec.config}
+        return _crashed(spec, repr(e), round(time.perf_counter() - start, 3))
+    base = _spec_fields(spec)
     base.update(record)
     base.setdefault("wall_s", round(time.perf_counter() - start, 3))
     return base
+
+
+def lost_episode(spec: EpisodeSpec, why: str) -> Record:
+    """The record of an episode the backend lost (its worker died past every retry): a crash."""
+    return _crashed(spec, f"lost: {why}", None)
+
+
+def comparable(record: Record) -> Record:
+    """A record without its wall-clock figures (every ``*_s`` field, at the top and in ``timings``):
+    what two runs of the same episode must agree on (decisions, outcomes, metrics, counts)."""
+    out = {k: v for k, v in record.items() if not k.endswith("_s")}
+    if isinstance(out.get("timings"), dict):
+        out["timings"] = {k: v for k, v in out["timings"].items() if not k.endswith("_s")}
+    return out

@@ -116,7 +116,7 @@ def test_a_worker_ends_when_the_bench_that_started_it_is_gone() -> None:
     import sys
     import time
 
-    code = "import time; from runtime.bench.runner import watch_parent; watch_parent(-1); time.sleep(30)"
+    code = "import time; from runtime.dispatch.local import watch_parent; watch_parent(-1); time.sleep(30)"
     start = time.monotonic()
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, timeout=20)
     assert done.returncode == 1
@@ -128,7 +128,7 @@ def test_a_worker_lives_while_its_bench_does() -> None:
     import sys
 
     code = (
-        "import os, time; from runtime.bench.runner import watch_parent;"
+        "import os, time; from runtime.dispatch.local import watch_parent;"
         " watch_parent(os.getppid()); time.sleep(2.5); print('alive')"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=20)
