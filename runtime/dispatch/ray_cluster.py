@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import logging
 import os
+import socket
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TypeVar
 
@@ -27,6 +28,10 @@ LOCAL_OBJECT_STORE_BYTES = 128 * 2**20
 # every Ray process binds and talks on the loopback address (Ray's single-node mode; otherwise it
 # takes the address of the machine's outgoing interface). A value already set wins.
 LOCAL_ENV = {"RAY_USAGE_STATS_ENABLED": "0", "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0"}
+
+# ``ray.init`` waits for an unreachable cluster without end (measured: still retrying after 5 min);
+# a TCP connect to the head's port first turns that into an error.
+CONNECT_TIMEOUT_S = 10.0
 
 
 def _call(fn: Callable[[Any], Any], job: Any) -> Any:
@@ -77,6 +82,7 @@ class RayBackend:
                     **quiet,
                 )
             else:
+                probe(address)
                 self._ray.init(address=address, **quiet)
         except (ConnectionError, ValueError, RuntimeError) as e:
             where = "a local Ray instance" if address is None else f"the Ray cluster at `{address}`"
@@ -129,6 +135,24 @@ class RayBackend:
         if self._owns:
             self._ray.shutdown()
             self._owns = False
+
+
+def probe(address: str, timeout_s: float = CONNECT_TIMEOUT_S) -> None:
+    """Check that something listens at ``address`` (``HOST:PORT`` or ``ray://HOST:PORT``).
+
+    ``auto`` and addresses without a port are left to Ray, which fails at once when it finds no
+    cluster for them.
+
+    Raises:
+        BackendError: the port does not accept a connection within ``timeout_s``.
+    """
+    host, sep, port = address.removeprefix("ray://").rpartition(":")
+    if not sep or not port.isdigit():
+        return
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout_s).close()
+    except OSError as e:
+        raise BackendError(f"cannot reach the Ray cluster at `{address}`: {e}") from None
 
 
 def _why(error: BaseException) -> str:

@@ -268,3 +268,21 @@ def test_lilo_bench_backend_ray_writes_the_records_and_the_table(tmp_path: Path)
     records = list(ResultsFile(out / "results.jsonl").records())
     assert sorted((r["task"], r["trial"]) for r in records) == [("T1", 0), ("T1", 1), ("T13", 0), ("T13", 1)]
     assert "| **embedded** (lilo) |" in (out / "table1.md").read_text()
+
+
+def test_an_address_where_nothing_listens_is_an_error_not_a_hang(tmp_path: Path) -> None:
+    import socket
+
+    with socket.socket() as s:  # a loopback port that was free a moment ago
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    args = ["bench", "T1", "--world", "symbolic", "--backend", "ray", "--address", f"127.0.0.1:{port}"]
+    done = subprocess.run(
+        [sys.executable, "-m", "lilo_dsl.cli", *args, "--out", str(tmp_path / "b")],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 2
+    assert f"cannot reach the Ray cluster at `127.0.0.1:{port}`" in done.stderr
