@@ -286,3 +286,28 @@ def test_an_address_where_nothing_listens_is_an_error_not_a_hang(tmp_path: Path)
     )
     assert done.returncode == 2
     assert f"cannot reach the Ray cluster at `127.0.0.1:{port}`" in done.stderr
+
+
+def _quick_or_hang(pid_file: str, job: int) -> int:
+    if job == 1:
+        Path(pid_file).write_text(str(os.getpid()))
+        time.sleep(120)
+    return job
+
+
+def test_closing_the_results_early_cancels_the_tasks_in_flight(ray_backend: object, tmp_path: Path) -> None:
+    """What Ctrl-C does to a run: the task still running is cancelled and its worker ends."""
+    from runtime.dispatch.ray_cluster import RayBackend
+
+    assert isinstance(ray_backend, RayBackend)
+    pid_file = tmp_path / "hanging.pid"
+    results = ray_backend.map_unordered(partial(_quick_or_hang, str(pid_file)), [0, 1], lambda j, why: -1)
+    assert next(results) == 0
+    deadline = time.monotonic() + 60
+    while not pid_file.exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    time.sleep(0.2)
+    worker = int(pid_file.read_text())
+    results.close()
+    assert ray_backend.running == 0
+    assert _left({worker}, within_s=20) == []
