@@ -10,9 +10,8 @@ from pathlib import Path
 from typing import Any
 
 from runtime import argtypes
+from runtime.ablations import ABLATIONS, refusal
 from runtime.dispatch import add_backend_arguments, open_backend
-
-ABLATIONS = ("no-recovery", "no-reaching", "no-masking")
 
 
 def register(sub: Any) -> None:
@@ -43,6 +42,10 @@ def _bench(args: argparse.Namespace) -> int:
 
     if args.trials < 1 or args.workers < 1:
         print("lilo bench: --trials and --workers must be at least 1", file=sys.stderr)
+        return 2
+    refused = refusal(args.policy, args.ablation)
+    if refused is not None:
+        print(f"lilo bench: {refused}", file=sys.stderr)
         return 2
     known = benchmark_tasks()
     chosen: list[tuple[str, Path]] = []

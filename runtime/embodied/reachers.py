@@ -61,10 +61,8 @@ class PlannedReacher:
         self.timings.reach_plan_s += time.perf_counter() - t0
         self.timings.reaches += 1
         if not result.ok or result.trajectory is None:
-            kind = {
-                ReachFailure.UNREACHABLE: FailureKind.UNREACHABLE,
-                ReachFailure.TIMED_OUT: FailureKind.TIMED_OUT,
-            }.get(result.failure or ReachFailure.NO_PATH, FailureKind.NO_PATH)
+            unreachable = result.failure is ReachFailure.UNREACHABLE
+            kind = FailureKind.UNREACHABLE if unreachable else FailureKind.NO_PATH
             return Outcome.fail(kind, result.message, "reach")
         t1 = time.perf_counter()
         traj = result.trajectory
