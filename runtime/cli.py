@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import sys
 from pathlib import Path
 from typing import Any
@@ -80,6 +81,13 @@ def register_run(sub: Any) -> None:
     p.set_defaults(func=run_command)
 
 
+def close_policy(backend: Any) -> None:
+    """Close the connection of a remote skill policy, if the backend's executor holds one."""
+    close = getattr(getattr(backend.executor, "policy", None), "close", None)
+    if callable(close):
+        close()
+
+
 def time_split(timings: Any, total_s: float) -> str:
     """Where the time of an embodied run went: planning, arm motion, skills (and policy inference)."""
     rest = max(0.0, total_s - timings.reach_plan_s - timings.reach_move_s - timings.skill_s)
@@ -92,6 +100,20 @@ def time_split(timings: Any, total_s: float) -> str:
 
 def _err(message: str) -> None:
     print(f"lilo run: {message}", file=sys.stderr)
+
+
+class _StderrLines(logging.Handler):
+    """Says each warning of the remote-policy clients (a connect retry) on stderr, one line each."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        _err(record.getMessage())
+
+
+def _say_policy_warnings() -> None:
+    log = logging.getLogger("runtime.interaction.remote")
+    if not any(isinstance(h, _StderrLines) for h in log.handlers):
+        handler = _StderrLines(logging.WARNING)
+        log.addHandler(handler)
 
 
 def run_command(args: argparse.Namespace) -> int:
@@ -139,6 +161,7 @@ def run_command(args: argparse.Namespace) -> int:
         return EXIT_USAGE
     import time
 
+    _say_policy_warnings()
     try:
         recorder = None
         if args.record is not None:
@@ -190,6 +213,7 @@ def run_command(args: argparse.Namespace) -> int:
             trace_file.__exit__(None, None, None)
         if recorder is not None:
             recorder.close()
+        close_policy(backend)
     timings = getattr(backend.executor, "timings", None)
     if args.report is not None:
         code = _write_report(

@@ -36,7 +36,7 @@ def register(sub: Any) -> None:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from .bench.results import ResultsFile
+    from .bench.results import ResultsError, ResultsFile
     from .bench.runner import plan_episodes, run_all
     from .bench.table import aggregate, bar_chart, benchmark_tasks, csv_text, markdown
 
@@ -76,10 +76,16 @@ def _bench(args: argparse.Namespace) -> int:
     from .bench.episode import run_episode
     from .bench.progress import BenchProgress
 
-    with open_backend(args.backend, workers=args.workers, address=args.address, retries=args.retries) as be:
-        already = len({(s.task, s.trial, s.config) for s in specs} & results.done().keys())
-        with BenchProgress(len(specs), already, lambda: be.running) as bar:
-            records = run_all(specs, results, run_episode, backend=be, on_record=lambda r, *_: bar.record(r))
+    flags = {"workers": args.workers, "address": args.address, "retries": args.retries}
+    try:
+        with open_backend(args.backend, **flags) as be:
+            already = len({(s.task, s.trial, s.config) for s in specs} & results.done().keys())
+            with BenchProgress(len(specs), already, lambda: be.running) as bar:
+                show = lambda r, *_: bar.record(r)  # noqa: E731
+                records = run_all(specs, results, run_episode, backend=be, on_record=show)
+    except ResultsError as e:
+        print(f"lilo bench: {e}", file=sys.stderr)
+        return 2
     wall = time.perf_counter() - started
     name = args.name or (args.policy + (f" {args.ablation}" if args.ablation else ""))
     rows = {name: aggregate(records, known)}
@@ -91,7 +97,8 @@ def _bench(args: argparse.Namespace) -> int:
     print()
     print(table)
     print(
-        f"{len(records)} episodes ({sum('error' in r for r in records)} crashed; a rerun retries them), "
+        f"{len(records)} episodes ({sum('error' in r for r in records)} broken, left out of SR; a rerun "
+        "retries them), "
         f"{wall:.0f} s wall; table in {args.out / 'table1.md'}, chart in {args.out / 'table1.png'}"
     )
     return 0

@@ -68,7 +68,7 @@ class BenchProgress:
         self.new += 1
         self.broken += "error" in record
         if "error" in record:
-            what = f"broken ({record['error']})"
+            what = f"broken ({record['error']}; left out of SR, rerun on resume)"
         elif record.get("sr"):
             what = "success"
         else:

@@ -26,5 +26,8 @@ def test_counts_finished_running_broken_and_the_rate() -> None:
     lines = out.getvalue().splitlines()
     assert lines[0] == "[2/5] T1 trial 1: success, AP 1.00, 2.0 s"
     assert lines[1] == "[3/5] T1 trial 2: failure (grasp), AP 0.50, 3.0 s"
-    assert lines[2] == "[4/5] T3 trial 0: broken (lost: WorkerCrashedError: x), AP 0.00, 0.0 s"
+    assert lines[2] == (
+        "[4/5] T3 trial 0: broken (lost: WorkerCrashedError: x; left out of SR, rerun on resume),"
+        " AP 0.00, 0.0 s"
+    )
     assert "4/5 finished · 1 running · 1 broken" in out.getvalue()
