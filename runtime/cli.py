@@ -81,13 +81,6 @@ def register_run(sub: Any) -> None:
     p.set_defaults(func=run_command)
 
 
-def close_policy(backend: Any) -> None:
-    """Close the connection of a remote skill policy, if the backend's executor holds one."""
-    close = getattr(getattr(backend.executor, "policy", None), "close", None)
-    if callable(close):
-        close()
-
-
 def time_split(timings: Any, total_s: float) -> str:
     """Where the time of an embodied run went: planning, arm motion, skills (and policy inference)."""
     rest = max(0.0, total_s - timings.reach_plan_s - timings.reach_move_s - timings.skill_s)
@@ -213,6 +206,8 @@ def run_command(args: argparse.Namespace) -> int:
             trace_file.__exit__(None, None, None)
         if recorder is not None:
             recorder.close()
+        from runtime.embodied.policies import close_policy
+
         close_policy(backend)
     timings = getattr(backend.executor, "timings", None)
     if args.report is not None:

@@ -29,7 +29,7 @@ def _checked(file: str) -> CheckResult:
 
 def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
     """Run one episode and return its record (metrics, reason, time split; ``error`` when it broke)."""
-    from runtime.cli import close_policy
+    from runtime.embodied.policies import close_policy
     from runtime.interpreter import Interpreter
 
     checked = _checked(spec.file)

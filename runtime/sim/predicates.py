@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from runtime.geometry import FloatArray as Array
+
 from .models import ObjectModel
-from .transforms import Array
 
 PREDICATES: tuple[str, ...] = (
     "in",
