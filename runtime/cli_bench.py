@@ -1,4 +1,5 @@
-"""``lilo bench``: run benchmark tasks for N trials in parallel workers and print the paper's Table 1."""
+"""``lilo bench``: run benchmark tasks for N trials in parallel workers (local processes or Ray tasks)
+and print the paper's Table 1."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ from typing import Any
 
 from runtime import argtypes
 from runtime.ablations import ABLATIONS, refusal
+from runtime.dispatch import add_backend_arguments, open_backend
 
 
 def register(sub: Any) -> None:
@@ -22,7 +24,6 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--seed", type=argtypes.seed, default=0, help="base seed of the episodes' layouts (default 0)"
     )
-    p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
     p.add_argument(
         "--out", type=Path, default=Path("runs/bench"), help="results directory (default runs/bench)"
     )
@@ -45,6 +46,7 @@ def register(sub: Any) -> None:
         metavar="NAME|PATH",
         help="with --generated: a scene to generate over (repeatable; default: the shipped simulator scenes)",
     )
+    add_backend_arguments(p)
     p.set_defaults(func=_bench)
 
 
@@ -93,20 +95,16 @@ def _bench(args: argparse.Namespace) -> int:
     results = ResultsFile(args.out / "results.jsonl")
     started = time.perf_counter()
 
-    def progress(record: dict[str, Any], finished: int, total: int) -> None:
-        ok = "success" if record.get("sr") else f"failure ({record.get('reason')})"
-        if "error" in record:
-            ok = f"broken ({record['error']}; left out of SR, rerun on resume)"
-        print(
-            f"[{finished}/{total}] {record['task']} trial {record['trial']}: {ok},"
-            f" AP {float(record['ap']):.2f}, {float(record.get('wall_s', 0)):.1f} s",
-            flush=True,
-        )
-
     from .bench.episode import run_episode
+    from .bench.progress import BenchProgress
 
+    flags = {"workers": args.workers, "address": args.address, "retries": args.retries}
     try:
-        records = run_all(specs, results, run_episode, workers=args.workers, on_record=progress)
+        with open_backend(args.backend, **flags) as be:
+            already = len({(s.task, s.trial, s.config) for s in specs} & results.done().keys())
+            with BenchProgress(len(specs), already, lambda: be.running) as bar:
+                show = lambda r, *_: bar.record(r)  # noqa: E731
+                records = run_all(specs, results, run_episode, backend=be, on_record=show)
     except ResultsError as e:
         print(f"lilo bench: {e}", file=sys.stderr)
         return 2
@@ -143,7 +141,7 @@ def _generated(args: argparse.Namespace) -> int:
     """``lilo bench --generated N``: generate, write, run and summarise the zero-shot programs."""
     from .bench.episode import run_episode
     from .bench.generated import GeneratedError, resolve_scene, shipped_sim_scenes, summary, write_programs
-    from .bench.results import ResultsFile
+    from .bench.results import ResultsError, ResultsFile
     from .bench.runner import plan_episodes, run_all
 
     if args.tasks:
@@ -168,9 +166,15 @@ def _generated(args: argparse.Namespace) -> int:
     scene_of = {tid: path.stem.split("_", 1)[1] for tid, path in tasks}
     specs = plan_episodes(tasks, args.trials, args.seed, args.world, args.policy, args.ablation)
     started = time.perf_counter()
-    records = run_all(
-        specs, ResultsFile(args.out / "results.jsonl"), run_episode, workers=args.workers, on_record=_progress
-    )
+    flags = {"workers": args.workers, "address": args.address, "retries": args.retries}
+    try:
+        with open_backend(args.backend, **flags) as be:
+            records = run_all(
+                specs, ResultsFile(args.out / "results.jsonl"), run_episode, backend=be, on_record=_progress
+            )
+    except ResultsError as e:
+        print(f"lilo bench: {e}", file=sys.stderr)
+        return 2
     wall = time.perf_counter() - started
     name = args.name or (args.policy + (f" {args.ablation}" if args.ablation else ""))
     table = summary(records, scene_of)
