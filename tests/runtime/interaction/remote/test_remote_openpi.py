@@ -69,7 +69,7 @@ def test_serves_an_embedded_policy_end_to_end(embedded: Checkpoint) -> None:
     policy = EchoPolicy()
     with (
         make_server("openpi", policy, embedded).start() as server,
-        OpenPIClient(server.url, embedded, FAST) as client,
+        OpenPIClient(server.url, embedded, PATIENT) as client,
     ):
         assert client.health()
         assert client.connect() == {"lilo_checkpoint": "lilo-embedded"}
@@ -104,7 +104,7 @@ def test_refused_first_connections_are_retried(pi05: Checkpoint, libero_obs: Obs
             if len(waits) == 2:  # two refused attempts, then the server comes up
                 fake.listen()
 
-        client = OpenPIClient(fake.url, pi05, FAST.model_copy(update={"backoff_s": 0.01}), sleep=sleep)
+        client = OpenPIClient(fake.url, pi05, PATIENT.model_copy(update={"backoff_s": 0.01}), sleep=sleep)
         rows = client.act(libero_obs)
         client.close()
     assert waits == [0.01, 0.02]
@@ -190,7 +190,7 @@ def test_drop_mid_request_is_unavailable_then_recovers(pi05: Checkpoint, libero_
         send_actions(ws, chunk(FRESH, 10))
 
     with FakeOpenPIServer(drop_first) as fake:
-        client = OpenPIClient(fake.url, pi05, FAST)
+        client = OpenPIClient(fake.url, pi05, PATIENT)
         with pytest.raises(PolicyUnavailable, match="connection dropped mid-request"):
             client.act(libero_obs)
         assert _is_fresh(client.act(libero_obs))
@@ -257,7 +257,7 @@ def test_error_frame_then_1011_from_lilos_server(embedded: Checkpoint) -> None:
             raise RuntimeError("policy exploded")
 
     with make_server("openpi", Failing(), embedded).start() as server:
-        client = OpenPIClient(server.url, embedded, FAST)
+        client = OpenPIClient(server.url, embedded, PATIENT)
         with pytest.raises(PolicyServerError, match="RuntimeError: policy exploded"):
             client.act(observation())
         client.close()
@@ -270,7 +270,7 @@ def test_close_code_1011_without_text_frame(pi05: Checkpoint, libero_obs: Observ
         ws.close(1011, "inference failed")
 
     with FakeOpenPIServer(close_1011) as fake, pytest.raises(PolicyServerError, match="inference failed"):
-        OpenPIClient(fake.url, pi05, FAST).act(libero_obs)
+        OpenPIClient(fake.url, pi05, PATIENT).act(libero_obs)
 
 
 def test_metadata_problems(pi05: Checkpoint, libero_obs: Observation) -> None:
@@ -314,7 +314,7 @@ def test_api_key_travels_as_authorization_header(pi05: Checkpoint, libero_obs: O
         ws.recv()
         send_actions(ws, chunk(FRESH, 10))
 
-    with FakeOpenPIServer(record) as fake, OpenPIClient(fake.url, pi05, FAST, api_key="k3y") as client:
+    with FakeOpenPIServer(record) as fake, OpenPIClient(fake.url, pi05, PATIENT, api_key="k3y") as client:
         client.act(libero_obs)
     assert headers == ["Api-Key k3y"]
 
@@ -335,7 +335,7 @@ def test_reply_over_the_size_cap_is_refused_unread(pi05: Checkpoint, libero_obs:
         send_actions(ws, np.zeros((40_000, 7)))  # 2.2 MB
         stop.wait(1.0)
 
-    settings = FAST.model_copy(update={"max_reply_bytes": 2**20})
+    settings = PATIENT.model_copy(update={"max_reply_bytes": 2**20})
     with (
         FakeOpenPIServer(huge) as fake,
         OpenPIClient(fake.url, pi05, settings) as client,
@@ -353,7 +353,7 @@ def test_server_error_is_one_line(pi05: Checkpoint, libero_obs: Observation) -> 
 
     with (
         FakeOpenPIServer(traceback_frame) as fake,
-        OpenPIClient(fake.url, pi05, FAST) as client,
+        OpenPIClient(fake.url, pi05, PATIENT) as client,
         pytest.raises(PolicyServerError) as caught,
     ):
         client.act(libero_obs)
@@ -364,7 +364,7 @@ def test_connect_retries_are_reported(
     pi05: Checkpoint, libero_obs: Observation, caplog: pytest.LogCaptureFixture
 ) -> None:
     with FakeOpenPIServer(lambda *_: None, listen=False) as fake:
-        client = OpenPIClient(fake.url, pi05, FAST, sleep=lambda _: None)
+        client = OpenPIClient(fake.url, pi05, PATIENT, sleep=lambda _: None)
         with pytest.raises(PolicyUnavailable, match="no connection after 3 attempts"):
             client.act(libero_obs)
     retries = [r.getMessage() for r in caplog.records if "retrying" in r.getMessage()]

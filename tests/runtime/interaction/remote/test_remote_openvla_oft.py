@@ -62,7 +62,7 @@ def test_serves_an_embedded_policy_end_to_end(double_encode: bool) -> None:
     embedded = load_checkpoint("lilo-embedded")
     policy = EchoPolicy()
     with make_server("openvla-oft", policy, embedded).start() as server:
-        client = OpenVLAOFTClient(server.url, embedded, FAST, double_encode=double_encode)
+        client = OpenVLAOFTClient(server.url, embedded, PATIENT, double_encode=double_encode)
         client.reset("pick up the black bowl")
         for call in (1, 2, 3):
             obs = observation(call, held_category="bowl")
@@ -90,7 +90,7 @@ def test_oft_gripper_convention_survives_the_round_trip(
     oft = load_checkpoint(str(path))
     policy = EchoPolicy()
     with make_server("openvla-oft", policy, oft).start() as server:
-        client = OpenVLAOFTClient(server.url, oft, FAST)
+        client = OpenVLAOFTClient(server.url, oft, PATIENT)
         np.testing.assert_allclose(client.act(libero_obs), expected_chunk(libero_obs, 1))
         np.testing.assert_allclose(client.act(libero_obs), expected_chunk(libero_obs, 2))
         client.close()
@@ -103,7 +103,7 @@ def test_request_is_what_the_oft_server_reads(oft: Checkpoint, libero_obs: Obser
         bodies.append(exchange.body)
         _fresh(exchange)
 
-    with FakeOFTServer(record) as fake, OpenVLAOFTClient(fake.url, oft, FAST) as client:
+    with FakeOFTServer(record) as fake, OpenVLAOFTClient(fake.url, oft, PATIENT) as client:
         client.act(libero_obs)
     raw = json.loads(bodies[0])
     assert list(raw) == ["full_image", "wrist_image", "state", "instruction"]
@@ -119,7 +119,10 @@ def test_double_encoded_request_and_reply(oft: Checkpoint, libero_obs: Observati
         assert json_loads(body["encoded"])["state"].shape == (8,)
         exchange.reply(json.dumps(json_dumps(list(chunk(FRESH_GRIPPER_OPEN)))))
 
-    with FakeOFTServer(double) as fake, OpenVLAOFTClient(fake.url, oft, FAST, double_encode=True) as client:
+    with (
+        FakeOFTServer(double) as fake,
+        OpenVLAOFTClient(fake.url, oft, PATIENT, double_encode=True) as client,
+    ):
         assert _is_fresh(client.act(libero_obs))
 
 
@@ -132,7 +135,7 @@ def test_refused_first_connections_are_retried(oft: Checkpoint, libero_obs: Obse
             if len(waits) == 2:
                 fake.listen()
 
-        client = OpenVLAOFTClient(fake.url, oft, FAST.model_copy(update={"backoff_s": 0.01}), sleep=sleep)
+        client = OpenVLAOFTClient(fake.url, oft, PATIENT.model_copy(update={"backoff_s": 0.01}), sleep=sleep)
         assert _is_fresh(client.act(libero_obs))
         client.close()
     assert waits == [0.01, 0.02]
@@ -270,7 +273,7 @@ def test_lilos_server_answers_error_for_bad_requests(oft: Checkpoint) -> None:
     embedded = load_checkpoint("lilo-embedded")
     with make_server("openvla-oft", EchoPolicy(), embedded).start() as server:
         # A client speaking another checkpoint's keys: the server answers "error", status 200, as OFT does.
-        client = OpenVLAOFTClient(server.url, oft, FAST)
+        client = OpenVLAOFTClient(server.url, oft, PATIENT)
         with pytest.raises(PolicyServerError, match="reported an error"):
             client.act(observation(agentview_rgb=np.zeros((8, 8, 3), np.uint8)))
         client.close()
@@ -293,7 +296,7 @@ def test_reply_over_the_size_cap_is_refused(oft: Checkpoint, libero_obs: Observa
                 exchange.handler.wfile.write(b" " * 65536)
             exchange.handler.close_connection = True
 
-    settings = FAST.model_copy(update={"max_reply_bytes": 2**20})
+    settings = PATIENT.model_copy(update={"max_reply_bytes": 2**20})
     with FakeOFTServer(huge) as fake:
         client = OpenVLAOFTClient(fake.url, oft, settings)
         with pytest.raises(ProtocolError, match=r"reply of \d+ bytes exceeds the cap of 1048576"):
