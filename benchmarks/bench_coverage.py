@@ -56,6 +56,8 @@ class Tally:
     successes: int = 0
     failures: Counter[str] = field(default_factory=Counter)
     wall_s: float = 0.0
+    refused: str | None = None
+    """The checker's diagnostics when the cell's call does not check clean: no trial runs."""
 
 
 _WORLD: dict[str, Any] = {}
@@ -89,7 +91,7 @@ def run_unit(unit: Unit) -> Tally:
     tally = Tally(unit)
     resolved = resolve(cell, kinds, _DIR[0])
     if isinstance(resolved, str):
-        tally.failures[f"does not check: {resolved}"] += unit.trials
+        tally.refused = resolved
         return tally
     path, case = resolved
     world = _world(path)
@@ -156,8 +158,13 @@ def matrix(tallies: list[Tally]) -> tuple[str, float, float]:
     from runtime.interaction.coverage import STARTS
 
     by: dict[tuple[str, str, str | None, str | None], dict[str, Tally]] = {}
+    refused: dict[str, str] = {}
     for t in tallies:
         u = t.unit
+        if t.refused is not None:
+            where = f" → {u.target} ({u.relation})" if u.target else ""
+            refused[f"{u.skill} {u.category}{where}"] = t.refused
+            continue
         by.setdefault((u.skill, u.category, u.target, u.relation), {})[u.start] = t
     lines = [
         "| skill | category | target (relation) | canonical | perturbed | after failure | cell | failures |",
@@ -185,6 +192,9 @@ def matrix(tallies: list[Tally]) -> tuple[str, float, float]:
     mean = sum(rates) / max(len(rates), 1)
     at_target = sum(r >= CELL_TARGET for r in rates) / max(len(rates), 1)
     lines.append(f"| **mean** | | | | | | **{mean:.1%}** | {at_target:.0%} of cells >= 90% |")
+    if refused:
+        lines += ["", "Refused by the checker (no program with this call checks clean, so none runs):", ""]
+        lines += [f"- `{label}`: {why}" for label, why in refused.items()]
     return "\n".join(lines), mean, at_target
 
 

@@ -29,6 +29,7 @@ from .plan import (
     StepNode,
 )
 from .scene import Scene
+from .sides import SIDES, no_room_beside
 from .skills import Hand, Keyword, PredicateDef, SkillDef, SkillLibrary
 from .textio import read_text
 from .values import type_value
@@ -206,7 +207,30 @@ class _Checker:
                 node: ast.Node = given[keyword].value if keyword in given else call
                 if not self.holds_for(predicate, pred, i, inst, node, f"`{call.skill.name}`"):
                     ok = False
+            insts = [resolved.get(param) for param in check.args]
+            if ok and len(insts) == 2 and None not in insts:
+                node = given[keyword].value if keyword in given else call
+                ok = self.room_beside(predicate, insts, node, f"`{call.skill.name}`")
         return ok
+
+    def room_beside(self, predicate: str, instances: list[str | None], where: ast.Node, context: str) -> bool:
+        """Whether a side relation to a fixed object has room on the table (:mod:`lilo_dsl.sides`); else an
+        L203."""
+        obj, target = instances
+        if self.scene is None or obj is None or target is None:
+            return True
+        reason = no_room_beside(self.scene, predicate, obj, target)
+        if reason is None:
+            return True
+        other = next((side for side in SIDES if side != predicate), None)
+        room = other is not None and no_room_beside(self.scene, other, obj, target) is None
+        self.emit(
+            "L203",
+            f"`{predicate}` cannot hold for `{target}` in {context}: {reason}",
+            where,
+            help=f"the table has room `{other}` of `{target}`" if room else None,
+        )
+        return False
 
     # values --------------------------------------------------------------------------------------
     def typed(
@@ -306,9 +330,12 @@ class _Checker:
             # Nodes are copied only where a reference resolved to another name (a category).
             instances = [self.resolve(a) for a in cond.args]
             if pred is not None and len(cond.args) == pred.arity:
+                fits = True
                 for i, (ident, inst) in enumerate(zip(cond.args, instances, strict=True)):
                     if inst is not None:
-                        self.holds_for(cond.predicate.name, pred, i, inst, ident, "the goal")
+                        fits = self.holds_for(cond.predicate.name, pred, i, inst, ident, "the goal") and fits
+                if fits and len(instances) == 2:
+                    self.room_beside(cond.predicate.name, instances, cond.args[1], "the goal")
             args = tuple(_renamed(a, inst) for a, inst in zip(cond.args, instances, strict=True))
             same = all(new is old for new, old in zip(args, cond.args, strict=True))
             return cond if same else cond.model_copy(update={"args": args})

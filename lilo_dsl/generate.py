@@ -24,6 +24,7 @@ from .check import check_text
 from .fmt import format_text
 from .plan import Plan
 from .scene import Scene
+from .sides import no_room_beside
 from .skills import Hand, SkillDef, SkillLibrary
 from .worlds import Worlds
 
@@ -165,11 +166,12 @@ class _State:
 
 
 def _choose_relation(
-    rng: random.Random, lib: SkillLibrary, d: SkillDef, scene: Scene, target: str
+    rng: random.Random, lib: SkillLibrary, d: SkillDef, scene: Scene, obj: str, target: str
 ) -> tuple[str | None, str | None]:
-    """(keyword, value) of the skill's predicate keyword for ``target``; the value None leaves the default
-    (three times in five). A value is one whose predicate the target's kinds can hold (the checker's L203):
-    a relation that holds the object (``in``, ``on``) one time in five, one beside the target else."""
+    """(keyword, value) of the skill's predicate keyword for ``obj`` and ``target``; the value None leaves
+    the default (three times in five). A value is one whose predicate the target's kinds can hold and, for a
+    side of a fixed target, that has room on the table (the checker's L203): a relation that holds the
+    object (``in``, ``on``) one time in five, one beside the target else."""
     target_param = d.params[-1].name
     for check in d.success:
         name = check.predicate[1:-1] if check.predicate.startswith("{") else None
@@ -180,7 +182,9 @@ def _choose_relation(
         fits = [
             v
             for v in d.keywords[name].choices
-            if (p := lib.predicates.get(v)) is not None and (not p.needs(i) or have & set(p.needs(i)))
+            if (p := lib.predicates.get(v)) is not None
+            and (not p.needs(i) or have & set(p.needs(i)))
+            and no_room_beside(scene, v, obj, target) is None
         ]
         roll = rng.random()
         if roll < 0.6 or not fits:
@@ -265,7 +269,7 @@ class Generator:
                 for target in self.scene.objects:
                     if target == obj or not self._fits(skill, 1, target):
                         continue
-                    keyword, value = _choose_relation(rng, self.lib, d, self.scene, target)
+                    keyword, value = _choose_relation(rng, self.lib, d, self.scene, obj, target)
                     if st.can_take(target, obj, value):
                         gives.append((skill, target, keyword, value))
                 if gives:

@@ -358,7 +358,7 @@ def _regions(objects: Mapping[str, SceneObjectLike], layout: Layout) -> list[Pro
             problems.append(((*loc, "yaw_deg"), "needs yaw_deg[0] <= yaw_deg[1]"))
         x0, x1 = ox + r.centre_m[0] - r.half_m[0], ox + r.centre_m[0] + r.half_m[0]
         y0, y1 = oy + r.centre_m[1] - r.half_m[1], oy + r.centre_m[1] + r.half_m[1]
-        pads = [_extent_m(c, r.yaw_deg) for c, _ in users[name]]
+        pads = [footprint_extent_m(c, r.yaw_deg) for c, _ in users[name]]
         px, py = max((p[0] for p in pads), default=0.0), max((p[1] for p in pads), default=0.0)
         (tx0, tx1), (ty0, ty1) = catalogue.TABLE_X_M, catalogue.TABLE_Y_M
         if x0 - px < tx0 or x1 + px > tx1 or y0 - py < ty0 or y1 + py > ty1:
@@ -385,7 +385,7 @@ def _regions(objects: Mapping[str, SceneObjectLike], layout: Layout) -> list[Pro
     return problems
 
 
-def _extent_m(category: str, yaw_deg: tuple[float, float]) -> tuple[float, float]:
+def footprint_extent_m(category: str, yaw_deg: tuple[float, float]) -> tuple[float, float]:
     """The largest half extents (x, y) in the world of ``category``'s footprint at yaws in ``yaw_deg``."""
     info = catalogue.MODELS[category]
     hx, hy = info.half_footprint_m

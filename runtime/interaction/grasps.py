@@ -152,8 +152,10 @@ class Beside:
     height_m: float
 
 
-BESIDE: dict[str, Beside] = {"plate": Beside(0.17, 0.015)}
-"""Target category → the release of ``right_of`` / ``left_of`` (the side is a world direction)."""
+BESIDE: dict[str, Beside] = {"plate": Beside(0.17, 0.015), "drawer": Beside(0.24, 0.015)}
+"""Target category → the release of ``right_of`` / ``left_of`` (the side is a world direction). A drawer's
+is its cabinet's half width (0.16 m) and the widest graspable's (a bowl, 0.071 m) with a centimetre to
+spare: the object comes down clear of the cabinet's side wall, still within the predicate's band."""
 
 DEFAULT_BESIDE = Beside(0.15, 0.015)
 

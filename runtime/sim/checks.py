@@ -87,15 +87,27 @@ def on(world: SimWorld, a: Entity, b: Entity) -> bool:
     return pr.on_xy(T_a, T_b, b.model.on_tolerance_m) and supported_by(world, a, b) and not gripped(world, a)
 
 
+def fixture_of(world: SimWorld, e: Entity) -> Entity:
+    """The entity that stands for ``e``'s body: for a joint link (a drawer) its fixture (the cabinet), whose
+    base stands on the table; ``e`` itself otherwise."""
+    if e.link < 0:
+        return e
+    for name in world.object_names():
+        other = world.entity(name)
+        if other.body_id == e.body_id and other.link < 0:
+            return other
+    return e
+
+
 def beside(world: SimWorld, a: Entity, b: Entity, side: float) -> bool:
     """``right_of`` (``side`` +1) / ``left_of`` (-1): a beside b along world ±y, resting on something
-    that also carries b."""
+    that also carries b (for a drawer, its cabinet: the drawer hangs in it, carried by nothing)."""
     lo, hi = world.object_aabb(b.name)
     a_lo, a_hi = world.object_aabb(a.name)
     T_a = world.object_pose(a.name)
     if not pr.side_of(T_a[:2, 3], lo, hi, side, float(a_hi[1] - a_lo[1]) / 2.0) or gripped(world, a):
         return False
-    return bool(supporters(world, a) & supporters(world, b))
+    return bool(supporters(world, a) & supporters(world, fixture_of(world, b)))
 
 
 def settled(world: SimWorld, a: Entity) -> bool:

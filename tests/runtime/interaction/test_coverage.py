@@ -41,10 +41,13 @@ def test_the_enumeration_covers_every_skill_and_every_category_of_its_kinds() ->
     assert Cell("place", "milk", "plate", "in") not in cells
 
 
-def test_every_enumerated_cell_checks_clean_against_its_generated_scene(tmp_path: Path) -> None:
+def test_every_enumerated_cell_checks_clean_but_a_side_with_no_table(tmp_path: Path) -> None:
     kinds = category_kinds()
-    results = {c.label: resolve(c, kinds, tmp_path) for c in enumerate_cells(kinds=kinds)}
-    assert not {label: r for label, r in results.items() if isinstance(r, str)}
+    cells = enumerate_cells(kinds=kinds)
+    refused = {c: r for c in cells if isinstance(r := resolve(c, kinds, tmp_path), str)}
+    # The generated scenes put the cabinet where the shipped ones do, by the table's right edge.
+    assert set(refused) == {c for c in cells if c.target == "drawer" and c.relation == "right_of"}
+    assert refused and all("`right_of` cannot hold for `bottom_drawer`" in r for r in refused.values())
 
 
 def test_a_sample_meets_every_category_of_every_skill_at_least_once() -> None:
@@ -77,3 +80,23 @@ def test_a_tiny_matrix_runs_one_trial_of_two_cells() -> None:
     assert sum(t.unit.trials for t in tallies) == 4
     assert 0.0 <= at_target <= 1.0 and 0.0 <= mean <= 1.0
     assert all(not any(k.startswith(("error", "does not check")) for k in t.failures) for t in tallies)
+
+
+@pytest.mark.sim
+def test_a_place_left_of_the_drawer_holds_in_most_trials(tmp_path: Path) -> None:
+    from runtime.interaction.embedded import embedded_policy
+    from runtime.interaction.trials import run_trial
+    from runtime.sim import SimWorld
+
+    resolved = resolve(Cell("place", "red_mug", "drawer", "left_of"), category_kinds(), tmp_path)
+    assert not isinstance(resolved, str), resolved
+    path, case = resolved
+    world = SimWorld.from_manifest(path)
+    try:
+        trials = [
+            run_trial(world, case, embedded_policy("embedded", seed=s), seed=s) for s in range(500, 505)
+        ]
+    finally:
+        world.close()
+    wins = sum(t.success for t in trials)
+    assert wins >= 4, f"{wins} of 5: {[t.failed for t in trials]}"

@@ -299,6 +299,22 @@ def test_beside_needs_the_same_support_as_the_reference(worlds: Worlds) -> None:
     world.reset(0)
 
 
+def test_beside_a_drawer_is_beside_its_cabinet_on_the_table(worlds: Worlds) -> None:
+    # The drawer hangs in its cabinet, carried by nothing: the object shares the cabinet's support.
+    world = worlds("kitchen_org")
+    world.reset(0)
+    lo, _ = world.object_aabb("cabinet_1")
+    x = float(world.object_pose("bottom_drawer")[0, 3])
+    put(world, "cream_cheese_1", x, float(lo[1]) - 0.06, 0.0)
+    assert world.evaluate("left_of", ["cream_cheese_1", "bottom_drawer"])
+    assert not world.evaluate("right_of", ["cream_cheese_1", "bottom_drawer"])
+    put(world, "cream_cheese_1", x, float(lo[1]) - 0.06, 0.40, settle=False)
+    assert not world.evaluate("left_of", ["cream_cheese_1", "bottom_drawer"]), "40 cm in the air"
+    put(world, "cream_cheese_1", x, float(lo[1]) - SIDE_BAND_M - 0.10, 0.0)
+    assert not world.evaluate("left_of", ["cream_cheese_1", "bottom_drawer"]), "too far"
+    world.reset(0)
+
+
 def test_settled_needs_a_support(worlds: Worlds) -> None:
     world = worlds("stove_moka")
     world.reset(0)
