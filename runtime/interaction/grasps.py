@@ -36,6 +36,8 @@ class Grasp:
         height_m: for a body that is the same turned over (a carton, a can), its height: upside down
             it is grasped ``center_ee_m[2]`` above the face it now stands on, as upright. None: not
             picked upside down.
+        lying_along_m: for a category picked lying (:data:`LYING_PICKS`), how far from its bottom along
+            its axis the fingers close across it; None: ``center_ee_m[2]``, the upright grasp's height.
     """
 
     center_ee_m: Vec3
@@ -45,6 +47,12 @@ class Grasp:
     tip_guard: bool = False
     round_body: bool = False
     height_m: float | None = None
+    lying_along_m: float | None = None
+
+    @property
+    def along_lying_m(self) -> float:
+        """How far along its axis from its bottom the fingers close on the object lying on its side."""
+        return self.center_ee_m[2] if self.lying_along_m is None else self.lying_along_m
 
     def tcp_in_object(self, R_obj_ee: FloatArray) -> FloatArray:
         """The tool-centre point (3,) in the object frame for a gripper orientation (3, 3) in that frame."""
@@ -62,9 +70,13 @@ GRASPS: dict[str, Grasp] = {
     "cream_cheese": Grasp((0.0, 0.0, 0.022), height_m=0.036),
     "butter": Grasp((0.0, 0.0, 0.022), height_m=0.036),
     "chocolate_pudding": Grasp((0.0, 0.0, 0.035), height_m=0.060),
-    "ketchup": Grasp((0.0, 0.0, 0.10)),
-    "milk": Grasp((0.0, 0.0, 0.11)),
-    "orange_juice": Grasp((0.0, 0.0, 0.11)),
+    # A tall carton is grasped high enough that the palm clears its cap (the hand's underside lies 3.5 cm
+    # above the tool-centre point): lower, the descending palm pushes the carton over by 15-30 degrees,
+    # and a carton held tilted falls off the plate or bowl it is stacked on. Lying, it is grasped nearer
+    # its middle, where the fingers close across its body rather than past its end.
+    "ketchup": Grasp((0.0, 0.0, 0.12), lying_along_m=0.10),
+    "milk": Grasp((0.0, 0.0, 0.135), lying_along_m=0.11),
+    "orange_juice": Grasp((0.0, 0.0, 0.135), lying_along_m=0.11),
     "black_bowl": Grasp((0.0, 0.061, 0.040), axisymmetric=True, world_yaw_rad=float(np.pi / 2.0)),
     "moka_pot": Grasp((0.0, 0.0, 0.100), tip_guard=True, round_body=True),
     "white_mug": Grasp((0.0, 0.0375, 0.072), tip_guard=True),

@@ -318,7 +318,7 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
     if skill == "pick":
         grasp = GRASPS.get(category, DEFAULT_GRASP)
         if category in LYING_PICKS and lies_on_its_side(R_world_obj):
-            return _pick_turned(category, T, R_world_obj, offset_m, grasp.center_ee_m[2])
+            return _pick_turned(category, T, R_world_obj, offset_m, grasp.along_lying_m)
         if grasp.height_m is not None and upside_down(R_world_obj):
             along = grasp.height_m - grasp.center_ee_m[2]
             return _pick_turned(category, T, R_world_obj, offset_m, along, guard=grasp.tip_guard)

@@ -82,21 +82,46 @@ def test_a_tiny_matrix_runs_one_trial_of_two_cells() -> None:
     assert all(not any(k.startswith(("error", "does not check")) for k in t.failures) for t in tallies)
 
 
-@pytest.mark.sim
-def test_a_place_left_of_the_drawer_holds_in_most_trials(tmp_path: Path) -> None:
+def _wins(
+    cell: Cell, directory: Path, seeds: range, start: str = "canonical"
+) -> tuple[int, list[str | None]]:
+    """Successes of a cell's trials over ``seeds`` from one kind of start, and what failed in each."""
+    from runtime.interaction.coverage import after_failure
     from runtime.interaction.embedded import embedded_policy
-    from runtime.interaction.trials import run_trial
+    from runtime.interaction.trials import Perturbation, run_trial
     from runtime.sim import SimWorld
 
-    resolved = resolve(Cell("place", "red_mug", "drawer", "left_of"), category_kinds(), tmp_path)
+    resolved = resolve(cell, category_kinds(), directory)
     assert not isinstance(resolved, str), resolved
     path, case = resolved
+    names = list(case.step.objects)
+    prepare = after_failure(cell, names[0], names[1] if len(names) > 1 else None)
     world = SimWorld.from_manifest(path)
     try:
-        trials = [
-            run_trial(world, case, embedded_policy("embedded", seed=s), seed=s) for s in range(500, 505)
+        outcomes = [
+            run_trial(
+                world,
+                case,
+                embedded_policy("embedded", seed=s),
+                seed=s,
+                perturbation=Perturbation() if start == "perturbed" else None,
+                prepare=prepare if start == "after_failure" else None,
+            )
+            for s in seeds
         ]
     finally:
         world.close()
-    wins = sum(t.success for t in trials)
-    assert wins >= 4, f"{wins} of 5: {[t.failed for t in trials]}"
+    return sum(o.success for o in outcomes), [o.failed for o in outcomes]
+
+
+@pytest.mark.sim
+def test_a_place_left_of_the_drawer_holds_in_most_trials(tmp_path: Path) -> None:
+    wins, failed = _wins(Cell("place", "red_mug", "drawer", "left_of"), tmp_path, range(500, 505))
+    assert wins >= 4, failed
+
+
+@pytest.mark.sim
+def test_a_tall_carton_stacked_on_a_bowl_stays_on_it(tmp_path: Path) -> None:
+    # Before the carton grasp cleared its cap, the palm pushed it over in the hand and 1 in 10 stayed on.
+    wins, failed = _wins(Cell("stack", "milk", "black_bowl"), tmp_path, range(510, 515), "perturbed")
+    assert wins >= 4, failed
