@@ -25,6 +25,10 @@ EXTRA_REFERENCE_TIP = "reference_tip_rad"
 """Observation extra: how far the reference object has tipped since the skill began (the angle between
 its z axis now and then), radians; what the wrist camera shows a learned policy of an object pushed
 over, for a policy that reads no pixels."""
+EXTRA_REFERENCE_NOW = "reference_pose_now"
+"""Observation extra: (4, 4) the reference object's live pose in its frame of when the skill began
+(``inverse(T_world_ref) @ T_world_ref_now``): where the wrist camera would show an object the hand has
+moved, for a policy that reads no pixels and plans again after moving it."""
 
 
 class CameraFrame(Protocol):
@@ -104,7 +108,8 @@ def build_observation(
         masking: cover every object outside ``keep`` with a black rectangle.
         camera: the camera to render.
         reference: the reference object's name: the observation's extras then say how far it has
-            tipped since ``T_world_ref`` (:data:`EXTRA_REFERENCE_TIP`).
+            tipped since ``T_world_ref`` (:data:`EXTRA_REFERENCE_TIP`) and where it is now
+            (:data:`EXTRA_REFERENCE_NOW`).
         cameras: further cameras to render (``agentview``, the third-person view), each into the
             extra ``<camera>_rgb``, unmasked: what a stock checkpoint was trained on.
 
@@ -120,8 +125,10 @@ def build_observation(
             image = mask_non_targets(frame.rgb, frame.seg, frame.seg_names, keep, foreground=frame.robot_mask)
     named = dict(extras or {})
     if reference is not None:
-        up_now = world.object_pose(reference)[:3, 2]
+        T_world_now = world.object_pose(reference)
+        up_now = T_world_now[:3, 2]
         named[EXTRA_REFERENCE_TIP] = float(np.arccos(np.clip(up_now @ T_world_ref[:3, 2], -1.0, 1.0)))
+        named[EXTRA_REFERENCE_NOW] = inverse(T_world_ref) @ T_world_now
     for name in cameras:
         named[f"{name}_rgb"] = world.render(name).rgb
     return Observation(

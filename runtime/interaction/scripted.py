@@ -8,10 +8,13 @@ waits). What it reads, all of it ground truth from the simulator:
   reference object's true pose when the skill began, inverted, times the end effector's true pose),
   ``T_world_ee`` (the end effector's true pose, to turn object-frame motions into world-frame delta
   actions), ``gripper`` (the finger opening from the joint states), the skill and the reference's
-  category, and the extra ``reference_tip_rad`` (how far the reference object has tipped since the skill
-  began, from its live true pose);
+  category, and the extras ``reference_tip_rad`` (how far the reference object has tipped since the skill
+  began, from its live true pose) and ``reference_pose_now`` (that live pose in the frame of when the
+  skill began: a pick that first moved its object plans its grasp again from where it lies);
 * once per skill (:func:`~runtime.interaction.trials.skill_extras` and the embodied backend's release
-  spots): ``held_category`` (the category of the object the simulator's contact test finds between the
+  spots): ``reference_crowded_xy`` (for a pick of an object lying on its side, the world direction of a
+  neighbour whose bounding box comes within 2 cm of its own: the fingers, pressed on its top, roll or tip
+  it away first), ``held_category`` (the category of the object the simulator's contact test finds between the
   fingers), ``held_bottom_m`` (for a held object that is not upright, how far its lowest point, from its
   true bounding box, hangs below the tool-centre point) and ``release_offset_m`` (a free spot in a
   container, computed from the container's inner box, a drawer's joint opening, the true poses and
@@ -33,10 +36,12 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from runtime.geometry import FloatArray, exp_so3, log_so3, rot_z
+from runtime.sim.models import model
 
 from .grasps import (
     CLOSES,
     DEFAULT_GRASP,
+    FINGERTIP_BELOW_TCP_M,
     GRASPS,
     KNOBS,
     LYING_PICKS,
@@ -46,7 +51,7 @@ from .grasps import (
     release_tcp,
     upside_down,
 )
-from .observation import EXTRA_REFERENCE_TIP
+from .observation import EXTRA_REFERENCE_NOW, EXTRA_REFERENCE_TIP
 from .policy import ACTION_DIM, CHUNK, Observation
 from .servo import (
     ServoLimits,
@@ -66,6 +71,9 @@ EXTRA_HELD = "held_category"
 EXTRA_HELD_BOTTOM = "held_bottom_m"
 """Observation extra: how far below the tool-centre point the held object's lowest point is, metres,
 when it is held lying down (``place``, ``stack``); absent for the category's upright grasp."""
+EXTRA_CROWDED = "reference_crowded_xy"
+"""Observation extra: (2,) the world direction from a pick's reference, lying on its side, to a neighbour
+it lies against (a basket's outer wall); absent when nothing is that near."""
 EXTRA_RELEASE_OFFSET = "release_offset_m"
 """Observation extra: (3,) where to let go relative to the target's usual release point, in the target's
 frame, metres (a free spot in a container that already holds something)."""
@@ -83,6 +91,14 @@ guarded phase gives up: a pick whose fingers land on the object and start pushin
 instead, so the retry finds it standing rather than knocked over."""
 BACK_OFF_DZ_M = 0.08
 """How far a pick that gave up rises, straight up in the world, with the fingers open."""
+NUDGE_M = 0.07
+"""How far the closed fingers, pressed on top of an object lying against a neighbour, move away from it:
+a can rolls half that far, a carton tips onto its next side or slides; then the pick plans again."""
+NUDGE_PRESS_M = 0.010
+"""How far below the top of the lying object the closed fingertips are commanded while they nudge it: the
+arm's compliance stops them on it, pressing."""
+CROWD_ACROSS_COS = 0.5
+"""A neighbour within 60 degrees of the fingers' closing direction leaves a finger no room: nudge first."""
 
 
 @dataclass(frozen=True)
@@ -111,6 +127,8 @@ class Phase:
     relative: bool = False
     confirm: bool = False
     guard_tip: bool = False
+    replan: bool = False
+    """A marker phase: the skill plans its pick again from the reference's live pose (after a nudge)."""
 
 
 @dataclass(frozen=True)
@@ -191,6 +209,9 @@ class ScriptedPolicy:
         self._push_start_m: FloatArray | None = None
         self._push_commanded_m = 0.0
         self._stalled = False
+        self._live: FloatArray | None = None
+        self._R_world_obj = np.eye(3)
+        self._category = ""
 
     def reset(self, instruction: str) -> None:
         """Forget the previous execution; draw a new grasp or release offset (and, with a profile, take
@@ -215,6 +236,10 @@ class ScriptedPolicy:
             raise ValueError("the scripted policy needs T_world_ee (the robot's own pose) in the observation")
         T = observation.T_obj_ee
         R_world_obj = world_rotation_of_reference(observation.T_world_ee, T)
+        live = observation.extras.get(EXTRA_REFERENCE_NOW)
+        self._live = None if live is None else np.asarray(live, dtype=np.float64).reshape(4, 4)
+        self._R_world_obj = R_world_obj
+        self._category = observation.category
         if self._phases is None:
             self._phases = plan(observation, self._offset_m)
             self._begin(T)
@@ -252,16 +277,24 @@ class ScriptedPolicy:
         if self._phases is None or self._index >= len(self._phases):
             return
         phase = self._phases[self._index]
+        if phase.replan:
+            self._phases[self._index :] = _replanned_pick(
+                self._category, T_obj_ee, self._R_world_obj, self._live, self._offset_m
+            )
+            self._begin(T_obj_ee)
+            return
         self._target_m = phase.target_m + (T_obj_ee[:3, 3] if phase.relative else 0.0)
         if phase.stall:
             self._push_start_m = T_obj_ee[:3, 3].copy()
             self._push_commanded_m = 0.0
 
     def _check_stall(self, T_obj_ee: FloatArray) -> None:
-        """At a chunk boundary: has the last chunk of a push moved under a third of what it commanded?"""
+        """At a chunk boundary: has the last chunk of a push moved under a third of what it commanded
+        toward its target? (A hand slipping sideways along a drawer that stopped makes no progress.)"""
         if self._push_start_m is None:
             return
-        moved = float(np.linalg.norm(T_obj_ee[:3, 3] - self._push_start_m))
+        to_go = float(np.linalg.norm(self._target_m - self._push_start_m))
+        moved = to_go - float(np.linalg.norm(self._target_m - T_obj_ee[:3, 3]))
         if self._push_commanded_m > 0.004 and moved < self._push_commanded_m / 3.0:
             self._stalled = True
         self._push_start_m = T_obj_ee[:3, 3].copy()
@@ -318,7 +351,12 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
     if skill == "pick":
         grasp = GRASPS.get(category, DEFAULT_GRASP)
         if category in LYING_PICKS and lies_on_its_side(R_world_obj):
-            return _pick_turned(category, T, R_world_obj, offset_m, grasp.along_lying_m)
+            phases = _pick_turned(category, T, R_world_obj, offset_m, grasp.along_lying_m)
+            crowd = observation.extras.get(EXTRA_CROWDED)
+            if crowd is None:
+                return phases
+            crowd_xy = np.asarray(crowd, dtype=np.float64).reshape(2)
+            return _nudge_first(category, T, R_world_obj, offset_m, crowd_xy) or phases
         if grasp.height_m is not None and upside_down(R_world_obj):
             along = grasp.height_m - grasp.center_ee_m[2]
             return _pick_turned(category, T, R_world_obj, offset_m, along, guard=grasp.tip_guard)
@@ -380,17 +418,8 @@ def _pick_turned(
     arrives with for one standing, along its thinner horizontal side for a box) ``along_axis_m`` from
     its origin along its axis; every "up" is the world's, expressed in the object frame. ``guard``:
     give up when the object tips before the fingers close (as an upright pick of a tall object)."""
-    grasp = GRASPS.get(category, DEFAULT_GRASP)
     up = R_world_obj.T @ np.array([0.0, 0.0, 1.0])
-    if grasp.round_body:
-        across = np.cross([0.0, 0.0, 1.0], R_world_obj[:, 2])
-        if np.linalg.norm(across) < 1e-3:  # standing (on its top): any yaw; keep the hand's
-            across = (R_world_obj @ T[:3, :3])[:, 1].copy()
-            across[2] = 0.0
-    else:  # the box axis nearer horizontal of y (its width) and z (its height): x is its long side
-        across = min((R_world_obj[:, 1], R_world_obj[:, 2]), key=lambda a: abs(float(a[2]))).copy()
-        across[2] = 0.0
-    across = across / max(float(np.linalg.norm(across)), 1e-9)
+    across = _across_world(category, T, R_world_obj)
     # face_down(yaw) closes its fingers along (sin yaw, -cos yaw, 0) in the frame it is given in.
     R_world_ee = face_down(float(np.arctan2(across[0], -across[1])))
     R = nearest_symmetric(T[:3, :3], R_world_obj.T @ R_world_ee)
@@ -401,6 +430,91 @@ def _pick_turned(
         Phase("close", tcp, R, CLOSE, hold_steps=10),
         Phase("lift", tcp + up * LIFT_DZ_M, R, CLOSE, tol_m=0.01, tol_rad=0.1),
     ]
+
+
+def _across_world(category: str, T: FloatArray, R_world_obj: FloatArray) -> FloatArray:
+    """The horizontal world direction (3,) the fingers close along to pick ``category`` lying (or on its
+    top): square to a round body's axis; for a box, along its narrowest horizontal side (a carton lying
+    is grasped across its width, not along its length)."""
+    grasp = GRASPS.get(category, DEFAULT_GRASP)
+    if grasp.round_body:
+        across = np.cross([0.0, 0.0, 1.0], R_world_obj[:, 2])
+        if np.linalg.norm(across) < 1e-3:  # standing (on its top): any yaw; keep the hand's
+            across = (R_world_obj @ T[:3, :3])[:, 1].copy()
+            across[2] = 0.0
+    else:
+        extents = _body_m(category)
+        level = [k for k in range(3) if abs(float(R_world_obj[2, k])) < np.cos(np.pi / 4.0)]
+        k = min(level or [1], key=lambda i: extents[i])
+        across = R_world_obj[:, k].copy()
+        across[2] = 0.0
+    out: FloatArray = across / max(float(np.linalg.norm(across)), 1e-9)
+    return out
+
+
+def _body_m(category: str) -> FloatArray:
+    """The full extents (3,) of ``category``'s body along its own axes (its model's footprint and height)."""
+    m = model(category)
+    hx, hy = m.half_footprint_m
+    return np.array([2.0 * hx, 2.0 * hy, m.height_m])
+
+
+def _lying_top_m(category: str, R_world_obj: FloatArray) -> float:
+    """How far the top of ``category``'s body, lying on its side, lies above its axis (metres)."""
+    if GRASPS.get(category, DEFAULT_GRASP).round_body:
+        return float(max(model(category).half_footprint_m))
+    half = _body_m(category) / 2.0
+    return float(abs(R_world_obj[2, 0]) * half[0] + abs(R_world_obj[2, 1]) * half[1])
+
+
+def _nudge_first(
+    category: str, T: FloatArray, R_world_obj: FloatArray, offset_m: FloatArray, crowd_xy: FloatArray
+) -> list[Phase] | None:
+    """For an object lying against a neighbour on a finger's side (``crowd_xy``, world): press the closed
+    fingertips on its top, over its side toward the neighbour, move them :data:`NUDGE_M` away from it
+    (a can rolls, a carton tips over or slides), rise, and plan the pick again from where it lies then.
+    None when the neighbour leaves the fingers room."""
+    across = _across_world(category, T, R_world_obj)
+    away = -np.array([crowd_xy[0], crowd_xy[1], 0.0]) / max(float(np.linalg.norm(crowd_xy)), 1e-9)
+    if abs(float(across @ away)) < CROWD_ACROSS_COS:
+        return None
+    up = R_world_obj.T @ np.array([0.0, 0.0, 1.0])
+    away_obj = R_world_obj.T @ away
+    # face_down(yaw) closes the fingers along (sin yaw, -cos yaw): square to the motion.
+    R = nearest_symmetric(T[:3, :3], R_world_obj.T @ face_down(float(np.arctan2(away[1], away[0]))))
+    top = _lying_top_m(category, R_world_obj)
+    axis_point = np.array([0.0, 0.0, GRASPS.get(category, DEFAULT_GRASP).along_lying_m]) + offset_m
+    press = axis_point + up * (top - NUDGE_PRESS_M + FINGERTIP_BELOW_TCP_M) - away_obj * (top / 3.0)
+    end = press + away_obj * NUDGE_M
+    return [
+        Phase("nudge above", press + up * 0.05, R, CLOSE, tol_m=0.008, tol_rad=0.05),
+        Phase("nudge press", press, R, CLOSE, tol_m=0.004, speed_m=0.008, max_steps=40),
+        Phase("nudge hold", press, R, CLOSE, hold_steps=4),
+        Phase("nudge", end, R, CLOSE, tol_m=0.006, speed_m=0.004, max_steps=80),
+        # Still pressing, the fingertips stop a rolling can before they let it go.
+        Phase("nudge stop", end, R, CLOSE, hold_steps=6),
+        Phase("nudge rise", end + up * 0.06, R, CLOSE, tol_m=0.01, tol_rad=0.1, confirm=True),
+        Phase("nudge settle", end + up * 0.06, R, OPEN, hold_steps=10, confirm=True),
+        Phase("replan", np.zeros(3), R, OPEN, replan=True),
+    ]
+
+
+def _replanned_pick(
+    category: str, T: FloatArray, R_world_obj: FloatArray, live: FloatArray | None, offset_m: FloatArray
+) -> list[Phase]:
+    """The pick of ``category`` planned again from its live pose ``live`` (4, 4) in the frame the skill
+    began in (:data:`~runtime.interaction.observation.EXTRA_REFERENCE_NOW`; None: where it was), with
+    its phases' targets brought back to that frame."""
+    T_start_now = np.eye(4) if live is None else live
+    T_now_ee = np.linalg.inv(T_start_now) @ T
+    R_world_now = R_world_obj @ T_start_now[:3, :3]
+    grasp = GRASPS.get(category, DEFAULT_GRASP)
+    if category in LYING_PICKS and lies_on_its_side(R_world_now):
+        phases = _pick_turned(category, T_now_ee, R_world_now, offset_m, grasp.along_lying_m)
+    else:
+        phases = _pick(category, T_now_ee, R_world_now, offset_m)
+    R0, p0 = T_start_now[:3, :3], T_start_now[:3, 3]
+    return [replace(ph, target_m=R0 @ ph.target_m + p0, R_target=R0 @ ph.R_target) for ph in phases]
 
 
 def _place(
@@ -457,10 +571,16 @@ def _slide(slide: Slide, T: FloatArray) -> list[Phase]:
     ]
     if slide.grip:
         phases.append(Phase("grip", contact, R, CLOSE, hold_steps=10))
-    phases += [
-        Phase("slide", end, R, CLOSE, speed_m=0.008, max_steps=60, stall=True),
-        Phase("release", np.zeros(3), R, OPEN, hold_steps=6, relative=True),
-        # Away from the fixture: back against a push, on along a pull (off the front of the pull).
-        Phase("retreat", _lifted(away, 0.03), R, OPEN, tol_m=0.01, tol_rad=0.1, relative=True),
-    ]
+    phases.append(Phase("slide", end, R, CLOSE, speed_m=0.008, max_steps=60, stall=True))
+    # Away from the fixture: back against a push, on along a pull (off the front of the pull). A pull
+    # lets go first; a push backs off with its fingers still closed and opens them clear of the drawer:
+    # fingers opened against its front catch its pull, and backing off drew it 2 cm open again.
+    retreat = Phase("retreat", _lifted(away, 0.03), R, OPEN, tol_m=0.01, tol_rad=0.1, relative=True)
+    if slide.grip:
+        phases += [Phase("release", np.zeros(3), R, OPEN, hold_steps=6, relative=True), retreat]
+    else:
+        phases += [
+            replace(retreat, gripper=CLOSE),
+            Phase("release", np.zeros(3), R, OPEN, hold_steps=6, relative=True),
+        ]
     return phases

@@ -25,10 +25,10 @@ from lilo_dsl.worlds import shipped_library, shipped_scene
 from runtime.geometry import FloatArray, log_so3, se3_exp
 from runtime.reaching.approach import approach_pose, yaw_twins
 
-from .grasps import upright
+from .grasps import lies_on_its_side, upright
 from .policy import SkillPolicy
 from .runner import SkillResult, run_skill
-from .scripted import EXTRA_HELD, EXTRA_HELD_BOTTOM, EXTRA_RELATION, ScriptedPolicy
+from .scripted import EXTRA_CROWDED, EXTRA_HELD, EXTRA_HELD_BOTTOM, EXTRA_RELATION, ScriptedPolicy
 
 if TYPE_CHECKING:
     from runtime.sim import SimWorld
@@ -37,6 +37,9 @@ MAX_STEPS = 300
 """The step budget of one skill execution (15 s at 20 Hz)."""
 _IK_TOL_M = 0.003
 _IK_TOL_RAD = 0.02
+CROWD_GAP_M = 0.02
+"""A pick's reference counts as crowded by a neighbour whose bounding box comes this close to its own
+beside it (a finger, 1.5 cm thick, does not fit between them)."""
 
 
 @dataclass(frozen=True)
@@ -174,11 +177,42 @@ def _pose_error(T_a: FloatArray, T_b: FloatArray) -> tuple[float, float]:
     )
 
 
+def crowded_from(world: SimWorld, name: str) -> FloatArray | None:
+    """The world direction (2,) from ``name`` to its nearest neighbour beside it, when that neighbour's
+    bounding box comes within :data:`CROWD_GAP_M` of its own at the same height (a wall it lies against);
+    None when nothing does. A neighbour around it (the container it lies in) is not one beside it."""
+    lo, hi = world.object_aabb(name)
+    centre = (lo[:2] + hi[:2]) / 2.0
+    best: tuple[float, FloatArray] | None = None
+    for other in world.object_names():
+        if other == name or other == world.holding():
+            continue
+        o_lo, o_hi = world.object_aabb(other)
+        if o_lo[2] >= hi[2] or o_hi[2] <= lo[2] or np.all((o_lo[:2] <= centre) & (centre <= o_hi[:2])):
+            continue
+        gap = np.maximum(np.maximum(o_lo[:2] - hi[:2], lo[:2] - o_hi[:2]), 0.0)
+        if float(gap.max()) > CROWD_GAP_M:
+            continue
+        nearest = np.clip(centre, o_lo[:2], o_hi[:2]) - centre
+        if np.linalg.norm(nearest) > 1e-6 and (best is None or float(gap.max()) < best[0]):
+            best = (float(gap.max()), nearest / np.linalg.norm(nearest))
+    return None if best is None else best[1]
+
+
 def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str, object]:
     """What a policy is told beside its observation for ``step``: the relation a place must make, the
     category of the object in the hand and, when that object is held lying on its side or upside down
-    (picked after it fell over), how far its lowest point hangs below the tool-centre point."""
+    (picked after it fell over), how far its lowest point hangs below the tool-centre point; for a pick
+    of an object lying on its side, the direction of a neighbour it lies against (:func:`crowded_from`)."""
     extras: dict[str, object] = {}
+    if (
+        step.skill == "pick"
+        and step.reference is not None
+        and lies_on_its_side(world.object_pose(step.reference)[:3, :3])
+    ):
+        crowd = crowded_from(world, step.reference)
+        if crowd is not None:
+            extras[EXTRA_CROWDED] = (float(crowd[0]), float(crowd[1]))
     if "relation" in step.params:
         extras[EXTRA_RELATION] = step.params["relation"]
     if held is not None:

@@ -125,3 +125,19 @@ def test_a_tall_carton_stacked_on_a_bowl_stays_on_it(tmp_path: Path) -> None:
     # Before the carton grasp cleared its cap, the palm pushed it over in the hand and 1 in 10 stayed on.
     wins, failed = _wins(Cell("stack", "milk", "black_bowl"), tmp_path, range(510, 515), "perturbed")
     assert wins >= 4, failed
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize("category", ["alphabet_soup", "milk"])
+def test_an_object_lying_against_the_baskets_outer_wall_is_picked(category: str, tmp_path: Path) -> None:
+    # The fingers, closing across its body, have no room on the wall's side: the pick rolls or tips it
+    # away with the closed fingers first (0 of 5 for either before).
+    wins, failed = _wins(Cell("pick", category), tmp_path, range(520, 525), "after_failure")
+    assert wins >= 4, failed
+
+
+@pytest.mark.sim
+def test_closing_the_drawer_leaves_it_closed(tmp_path: Path) -> None:
+    # Backing off with the fingers opened against its front drew it 1-2 cm open again (2 of 10 before).
+    wins, failed = _wins(Cell("close", "drawer"), tmp_path, range(530, 538))
+    assert wins >= 7, failed

@@ -282,3 +282,30 @@ def test_an_unguarded_pick_ignores_the_tip_and_a_missing_tip_is_no_tip() -> None
         robot = KinematicRobot(_start(T_obj, (0.0, 0.0, 0.15)))
         _run(ScriptedPolicy(), robot, T_obj, "pick", category, **extras)
         assert any(g > 0 for g in robot.gripper)  # it closed on the object
+
+
+def test_a_can_lying_against_a_wall_is_rolled_away_then_grasped_where_it_lies_now() -> None:
+    from runtime.interaction.observation import EXTRA_REFERENCE_NOW
+    from runtime.interaction.scripted import EXTRA_CROWDED, plan
+
+    # The can lies along world x; the wall is at its -y side, where a finger would have to go.
+    R_world_obj = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+    T_world_obj = make_pose(R_world_obj, (0.5, -0.2, 0.033))
+    robot = KinematicRobot(make_pose(np.diag([1.0, -1.0, -1.0]), (0.5, -0.15, 0.25)))
+    observation = _observe(robot, T_world_obj, "pick", "alphabet_soup", **{EXTRA_CROWDED: (0.0, -1.0)})
+    names = [p.name for p in plan(observation, np.zeros(3))]
+    assert names[0].startswith("nudge") and names[-1] == "replan"
+    along = _observe(robot, T_world_obj, "pick", "alphabet_soup", **{EXTRA_CROWDED: (1.0, 0.0)})
+    assert [p.name for p in plan(along, np.zeros(3))] == ["pregrasp", "descend", "close", "lift"]
+    # It rolled 3 cm away from the wall (world +y): the fingers close on it there.
+    T_now = make_pose(R_world_obj, (0.5, -0.17, 0.033))
+    extras = {EXTRA_CROWDED: (0.0, -1.0), EXTRA_REFERENCE_NOW: inverse(T_world_obj) @ T_now}
+    path = [
+        T_world_obj @ T for T in _run(ScriptedPolicy(), robot, T_world_obj, "pick", "alphabet_soup", **extras)
+    ]
+    # The closed fingertips pressed on its top and moved away from the wall (+y) before the grasp.
+    assert min(T[1, 3] for T in path if T[2, 3] < 0.08) < -0.2 + 0.01
+    lowest = min(float(T[2, 3]) for T in path)
+    assert lowest == pytest.approx(0.033, abs=0.004)  # the grasp, at the can's axis
+    grasp = next(T for T in path if abs(T[2, 3] - lowest) < 1e-3)
+    assert grasp[1, 3] == pytest.approx(-0.17, abs=0.004)
