@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import enum
 import time
-from collections.abc import Collection, Mapping
+from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from lilo_dsl.errors import LiloError
 
@@ -67,6 +68,7 @@ def run_skill(
     render: bool = True,
     extras: Mapping[str, Any] | None = None,
     cameras: Collection[str] = (),
+    on_action: Callable[[npt.NDArray[np.float64]], None] | None = None,
 ) -> SkillResult:
     """Execute one skill: ``policy.reset``, then observe → act → apply, chunk by chunk.
 
@@ -84,6 +86,8 @@ def run_skill(
         extras: further named inputs for the policy (``held_category``, ``relation``).
         cameras: further cameras rendered into every observation (``agentview``; see
             :func:`build_observation`).
+        on_action: called with each action (7,) just before it is applied (a demonstration recorder
+            observes the world there, once per control step).
 
     Returns:
         The execution's :class:`SkillResult`.
@@ -120,6 +124,8 @@ def run_skill(
         if chunk.shape[0] == 0:
             return SkillResult(StopReason.DONE, steps, chunks, time.perf_counter() - start, policy_s)
         for action in chunk[: max_steps - steps]:
+            if on_action is not None:
+                on_action(action)
             world.apply_action(action)
             steps += 1
     return SkillResult(StopReason.BUDGET, steps, chunks, time.perf_counter() - start, policy_s)

@@ -14,7 +14,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -24,6 +24,7 @@ from lilo_dsl.skills import load_library
 from lilo_dsl.worlds import shipped_library, shipped_scene
 from runtime.geometry import FloatArray, log_so3, se3_exp
 from runtime.reaching.approach import approach_pose, yaw_twins
+from runtime.reaching.sampler import perturbation_covariance
 
 from .grasps import upright
 from .policy import SkillPolicy
@@ -61,6 +62,45 @@ class Perturbation:
         """A twist ξ (6,) = (v (m), ω (rad)) in the approach frame."""
         v, w = rng.normal(size=3), rng.normal(size=3)
         return np.concatenate([self.pos_m * v / np.linalg.norm(v), self.rot_rad * w / np.linalg.norm(w)])
+
+
+@dataclass(frozen=True)
+class GaussianPerturbation:
+    """The paper's start-pose perturbation ``ξ ~ N(0, Σ)``, ``Σ = diag(σ_pos² I₃, σ_rot² I₃)``.
+
+    Attributes:
+        sigma_pos_m: standard deviation of each translation component, metres.
+        sigma_rot_rad: standard deviation of each rotation component, radians.
+    """
+
+    sigma_pos_m: float = 0.015
+    sigma_rot_rad: float = float(np.deg2rad(3.0))
+
+    def sample(self, rng: np.random.Generator) -> FloatArray:
+        """A twist ξ (6,) = (v (m), ω (rad)) in the approach frame."""
+        Sigma = perturbation_covariance(self.sigma_pos_m, self.sigma_rot_rad)
+        out: FloatArray = rng.multivariate_normal(np.zeros(6), Sigma, method="eigh")
+        return out
+
+
+class StartPerturbation(Protocol):
+    """Draws the twist of a start pose ``T_approach · exp(ξ^)``."""
+
+    def sample(self, rng: np.random.Generator) -> FloatArray:
+        """A twist ξ (6,) = (v (m), ω (rad)) in the approach frame."""
+        ...
+
+
+class SkillRecorder(Protocol):
+    """Observes a trial's skill execution (not its setup): once at the start, then at every step."""
+
+    def begin(self, world: SimWorld, step: PlanStep) -> None:
+        """The skill is about to start from its start pose in ``world``."""
+        ...
+
+    def record(self, action: FloatArray) -> None:
+        """``action`` (7,) is about to be applied."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -197,8 +237,11 @@ def execute(
     render: bool = False,
     masking: bool = True,
     max_steps: int = MAX_STEPS,
+    on_action: Callable[[FloatArray], None] | None = None,
 ) -> SkillResult:
-    """Run one resolved step's skill from wherever the robot is, with the step's instruction and extras."""
+    """Run one resolved step's skill from wherever the robot is, with the step's instruction and extras.
+
+    ``on_action`` is called with each action just before it is applied (see :func:`run_skill`)."""
     reference = _reference(step)
     held = step.hand_before
     return run_skill(
@@ -213,6 +256,7 @@ def execute(
         masking=masking,
         render=render,
         extras=skill_extras(world, step, held),
+        on_action=on_action,
     )
 
 
@@ -252,12 +296,13 @@ def run_trial(
     policy: SkillPolicy,
     *,
     seed: int,
-    perturbation: Perturbation | None = None,
+    perturbation: StartPerturbation | None = None,
     render: bool = False,
     masking: bool = True,
     setup_policy: SkillPolicy | None = None,
     setup_tries: int = 1,
     prepare: Callable[[SimWorld], None] | None = None,
+    recorder: SkillRecorder | None = None,
 ) -> TrialOutcome:
     """One trial of a benchmark skill: reset by ``seed``, set up, start (perturbed or not), run, check.
 
@@ -269,6 +314,8 @@ def run_trial(
             succeeds; a trial whose every setup fails is a failure that says so.
         prepare: changes the laid-out world before the setup (the state a failed attempt leaves:
             an object knocked over, a drawer left half open); None keeps the layout.
+        recorder: observes the skill's execution from its start pose on (a demonstration recorder);
+            the setup is not recorded.
     """
     start = time.perf_counter()
     rng = np.random.default_rng(seed)
@@ -290,6 +337,9 @@ def run_trial(
             return TrialOutcome(False, "start pose unreachable", None, time.perf_counter() - start)
     else:
         carry_to(world, T_start)
-    result = execute(world, case.step, policy, render=render, masking=masking)
+    if recorder is not None:
+        recorder.begin(world, case.step)
+    on_action = recorder.record if recorder is not None else None
+    result = execute(world, case.step, policy, render=render, masking=masking, on_action=on_action)
     failed = check(world, case.step)
     return TrialOutcome(failed is None, failed, result, time.perf_counter() - start)

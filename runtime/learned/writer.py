@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -161,7 +161,15 @@ class DatasetWriter:
                 if index >= n:
                     path.unlink()
 
-    def add_episode(self, frames: Sequence[F.Frame], *, instruction: str, skill: str, category: str) -> int:
+    def add_episode(
+        self,
+        frames: Sequence[F.Frame],
+        *,
+        instruction: str,
+        skill: str,
+        category: str,
+        extra: Mapping[str, Any] | None = None,
+    ) -> int:
         """Write and commit one demonstration; its episode index.
 
         Args:
@@ -169,9 +177,14 @@ class DatasetWriter:
             instruction: the skill's instruction (LeRobot's ``task`` string).
             skill: the skill's name in the library (``pick``).
             category: the reference object's category (``black_bowl``).
+            extra: further JSON values for the episode's line of ``meta/episodes.jsonl`` (how it was
+                made: ``lilo collect`` records the catalogue id and the seed).
         """
         if not frames:
             raise ValueError("an episode needs at least one frame")
+        clash = set(extra or {}) & {"episode_index", "tasks", "length", "skill", "category"}
+        if clash:
+            raise ValueError(f"extra keys {sorted(clash)} would overwrite the episode's own")
         h, w = F.WRIST_HW
         for k, f in enumerate(frames):
             if (
@@ -230,6 +243,7 @@ class DatasetWriter:
             "length": T,
             "skill": skill,
             "category": category,
+            **(extra or {}),
         }
         self._append(EPISODES, line)  # the commit
         self._episodes.append(line)
