@@ -38,7 +38,12 @@ def test_a_recorded_pick_has_one_frame_per_applied_step(cases: dict[str, SkillCa
     with SimWorld.from_manifest(shipped_scene("soup_cheese")) as world:
         recorder = FrameRecorder()
         outcome = run_trial(
-            world, cases["S1"], ScriptedPolicy(), seed=3, perturbation=GaussianPerturbation(), recorder=recorder
+            world,
+            cases["S1"],
+            ScriptedPolicy(),
+            seed=3,
+            perturbation=GaussianPerturbation(),
+            recorder=recorder,
         )
     assert outcome.result is not None
     frames = recorder.frames
