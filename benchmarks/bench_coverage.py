@@ -6,7 +6,9 @@ call checks clean against a scene generated for the cell, and runs each from can
 and "after a failure" starts (the object knocked against a basket's wall, lying where its category
 can be picked lying; a drawer half open; a knob part-turned), ``--trials`` trials per cell and start
 kind. It prints the matrix (skill × category × target) with the success of each cell and the mean.
-Targets: every cell >= 90 %, the mean >= 97 % (clean policy).
+Targets: every cell >= 90 %, the mean >= 97 % (clean policy). A cell whose call the checker refuses for
+its generated scene (a side of a fixed object with no table there: ``lilo_dsl/sides.py``) runs no trial;
+it is listed under the matrix with the diagnostic and left out of the mean.
 
 ``--cells N`` samples N cells with ``--sample-seed`` (at least enough that every skill meets each of
 its categories and targets once) and reports the sampled fraction; without it every cell runs:

@@ -19,6 +19,7 @@ from collections.abc import Sequence
 from ..check import BUDGET_ENTRIES, GROUP_OPTIONS, STEP_OPTIONS
 from ..parser import RESERVED
 from ..scene import Scene
+from ..sides import SIDES, no_room_beside
 from ..skills import Hand, Keyword, SkillDef, SkillLibrary
 from .gmodel import Choice, Expr, GrammarModel, Lit, Ref, Terminal, choice, opt, seq, star
 
@@ -127,6 +128,12 @@ class _Builder:
             return self._call(skill, d, held, {}, d.keywords)
         param, arg_index = narrowed
         kinds = next(p.kinds for p in d.params if p.name == param)
+        # The objects put by the target: the held one, else any the other parameters take.
+        movers = (
+            [held]
+            if held is not None
+            else [i for q in d.params if q.name != param for i in self.instances(q.kinds)]
+        )
         calls: list[Expr] = []
         for inst in self.instances(kinds):
             if inst == held:
@@ -135,9 +142,12 @@ class _Builder:
             values = [
                 v
                 for v in d.keywords[keyword].choices
-                if (pred := self.lib.predicates.get(v)) is None
-                or not pred.needs(arg_index)
-                or have & set(pred.needs(arg_index))
+                if (
+                    (pred := self.lib.predicates.get(v)) is None
+                    or not pred.needs(arg_index)
+                    or have & set(pred.needs(arg_index))
+                )
+                and all(no_room_beside(self.scene, v, m, inst) is None for m in movers if m != inst)
             ]
             fixed = {param: choice([Lit(n) for n in self.names_of(inst)])}
             c = self._call(skill, d, held, fixed, _narrowed(d.keywords, keyword, values))
@@ -192,6 +202,9 @@ class _Builder:
     def goal(self) -> Ref | None:
         atoms: list[Expr] = []
         for pred, d in self.lib.predicates.items():
+            if pred in SIDES and d.arity == 2 and self.scene is not None:
+                atoms += self._side_atoms(pred)
+                continue
             # An argument needs one of the predicate's kinds for it (L203 otherwise), else any object.
             objects = [self.objects(d.needs(i) or None) for i in range(d.arity)]
             if any(o is None for o in objects):
@@ -208,6 +221,29 @@ class _Builder:
         self.rule("conj", seq(Ref("lit"), star(seq("and", Ref("lit")))))
         self.rule("lit", seq(star(Lit("not")), Choice((atom, paren))))
         return Ref("cond")
+
+    def _side_atoms(self, pred: str) -> list[Expr]:
+        """``right_of``/``left_of`` atoms: any two objects, but beside a fixed target that has no room on
+        the table for some objects (:mod:`lilo_dsl.sides`), only the objects that fit there."""
+        assert self.scene is not None
+        everything = self.instances(None)
+        free: list[str] = []
+        out: list[Expr] = []
+        for target in everything:
+            fits = [
+                a for a in everything if a != target and no_room_beside(self.scene, pred, a, target) is None
+            ]
+            if len(fits) == len(everything) - 1:
+                free.append(target)
+            elif fits:
+                objs = choice([Lit(n) for a in fits for n in self.names_of(a)])
+                out.append(seq(pred, "(", objs, ",", choice([Lit(n) for n in self.names_of(target)]), ")"))
+        if free:
+            any_object = self.objects(None)
+            targets = choice([Lit(n) for t in free for n in self.names_of(t)])
+            if any_object is not None:
+                out.insert(0, seq(pred, "(", any_object, ",", targets, ")"))
+        return out
 
     def headers(self) -> list[Expr]:
         out: list[Expr] = []
