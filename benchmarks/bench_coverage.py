@@ -134,7 +134,8 @@ def units_for(cells: list[Any], trials: int, seed: int, policy: str) -> list[Uni
 def _progress(k: int, n: int, t: Tally) -> None:
     u = t.unit
     where = f" → {u.target} ({u.relation})" if u.target else ""
-    print(f"[{k}/{n}] {u.skill} {u.category}{where} {u.start}: {t.successes}/{u.trials}", flush=True)
+    result = "refused by the checker" if t.refused is not None else f"{t.successes}/{u.trials}"
+    print(f"[{k}/{n}] {u.skill} {u.category}{where} {u.start}: {result}", flush=True)
 
 
 def run_all(units: list[Unit], jobs: int, progress: bool = False) -> list[Tally]:
@@ -236,16 +237,24 @@ def main(argv: list[str] | None = None) -> int:
     print(table)
     print()
     fraction = len(chosen) / max(total, 1)
+    ran = sum(t.unit.trials for t in tallies if t.refused is None)
+    refused = len(
+        {(t.unit.skill, t.unit.category, t.unit.target, t.unit.relation) for t in tallies if t.refused}
+    )
     print(
-        f"{len(chosen)} of {total} cells ({fraction:.0%}; sample seed {args.sample_seed}), "
+        f"{len(chosen)} of {total} cells ({fraction:.0%}; sample seed {args.sample_seed}; "
+        f"{refused} refused by the checker, left out of the mean), "
         f"{args.trials} trials per cell and start kind, seed {args.seed}, policy {args.policy}: "
         f"mean {mean:.1%}, {at_target:.0%} of cells >= {CELL_TARGET:.0%} "
         f"(targets: every cell >= {CELL_TARGET:.0%}, mean >= {MEAN_TARGET:.0%}), "
-        f"{sum(t.unit.trials for t in tallies)} trials in {time.perf_counter() - t0:.0f} s "
+        f"{ran} trials in {time.perf_counter() - t0:.0f} s "
         f"with {args.jobs} jobs"
     )
     if args.json:
-        rows = [{**asdict(t.unit), "successes": t.successes, "failures": dict(t.failures)} for t in tallies]
+        rows = [
+            {**asdict(t.unit), "successes": t.successes, "failures": dict(t.failures), "refused": t.refused}
+            for t in tallies
+        ]
         args.json.write_text(json.dumps({"cells": total, "sampled": len(chosen), "tallies": rows}, indent=1))
     return 0 if mean >= MEAN_TARGET and at_target >= 1.0 else 1
 

@@ -69,6 +69,16 @@ def _bench() -> ModuleType:
     return module
 
 
+def test_a_cell_the_checker_refuses_runs_no_trial_and_stays_out_of_the_mean() -> None:
+    bench = _bench()
+    (unit,) = bench.units_for([Cell("place", "red_mug", "drawer", "right_of")], 2, 7, "embedded")[:1]
+    tally = bench.run_unit(unit)
+    assert tally.refused is not None and "right edge" in tally.refused and not tally.failures
+    table, _, _ = bench.matrix([tally])
+    assert "Refused by the checker" in table and "`place red_mug → drawer (right_of)`" in table
+    assert "| place | red_mug |" not in table
+
+
 @pytest.mark.sim
 def test_a_tiny_matrix_runs_one_trial_of_two_cells() -> None:
     bench = _bench()
@@ -141,3 +151,36 @@ def test_closing_the_drawer_leaves_it_closed(tmp_path: Path) -> None:
     # Backing off with the fingers opened against its front drew it 1-2 cm open again (2 of 10 before).
     wins, failed = _wins(Cell("close", "drawer"), tmp_path, range(530, 538))
     assert wins >= 7, failed
+
+
+@pytest.mark.sim
+def test_the_moka_pot_is_picked_again_from_the_stove_it_was_put_on(tmp_path: Path) -> None:
+    from lilo_dsl.check import check_text
+    from lilo_dsl.worlds import shipped_library
+    from runtime.interaction.embedded import embedded_policy
+    from runtime.interaction.trials import approach_of, check, execute, run_trial, teleport_to
+    from runtime.sim import SimWorld
+
+    resolved = resolve(Cell("place", "moka_pot", "stove", "on"), category_kinds(), tmp_path)
+    assert not isinstance(resolved, str), resolved
+    path, case = resolved
+    again = check_text("pick(moka_pot_1)", "<again>", scene_path=path, skills_path=shipped_library("libero"))
+    assert again.plan is not None
+    pick = again.plan.steps[0]
+    world = SimWorld.from_manifest(path)
+    wins, failed = 0, []
+    try:
+        for seed in range(540, 545):
+            placed = run_trial(world, case, embedded_policy("embedded", seed=seed), seed=seed)
+            if not placed.success:
+                failed.append(f"place: {placed.failed}")
+                continue
+            world.mark("moka_pot_1")
+            assert teleport_to(world, approach_of(world, pick))
+            execute(world, pick, embedded_policy("embedded", seed=seed))
+            why = check(world, pick)
+            wins += why is None
+            failed.append(why)
+    finally:
+        world.close()
+    assert wins >= 4, failed
