@@ -82,9 +82,18 @@ def inside(world: SimWorld, a: Entity, c: Entity, _seen: frozenset[str] = frozen
 
 
 def on(world: SimWorld, a: Entity, b: Entity) -> bool:
-    """``on(a, b)``: a's origin within b's ``on_tolerance_m`` in xy, not below b's, and b carrying a."""
+    """``on(a, b)``: the middle of a's body within b's ``on_tolerance_m`` in xy (for a standing upright,
+    its origin's xy; for a can or carton lying on its side, not its bottom face, half its length away),
+    a's origin not below b's, and b carrying a."""
     T_a, T_b = world.object_pose(a.name), world.object_pose(b.name)
-    return pr.on_xy(T_a, T_b, b.model.on_tolerance_m) and supported_by(world, a, b) and not gripped(world, a)
+    centre, _ = pr.body_box(T_a, a.model)
+    T_middle = T_a.copy()
+    T_middle[:2, 3] = centre[:2]
+    return (
+        pr.on_xy(T_middle, T_b, b.model.on_tolerance_m)
+        and supported_by(world, a, b)
+        and not gripped(world, a)
+    )
 
 
 def fixture_of(world: SimWorld, e: Entity) -> Entity:

@@ -184,3 +184,13 @@ def test_the_moka_pot_is_picked_again_from_the_stove_it_was_put_on(tmp_path: Pat
     finally:
         world.close()
     assert wins >= 4, failed
+
+
+@pytest.mark.sim
+def test_a_can_picked_lying_from_against_the_wall_is_put_on_a_plate(tmp_path: Path) -> None:
+    # It lies on the plate as it was held; `on` asks for the middle of its body (0 of 5 before both the
+    # nudge and that).
+    wins, failed = _wins(
+        Cell("place", "tomato_sauce", "plate", "on"), tmp_path, range(550, 555), "after_failure"
+    )
+    assert wins >= 4, failed

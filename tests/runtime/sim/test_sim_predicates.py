@@ -299,6 +299,27 @@ def test_beside_needs_the_same_support_as_the_reference(worlds: Worlds) -> None:
     world.reset(0)
 
 
+def test_a_can_lying_on_a_plate_is_on_it_by_the_middle_of_its_body(worlds: Worlds) -> None:
+    # Lying, the can's origin (its bottom face) is 5 cm from the middle of its body: the middle counts.
+    world = worlds("table_org")
+    world.reset(0)
+    P = world.object_pose("plate_1")
+    lying = np.array(
+        [[0.0, 0.0, 1.0, 0.0], [0.0, 1.0, 0.0, 0.0], [-1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]]
+    )
+    for shift_m, expected in ((0.0, True), (0.16, False)):
+        T = lying.copy()
+        # The axis along world +x from the origin: the body's middle 2 cm short of the plate's (or 14 beyond).
+        T[:3, 3] = (P[0, 3] - 0.07 + shift_m, P[1, 3], 0.06)
+        world.set_object_pose("alphabet_soup_1", T)
+        assert world.settle(3.0)
+        origin_off = float(np.hypot(*(world.object_pose("alphabet_soup_1")[:2, 3] - P[:2, 3])))
+        assert world.evaluate("on", ["alphabet_soup_1", "plate_1"]) is expected, origin_off
+        if expected:
+            assert origin_off > 0.06  # the old test, by the origin (within 5 cm), said no
+    world.reset(0)
+
+
 def test_beside_a_drawer_is_beside_its_cabinet_on_the_table(worlds: Worlds) -> None:
     # The drawer hangs in its cabinet, carried by nothing: the object shares the cabinet's support.
     world = worlds("kitchen_org")
