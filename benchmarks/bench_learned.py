@@ -250,6 +250,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", help="write the raw tallies to this file")
     args = parser.parse_args(argv)
 
+    from lilo_dsl.errors import LiloError
     from runtime.embodied.policies import make_policy
     from runtime.interaction.trials import load_cases
 
@@ -262,10 +263,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"bench_learned: {why}", file=sys.stderr)
         return 2
     try:
-        make_policy(args.policy, 0)
-    except Exception as e:  # the factory's refusal, whatever it is, is a usage error here
+        close = getattr(make_policy(args.policy, 0)[0], "close", None)
+    except LiloError as e:
         print(f"bench_learned: --policy {args.policy}: {e}", file=sys.stderr)
         return 2
+    if callable(close):
+        close()
     crowded = {s: has_distractors(cases[s].scene) for s in wanted}
     units = [
         Unit(s, c, args.policy, args.trials, args.seed, args.extra)
