@@ -9,8 +9,9 @@ where the previous skill ended; ``no-masking``: the wrist image keeps the non-ta
 
 
 def reads_pixels(policy: str) -> bool:
-    """Whether the policy named by ``--policy`` sees the wrist image: a policy server does, the embedded
-    scripted policy (``embedded``, ``embedded:LEVEL``) renders none."""
+    """Whether the policy named by ``--policy`` sees the wrist image: a policy server and the learned
+    policy (``learned[:PATH]``) do, the embedded scripted policy (``embedded``, ``embedded:LEVEL``)
+    renders none."""
     return not (policy == "embedded" or policy.startswith("embedded:"))
 
 
@@ -19,7 +20,7 @@ def refusal(policy: str, ablation: str | None) -> str | None:
     if ablation == "no-masking" and not reads_pixels(policy):
         return (
             f"--ablation no-masking cannot change policy `{policy}`: it reads no pixels (the scripted "
-            "expert gets no wrist image), so there is nothing to mask; use a policy server "
-            "(openpi://HOST:PORT or http://HOST:PORT)"
+            "expert gets no wrist image), so there is nothing to mask; use the learned policy "
+            "(learned[:PATH]) or a policy server (openpi://HOST:PORT or http://HOST:PORT)"
         )
     return None

@@ -1,4 +1,4 @@
-"""``lilo serve``: offer an embedded skill policy over the openpi or OpenVLA-OFT wire format.
+"""``lilo serve``: offer an embedded or learned skill policy over the openpi or OpenVLA-OFT wire format.
 
 Registered through the ``lilo.commands`` entry point; imports nothing heavy until the command runs.
 The server binds to 127.0.0.1 unless told otherwise, prints one line ``serving <protocol> <checkpoint>
@@ -30,7 +30,9 @@ TOKEN_ENV = "LILO_SERVE_TOKEN"
 
 def register(sub: Any) -> None:
     """Add the ``serve`` subcommand to ``sub`` (an ``argparse`` subparsers action)."""
-    p = sub.add_parser("serve", help="serve an embedded skill policy over a VLA server's wire format")
+    p = sub.add_parser(
+        "serve", help="serve an embedded or learned skill policy over a VLA server's wire format"
+    )
     p.add_argument("--protocol", required=True, choices=sorted(DEFAULT_PORTS), help="wire format to speak")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default: loopback only)")
     p.add_argument(
@@ -40,7 +42,8 @@ def register(sub: Any) -> None:
         "--policy",
         default="embedded",
         metavar="NAME",
-        help="embedded, embedded:LEVEL (a noise level, as `lilo run`) or module:callable of a SkillPolicy",
+        help="embedded, embedded:LEVEL (a noise level, as `lilo run`), learned[:CHECKPOINT] (the learned "
+        "wrist-image policy; without a path the shipped checkpoint) or module:callable of a SkillPolicy",
     )
     p.add_argument("--seed", type=argtypes.seed, default=0, help="seed of the embedded policy's noise")
     p.add_argument(
@@ -86,13 +89,19 @@ def _load_policy(name: str, seed: int) -> Any:
     from runtime.interaction.policy import SkillPolicy
     from runtime.interaction.remote.errors import RemoteConfigError
 
-    if name == "embedded" or name.startswith("embedded:"):
+    if name == "embedded" or name.startswith("embedded:") or name == "learned" or name.startswith("learned:"):
         from runtime.embodied import make_policy
+        from runtime.errors import WorldUnavailable
 
-        return make_policy(name, seed)[0]
+        try:
+            return make_policy(name, seed)[0]
+        except WorldUnavailable as exc:
+            raise RemoteConfigError(str(exc)) from exc
     module_name, sep, attr = name.partition(":")
     if not sep or not module_name or not attr:
-        raise RemoteConfigError(f"--policy {name!r}: neither embedded[:LEVEL] nor module:callable")
+        raise RemoteConfigError(
+            f"--policy {name!r}: neither embedded[:LEVEL], learned[:PATH] nor module:callable"
+        )
     try:
         factory = getattr(importlib.import_module(module_name), attr)
     except (ImportError, AttributeError) as exc:

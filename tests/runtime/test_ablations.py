@@ -49,5 +49,7 @@ def test_only_pixel_policies_can_be_run_without_masking() -> None:
     assert not reads_pixels("embedded") and not reads_pixels("embedded:noisy-80")
     assert reads_pixels("openpi://127.0.0.1:8000") and reads_pixels("http://127.0.0.1:8777")
     assert refusal("openpi://127.0.0.1:8000", "no-masking") is None
+    assert reads_pixels("learned") and reads_pixels("learned:/tmp/x.pt")
+    assert refusal("learned", "no-masking") is None and refusal("learned:/tmp/x.pt", "no-masking") is None
     assert refusal("embedded", "no-reaching") is None and refusal("embedded", "no-recovery") is None
     assert refusal("embedded", None) is None
