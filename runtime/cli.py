@@ -60,6 +60,7 @@ def register_run(sub: Any) -> None:
         default="embedded",
         metavar="POLICY",
         help="skill policy of the sim world: embedded, embedded:LEVEL (clean, noisy-80 or a number), "
+        "learned[:CHECKPOINT] (the learned wrist-image policy; without a path the shipped checkpoint), "
         "openpi://HOST:PORT or http://HOST:PORT (default: embedded)",
     )
     p.add_argument(

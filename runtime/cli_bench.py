@@ -28,7 +28,11 @@ def register(sub: Any) -> None:
         "--out", type=Path, default=Path("runs/bench"), help="results directory (default runs/bench)"
     )
     p.add_argument("--world", choices=("sim", "symbolic"), default="sim")
-    p.add_argument("--policy", default="embedded", help="skill policy: embedded[:LEVEL] or a server URL")
+    p.add_argument(
+        "--policy",
+        default="embedded",
+        help="skill policy: embedded[:LEVEL], learned[:CHECKPOINT] or a server URL",
+    )
     p.add_argument("--ablation", choices=ABLATIONS, default=None)
     p.add_argument("--name", default=None, help="row name in the table (default: from policy and ablation)")
     p.add_argument(

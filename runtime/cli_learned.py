@@ -8,7 +8,6 @@ the command runs. It prints a progress bar (stderr), then the run's figures, and
 from __future__ import annotations
 
 import argparse
-import os
 import shlex
 import sys
 import time
@@ -83,7 +82,7 @@ def add_train_parser(sub: Any) -> None:
     p.add_argument(
         "--threads",
         type=_count(1, 256, "--threads"),
-        default=min(2, os.cpu_count() or 1),
+        default=1,
         help="torch CPU threads (the same seed and thread count give the same weights)",
     )
     p.add_argument(
@@ -134,7 +133,7 @@ def run_train(args: argparse.Namespace) -> int:
     from runtime.learned.curves import plot_history
     from runtime.learned.dataset import LeRobotDataset
     from runtime.learned.model import PolicyConfig
-    from runtime.learned.train import TrainConfig, train
+    from runtime.learned.train import History, TrainConfig, train
 
     out: Path = args.out
     if out.is_dir() or (out.parent != Path() and not out.parent.is_dir()):
@@ -178,7 +177,17 @@ def run_train(args: argparse.Namespace) -> int:
             smooth.append(loss)
             bar.update(task, completed=step, info=f"loss {sum(smooth[-50:]) / len(smooth[-50:]):.4f}")
 
-        checkpoint, history = train(dataset, config, on_step=stepped, on_load=loaded)
+        def recorded(history: History) -> None:
+            val = history.val_l1[-1]
+            bar.console.print(
+                f"step {history.step[-1]}/{config.steps}: loss {history.loss[-1]:.4f} (action L1 "
+                f"{history.l1[-1]:.4f}, done CE {history.done_ce[-1]:.3f})"
+                + ("" if val is None else f", validation action L1 {val:.4f}")
+                + f", {time.perf_counter() - start:.0f} s",
+                markup=False,
+            )
+
+        checkpoint, history = train(dataset, config, on_step=stepped, on_load=loaded, on_record=recorded)
     wall_s = time.perf_counter() - start
     command = _command(args)
     checkpoint.meta.update(

@@ -34,7 +34,7 @@ class PolicyConfig(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid")
 
     image_hw: int = Field(64, ge=16)
-    channels: tuple[int, int, int, int] = (8, 16, 32, 32)
+    channels: tuple[int, int, int, int] = (16, 32, 64, 64)
     token_dim: int = Field(32, ge=1)
     hidden: int = Field(256, ge=8)
     chunk: int = Field(CHUNK, ge=1)

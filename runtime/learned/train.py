@@ -176,6 +176,7 @@ def train(
     *,
     on_step: Callable[[int, float], None] | None = None,
     on_load: Callable[[int, int], None] | None = None,
+    on_record: Callable[[History], None] | None = None,
 ) -> tuple[Checkpoint, History]:
     """Train a policy on every episode of ``dataset`` (but the held-out ones).
 
@@ -184,6 +185,7 @@ def train(
         config: the run's settings.
         on_step: called after each step with the step count and its loss (a progress bar).
         on_load: called after each episode is loaded with the count loaded and the total.
+        on_record: called with the history after each loss record (every ``log_every`` steps).
 
     Returns:
         The checkpoint (its ``meta`` holds ``train``, ``seed``, ``split`` and ``wall_s``; the caller adds
@@ -256,6 +258,8 @@ def train(
             )
             sums[:] = 0.0
             count = 0
+            if on_record is not None:
+                on_record(history)
     meta = {
         "train": config.model_dump(mode="json"),
         "seed": config.seed,
