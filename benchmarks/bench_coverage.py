@@ -6,7 +6,9 @@ call checks clean against a scene generated for the cell, and runs each from can
 and "after a failure" starts (the object knocked against a basket's wall, lying where its category
 can be picked lying; a drawer half open; a knob part-turned), ``--trials`` trials per cell and start
 kind. It prints the matrix (skill × category × target) with the success of each cell and the mean.
-Targets: every cell >= 90 %, the mean >= 97 % (clean policy).
+Targets: every cell >= 90 %, the mean >= 97 % (clean policy). A cell whose call the checker refuses for
+its generated scene (a side of a fixed object with no table there: ``lilo_dsl/sides.py``) runs no trial;
+it is listed under the matrix with the diagnostic and left out of the mean.
 
 ``--cells N`` samples N cells with ``--sample-seed`` (at least enough that every skill meets each of
 its categories and targets once) and reports the sampled fraction; without it every cell runs:
@@ -56,6 +58,8 @@ class Tally:
     successes: int = 0
     failures: Counter[str] = field(default_factory=Counter)
     wall_s: float = 0.0
+    refused: str | None = None
+    """The checker's diagnostics when the cell's call does not check clean: no trial runs."""
 
 
 _WORLD: dict[str, Any] = {}
@@ -89,7 +93,7 @@ def run_unit(unit: Unit) -> Tally:
     tally = Tally(unit)
     resolved = resolve(cell, kinds, _DIR[0])
     if isinstance(resolved, str):
-        tally.failures[f"does not check: {resolved}"] += unit.trials
+        tally.refused = resolved
         return tally
     path, case = resolved
     world = _world(path)
@@ -156,8 +160,13 @@ def matrix(tallies: list[Tally]) -> tuple[str, float, float]:
     from runtime.interaction.coverage import STARTS
 
     by: dict[tuple[str, str, str | None, str | None], dict[str, Tally]] = {}
+    refused: dict[str, str] = {}
     for t in tallies:
         u = t.unit
+        if t.refused is not None:
+            where = f" → {u.target} ({u.relation})" if u.target else ""
+            refused[f"{u.skill} {u.category}{where}"] = t.refused
+            continue
         by.setdefault((u.skill, u.category, u.target, u.relation), {})[u.start] = t
     lines = [
         "| skill | category | target (relation) | canonical | perturbed | after failure | cell | failures |",
@@ -185,6 +194,9 @@ def matrix(tallies: list[Tally]) -> tuple[str, float, float]:
     mean = sum(rates) / max(len(rates), 1)
     at_target = sum(r >= CELL_TARGET for r in rates) / max(len(rates), 1)
     lines.append(f"| **mean** | | | | | | **{mean:.1%}** | {at_target:.0%} of cells >= 90% |")
+    if refused:
+        lines += ["", "Refused by the checker (no program with this call checks clean, so none runs):", ""]
+        lines += [f"- `{label}`: {why}" for label, why in refused.items()]
     return "\n".join(lines), mean, at_target
 
 

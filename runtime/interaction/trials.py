@@ -14,7 +14,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -24,11 +24,12 @@ from lilo_dsl.skills import load_library
 from lilo_dsl.worlds import shipped_library, shipped_scene
 from runtime.geometry import FloatArray, log_so3, se3_exp
 from runtime.reaching.approach import approach_pose, yaw_twins
+from runtime.reaching.sampler import perturbation_covariance
 
-from .grasps import upright
+from .grasps import lies_on_its_side, upright
 from .policy import SkillPolicy
 from .runner import SkillResult, run_skill
-from .scripted import EXTRA_HELD, EXTRA_HELD_BOTTOM, EXTRA_RELATION, ScriptedPolicy
+from .scripted import EXTRA_CROWDED, EXTRA_HELD, EXTRA_HELD_BOTTOM, EXTRA_RELATION, ScriptedPolicy
 
 if TYPE_CHECKING:
     from runtime.sim import SimWorld
@@ -37,6 +38,9 @@ MAX_STEPS = 300
 """The step budget of one skill execution (15 s at 20 Hz)."""
 _IK_TOL_M = 0.003
 _IK_TOL_RAD = 0.02
+CROWD_GAP_M = 0.02
+"""A pick's reference counts as crowded by a neighbour whose bounding box comes this close to its own
+beside it (a finger, 1.5 cm thick, does not fit between them)."""
 
 
 @dataclass(frozen=True)
@@ -61,6 +65,45 @@ class Perturbation:
         """A twist ξ (6,) = (v (m), ω (rad)) in the approach frame."""
         v, w = rng.normal(size=3), rng.normal(size=3)
         return np.concatenate([self.pos_m * v / np.linalg.norm(v), self.rot_rad * w / np.linalg.norm(w)])
+
+
+@dataclass(frozen=True)
+class GaussianPerturbation:
+    """The paper's start-pose perturbation ``ξ ~ N(0, Σ)``, ``Σ = diag(σ_pos² I₃, σ_rot² I₃)``.
+
+    Attributes:
+        sigma_pos_m: standard deviation of each translation component, metres.
+        sigma_rot_rad: standard deviation of each rotation component, radians.
+    """
+
+    sigma_pos_m: float = 0.015
+    sigma_rot_rad: float = float(np.deg2rad(3.0))
+
+    def sample(self, rng: np.random.Generator) -> FloatArray:
+        """A twist ξ (6,) = (v (m), ω (rad)) in the approach frame."""
+        Sigma = perturbation_covariance(self.sigma_pos_m, self.sigma_rot_rad)
+        out: FloatArray = rng.multivariate_normal(np.zeros(6), Sigma, method="eigh")
+        return out
+
+
+class StartPerturbation(Protocol):
+    """Draws the twist of a start pose ``T_approach · exp(ξ^)``."""
+
+    def sample(self, rng: np.random.Generator) -> FloatArray:
+        """A twist ξ (6,) = (v (m), ω (rad)) in the approach frame."""
+        ...
+
+
+class SkillRecorder(Protocol):
+    """Observes a trial's skill execution (not its setup): once at the start, then at every step."""
+
+    def begin(self, world: SimWorld, step: PlanStep) -> None:
+        """The skill is about to start from its start pose in ``world``."""
+        ...
+
+    def record(self, action: FloatArray) -> None:
+        """``action`` (7,) is about to be applied."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -174,11 +217,42 @@ def _pose_error(T_a: FloatArray, T_b: FloatArray) -> tuple[float, float]:
     )
 
 
+def crowded_from(world: SimWorld, name: str) -> FloatArray | None:
+    """The world direction (2,) from ``name`` to its nearest neighbour beside it, when that neighbour's
+    bounding box comes within :data:`CROWD_GAP_M` of its own at the same height (a wall it lies against);
+    None when nothing does. A neighbour around it (the container it lies in) is not one beside it."""
+    lo, hi = world.object_aabb(name)
+    centre = (lo[:2] + hi[:2]) / 2.0
+    best: tuple[float, FloatArray] | None = None
+    for other in world.object_names():
+        if other == name or other == world.holding():
+            continue
+        o_lo, o_hi = world.object_aabb(other)
+        if o_lo[2] >= hi[2] or o_hi[2] <= lo[2] or np.all((o_lo[:2] <= centre) & (centre <= o_hi[:2])):
+            continue
+        gap = np.maximum(np.maximum(o_lo[:2] - hi[:2], lo[:2] - o_hi[:2]), 0.0)
+        if float(gap.max()) > CROWD_GAP_M:
+            continue
+        nearest = np.clip(centre, o_lo[:2], o_hi[:2]) - centre
+        if np.linalg.norm(nearest) > 1e-6 and (best is None or float(gap.max()) < best[0]):
+            best = (float(gap.max()), nearest / np.linalg.norm(nearest))
+    return None if best is None else best[1]
+
+
 def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str, object]:
     """What a policy is told beside its observation for ``step``: the relation a place must make, the
     category of the object in the hand and, when that object is held lying on its side or upside down
-    (picked after it fell over), how far its lowest point hangs below the tool-centre point."""
+    (picked after it fell over), how far its lowest point hangs below the tool-centre point; for a pick
+    of an object lying on its side, the direction of a neighbour it lies against (:func:`crowded_from`)."""
     extras: dict[str, object] = {}
+    if (
+        step.skill == "pick"
+        and step.reference is not None
+        and lies_on_its_side(world.object_pose(step.reference)[:3, :3])
+    ):
+        crowd = crowded_from(world, step.reference)
+        if crowd is not None:
+            extras[EXTRA_CROWDED] = (float(crowd[0]), float(crowd[1]))
     if "relation" in step.params:
         extras[EXTRA_RELATION] = step.params["relation"]
     if held is not None:
@@ -197,8 +271,11 @@ def execute(
     render: bool = False,
     masking: bool = True,
     max_steps: int = MAX_STEPS,
+    on_action: Callable[[FloatArray], None] | None = None,
 ) -> SkillResult:
-    """Run one resolved step's skill from wherever the robot is, with the step's instruction and extras."""
+    """Run one resolved step's skill from wherever the robot is, with the step's instruction and extras.
+
+    ``on_action`` is called with each action just before it is applied (see :func:`run_skill`)."""
     reference = _reference(step)
     held = step.hand_before
     return run_skill(
@@ -213,6 +290,7 @@ def execute(
         masking=masking,
         render=render,
         extras=skill_extras(world, step, held),
+        on_action=on_action,
     )
 
 
@@ -252,12 +330,13 @@ def run_trial(
     policy: SkillPolicy,
     *,
     seed: int,
-    perturbation: Perturbation | None = None,
+    perturbation: StartPerturbation | None = None,
     render: bool = False,
     masking: bool = True,
     setup_policy: SkillPolicy | None = None,
     setup_tries: int = 1,
     prepare: Callable[[SimWorld], None] | None = None,
+    recorder: SkillRecorder | None = None,
 ) -> TrialOutcome:
     """One trial of a benchmark skill: reset by ``seed``, set up, start (perturbed or not), run, check.
 
@@ -269,6 +348,8 @@ def run_trial(
             succeeds; a trial whose every setup fails is a failure that says so.
         prepare: changes the laid-out world before the setup (the state a failed attempt leaves:
             an object knocked over, a drawer left half open); None keeps the layout.
+        recorder: observes the skill's execution from its start pose on (a demonstration recorder);
+            the setup is not recorded.
     """
     start = time.perf_counter()
     rng = np.random.default_rng(seed)
@@ -290,6 +371,9 @@ def run_trial(
             return TrialOutcome(False, "start pose unreachable", None, time.perf_counter() - start)
     else:
         carry_to(world, T_start)
-    result = execute(world, case.step, policy, render=render, masking=masking)
+    if recorder is not None:
+        recorder.begin(world, case.step)
+    on_action = recorder.record if recorder is not None else None
+    result = execute(world, case.step, policy, render=render, masking=masking, on_action=on_action)
     failed = check(world, case.step)
     return TrialOutcome(failed is None, failed, result, time.perf_counter() - start)

@@ -41,10 +41,13 @@ def test_the_enumeration_covers_every_skill_and_every_category_of_its_kinds() ->
     assert Cell("place", "milk", "plate", "in") not in cells
 
 
-def test_every_enumerated_cell_checks_clean_against_its_generated_scene(tmp_path: Path) -> None:
+def test_every_enumerated_cell_checks_clean_but_a_side_with_no_table(tmp_path: Path) -> None:
     kinds = category_kinds()
-    results = {c.label: resolve(c, kinds, tmp_path) for c in enumerate_cells(kinds=kinds)}
-    assert not {label: r for label, r in results.items() if isinstance(r, str)}
+    cells = enumerate_cells(kinds=kinds)
+    refused = {c: r for c in cells if isinstance(r := resolve(c, kinds, tmp_path), str)}
+    # The generated scenes put the cabinet where the shipped ones do, by the table's right edge.
+    assert set(refused) == {c for c in cells if c.target == "drawer" and c.relation == "right_of"}
+    assert refused and all("`right_of` cannot hold for `bottom_drawer`" in r for r in refused.values())
 
 
 def test_a_sample_meets_every_category_of_every_skill_at_least_once() -> None:
@@ -77,3 +80,64 @@ def test_a_tiny_matrix_runs_one_trial_of_two_cells() -> None:
     assert sum(t.unit.trials for t in tallies) == 4
     assert 0.0 <= at_target <= 1.0 and 0.0 <= mean <= 1.0
     assert all(not any(k.startswith(("error", "does not check")) for k in t.failures) for t in tallies)
+
+
+def _wins(
+    cell: Cell, directory: Path, seeds: range, start: str = "canonical"
+) -> tuple[int, list[str | None]]:
+    """Successes of a cell's trials over ``seeds`` from one kind of start, and what failed in each."""
+    from runtime.interaction.coverage import after_failure
+    from runtime.interaction.embedded import embedded_policy
+    from runtime.interaction.trials import Perturbation, run_trial
+    from runtime.sim import SimWorld
+
+    resolved = resolve(cell, category_kinds(), directory)
+    assert not isinstance(resolved, str), resolved
+    path, case = resolved
+    names = list(case.step.objects)
+    prepare = after_failure(cell, names[0], names[1] if len(names) > 1 else None)
+    world = SimWorld.from_manifest(path)
+    try:
+        outcomes = [
+            run_trial(
+                world,
+                case,
+                embedded_policy("embedded", seed=s),
+                seed=s,
+                perturbation=Perturbation() if start == "perturbed" else None,
+                prepare=prepare if start == "after_failure" else None,
+            )
+            for s in seeds
+        ]
+    finally:
+        world.close()
+    return sum(o.success for o in outcomes), [o.failed for o in outcomes]
+
+
+@pytest.mark.sim
+def test_a_place_left_of_the_drawer_holds_in_most_trials(tmp_path: Path) -> None:
+    wins, failed = _wins(Cell("place", "red_mug", "drawer", "left_of"), tmp_path, range(500, 505))
+    assert wins >= 4, failed
+
+
+@pytest.mark.sim
+def test_a_tall_carton_stacked_on_a_bowl_stays_on_it(tmp_path: Path) -> None:
+    # Before the carton grasp cleared its cap, the palm pushed it over in the hand and 1 in 10 stayed on.
+    wins, failed = _wins(Cell("stack", "milk", "black_bowl"), tmp_path, range(510, 515), "perturbed")
+    assert wins >= 4, failed
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize("category", ["alphabet_soup", "milk"])
+def test_an_object_lying_against_the_baskets_outer_wall_is_picked(category: str, tmp_path: Path) -> None:
+    # The fingers, closing across its body, have no room on the wall's side: the pick rolls or tips it
+    # away with the closed fingers first (0 of 5 for either before).
+    wins, failed = _wins(Cell("pick", category), tmp_path, range(520, 525), "after_failure")
+    assert wins >= 4, failed
+
+
+@pytest.mark.sim
+def test_closing_the_drawer_leaves_it_closed(tmp_path: Path) -> None:
+    # Backing off with the fingers opened against its front drew it 1-2 cm open again (2 of 10 before).
+    wins, failed = _wins(Cell("close", "drawer"), tmp_path, range(530, 538))
+    assert wins >= 7, failed
