@@ -45,6 +45,7 @@ def test_wheel_carries_resources(wheel: Path) -> None:
     assert any(n.startswith("runtime/") for n in names)
     assert "runtime/interaction/noise_profiles/noisy-80.yaml" in names
     assert any(n.startswith("runtime/interaction/remote/checkpoint_specs/") for n in names)
+    assert "runtime/learned/checkpoints/lilo-wrist-v1.pt" in names  # `--policy learned`
 
 
 def test_installed_check_runs_from_another_directory(wheel: Path, tmp_path: Path) -> None:

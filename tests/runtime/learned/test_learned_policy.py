@@ -139,6 +139,17 @@ def test_bad_checkpoint_files_are_clear_errors(tmp_path: Path) -> None:
         load_checkpoint(tmp_path / "shrunk.pt")
 
 
+def test_the_shipped_checkpoint_loads_and_says_how_it_was_made() -> None:
+    policy = LearnedPolicy.load("learned")
+    meta = policy.checkpoint.meta
+    assert meta["command"].startswith("lilo train ") and len(meta["dataset_sha256"]) == 64
+    assert meta["history"]["loss"][-1] < meta["history"]["loss"][0]
+    assert SHIPPED.stat().st_size < 8 * 2**20
+    policy.reset("pick up the black bowl")
+    chunk = policy.act(_observation())
+    assert 1 <= len(chunk) <= 8 and chunk.shape[1] == 7 and np.all(np.isfinite(chunk))
+
+
 def test_policy_names() -> None:
     assert checkpoint_path("learned") == SHIPPED
     assert checkpoint_path("learned:/x/y.pt") == Path("/x/y.pt")

@@ -1,6 +1,6 @@
 name: lilo-embedded
 description: >-
-  lilo's own embedded skill policies as `lilo serve` offers them over either wire format: the masked
+  lilo's own skill policies (embedded or learned) as `lilo serve` offers them over either wire format: the masked
   wrist image, the end-effector pose in the object's frame flattened row-major into the state slot with
   the gripper opening (the LiLo paper's object-centric proprio), the robot's own pose whole, the
   instruction, and the skill's name, object category and extras. Chunks of up to 16 steps are executed
