@@ -196,7 +196,7 @@ def test_bad_invocations_are_clear_errors(
             ),
             (*pi, "--policy", "no_such_module:Policy"): "No module named 'no_such_module'",
             (*pi, "--policy", "remote_doubles:observation"): "is not a SkillPolicy",
-            (*pi, "--policy", "nonsense"): "neither embedded[:LEVEL] nor module:callable",
+            (*pi, "--policy", "nonsense"): "neither embedded[:LEVEL], learned[:PATH] nor module:callable",
             (*pi, "--policy", "embedded:loud"): "`loud`",
         }
         for args, message in cases.items():
