@@ -63,6 +63,7 @@ class Tally:
     failures: Counter[str] = field(default_factory=Counter)
     not_moved: int = 0
     wall_s: float = 0.0
+    per_seed: dict[int, bool] = field(default_factory=dict)
 
 
 _WORLD: dict[tuple[str, int], Any] = {}
@@ -199,6 +200,7 @@ def run_unit(unit: Unit) -> Tally:
         tally.not_moved += bool(moved) and not moved[-1]
         tally.ran += 1
         tally.successes += outcome.success
+        tally.per_seed[seed] = outcome.success
         if outcome.failed is not None:
             tally.failures[outcome.failed] += 1
     tally.wall_s = time.perf_counter() - start
@@ -226,6 +228,28 @@ def table(tallies: list[Tally], titles: dict[str, str], conditions: list[str]) -
     paper = [f"{PAPER[c]:.2f}" if c in PAPER else "" for c in conditions]
     lines.append("| | paper (OpenVLA-OFT, 22 skills) | " + " | ".join(paper) + " |")
     return "\n".join(lines)
+
+
+PAIRS = (("canonical", "moved"), ("canonical", "unmasked"), ("extra", "extra-unmasked"))
+
+
+def paired(tallies: list[Tally], a: str, b: str) -> tuple[int, int, int] | None:
+    """Over the trials both conditions ran (same skill and seed): how many succeeded in ``a`` only, in
+    ``b`` only, and in both; None when no trial pairs up."""
+    by = {(t.unit.skill, t.unit.condition): t for t in tallies}
+    only_a = only_b = both = 0
+    seen = False
+    for (skill, cond), t in by.items():
+        other = by.get((skill, b))
+        if cond != a or other is None:
+            continue
+        for seed, ok in t.per_seed.items():
+            if seed in other.per_seed:
+                seen = True
+                only_a += ok and not other.per_seed[seed]
+                only_b += other.per_seed[seed] and not ok
+                both += ok and other.per_seed[seed]
+    return (only_a, only_b, both) if seen else None
 
 
 def _run_all(units: list[Unit], jobs: int) -> list[Tally]:
@@ -286,6 +310,12 @@ def main(argv: list[str] | None = None) -> int:
     not_moved = sum(t.not_moved for t in tallies)
     if "moved" in conditions:
         print(f"\nmoved: {not_moved} trials found no free place within {MOVE_MAX_M:.2f} m and ran unmoved")
+    for a, b in PAIRS:
+        counts = paired(tallies, a, b)
+        if counts is not None:
+            print(
+                f"paired {a} vs {b}: {counts[0]} succeeded only {a}, {counts[1]} only {b}, {counts[2]} both"
+            )
     print(f"{sum(t.ran for t in tallies)} trials in {wall:.0f} s with {args.jobs} jobs")
     for c in conditions:
         fails = Counter[str]()
@@ -306,6 +336,8 @@ def main(argv: list[str] | None = None) -> int:
                 "failures": dict(t.failures),
                 "not_moved": t.not_moved,
                 "seed": t.unit.seed,
+                "success_by_seed": {str(k): v for k, v in t.per_seed.items()},
+                "wall_s": round(t.wall_s, 1),
                 "command": "benchmarks/bench_learned.py " + " ".join(sys.argv[1:] if argv is None else argv),
             }
             for t in tallies

@@ -76,6 +76,14 @@ def test_the_table_reports_each_condition_and_the_mean_skill_success(bench: Modu
     assert "0.80 | 0.75" in text
 
 
+def test_paired_counts_compare_the_same_skill_and_seed(bench: ModuleType) -> None:
+    a = bench.Tally(bench.Unit("S1", "canonical", "p", 3, 0, 3), per_seed={0: True, 1: True, 2: False})
+    b = bench.Tally(bench.Unit("S1", "moved", "p", 3, 0, 3), per_seed={0: True, 1: False, 2: True})
+    c = bench.Tally(bench.Unit("S2", "moved", "p", 3, 0, 3), per_seed={0: False})
+    assert bench.paired([a, b, c], "canonical", "moved") == (1, 1, 1)
+    assert bench.paired([a, b, c], "canonical", "unmasked") is None
+
+
 def test_bad_arguments_are_refused(bench: ModuleType, capsys: pytest.CaptureFixture[str]) -> None:
     assert bench.main(["--policy", "embedded", "--skills", "S99"]) == 2
     assert "unknown S99" in capsys.readouterr().err
