@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
 import sys
 import time
 from collections import Counter
@@ -255,7 +256,9 @@ def paired(tallies: list[Tally], a: str, b: str) -> tuple[int, int, int] | None:
 def _run_all(units: list[Unit], jobs: int) -> list[Tally]:
     if jobs <= 1:
         return [run_unit(u) for u in units]
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
+    # Spawned, not forked: the parent has loaded torch (checking --policy), and a forked child of a
+    # process with torch's thread pools started can hang in its first forward pass.
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
         return list(pool.map(run_unit, units))
 
 
