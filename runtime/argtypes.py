@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 
 
 def _bounded_int(text: str, low: int, high: int, what: str) -> int:
@@ -13,6 +14,15 @@ def _bounded_int(text: str, low: int, high: int, what: str) -> int:
     if not low <= value <= high:
         raise argparse.ArgumentTypeError(f"{what} must be between {low} and {high}, not {value}")
     return value
+
+
+def bounded_int(low: int, high: int, what: str) -> Callable[[str], int]:
+    """An argument type for a whole number from ``low`` to ``high``, named ``what`` in its errors."""
+
+    def parse(text: str) -> int:
+        return _bounded_int(text, low, high, what)
+
+    return parse
 
 
 def seed(text: str) -> int:

@@ -30,6 +30,10 @@ SIGMA_ROT_DEG = 3.0
 EXIT_USAGE = 2
 
 
+_COUNT = argtypes.bounded_int(1, 100_000, "a count")
+"""--episodes-per-skill and --jobs: 1 to 100000."""
+
+
 def _sigma(text: str) -> float:
     try:
         value = float(text)
@@ -37,16 +41,6 @@ def _sigma(text: str) -> float:
         raise argparse.ArgumentTypeError(f"a standard deviation must be a number, not `{text}`") from None
     if not 0.0 <= value < 1e3 or math.isnan(value):
         raise argparse.ArgumentTypeError(f"a standard deviation must be 0 or more, not {value}")
-    return value
-
-
-def _count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, not `{text}`") from None
-    if not 1 <= value <= 100_000:
-        raise argparse.ArgumentTypeError(f"expected 1 to 100000, not {value}")
     return value
 
 
@@ -62,7 +56,7 @@ def add_collect_parser(sub: Any) -> None:
     p.add_argument("out", type=Path, metavar="DIR", help="the dataset directory (created or continued)")
     p.add_argument(
         "--episodes-per-skill",
-        type=_count,
+        type=_COUNT,
         default=10,
         metavar="N",
         help="written demonstrations per skill (10)",
@@ -89,7 +83,7 @@ def add_collect_parser(sub: Any) -> None:
     )
     add_backend_arguments(p)
     p.add_argument(
-        "--jobs", type=_count, dest="workers", default=argparse.SUPPRESS, help="the same as --workers"
+        "--jobs", type=_COUNT, dest="workers", default=argparse.SUPPRESS, help="the same as --workers"
     )
     p.set_defaults(func=_collect)
 
@@ -159,19 +153,6 @@ def _collect(args: argparse.Namespace) -> int:
     return 0
 
 
-def _bounded(low: int, high: int, what: str) -> Any:
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{what} must be a whole number, not `{text}`") from None
-        if not low <= value <= high:
-            raise argparse.ArgumentTypeError(f"{what} must be between {low} and {high}, not {value}")
-        return value
-
-    return parse
-
-
 def _fraction(text: str) -> float:
     try:
         value = float(text)
@@ -197,12 +178,17 @@ def add_train_parser(sub: Any) -> None:
     p = sub.add_parser("train", help="train the learned skill policy on a dataset from `lilo collect`")
     p.add_argument("dataset", type=Path, metavar="DATASET", help="a LeRobot dataset directory")
     p.add_argument("--out", type=Path, required=True, metavar="PATH", help="the checkpoint to write (.pt)")
-    p.add_argument("--steps", type=_bounded(1, 10**7, "--steps"), default=3000, help="optimiser steps (3000)")
+    p.add_argument(
+        "--steps", type=argtypes.bounded_int(1, 10**7, "--steps"), default=3000, help="optimiser steps (3000)"
+    )
     p.add_argument(
         "--seed", type=argtypes.seed, default=0, help="seed of the initialisation, split, batches, erasing"
     )
     p.add_argument(
-        "--batch-size", type=_bounded(1, 4096, "--batch-size"), default=64, help="frames per step (64)"
+        "--batch-size",
+        type=argtypes.bounded_int(1, 4096, "--batch-size"),
+        default=64,
+        help="frames per step (64)",
     )
     p.add_argument("--lr", type=_rate, default=1e-3, help="peak learning rate (1e-3)")
     p.add_argument(
@@ -213,15 +199,23 @@ def add_train_parser(sub: Any) -> None:
     )
     p.add_argument("--no-erasing", action="store_true", help="train without random erasing")
     p.add_argument(
-        "--image-hw", type=_bounded(16, 512, "--image-hw"), default=64, help="encoder input side (64)"
+        "--image-hw",
+        type=argtypes.bounded_int(16, 512, "--image-hw"),
+        default=64,
+        help="encoder input side (64)",
     )
-    p.add_argument("--hidden", type=_bounded(8, 4096, "--hidden"), default=256, help="hidden width (256)")
     p.add_argument(
-        "--log-every", type=_bounded(1, 10**6, "--log-every"), default=50, help="steps per loss record"
+        "--hidden", type=argtypes.bounded_int(8, 4096, "--hidden"), default=256, help="hidden width (256)"
+    )
+    p.add_argument(
+        "--log-every",
+        type=argtypes.bounded_int(1, 10**6, "--log-every"),
+        default=50,
+        help="steps per loss record",
     )
     p.add_argument(
         "--threads",
-        type=_bounded(1, 256, "--threads"),
+        type=argtypes.bounded_int(1, 256, "--threads"),
         default=1,
         help="torch CPU threads (the same seed and thread count give the same weights)",
     )
