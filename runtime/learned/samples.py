@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -218,5 +218,17 @@ def build_samples(
         prompts.append((ep.instruction, ep.skill))
     if not prompts:
         raise ValueError("no episodes")
-    arrays = {k: np.concatenate(v) for k, v in parts.items()}
-    return Samples(prompts=prompts, **arrays)
+
+    def joined(key: str, dtype: type[np.generic]) -> Any:
+        return np.concatenate(parts[key]).astype(dtype, copy=False)
+
+    return Samples(
+        images=joined("images", np.uint8),
+        foreground=joined("foreground", np.bool_),
+        state=joined("state", np.float32),
+        targets=joined("targets", np.float64),
+        remaining=joined("remaining", np.int64),
+        prompt=joined("prompt", np.int64),
+        episode=joined("episode", np.int64),
+        prompts=prompts,
+    )
