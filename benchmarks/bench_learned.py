@@ -1,9 +1,14 @@
-"""Evaluate a skill policy (the learned one) on the catalogue's atomic skills: spatial robustness and masking.
+"""Evaluate a skill policy (the learned one) on the catalogue's atomic skills: spatial robustness, start
+perturbation and masking.
 
-Every trial starts at the skill's canonical approach pose (as a reach at deployment does) in a layout
-drawn by its seed, and the skill's success checks judge it. The conditions:
+Every trial starts at the skill's canonical approach pose (as a reach at deployment does), or in the
+``perturbed`` condition near it, in a layout drawn by its seed, and the skill's success checks judge it.
+The conditions:
 
 * ``canonical``: the scene's own layout and random distractors, masked wrist image;
+* ``perturbed``: as canonical, the start ``T_approach · exp(ξ^)`` with |v| = 2 cm and |ω| = 5° in a
+  random direction drawn from the trial's seed (:class:`runtime.interaction.trials.Perturbation`, the
+  perturbed start of ``bench_skills.py``), masked (the paper's perturbation ablation's noisy start);
 * ``moved``: the skill's reference object moved first by up to 20 cm (uniform over the disc; kept on
   the table within the arm's reach and clear of every other object), masked (the paper's spatial
   test: 0.80 → 0.75 over its 22 skills);
@@ -15,9 +20,10 @@ drawn by its seed, and the skill's success checks judge it. The conditions:
     .venv/bin/python benchmarks/bench_learned.py --policy learned --trials 5 --seed 5000 --jobs 2
     .venv/bin/python benchmarks/bench_learned.py --policy embedded:noisy-80 --trials 2 --skills S1,S2
 
-Seeds: trial ``k`` of a skill uses layout seed ``--seed + k`` in every condition (paired trials). The
-demonstrations of ``lilo collect`` use seeds from 100000 up, so every seed below is a layout the
-policy never saw in training; report figures on seeds not used while developing.
+Seeds: trial ``k`` of a skill uses layout seed ``--seed + k`` in every condition (paired trials), and
+its perturbed start is drawn from that seed too, so two policies run on the same ``--seed`` see the
+same perturbed starts. The demonstrations of ``lilo collect`` use seeds from 100000 up, so every seed
+below is a layout the policy never saw in training; report figures on seeds not used while developing.
 """
 
 from __future__ import annotations
@@ -34,7 +40,7 @@ from typing import Any
 
 import numpy as np
 
-CONDITIONS = ("canonical", "moved", "unmasked", "extra", "extra-unmasked")
+CONDITIONS = ("canonical", "perturbed", "moved", "unmasked", "extra", "extra-unmasked")
 MOVE_MAX_M = 0.20
 REACH_M = (0.40, 0.75)
 """Radial distances from the robot base (m) an object may be moved to (the arm's comfortable reach)."""
@@ -163,7 +169,7 @@ def move_reference(world: Any, name: str, rng: np.random.Generator, tries: int =
 def run_unit(unit: Unit) -> Tally:
     """Run one batch of trials in this process."""
     from runtime.embodied.policies import make_policy
-    from runtime.interaction.trials import load_cases, run_trial
+    from runtime.interaction.trials import Perturbation, load_cases, run_trial
     from runtime.sim.layout import LayoutError
 
     if not _CASES:
@@ -189,6 +195,7 @@ def run_unit(unit: Unit) -> Tally:
                 seed=seed,
                 render=needs_render,
                 masking=not unit.condition.endswith("unmasked"),
+                perturbation=Perturbation() if unit.condition == "perturbed" else None,
                 prepare=prepare if unit.condition == "moved" else None,
             )
         except LayoutError as e:
@@ -231,7 +238,12 @@ def table(tallies: list[Tally], titles: dict[str, str], conditions: list[str]) -
     return "\n".join(lines)
 
 
-PAIRS = (("canonical", "moved"), ("canonical", "unmasked"), ("extra", "extra-unmasked"))
+PAIRS = (
+    ("canonical", "perturbed"),
+    ("canonical", "moved"),
+    ("canonical", "unmasked"),
+    ("extra", "extra-unmasked"),
+)
 
 
 def paired(tallies: list[Tally], a: str, b: str) -> tuple[int, int, int] | None:

@@ -1,4 +1,4 @@
-"""benchmarks/bench_learned.py: the moved-object condition, the extra distractors, the table, bad input."""
+"""benchmarks/bench_learned.py: moved and perturbed starts, extra distractors, the table, bad input."""
 
 from __future__ import annotations
 
@@ -90,3 +90,37 @@ def test_bad_arguments_are_refused(bench: ModuleType, capsys: pytest.CaptureFixt
     assert bench.main(["--policy", "embedded", "--conditions", "sideways"]) == 2
     assert bench.main(["--policy", "no-such-policy://x"]) == 2
     assert "--policy no-such-policy://x" in capsys.readouterr().err
+
+
+@pytest.mark.sim
+def test_a_perturbed_start_is_2_cm_and_5_degrees_off_the_canonical_one_and_the_same_for_every_policy(
+    bench: ModuleType, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import runtime.interaction.trials as trials
+    from runtime.geometry import log_so3
+
+    starts: dict[tuple[str, str], list[np.ndarray]] = {}
+    key: list[tuple[str, str]] = []
+
+    def record_start(world: object, *args: object, **kwargs: object) -> None:
+        starts.setdefault(key[-1], []).append(world.ee_pose())  # type: ignore[attr-defined]
+
+    monkeypatch.setattr(trials, "execute", record_start)  # the start pose is all this test needs
+    for policy in ("embedded", "embedded:noisy-80"):
+        for condition in ("canonical", "perturbed"):
+            key.append((policy, condition))
+            bench.run_unit(bench.Unit("S1", condition, policy, 3, 40, 0))
+    for policy in ("embedded", "embedded:noisy-80"):
+        assert len(starts[policy, "canonical"]) == len(starts[policy, "perturbed"]) == 3
+        for T0, T1 in zip(starts[policy, "canonical"], starts[policy, "perturbed"], strict=True):
+            # The start is reached by IK to within 3 mm and 0.02 rad of the asked pose.
+            assert 0.014 <= float(np.linalg.norm(T1[:3, 3] - T0[:3, 3])) <= 0.026
+            angle = float(np.linalg.norm(log_so3(T1[:3, :3] @ T0[:3, :3].T)))
+            assert abs(angle - np.deg2rad(5.0)) <= 0.045
+    for Ta, Tb in zip(starts["embedded", "perturbed"], starts["embedded:noisy-80", "perturbed"], strict=True):
+        assert float(np.linalg.norm(Ta[:3, 3] - Tb[:3, 3])) <= 0.006
+    offsets = [
+        T1[:3, 3] - T0[:3, 3]
+        for T0, T1 in zip(starts["embedded", "canonical"], starts["embedded", "perturbed"], strict=True)
+    ]
+    assert float(np.linalg.norm(offsets[0] - offsets[1])) > 0.005  # each trial's seed draws its own
