@@ -263,7 +263,7 @@ def run_train(args: argparse.Namespace) -> int:
         TimeRemainingColumn,
     )
 
-    from runtime.learned.checkpoint import dataset_digest
+    from runtime.learned.checkpoint import dataset_provenance
     from runtime.learned.curves import plot_history
     from runtime.learned.dataset import LeRobotDataset
     from runtime.learned.model import PolicyConfig
@@ -326,8 +326,7 @@ def run_train(args: argparse.Namespace) -> int:
     command = _command(args)
     checkpoint.meta.update(
         {
-            "dataset": str(Path(args.dataset).resolve()),
-            "dataset_sha256": dataset_digest(Path(args.dataset)),
+            **dataset_provenance(Path(args.dataset), dataset.info),
             "dataset_episodes": dataset.num_episodes,
             "command": command,
             "threads": args.threads,

@@ -2,8 +2,8 @@
 
 A checkpoint is one ``torch.save`` file of plain data (loaded with ``weights_only=True``, so opening
 one runs no code): the format tag, the network's :class:`PolicyConfig`, the vocabulary, the
-normalisation statistics, and the provenance (the dataset's path and content hash, the training
-configuration and seed, the command line, the loss history).
+normalisation statistics, and the provenance (the dataset's directory name, totals and content hash,
+the training configuration and seed, the command line, the loss history).
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ from __future__ import annotations
 import hashlib
 import pickle
 import zipfile
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -41,8 +42,8 @@ class Checkpoint:
         vocab: the instruction vocabulary.
         normalizer: state and object-frame action statistics.
         weights: the network's state dict.
-        meta: provenance, JSON-able (``dataset``, ``dataset_sha256``, ``train``, ``seed``, ``command``,
-            ``history``, ``wall_s``).
+        meta: provenance, JSON-able (``dataset``, ``dataset_totals``, ``dataset_sha256``, ``train``,
+            ``seed``, ``command``, ``history``, ``wall_s``; see :func:`dataset_provenance`).
     """
 
     config: PolicyConfig
@@ -121,3 +122,27 @@ def dataset_digest(root: Path) -> str:
             for block in iter(lambda: f.read(1 << 20), b""):
                 digest.update(block)
     return digest.hexdigest()
+
+
+DATASET_TOTALS = ("total_episodes", "total_frames", "total_tasks")
+
+
+def dataset_provenance(root: Path, info: Mapping[str, Any]) -> dict[str, Any]:
+    """What a checkpoint records of the dataset it was trained on, the same on every machine.
+
+    Args:
+        root: the dataset directory.
+        info: its ``meta/info.json``.
+
+    Returns:
+        ``dataset`` (the directory's name, not its path), ``dataset_totals`` (the totals of
+        ``info.json`` it has, of :data:`DATASET_TOTALS`) and ``dataset_sha256``
+        (:func:`dataset_digest`). Checkpoints written before recorded ``dataset`` as the directory's
+        absolute path (the shipped ``lilo-wrist-v1.pt`` does) and no totals; nothing reads these
+        fields, so old and new checkpoints load alike.
+    """
+    return {
+        "dataset": root.resolve().name,
+        "dataset_totals": {k: int(info[k]) for k in DATASET_TOTALS if k in info},
+        "dataset_sha256": dataset_digest(root),
+    }

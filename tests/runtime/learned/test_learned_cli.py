@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import shlex
 from pathlib import Path
 
@@ -31,7 +32,11 @@ def test_train_writes_a_checkpoint_that_carries_its_config(
     checkpoint = load_checkpoint(out)
     meta = checkpoint.meta
     assert meta["seed"] == 3 and meta["dataset_sha256"] == dataset_digest(dataset)
-    assert meta["dataset"] == str(dataset.resolve()) and meta["train"]["steps"] == 12
+    assert meta["dataset"] == dataset.name and meta["train"]["steps"] == 12
+    info = json.loads((dataset / "meta" / "info.json").read_text())
+    assert meta["dataset_totals"] == {k: info[k] for k in ("total_episodes", "total_frames", "total_tasks")}
+    # Only the command line, as typed, names this machine's directories.
+    assert all(str(tmp_path.parent) not in json.dumps(v) for k, v in meta.items() if k != "command")
     assert len(meta["history"]["loss"]) == 3 and checkpoint.config.image_hw == 32
     assert {"<skill:pick>", "bowl", "mug"} <= set(checkpoint.vocab.tokens)
     recorded = shlex.split(meta["command"])
