@@ -10,8 +10,10 @@ import numpy as np
 from lilo_dsl.plan import PlanStep
 from runtime.interaction.grasps import upright
 from runtime.interpreter.protocols import FloatArray
+from runtime.sim.predicates import body_box
 
 if TYPE_CHECKING:
+    from runtime.sim.models import ObjectModel
     from runtime.sim.world import SimWorld
 
 SPOT_GRID_M = 0.01
@@ -33,6 +35,18 @@ the end nearest the base instead: its other end lies under the cabinet."""
 def aligned_half_extents(R_c_o: FloatArray, half_footprint_m: Sequence[float]) -> FloatArray:
     """Half extents (2,) along a container's x and y of a footprint turned by ``R_c_o`` (3, 3)."""
     out: FloatArray = np.abs(R_c_o[:2, :2]) @ np.asarray(half_footprint_m, dtype=np.float64)
+    return out
+
+
+def held_footprint_half(R_c_held: FloatArray, m: ObjectModel) -> FloatArray:
+    """Half extents (2,) along a container's x and y of an upright held object's footprint, turned by
+    ``R_c_held`` (3, 3) as it will be at the release and grown by any tilt in the hand: a can held 13°
+    askew reaches about a centimetre further each way (its bottom caught the basket's rim, which
+    tipped the basket and knocked over what stood inside)."""
+    T_c_held = np.eye(4)
+    T_c_held[:3, :3] = R_c_held
+    _, tilted = body_box(T_c_held, m)
+    out: FloatArray = np.maximum(aligned_half_extents(R_c_held, m.half_footprint_m), tilted[:2])
     return out
 
 
@@ -155,7 +169,7 @@ class ReleaseSpots:
         R_world_ee = T_world_ee[:3, :3] if R_world_ee_at_release is None else R_world_ee_at_release
         R_c_held = T_c_world[:3, :3] @ R_world_ee @ R_ee_held
         if upright(sim.object_pose(held)[:3, :3]):
-            held_half = aligned_half_extents(R_c_held, sim.entity(held).model.half_footprint_m)
+            held_half = held_footprint_half(R_c_held, sim.entity(held).model)
         else:  # held lying (picked after it fell over): its footprint is its side's
             _, held_half, _ = _box_in(sim, held, T_c_world)
         held_lo, held_hi = sim.object_aabb(held)

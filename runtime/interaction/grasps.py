@@ -245,7 +245,7 @@ def release_tcp(
     R_obj_ee: FloatArray,
     R_world_obj: FloatArray,
     spot_m: FloatArray | None = None,
-    held_bottom_m: float | None = None,
+    held_bottom_ee_m: FloatArray | None = None,
 ) -> FloatArray:
     """The tool-centre point (3,) in the target frame that puts the held object at its release point.
 
@@ -257,9 +257,9 @@ def release_tcp(
         R_world_obj: (3, 3) the target frame's orientation in the world (sides are world directions).
         spot_m: (3,) an offset of the release point in the target frame (a free spot in a container
             that already holds something); None releases at the category's point.
-        held_bottom_m: how far below the tool-centre point the held object's lowest point is, when
-            it is held some other way than its category's upright grasp (picked lying down); None
-            assumes that grasp.
+        held_bottom_ee_m: (3,) where the held object's lowest point (the middle of its bounding box's
+            bottom) is in the end-effector frame, as measured: it goes to the release point. None
+            assumes the category's upright grasp (its origin at ``center_ee_m``).
     """
     rim_m: float | None = None
     if relation in SIDE_RELATIONS:
@@ -274,11 +274,8 @@ def release_tcp(
         rim_m = release.rim_m if release else None
     if spot_m is not None:
         point = point + np.asarray(spot_m, dtype=np.float64)
-    held = (
-        GRASPS.get(held_category, DEFAULT_GRASP).center_ee_m
-        if held_bottom_m is None
-        else (0, 0, held_bottom_m)
-    )
+    nominal = GRASPS.get(held_category, DEFAULT_GRASP).center_ee_m
+    held = nominal if held_bottom_ee_m is None else held_bottom_ee_m
     out: FloatArray = point - R_obj_ee @ np.asarray(held, dtype=np.float64)
     if rim_m is not None:
         out[2] = max(float(out[2]), rim_m + FINGERTIP_BELOW_TCP_M + RIM_CLEARANCE_M)

@@ -15,8 +15,9 @@ waits). What it reads, all of it ground truth from the simulator:
   spots): ``reference_crowded_xy`` (for a pick of an object lying on its side, the world direction of a
   neighbour whose bounding box comes within 2 cm of its own: the fingers, pressed on its top, roll or tip
   it away first), ``held_category`` (the category of the object the simulator's contact test finds between the
-  fingers), ``held_bottom_m`` (for a held object that is not upright, how far its lowest point, from its
-  true bounding box, hangs below the tool-centre point) and ``release_offset_m`` (a free spot in a
+  fingers), ``held_bottom_ee_m`` (where the held object's lowest point, the middle of the bottom of its
+  true bounding box, is in the end-effector frame: how it really hangs in the hand, slipped or tilted)
+  and ``release_offset_m`` (a free spot in a
   container, computed from the container's inner box, a drawer's joint opening, the true poses and
   footprints of the objects already inside and the held object's true orientation in the hand);
   ``relation`` and ``offset_m`` come from the plan and the skill library;
@@ -68,9 +69,11 @@ EXTRA_RELATION = "relation"
 """Observation extra: the relation a ``place`` must make true (``in``, ``on``, ``right_of``, ``left_of``)."""
 EXTRA_HELD = "held_category"
 """Observation extra: the category of the object in the hand (``place``, ``stack``)."""
-EXTRA_HELD_BOTTOM = "held_bottom_m"
-"""Observation extra: how far below the tool-centre point the held object's lowest point is, metres,
-when it is held lying down (``place``, ``stack``); absent for the category's upright grasp."""
+EXTRA_HELD_BOTTOM = "held_bottom_ee_m"
+"""Observation extra: (3,) the held object's lowest point (the middle of the bottom face of its bounding
+box) in the end-effector frame, metres (``place``, ``stack``): a place puts that point, not the
+category's nominal grasp, at its release point, so an object that slipped or tilted in the hand, or was
+picked lying down, is let go where it was meant to be."""
 EXTRA_CROWDED = "reference_crowded_xy"
 """Observation extra: (2,) the world direction from a pick's reference, lying on its side, to a neighbour
 it lies against (a basket's outer wall); absent when nothing is that near."""
@@ -367,7 +370,7 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
         spot = observation.extras.get(EXTRA_RELEASE_OFFSET)
         spot_m = None if spot is None else np.asarray(spot, dtype=np.float64).reshape(3)
         bottom = observation.extras.get(EXTRA_HELD_BOTTOM)
-        bottom_m = None if bottom is None else float(bottom)
+        bottom_m = None if bottom is None else np.asarray(bottom, dtype=np.float64).reshape(3)
         return _place(category, relation, held, T, R_world_obj, offset_m, spot_m, bottom_m)
     if skill in ("turn_on", "turn_off"):
         knob = KNOBS.get(category)
@@ -525,12 +528,12 @@ def _place(
     R_world_obj: FloatArray,
     offset_m: FloatArray,
     spot_m: FloatArray | None = None,
-    held_bottom_m: float | None = None,
+    held_bottom_ee_m: FloatArray | None = None,
 ) -> list[Phase]:
     yaw_now = float(np.arctan2(T[1, 0], T[0, 0]))
     R = face_down(0.0) if abs(np.cos(yaw_now)) >= abs(np.sin(yaw_now)) else face_down(np.pi / 2.0)
     R = nearest_symmetric(T[:3, :3], R)
-    tcp = release_tcp(target, relation, held, R, R_world_obj, spot_m, held_bottom_m) + offset_m
+    tcp = release_tcp(target, relation, held, R, R_world_obj, spot_m, held_bottom_ee_m) + offset_m
     transit = tcp.copy()
     transit[2] = max(T[2, 3], tcp[2] + PREGRASP_DZ_M)
     return [
@@ -544,8 +547,15 @@ def _place(
 def _twist(point: FloatArray, yaw_from: float, turn_rad: float, T: FloatArray) -> list[Phase]:
     R0 = nearest_symmetric(T[:3, :3], face_down(yaw_from))
     R1 = rot_z(turn_rad) @ R0
+    above = _lifted(point, 0.05)
+    # Over the knob at the height the hand arrives at, then down: the approach pose is over the
+    # switch's middle, and a slanting line from there to the knob swept the fingers through a pot
+    # standing on the stove (it tipped over, off the stove).
+    transit = above.copy()
+    transit[2] = max(float(T[2, 3]), float(above[2]))
     return [
-        Phase("above", _lifted(point, 0.05), R0, OPEN, tol_m=0.006),
+        Phase("transit", transit, R0, OPEN, tol_m=0.01, tol_rad=0.06),
+        Phase("above", above, R0, OPEN, tol_m=0.006),
         Phase("descend", point, R0, OPEN, tol_m=0.003, speed_m=0.008, confirm=True),
         Phase("grip", point, R0, CLOSE, hold_steps=8),
         Phase("twist", point, R1, CLOSE, tol_m=0.006, tol_rad=0.05),

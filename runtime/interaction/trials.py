@@ -26,7 +26,7 @@ from runtime.geometry import FloatArray, log_so3, se3_exp
 from runtime.reaching.approach import approach_pose, yaw_twins
 from runtime.reaching.sampler import perturbation_covariance
 
-from .grasps import lies_on_its_side, upright
+from .grasps import lies_on_its_side
 from .policy import SkillPolicy
 from .runner import SkillResult, run_skill
 from .scripted import EXTRA_CROWDED, EXTRA_HELD, EXTRA_HELD_BOTTOM, EXTRA_RELATION, ScriptedPolicy
@@ -241,8 +241,8 @@ def crowded_from(world: SimWorld, name: str) -> FloatArray | None:
 
 def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str, object]:
     """What a policy is told beside its observation for ``step``: the relation a place must make, the
-    category of the object in the hand and, when that object is held lying on its side or upside down
-    (picked after it fell over), how far its lowest point hangs below the tool-centre point; for a pick
+    category of the object in the hand and where its lowest point hangs in the end-effector frame
+    (:func:`held_bottom_in_ee`); for a pick
     of an object lying on its side, the direction of a neighbour it lies against (:func:`crowded_from`)."""
     extras: dict[str, object] = {}
     if (
@@ -257,10 +257,17 @@ def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str,
         extras[EXTRA_RELATION] = step.params["relation"]
     if held is not None:
         extras[EXTRA_HELD] = world.category(held)
-        if not upright(world.object_pose(held)[:3, :3]):
-            lo, _ = world.object_aabb(held)
-            extras[EXTRA_HELD_BOTTOM] = float(world.ee_pose()[2, 3] - lo[2])
+        extras[EXTRA_HELD_BOTTOM] = tuple(float(v) for v in held_bottom_in_ee(world, held))
     return extras
+
+
+def held_bottom_in_ee(world: SimWorld, held: str) -> FloatArray:
+    """Where ``held``'s lowest point is in the end-effector frame (3,): the middle of the bottom face of
+    its true bounding box, as it hangs in the hand now (slipped, tilted or picked lying down)."""
+    lo, hi = world.object_aabb(held)
+    bottom = np.array([(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0, lo[2], 1.0])
+    out: FloatArray = (np.linalg.inv(world.ee_pose()) @ bottom)[:3]
+    return out
 
 
 def execute(

@@ -222,3 +222,35 @@ def test_the_recorder_refuses_an_unwritable_path_before_the_run(tmp_path: Path) 
 
     with pytest.raises(WorldUnavailable, match="cannot write"):
         Recorder(tmp_path / "missing" / "run.mp4")
+
+
+def test_a_can_tilted_in_the_hand_keeps_its_reach_from_the_walls() -> None:
+    # A can held 13 degrees askew reaches about a centimetre further each way than standing straight:
+    # planned as straight, its bottom caught the basket's rim and tipped the basket over its contents.
+    from runtime.embodied.release_spots import aligned_half_extents, held_footprint_half
+    from runtime.geometry import exp_so3
+
+    can = model("tomato_sauce")
+    straight = held_footprint_half(np.eye(3), can)
+    assert np.allclose(straight, aligned_half_extents(np.eye(3), can.half_footprint_m))
+    tilted = held_footprint_half(exp_so3(np.array([0.0, np.radians(13.0), 0.0])), can)
+    grown = tilted - straight
+    assert grown[0] >= 0.5 * can.height_m * np.sin(np.radians(13.0)) - 1e-3 and grown[1] >= -1e-9
+    tight = free_release_spot(BASKET_LO, BASKET_HI, straight, [])
+    wide = free_release_spot(BASKET_LO, BASKET_HI, tilted, [])
+    assert np.all(np.abs(wide[:2]) + tilted <= BASKET_HI[:2] - SPOT_WALL_M + 1e-9)
+    assert abs(wide[0]) < abs(tight[0])  # the spot moved in from the wall by the tilt's reach
+
+
+def test_a_place_puts_the_measured_bottom_of_what_it_holds_at_the_release_point() -> None:
+    # An object slipped 2 cm along the gripper's x is let go 2 cm the other way, so it lands where the
+    # release spot was planned; None keeps the category's nominal grasp.
+    from runtime.interaction.grasps import GRASPS, release_tcp
+
+    R = np.diag([1.0, -1.0, -1.0])  # face down in the target frame
+    nominal = release_tcp("basket", "in", "tomato_sauce", R, np.eye(3))
+    bottom = np.asarray(GRASPS["tomato_sauce"].center_ee_m) + np.array([-0.02, 0.0, -0.008])
+    measured = release_tcp("basket", "in", "tomato_sauce", R, np.eye(3), held_bottom_ee_m=bottom)
+    lands = (measured + R @ bottom)[:2]  # (z may be raised to clear the rim: the fingers stay above it)
+    assert np.allclose(lands, (nominal + R @ np.asarray(GRASPS["tomato_sauce"].center_ee_m))[:2])
+    assert measured[0] == pytest.approx(nominal[0] + 0.02)

@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 from types import ModuleType
 
+import numpy as np
 import pytest
 
 from lilo_dsl.skills import load_library
@@ -194,3 +195,47 @@ def test_a_can_picked_lying_from_against_the_wall_is_put_on_a_plate(tmp_path: Pa
         Cell("place", "tomato_sauce", "plate", "on"), tmp_path, range(550, 555), "after_failure"
     )
     assert wins >= 4, failed
+
+
+@pytest.mark.sim
+def test_turning_on_the_stove_never_touches_the_pot_on_it() -> None:
+    # From the approach pose over the stove's middle, a slanting line down to the knob swept the
+    # fingers through a pot standing there (it touched the pot on every seed; now and then it tipped
+    # the pot over and off the stove, and T2 failed its goal). The hand now goes over the knob first.
+    from lilo_dsl.check import check_text
+    from lilo_dsl.worlds import shipped_library, shipped_scene
+    from runtime.interaction.scripted import ScriptedPolicy
+    from runtime.interaction.trials import approach_of, check, execute, teleport_to
+    from runtime.sim import SimWorld
+
+    scene = shipped_scene("stove_moka")
+    turn = check_text("turn_on(stove_1)", "<t>", scene_path=scene, skills_path=shipped_library("libero"))
+    assert turn.plan is not None
+    step = turn.plan.steps[0]
+    world = SimWorld.from_manifest(scene)
+    touched: list[float] = []
+    try:
+        for seed in range(560, 563):
+            world.reset(seed)
+            T_pot = world.object_pose("stove_1").copy()
+            T_pot[:3, 3] = (T_pot @ np.array([0.0, 0.0, 0.04, 1.0]))[:3]  # where a place lets it go
+            world.set_object_pose("moka_pot_1", T_pot)
+            world.settle(1.5)
+            assert world.evaluate("on", ["moka_pot_1", "stove_1"])
+            assert teleport_to(world, approach_of(world, step))
+            assert not world.touching("moka_pot_1", world.robot_id)
+
+            def watch(w: object) -> None:
+                if world.touching("moka_pot_1", world.robot_id):
+                    touched.append(world.simulated_time_s)
+
+            world.step_listeners.append(watch)
+            try:
+                execute(world, step, ScriptedPolicy())
+            finally:
+                world.step_listeners.remove(watch)
+            assert check(world, step) is None
+            assert world.evaluate("on", ["moka_pot_1", "stove_1"])
+    finally:
+        world.close()
+    assert not touched, f"the hand touched the pot at {len(touched)} physics steps"

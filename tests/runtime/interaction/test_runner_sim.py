@@ -166,7 +166,8 @@ def test_a_knocked_over_can_or_box_is_picked_lying_then_placed(
     execute(world, pick, ScriptedPolicy())
     assert check(world, pick) is None
     extras = skill_extras(world, cases[{"S1": "S2", "S3": "S4"}[case]].step, pick.objects[0])
-    assert 0.01 < float(extras["held_bottom_m"]) < 0.06  # type: ignore[arg-type]
+    bottom = np.asarray(extras["held_bottom_ee_m"])  # the lowest point in the end-effector frame
+    assert bottom.shape == (3,) and 0.01 < bottom[2] < 0.06 and np.hypot(bottom[0], bottom[1]) < 0.08
     place = cases[{"S1": "S2", "S3": "S4"}[case]].step
     carry_to(world, approach_of(world, place))
     execute(world, place, ScriptedPolicy())
