@@ -108,15 +108,30 @@ def fixture_of(world: SimWorld, e: Entity) -> Entity:
     return e
 
 
+def carried_by(world: SimWorld, a: Entity) -> set[str]:
+    """Everything under ``a``: what carries it, what carries that, down to the table or the floor."""
+    out: set[str] = set()
+    todo = [a]
+    while todo:
+        for name in supporters(world, todo.pop()):
+            if name not in out and name != a.name:
+                out.add(name)
+                if name not in FIXED_SUPPORTS:
+                    todo.append(world.entity(name))
+    return out
+
+
 def beside(world: SimWorld, a: Entity, b: Entity, side: float) -> bool:
-    """``right_of`` (``side`` +1) / ``left_of`` (-1): a beside b along world ±y, resting on something
-    that also carries b (for a drawer, its cabinet: the drawer hangs in it, carried by nothing)."""
+    """``right_of`` (``side`` +1) / ``left_of`` (-1): a beside b along world ±y, both carried by a common
+    base: something under a is also under b, directly or through what b stands on (a box on the table
+    beside a bowl stacked on another bowl, or a mug on a plate beside a bowl, but not a box in the air or
+    on the floor). A drawer stands for its cabinet: the drawer hangs in it, carried by nothing."""
     lo, hi = world.object_aabb(b.name)
     a_lo, a_hi = world.object_aabb(a.name)
     T_a = world.object_pose(a.name)
     if not pr.side_of(T_a[:2, 3], lo, hi, side, float(a_hi[1] - a_lo[1]) / 2.0) or gripped(world, a):
         return False
-    return bool(supporters(world, a) & supporters(world, fixture_of(world, b)))
+    return bool(carried_by(world, a) & carried_by(world, fixture_of(world, b)))
 
 
 def settled(world: SimWorld, a: Entity) -> bool:

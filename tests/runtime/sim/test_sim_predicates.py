@@ -299,6 +299,22 @@ def test_beside_needs_the_same_support_as_the_reference(worlds: Worlds) -> None:
     world.reset(0)
 
 
+def test_beside_a_stacked_bowl_is_beside_its_stack(worlds: Worlds) -> None:
+    # The box stands on the table, the bowl on another bowl: they share the table beneath. (Asking
+    # for a common *direct* support failed every place beside a stacked bowl.)
+    world = worlds("kitchen_org")
+    world.reset(0)
+    B = world.object_pose("black_bowl_2")
+    put(world, "black_bowl_1", B[0, 3], B[1, 3], 0.03)
+    assert world.evaluate("on", ["black_bowl_1", "black_bowl_2"])
+    put(world, "cream_cheese_1", B[0, 3], B[1, 3] - 0.13, 0.0)
+    assert world.evaluate("left_of", ["cream_cheese_1", "black_bowl_1"])
+    assert not world.evaluate("right_of", ["cream_cheese_1", "black_bowl_1"])
+    put(world, "cream_cheese_1", B[0, 3], B[1, 3] - 0.13, 0.40, settle=False)
+    assert not world.evaluate("left_of", ["cream_cheese_1", "black_bowl_1"]), "in the air"
+    world.reset(0)
+
+
 def test_a_can_lying_on_a_plate_is_on_it_by_the_middle_of_its_body(worlds: Worlds) -> None:
     # Lying, the can's origin (its bottom face) is 5 cm from the middle of its body: the middle counts.
     world = worlds("table_org")
