@@ -8,9 +8,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from lilo_dsl.plan import PlanStep
-from runtime.interaction.grasps import upright
+from runtime.interaction.grasps import BESIDE, DEFAULT_BESIDE, SIDE_RELATIONS, upright
 from runtime.interpreter.protocols import FloatArray
-from runtime.sim.predicates import body_box
+from runtime.sim.bodies import TABLE_CENTRE_M, TABLE_HALF_M
+from runtime.sim.predicates import SIDE_ALONG_SLACK_M, SIDE_BAND_M, body_box
 
 if TYPE_CHECKING:
     from runtime.sim.models import ObjectModel
@@ -22,6 +23,8 @@ SPOT_GAP_M = 0.01
 """Least gap between a released object's footprint and an occupant's, or between spots worth packing."""
 SPOT_WALL_M = 0.008
 """Least gap between a released object's footprint and the container's inner walls."""
+SIDE_MARGIN_M = 0.01
+"""A side spot keeps this far inside the ``right_of``/``left_of`` band's limits (and off b's edge)."""
 OCCUPANT_SLACK_M = 0.02
 """An object counts as inside a container when its origin lies in the inner box grown by this (xy)."""
 SPOT_PREFER_WORLD_XY_M = (0.45, 0.0)
@@ -121,6 +124,49 @@ def free_release_spot(
     return np.array([spots[best, 0], spots[best, 1], 0.0])
 
 
+def free_side_spot(
+    nominal_xy_m: FloatArray,
+    b_lo_m: FloatArray,
+    b_hi_m: FloatArray,
+    side: float,
+    held_half_m: FloatArray,
+    obstacles: Sequence[tuple[FloatArray, FloatArray]],
+    table_lo_m: FloatArray,
+    table_hi_m: FloatArray,
+) -> FloatArray | None:
+    """Where beside b to let go (world xy (2,)) when the nominal point is taken: the free spot nearest
+    it, inside the ``right_of``/``left_of`` band; None when the nominal point is free, or no spot is.
+
+    A spot is free when the held footprint (half extents ``held_half_m`` along world x and y) keeps
+    :data:`SPOT_GAP_M` from every obstacle's bounding box (``(lo (2,), hi (2,))``, world xy) and stays
+    on the table. Candidates lie along world y (``side`` +1 right, -1 left) from b's edge out to the
+    band's end, less a margin, and along x within b's extent and the band's slack: what the checks
+    (:func:`runtime.sim.predicates.side_of`) accept.
+    """
+
+    def free(xy: FloatArray) -> bool:
+        lo, hi = xy - held_half_m, xy + held_half_m
+        if np.any(lo < table_lo_m) or np.any(hi > table_hi_m):
+            return False
+        return all(float(np.max(np.maximum(o_lo - hi, lo - o_hi))) >= SPOT_GAP_M for o_lo, o_hi in obstacles)
+
+    nominal = np.asarray(nominal_xy_m, dtype=np.float64)
+    if free(nominal):
+        return None
+    centre, half = (b_lo_m + b_hi_m) / 2.0, (b_hi_m - b_lo_m) / 2.0
+    beyond = np.arange(SIDE_MARGIN_M, SIDE_BAND_M - SIDE_MARGIN_M + 1e-9, SPOT_GRID_M)
+    ys = centre[1] + side * (half[1] + held_half_m[1] + beyond)
+    reach_x = max(float(half[0] + SIDE_ALONG_SLACK_M - SIDE_MARGIN_M), 0.0)
+    xs = centre[0] + np.arange(-reach_x, reach_x + 1e-9, SPOT_GRID_M)
+    candidates = np.array([[x, y] for x in xs for y in ys])
+    order = np.argsort(np.linalg.norm(candidates - nominal, axis=1), kind="stable")
+    for k in order:
+        if free(candidates[k]):
+            out: FloatArray = candidates[k]
+            return out
+    return None
+
+
 class ReleaseSpots:
     """Chooses where a ``place ... in`` lets go, from the oracle poses of what the container holds.
 
@@ -152,7 +198,15 @@ class ReleaseSpots:
 
     def _compute(self, step: PlanStep, R_world_ee_at_release: FloatArray | None) -> FloatArray | None:
         sim, container, held = self.sim, step.reference, self.sim.holding()
-        if step.skill != "place" or step.params.get("relation") != "in" or container is None or held is None:
+        relation = step.params.get("relation")
+        if (
+            step.skill == "place"
+            and relation in SIDE_RELATIONS
+            and container is not None
+            and held is not None
+        ):
+            return self._beside(step, container, held, SIDE_RELATIONS[str(relation)], R_world_ee_at_release)
+        if step.skill != "place" or relation != "in" or container is None or held is None:
             return None
         holder = sim.entity(container)
         box = holder.model.inner_box_m
@@ -204,6 +258,46 @@ class ReleaseSpots:
             tops,
             limit,
         )
+
+    def _beside(
+        self, step: PlanStep, target: str, held: str, side: float, R_world_ee_at_release: FloatArray | None
+    ) -> FloatArray | None:
+        """A spot (3,) in the target's frame, relative to the nominal release beside it, when something
+        stands where that release would put the held object (another object, a cabinet); None keeps
+        the nominal release."""
+        sim = self.sim
+        T_world_b = sim.object_pose(target)
+        R_world_b = T_world_b[:3, :3]
+        category = sim.category(target)
+        beside = BESIDE.get(category, DEFAULT_BESIDE)
+        toward = R_world_b.T @ np.array([0.0, side, 0.0])
+        toward[2] = 0.0
+        nominal_b = beside.distance_m * toward / max(float(np.linalg.norm(toward)), 1e-9)
+        nominal_xy = (T_world_b[:3, :3] @ nominal_b + T_world_b[:3, 3])[:2]
+        T_world_ee = sim.ee_pose()
+        R_world_ee = T_world_ee[:3, :3] if R_world_ee_at_release is None else R_world_ee_at_release
+        R_world_held = R_world_ee @ T_world_ee[:3, :3].T @ sim.object_pose(held)[:3, :3]
+        if upright(sim.object_pose(held)[:3, :3]):
+            held_half = held_footprint_half(R_world_held, sim.entity(held).model)
+        else:
+            lo, hi = sim.object_aabb(held)
+            held_half = (np.asarray(hi[:2]) - np.asarray(lo[:2])) / 2.0
+        b_lo, b_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(target))
+        obstacles = []
+        for name in sim.object_names():
+            if name in (target, held):
+                continue
+            o_lo, o_hi = sim.object_aabb(name)
+            obstacles.append((np.asarray(o_lo[:2], dtype=np.float64), np.asarray(o_hi[:2], dtype=np.float64)))
+        table_lo = np.array(TABLE_CENTRE_M) - np.array(TABLE_HALF_M[:2])
+        table_hi = np.array(TABLE_CENTRE_M) + np.array(TABLE_HALF_M[:2])
+        xy = free_side_spot(nominal_xy, b_lo[:2], b_hi[:2], side, held_half, obstacles, table_lo, table_hi)
+        if xy is None:
+            return None
+        shift_world = np.array([xy[0] - nominal_xy[0], xy[1] - nominal_xy[1], 0.0])
+        out: FloatArray = R_world_b.T @ shift_world
+        out[2] = 0.0
+        return out
 
 
 def _box_in(sim: SimWorld, name: str, T_c_world: FloatArray) -> tuple[FloatArray, FloatArray, float]:

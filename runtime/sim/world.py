@@ -357,17 +357,19 @@ class SimWorld:
         )
 
     def holding(self) -> str | None:
-        """The graspable object between both fingers and touching nothing but the robot, else None."""
+        """The graspable object between both fingers that nothing else carries (no support contact:
+        not standing on the table, a wall's top or another object), else None. A neighbour it only
+        brushes from the side does not count: a box lifted along a tall carton placed against it is
+        held."""
         if not self._gripper_closed:
             return None
         for name, e in self._entities.items():
             if not e.graspable:
                 continue
             if all(self._touches_finger(e, f) for f in self.finger_joint_indices):
-                others = [b for n, b in self.body_ids.items() if n != name] + list(
-                    self.fixed_body_ids.values()
-                )
-                if not any(self.touching(name, b) for b in set(others) - {e.body_id}):
+                carriers: list[Entity | str] = [o for n, o in self._entities.items() if n != name]
+                carriers += list(self.fixed_body_ids)
+                if not any(checks.supported_by(self, e, c) for c in carriers):
                     return name
         return None
 

@@ -254,3 +254,21 @@ def test_a_place_puts_the_measured_bottom_of_what_it_holds_at_the_release_point(
     lands = (measured + R @ bottom)[:2]  # (z may be raised to clear the rim: the fingers stay above it)
     assert np.allclose(lands, (nominal + R @ np.asarray(GRASPS["tomato_sauce"].center_ee_m))[:2])
     assert measured[0] == pytest.approx(nominal[0] + 0.02)
+
+
+def test_beside_a_target_a_taken_spot_moves_to_the_nearest_free_one_in_the_band() -> None:
+    from runtime.embodied.release_spots import SIDE_MARGIN_M, free_side_spot
+    from runtime.sim.predicates import SIDE_BAND_M
+
+    plate_lo, plate_hi = np.array([0.50, -0.10]), np.array([0.70, 0.10])
+    table_lo, table_hi = np.array([0.15, -0.65]), np.array([1.05, 0.65])
+    nominal = np.array([0.60, 0.17])  # right of the plate (+y)
+    assert free_side_spot(nominal, plate_lo, plate_hi, 1.0, CAN, [], table_lo, table_hi) is None, "free"
+    bowl = (np.array([0.53, 0.12]), np.array([0.67, 0.26]))  # a bowl stands on the nominal spot
+    spot = free_side_spot(nominal, plate_lo, plate_hi, 1.0, CAN, [bowl], table_lo, table_hi)
+    assert spot is not None
+    assert gap(spot, CAN, (bowl[0] + bowl[1]) / 2.0, (bowl[1] - bowl[0]) / 2.0) >= SPOT_GAP_M - 1e-9
+    beyond = spot[1] - plate_hi[1] - CAN[1]
+    assert SIDE_MARGIN_M - 1e-9 <= beyond <= SIDE_BAND_M - SIDE_MARGIN_M + 1e-9, "still right of the plate"
+    wall = (np.array([0.40, 0.11]), np.array([0.80, 0.60]))  # a cabinet along the whole side
+    assert free_side_spot(nominal, plate_lo, plate_hi, 1.0, CAN, [wall], table_lo, table_hi) is None

@@ -203,6 +203,27 @@ def test_holding_settled_and_release(worlds: Worlds) -> None:
     )
 
 
+def test_a_can_lifted_against_a_neighbours_side_is_held_and_one_on_the_table_is_not(
+    worlds: Worlds,
+) -> None:
+    # A neighbour brushed from the side carries nothing: the can lifted along a carton is held (with
+    # "touches nothing else" a box lifted along the tall carton a place had put against it was never
+    # held, and every retry of its pick failed). Lowered onto the table in the closed hand, it is not.
+    world = worlds("soup_cheese")
+    world.reset(1)
+    assert pick(world, "alphabet_soup_1", lift_m=0.05)
+    T_can = world.object_pose("alphabet_soup_1")
+    y = float(T_can[1, 3]) + 0.12
+    while not world.touching("alphabet_soup_1", "ketchup_1") and y > T_can[1, 3]:  # slid in, 1 mm a time
+        y -= 0.001
+        put(world, "ketchup_1", T_can[0, 3], y, 0.0, settle=False)
+    assert world.touching("alphabet_soup_1", "ketchup_1")
+    assert world.holding() == "alphabet_soup_1"
+    T = world.ee_pose()
+    servo(world, T[:3, 3] - np.array([0.0, 0.0, 0.06]), T[:3, :3], CLOSE)
+    assert world.gripper_closed and world.holding() is None, "carried by the table"
+
+
 def test_bad_predicates_are_errors(worlds: Worlds) -> None:
     world = worlds("stove_moka")
     with pytest.raises(ValueError, match="unknown predicate"):
