@@ -25,6 +25,9 @@ SPOT_WALL_M = 0.008
 """Least gap between a released object's footprint and the container's inner walls."""
 SIDE_MARGIN_M = 0.01
 """A side spot keeps this far inside the ``right_of``/``left_of`` band's limits (and off b's edge)."""
+SIDE_REACH_M = (0.30, 0.70)
+"""Radial distances from the robot base (m) a moved side spot keeps to: where a later pick reaches it (a
+bowl moved to 0.80 m could not be picked again)."""
 OCCUPANT_SLACK_M = 0.02
 """An object counts as inside a container when its origin lies in the inner box grown by this (xy)."""
 SPOT_PREFER_WORLD_XY_M = (0.45, 0.0)
@@ -138,9 +141,10 @@ def free_side_spot(
     it, inside the ``right_of``/``left_of`` band; None when the nominal point is free, or no spot is.
 
     A spot is free when the held footprint (half extents ``held_half_m`` along world x and y) keeps
-    :data:`SPOT_GAP_M` from every obstacle's bounding box (``(lo (2,), hi (2,))``, world xy) and stays
-    on the table. Candidates lie along world y (``side`` +1 right, -1 left) from b's edge out to the
-    band's end, less a margin, and along x within b's extent and the band's slack: what the checks
+    :data:`SPOT_GAP_M` from every obstacle's bounding box (``(lo (2,), hi (2,))``, world xy), stays
+    on the table, and lies within :data:`SIDE_REACH_M` of the robot's base (at the world origin).
+    Candidates lie along world y (``side`` +1 right, -1 left) from b's edge out to the band's end,
+    less a margin, and along x within b's extent and the band's slack: what the checks
     (:func:`runtime.sim.predicates.side_of`) accept.
     """
 
@@ -148,6 +152,8 @@ def free_side_spot(
         lo, hi = xy - held_half_m, xy + held_half_m
         if np.any(lo < table_lo_m) or np.any(hi > table_hi_m):
             return False
+        if not SIDE_REACH_M[0] <= float(np.hypot(xy[0], xy[1])) <= SIDE_REACH_M[1]:
+            return False  # the next step picks it up again from there
         return all(float(np.max(np.maximum(o_lo - hi, lo - o_hi))) >= SPOT_GAP_M for o_lo, o_hi in obstacles)
 
     nominal = np.asarray(nominal_xy_m, dtype=np.float64)
