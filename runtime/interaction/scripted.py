@@ -14,7 +14,8 @@ waits). What it reads, all of it ground truth from the simulator:
 * once per skill (:func:`~runtime.interaction.trials.skill_extras` and the embodied backend's release
   spots): ``reference_crowded_xy`` (for a pick of an object lying on its side, the world direction of a
   neighbour whose bounding box comes within 2 cm of its own: the fingers, pressed on its top, roll or tip
-  it away first), ``held_category`` (the category of the object the simulator's contact test finds between the
+  it away first; for an upright can, one within 3 cm: the fingers close along that neighbour's side),
+  ``held_category`` (the category of the object the simulator's contact test finds between the
   fingers), ``held_bottom_ee_m`` (where the held object's lowest point, the middle of the bottom of its
   true bounding box, is in the end-effector frame: how it really hangs in the hand, slipped or tilted)
   and ``release_offset_m`` (a free spot in a
@@ -75,8 +76,8 @@ box) in the end-effector frame, metres (``place``, ``stack``): a place puts that
 category's nominal grasp, at its release point, so an object that slipped or tilted in the hand, or was
 picked lying down, is let go where it was meant to be."""
 EXTRA_CROWDED = "reference_crowded_xy"
-"""Observation extra: (2,) the world direction from a pick's reference, lying on its side, to a neighbour
-it lies against (a basket's outer wall); absent when nothing is that near."""
+"""Observation extra: (2,) the world direction from a pick's reference, lying on its side or an upright
+can, to a neighbour it lies or stands against (a basket's outer wall); absent when nothing is that near."""
 EXTRA_RELEASE_OFFSET = "release_offset_m"
 """Observation extra: (3,) where to let go relative to the target's usual release point, in the target's
 frame, metres (a free spot in a container that already holds something)."""
@@ -363,7 +364,9 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
         if grasp.height_m is not None and upside_down(R_world_obj):
             along = grasp.height_m - grasp.center_ee_m[2]
             return _pick_turned(category, T, R_world_obj, offset_m, along, guard=grasp.tip_guard)
-        return _pick(category, T, R_world_obj, offset_m)
+        beside = observation.extras.get(EXTRA_CROWDED)
+        beside_xy = None if beside is None else np.asarray(beside, dtype=np.float64).reshape(2)
+        return _pick(category, T, R_world_obj, offset_m, beside_xy)
     if skill in ("place", "stack"):
         relation = str(observation.extras.get(EXTRA_RELATION, "on"))
         held = str(observation.extras.get(EXTRA_HELD, ""))
@@ -389,9 +392,23 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
     raise ValueError(f"the embedded policy has no controller for skill `{skill}`")
 
 
-def _pick(category: str, T: FloatArray, R_world_obj: FloatArray, offset_m: FloatArray) -> list[Phase]:
+def _pick(
+    category: str,
+    T: FloatArray,
+    R_world_obj: FloatArray,
+    offset_m: FloatArray,
+    crowd_xy: FloatArray | None = None,
+) -> list[Phase]:
+    """An upright pick. ``crowd_xy``: the world direction to a neighbour an axisymmetric object stands
+    against (a basket's outer wall): the fingers then close along that neighbour's side, so that
+    neither has to go between them (one did, and pushed a can over onto its side)."""
     grasp = GRASPS.get(category, DEFAULT_GRASP)
-    if grasp.axisymmetric and grasp.world_yaw_rad is not None:
+    if grasp.axisymmetric and grasp.world_yaw_rad is None and crowd_xy is not None:
+        # The hand's x along the neighbour's direction: its fingers close along y, square to it.
+        yaw_world = float(np.arctan2(crowd_xy[1], crowd_xy[0]))
+        yaw_obj = yaw_world - float(np.arctan2(R_world_obj[1, 0], R_world_obj[0, 0]))
+        R = nearest_symmetric(T[:3, :3], face_down(yaw_obj))
+    elif grasp.axisymmetric and grasp.world_yaw_rad is not None:
         yaw_obj = grasp.world_yaw_rad - float(np.arctan2(R_world_obj[1, 0], R_world_obj[0, 0]))
         R = face_down(yaw_obj)
     elif grasp.axisymmetric:

@@ -26,7 +26,7 @@ from runtime.geometry import FloatArray, log_so3, se3_exp
 from runtime.reaching.approach import approach_pose, yaw_twins
 from runtime.reaching.sampler import perturbation_covariance
 
-from .grasps import lies_on_its_side
+from .grasps import DEFAULT_GRASP, GRASPS, lies_on_its_side, upright
 from .policy import SkillPolicy
 from .runner import SkillResult, run_skill
 from .scripted import EXTRA_CROWDED, EXTRA_HELD, EXTRA_HELD_BOTTOM, EXTRA_RELATION, ScriptedPolicy
@@ -39,6 +39,9 @@ MAX_STEPS = 300
 _IK_TOL_M = 0.003
 _IK_TOL_RAD = 0.02
 CROWD_GAP_M = 0.02
+UPRIGHT_CROWD_GAP_M = 0.03
+"""A neighbour this near an upright can (its bounding box's gap, m) leaves no room for a finger between
+them: the pick turns its grasp to close along the neighbour's side (a finger is about 2 cm thick)."""
 """A pick's reference counts as crowded by a neighbour whose bounding box comes this close to its own
 beside it (a finger, 1.5 cm thick, does not fit between them)."""
 
@@ -217,9 +220,9 @@ def _pose_error(T_a: FloatArray, T_b: FloatArray) -> tuple[float, float]:
     )
 
 
-def crowded_from(world: SimWorld, name: str) -> FloatArray | None:
+def crowded_from(world: SimWorld, name: str, gap_m: float = CROWD_GAP_M) -> FloatArray | None:
     """The world direction (2,) from ``name`` to its nearest neighbour beside it, when that neighbour's
-    bounding box comes within :data:`CROWD_GAP_M` of its own at the same height (a wall it lies against);
+    bounding box comes within ``gap_m`` of its own at the same height (a wall it lies against);
     None when nothing does. A neighbour around it (the container it lies in) is not one beside it."""
     lo, hi = world.object_aabb(name)
     centre = (lo[:2] + hi[:2]) / 2.0
@@ -231,7 +234,7 @@ def crowded_from(world: SimWorld, name: str) -> FloatArray | None:
         if o_lo[2] >= hi[2] or o_hi[2] <= lo[2] or np.all((o_lo[:2] <= centre) & (centre <= o_hi[:2])):
             continue
         gap = np.maximum(np.maximum(o_lo[:2] - hi[:2], lo[:2] - o_hi[:2]), 0.0)
-        if float(gap.max()) > CROWD_GAP_M:
+        if float(gap.max()) > gap_m:
             continue
         nearest = np.clip(centre, o_lo[:2], o_hi[:2]) - centre
         if np.linalg.norm(nearest) > 1e-6 and (best is None or float(gap.max()) < best[0]):
@@ -242,15 +245,17 @@ def crowded_from(world: SimWorld, name: str) -> FloatArray | None:
 def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str, object]:
     """What a policy is told beside its observation for ``step``: the relation a place must make, the
     category of the object in the hand and where its lowest point hangs in the end-effector frame
-    (:func:`held_bottom_in_ee`); for a pick
-    of an object lying on its side, the direction of a neighbour it lies against (:func:`crowded_from`)."""
+    (:func:`held_bottom_in_ee`); for a pick of an object lying on its side, or of an upright can (any
+    grasp yaw holds it), the direction of a neighbour it stands against (:func:`crowded_from`)."""
     extras: dict[str, object] = {}
-    if (
-        step.skill == "pick"
-        and step.reference is not None
-        and lies_on_its_side(world.object_pose(step.reference)[:3, :3])
-    ):
-        crowd = crowded_from(world, step.reference)
+    if step.skill == "pick" and step.reference is not None:
+        R = world.object_pose(step.reference)[:3, :3]
+        grasp = GRASPS.get(world.category(step.reference), DEFAULT_GRASP)
+        crowd = None
+        if lies_on_its_side(R):
+            crowd = crowded_from(world, step.reference)
+        elif upright(R) and grasp.axisymmetric and grasp.world_yaw_rad is None:
+            crowd = crowded_from(world, step.reference, UPRIGHT_CROWD_GAP_M)
         if crowd is not None:
             extras[EXTRA_CROWDED] = (float(crowd[0]), float(crowd[1]))
     if "relation" in step.params:

@@ -239,3 +239,46 @@ def test_turning_on_the_stove_never_touches_the_pot_on_it() -> None:
     finally:
         world.close()
     assert not touched, f"the hand touched the pot at {len(touched)} physics steps"
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_an_upright_can_against_the_baskets_outer_wall_is_picked(side: float) -> None:
+    # A finger went down between the can and the wall and pushed the can over (a place left of the
+    # basket lets it go 1 cm from the wall); the fingers now close along the wall.
+    from lilo_dsl.check import check_text
+    from lilo_dsl.worlds import shipped_library, shipped_scene
+    from runtime.geometry import yaw_matrix
+    from runtime.interaction.scripted import ScriptedPolicy
+    from runtime.interaction.trials import approach_of, check, execute, teleport_to
+    from runtime.sim import SimWorld
+
+    scene = shipped_scene("soup_cheese")
+    pick = check_text("pick(alphabet_soup_1)", "<t>", scene_path=scene, skills_path=shipped_library("libero"))
+    assert pick.plan is not None
+    step = pick.plan.steps[0]
+    world = SimWorld.from_manifest(scene)
+    wins, failed = 0, []
+    try:
+        for seed in range(570, 574):
+            world.reset(seed)
+            lo, hi = world.object_aabb("basket_1")
+            r = max(world.entity("alphabet_soup_1").model.half_footprint_m)
+            y = (hi[1] + r + 0.01) if side > 0 else (lo[1] - r - 0.01)
+            x = (lo[0] + hi[0]) / 2.0
+            world.set_object_pose("alphabet_soup_1", yaw_matrix(x, y, 0.002, 0.0))
+            for other in world.object_names():  # nothing else in the way of the hand
+                if other not in ("alphabet_soup_1", "basket_1"):
+                    o_lo, o_hi = world.object_aabb(other)
+                    if np.hypot((o_lo[0] + o_hi[0]) / 2 - x, (o_lo[1] + o_hi[1]) / 2 - y) < 0.15:
+                        world.set_object_pose(other, yaw_matrix(0.9, -0.5 + 0.2 * (seed % 5), 0.002, 0.0))
+            world.settle(1.0)
+            world.mark("alphabet_soup_1")
+            assert teleport_to(world, approach_of(world, step))
+            execute(world, step, ScriptedPolicy())
+            why = check(world, step)
+            wins += why is None
+            failed.append(why)
+    finally:
+        world.close()
+    assert wins >= 3, failed
