@@ -136,9 +136,12 @@ def free_side_spot(
     obstacles: Sequence[tuple[FloatArray, FloatArray]],
     table_lo_m: FloatArray,
     table_hi_m: FloatArray,
+    origin_from_centre_m: FloatArray | None = None,
 ) -> FloatArray | None:
-    """Where beside b to let go (world xy (2,)) when the nominal point is taken: the free spot nearest
-    it, inside the ``right_of``/``left_of`` band; None when the nominal point is free, or no spot is.
+    """Where beside b to let go (world xy (2,) of the held footprint's centre) when the nominal point
+    is taken: the free spot nearest it, inside the ``right_of``/``left_of`` band; None when the nominal
+    point is free, or no spot is. ``origin_from_centre_m`` (2,): where the held object's origin lies
+    from its footprint's centre (a moka pot's handle puts them 2 cm apart): the band is the origin's.
 
     A spot is free when the held footprint (half extents ``held_half_m`` along world x and y) keeps
     :data:`SPOT_GAP_M` from every obstacle's bounding box (``(lo (2,), hi (2,))``, world xy), stays
@@ -164,7 +167,8 @@ def free_side_spot(
     ys = centre[1] + side * (half[1] + held_half_m[1] + beyond)
     reach_x = max(float(half[0] + SIDE_ALONG_SLACK_M - SIDE_MARGIN_M), 0.0)
     xs = centre[0] + np.arange(-reach_x, reach_x + 1e-9, SPOT_GRID_M)
-    candidates = np.array([[x, y] for x in xs for y in ys])
+    offset = np.zeros(2) if origin_from_centre_m is None else np.asarray(origin_from_centre_m)
+    candidates = np.array([[x, y] for x in xs for y in ys]) - offset  # origins in the band → centres
     order = np.argsort(np.linalg.norm(candidates - nominal, axis=1), kind="stable")
     for k in order:
         if free(candidates[k]):
@@ -288,6 +292,10 @@ class ReleaseSpots:
         else:
             lo, hi = sim.object_aabb(held)
             held_half = (np.asarray(hi[:2]) - np.asarray(lo[:2])) / 2.0
+        h_lo, h_hi = sim.object_aabb(held)
+        origin_now = sim.object_pose(held)[:3, 3] - (np.asarray(h_lo) + np.asarray(h_hi)) / 2.0
+        origin_now[2] = 0.0
+        origin_from_centre = (R_world_ee @ T_world_ee[:3, :3].T @ origin_now)[:2]
         b_lo, b_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(target))
         obstacles = []
         for name in sim.object_names():
@@ -297,7 +305,9 @@ class ReleaseSpots:
             obstacles.append((np.asarray(o_lo[:2], dtype=np.float64), np.asarray(o_hi[:2], dtype=np.float64)))
         table_lo = np.array(TABLE_CENTRE_M) - np.array(TABLE_HALF_M[:2])
         table_hi = np.array(TABLE_CENTRE_M) + np.array(TABLE_HALF_M[:2])
-        xy = free_side_spot(nominal_xy, b_lo[:2], b_hi[:2], side, held_half, obstacles, table_lo, table_hi)
+        xy = free_side_spot(
+            nominal_xy, b_lo[:2], b_hi[:2], side, held_half, obstacles, table_lo, table_hi, origin_from_centre
+        )
         if xy is None:
             return None
         shift_world = np.array([xy[0] - nominal_xy[0], xy[1] - nominal_xy[1], 0.0])
