@@ -39,11 +39,11 @@ MAX_STEPS = 300
 _IK_TOL_M = 0.003
 _IK_TOL_RAD = 0.02
 CROWD_GAP_M = 0.02
-UPRIGHT_CROWD_GAP_M = 0.03
-"""A neighbour this near an upright can (its bounding box's gap, m) leaves no room for a finger between
-them: the pick turns its grasp to close along the neighbour's side (a finger is about 2 cm thick)."""
 """A pick's reference counts as crowded by a neighbour whose bounding box comes this close to its own
 beside it (a finger, 1.5 cm thick, does not fit between them)."""
+UPRIGHT_CROWD_GAP_M = 0.03
+"""The same for an upright can, whose grasp can turn to close along the neighbour's side: a finger going
+down between them needs its 1.5 cm and room to spare, or it pushes the can over."""
 
 
 @dataclass(frozen=True)
