@@ -16,8 +16,8 @@ waits). What it reads, all of it ground truth from the simulator:
   neighbour whose bounding box comes within 2 cm of its own: the fingers, pressed on its top, roll or tip
   it away first; for an upright can, one within 3 cm: the fingers close along that neighbour's side),
   ``held_category`` (the category of the object the simulator's contact test finds between the
-  fingers), ``held_bottom_ee_m`` (where the held object's lowest point, the middle of the bottom of its
-  true bounding box, is in the end-effector frame: how it really hangs in the hand, slipped or tilted)
+  fingers), ``held_bottom_ee_m`` (where the held object's bottom is in the end-effector frame, from its true
+  pose and bounding box: how it really hangs in the hand, slipped or tilted)
   and ``release_offset_m`` (a free spot in a
   container, computed from the container's inner box, a drawer's joint opening, the true poses and
   footprints of the objects already inside and the held object's true orientation in the hand);
@@ -71,10 +71,11 @@ EXTRA_RELATION = "relation"
 EXTRA_HELD = "held_category"
 """Observation extra: the category of the object in the hand (``place``, ``stack``)."""
 EXTRA_HELD_BOTTOM = "held_bottom_ee_m"
-"""Observation extra: (3,) the held object's lowest point (the middle of the bottom face of its bounding
-box) in the end-effector frame, metres (``place``, ``stack``): a place puts that point, not the
-category's nominal grasp, at its release point, so an object that slipped or tilted in the hand, or was
-picked lying down, is let go where it was meant to be."""
+"""Observation extra: (3,) the held object's bottom in the end-effector frame, metres (``place``,
+``stack``): at the height of its bounding box's lowest point, under its origin when upright, under the
+box's middle when lying (:func:`~runtime.interaction.trials.held_bottom_in_ee`). A place puts that
+point, not the category's nominal grasp, at its release point, so an object that slipped or tilted in
+the hand, or was picked lying down, is let go where it was meant to be."""
 EXTRA_CROWDED = "reference_crowded_xy"
 """Observation extra: (2,) the world direction from a pick's reference, lying on its side or an upright
 can, to a neighbour it lies or stands against (a basket's outer wall); absent when nothing is that near."""

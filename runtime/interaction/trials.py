@@ -267,10 +267,15 @@ def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str,
 
 
 def held_bottom_in_ee(world: SimWorld, held: str) -> FloatArray:
-    """Where ``held``'s lowest point is in the end-effector frame (3,): the middle of the bottom face of
-    its true bounding box, as it hangs in the hand now (slipped, tilted or picked lying down)."""
+    """Where ``held``'s bottom is in the end-effector frame (3,), as it hangs in the hand now (slipped,
+    tilted or picked lying down): at the height of the lowest point of its true bounding box, under
+    its origin (the middle of its bottom face) when it is upright, else under the middle of the box (a
+    can picked lying). A place puts that point at its release point: upright, the bottom face lands
+    where it was meant to (a tall carton held tilted, placed by its box's middle, landed off a bowl)."""
     lo, hi = world.object_aabb(held)
-    bottom = np.array([(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0, lo[2], 1.0])
+    T = world.object_pose(held)
+    x, y = (T[0, 3], T[1, 3]) if upright(T[:3, :3]) else ((lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0)
+    bottom = np.array([x, y, lo[2], 1.0])
     out: FloatArray = (np.linalg.inv(world.ee_pose()) @ bottom)[:3]
     return out
 
