@@ -329,23 +329,26 @@ def _targets_section(
     tasks: dict[str, BenchTask],
     times: dict[str, int],
 ) -> list[str]:
-    """The earlier issues' targets against the overall column, held-out seed first."""
+    """The targets (issue 15's: clean >= 99.5%, noisy-80 >= 76% task success) against the overall
+    column, held-out seed first."""
     lines = ["## Against the targets", ""]
     for which, _seed, label in reversed(SEEDS):
         clean = _overall(by_config.get(("embedded", which)), tasks)
         noisy = _overall(by_config.get(("embedded_noisy-80", which)), tasks)
         collapse = _overall(by_config.get(("embedded_noisy-80_no-recovery", which)), tasks)
         if clean:
-            verdict = "met" if clean[0] >= 90 else "missed"
-            lines.append(f"* {label}, clean: task success {clean[0]:.1f}% (target at least 90%: {verdict}).")
+            verdict = "met" if clean[0] >= 99.5 else "missed"
+            lines.append(f"* {label}, clean: task success {clean[0]:.1f}% (target >= 99.5%: {verdict}).")
         if noisy:
             said = [
                 f"{name} {'beaten' if ours > paper else 'not beaten'}"
                 for name, ours, paper in (("task success", noisy[0], 69), ("AP", noisy[1], 86))
             ]
+            verdict = "met" if noisy[0] >= 76 else "missed"
             lines.append(
-                f"* {label}, noisy-80: task success {noisy[0]:.1f}% / AP {noisy[1]:.1f}% against the paper's"
-                f" 69% / 86% ({', '.join(said)}; not like for like, see above)."
+                f"* {label}, noisy-80: task success {noisy[0]:.1f}% / AP {noisy[1]:.1f}% (target >= 76%:"
+                f" {verdict}) against the paper's 69% / 86% ({', '.join(said)}; not like for like, see"
+                " above)."
             )
         if collapse and noisy:
             lines.append(
@@ -355,8 +358,8 @@ def _targets_section(
     slowest = max(times.values(), default=0)
     if slowest:
         lines.append(
-            f"* Slowest run: {slowest / 60:.1f} min on the shared 2-core machine, loaded by other runs at the"
-            " same time (the 45-minute target is for a 210-episode run)."
+            f"* Slowest run: {slowest / 60:.1f} min on the 2-core development machine, other work running"
+            " beside it at times (the 45-minute target is for a 210-episode run)."
         )
     return [*lines, ""] if len(lines) > 2 else []
 
