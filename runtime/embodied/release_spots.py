@@ -10,8 +10,6 @@ import numpy as np
 from lilo_dsl.plan import PlanStep
 from runtime.interaction.grasps import BESIDE, DEFAULT_BESIDE, SIDE_RELATIONS, upright
 from runtime.interpreter.protocols import FloatArray
-from runtime.sim.bodies import TABLE_CENTRE_M, TABLE_HALF_M
-from runtime.sim.predicates import SIDE_ALONG_SLACK_M, SIDE_BAND_M, body_box
 
 if TYPE_CHECKING:
     from runtime.sim.models import ObjectModel
@@ -49,6 +47,8 @@ def held_footprint_half(R_c_held: FloatArray, m: ObjectModel) -> FloatArray:
     ``R_c_held`` (3, 3) as it will be at the release and grown by any tilt in the hand: a can held 13°
     askew reaches about a centimetre further each way (its bottom caught the basket's rim, which
     tipped the basket and knocked over what stood inside)."""
+    from runtime.sim.predicates import body_box  # here: importing runtime.sim loads pybullet
+
     T_c_held = np.eye(4)
     T_c_held[:3, :3] = R_c_held
     _, tilted = body_box(T_c_held, m)
@@ -150,6 +150,7 @@ def free_side_spot(
     less a margin, and along x within b's extent and the band's slack: what the checks
     (:func:`runtime.sim.predicates.side_of`) accept.
     """
+    from runtime.sim.predicates import SIDE_ALONG_SLACK_M, SIDE_BAND_M  # importing runtime.sim loads pybullet
 
     def free(xy: FloatArray) -> bool:
         lo, hi = xy - held_half_m, xy + held_half_m
@@ -303,6 +304,8 @@ class ReleaseSpots:
                 continue
             o_lo, o_hi = sim.object_aabb(name)
             obstacles.append((np.asarray(o_lo[:2], dtype=np.float64), np.asarray(o_hi[:2], dtype=np.float64)))
+        from runtime.sim.bodies import TABLE_CENTRE_M, TABLE_HALF_M
+
         table_lo = np.array(TABLE_CENTRE_M) - np.array(TABLE_HALF_M[:2])
         table_hi = np.array(TABLE_CENTRE_M) + np.array(TABLE_HALF_M[:2])
         xy = free_side_spot(
