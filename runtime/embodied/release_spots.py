@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from lilo_dsl.plan import PlanStep
-from runtime.interaction.grasps import BESIDE, DEFAULT_BESIDE, SIDE_RELATIONS, upright
+from runtime.interaction.grasps import SIDE_RELATIONS, beside_point, upright
 from runtime.interpreter.protocols import FloatArray
 
 if TYPE_CHECKING:
@@ -216,7 +216,7 @@ class ReleaseSpots:
             and container is not None
             and held is not None
         ):
-            return self._beside(step, container, held, SIDE_RELATIONS[str(relation)], R_world_ee_at_release)
+            return self._beside(container, held, str(relation), R_world_ee_at_release)
         if step.skill != "place" or relation != "in" or container is None or held is None:
             return None
         holder = sim.entity(container)
@@ -271,7 +271,7 @@ class ReleaseSpots:
         )
 
     def _beside(
-        self, step: PlanStep, target: str, held: str, side: float, R_world_ee_at_release: FloatArray | None
+        self, target: str, held: str, relation: str, R_world_ee_at_release: FloatArray | None
     ) -> FloatArray | None:
         """A spot (3,) in the target's frame, relative to the nominal release beside it, when something
         stands where that release would put the held object (another object, a cabinet); None keeps
@@ -279,22 +279,19 @@ class ReleaseSpots:
         sim = self.sim
         T_world_b = sim.object_pose(target)
         R_world_b = T_world_b[:3, :3]
-        category = sim.category(target)
-        beside = BESIDE.get(category, DEFAULT_BESIDE)
-        toward = R_world_b.T @ np.array([0.0, side, 0.0])
-        toward[2] = 0.0
-        nominal_b = beside.distance_m * toward / max(float(np.linalg.norm(toward)), 1e-9)
-        nominal_xy = (T_world_b[:3, :3] @ nominal_b + T_world_b[:3, 3])[:2]
+        nominal_b = beside_point(sim.category(target), relation, R_world_b)
+        nominal_b[2] = 0.0  # its footprint's place on the table: the release height is the policy's
+        nominal_xy = (R_world_b @ nominal_b + T_world_b[:3, 3])[:2]
         T_world_ee = sim.ee_pose()
         R_world_ee = T_world_ee[:3, :3] if R_world_ee_at_release is None else R_world_ee_at_release
-        R_world_held = R_world_ee @ T_world_ee[:3, :3].T @ sim.object_pose(held)[:3, :3]
-        if upright(sim.object_pose(held)[:3, :3]):
+        T_world_held = sim.object_pose(held)
+        R_world_held = R_world_ee @ T_world_ee[:3, :3].T @ T_world_held[:3, :3]
+        h_lo, h_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(held))
+        if upright(T_world_held[:3, :3]):
             held_half = held_footprint_half(R_world_held, sim.entity(held).model)
         else:
-            lo, hi = sim.object_aabb(held)
-            held_half = (np.asarray(hi[:2]) - np.asarray(lo[:2])) / 2.0
-        h_lo, h_hi = sim.object_aabb(held)
-        origin_now = sim.object_pose(held)[:3, 3] - (np.asarray(h_lo) + np.asarray(h_hi)) / 2.0
+            held_half = (h_hi[:2] - h_lo[:2]) / 2.0
+        origin_now = T_world_held[:3, 3] - (h_lo + h_hi) / 2.0
         origin_now[2] = 0.0
         origin_from_centre = (R_world_ee @ T_world_ee[:3, :3].T @ origin_now)[:2]
         b_lo, b_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(target))
@@ -308,6 +305,7 @@ class ReleaseSpots:
 
         table_lo = np.array(TABLE_CENTRE_M) - np.array(TABLE_HALF_M[:2])
         table_hi = np.array(TABLE_CENTRE_M) + np.array(TABLE_HALF_M[:2])
+        side = SIDE_RELATIONS[relation]
         xy = free_side_spot(
             nominal_xy, b_lo[:2], b_hi[:2], side, held_half, obstacles, table_lo, table_hi, origin_from_centre
         )

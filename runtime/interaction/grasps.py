@@ -238,6 +238,18 @@ OPENS: dict[str, Slide] = {
 along the front), the hand leaning out away from the cabinet above the drawer, and pull."""
 
 
+def beside_point(target_category: str, relation: str, R_world_obj: FloatArray) -> FloatArray:
+    """Where a ``right_of``/``left_of`` release puts the held object's bottom (3,), in the target's frame:
+    :data:`BESIDE`'s distance along the world side (``R_world_obj`` (3, 3), the target's orientation),
+    at its height."""
+    beside = BESIDE.get(target_category, DEFAULT_BESIDE)
+    side_obj = R_world_obj.T @ np.array([0.0, SIDE_RELATIONS[relation], 0.0])
+    side_obj[2] = 0.0
+    point: FloatArray = beside.distance_m * side_obj / max(float(np.linalg.norm(side_obj)), 1e-9)
+    point[2] = beside.height_m
+    return point
+
+
 def release_tcp(
     target_category: str,
     relation: str,
@@ -257,17 +269,13 @@ def release_tcp(
         R_world_obj: (3, 3) the target frame's orientation in the world (sides are world directions).
         spot_m: (3,) an offset of the release point in the target frame (a free spot in a container
             that already holds something); None releases at the category's point.
-        held_bottom_ee_m: (3,) where the held object's lowest point (the middle of its bounding box's
-            bottom) is in the end-effector frame, as measured: it goes to the release point. None
+        held_bottom_ee_m: (3,) where the held object's bottom is in the end-effector frame, as measured
+            (:func:`~runtime.interaction.trials.held_bottom_in_ee`): it goes to the release point. None
             assumes the category's upright grasp (its origin at ``center_ee_m``).
     """
     rim_m: float | None = None
     if relation in SIDE_RELATIONS:
-        beside = BESIDE.get(target_category, DEFAULT_BESIDE)
-        side_obj = R_world_obj.T @ np.array([0.0, SIDE_RELATIONS[relation], 0.0])
-        side_obj[2] = 0.0
-        point = beside.distance_m * side_obj / max(float(np.linalg.norm(side_obj)), 1e-9)
-        point[2] = beside.height_m
+        point = beside_point(target_category, relation, R_world_obj)
     else:
         release = RELEASES.get((target_category, relation))
         point = np.array(release.point_m if release else (0.0, 0.0, DEFAULT_RELEASE_CLEARANCE_M))

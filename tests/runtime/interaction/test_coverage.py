@@ -10,6 +10,8 @@ from types import ModuleType
 import numpy as np
 import pytest
 
+from lilo_dsl.check import check_text
+from lilo_dsl.plan import PlanStep
 from lilo_dsl.skills import load_library
 from lilo_dsl.worlds import shipped_library
 from runtime.interaction.coverage import (
@@ -93,6 +95,14 @@ def test_a_tiny_matrix_runs_one_trial_of_two_cells() -> None:
     assert all(not any(k.startswith(("error", "does not check")) for k in t.failures) for t in tallies)
 
 
+def _one_step(call: str, scene: Path) -> PlanStep:
+    """The plan step of a one-call program checked against ``scene`` and the shipped library."""
+    checked = check_text(call, "<test>", scene_path=scene, skills_path=shipped_library("libero"))
+    assert checked.plan is not None, checked.diagnostics
+    (step,) = checked.plan.steps
+    return step
+
+
 def _wins(
     cell: Cell, directory: Path, seeds: range, start: str = "canonical"
 ) -> tuple[int, list[str | None]]:
@@ -156,8 +166,6 @@ def test_closing_the_drawer_leaves_it_closed(tmp_path: Path) -> None:
 
 @pytest.mark.sim
 def test_the_moka_pot_is_picked_again_from_the_stove_it_was_put_on(tmp_path: Path) -> None:
-    from lilo_dsl.check import check_text
-    from lilo_dsl.worlds import shipped_library
     from runtime.interaction.embedded import embedded_policy
     from runtime.interaction.trials import approach_of, check, execute, run_trial, teleport_to
     from runtime.sim import SimWorld
@@ -165,9 +173,7 @@ def test_the_moka_pot_is_picked_again_from_the_stove_it_was_put_on(tmp_path: Pat
     resolved = resolve(Cell("place", "moka_pot", "stove", "on"), category_kinds(), tmp_path)
     assert not isinstance(resolved, str), resolved
     path, case = resolved
-    again = check_text("pick(moka_pot_1)", "<again>", scene_path=path, skills_path=shipped_library("libero"))
-    assert again.plan is not None
-    pick = again.plan.steps[0]
+    pick = _one_step("pick(moka_pot_1)", path)
     world = SimWorld.from_manifest(path)
     wins, failed = 0, []
     try:
@@ -202,16 +208,13 @@ def test_turning_on_the_stove_never_touches_the_pot_on_it() -> None:
     # From the approach pose over the stove's middle, a slanting line down to the knob swept the
     # fingers through a pot standing there (it touched the pot on every seed; now and then it tipped
     # the pot over and off the stove, and T2 failed its goal). The hand now goes over the knob first.
-    from lilo_dsl.check import check_text
-    from lilo_dsl.worlds import shipped_library, shipped_scene
+    from lilo_dsl.worlds import shipped_scene
     from runtime.interaction.scripted import ScriptedPolicy
     from runtime.interaction.trials import approach_of, check, execute, teleport_to
     from runtime.sim import SimWorld
 
     scene = shipped_scene("stove_moka")
-    turn = check_text("turn_on(stove_1)", "<t>", scene_path=scene, skills_path=shipped_library("libero"))
-    assert turn.plan is not None
-    step = turn.plan.steps[0]
+    step = _one_step("turn_on(stove_1)", scene)
     world = SimWorld.from_manifest(scene)
     touched: list[float] = []
     try:
@@ -246,17 +249,14 @@ def test_turning_on_the_stove_never_touches_the_pot_on_it() -> None:
 def test_an_upright_can_against_the_baskets_outer_wall_is_picked(side: float) -> None:
     # A finger went down between the can and the wall and pushed the can over (a place left of the
     # basket lets it go 1 cm from the wall); the fingers now close along the wall.
-    from lilo_dsl.check import check_text
-    from lilo_dsl.worlds import shipped_library, shipped_scene
+    from lilo_dsl.worlds import shipped_scene
     from runtime.geometry import yaw_matrix
     from runtime.interaction.scripted import ScriptedPolicy
     from runtime.interaction.trials import approach_of, check, execute, teleport_to
     from runtime.sim import SimWorld
 
     scene = shipped_scene("soup_cheese")
-    pick = check_text("pick(alphabet_soup_1)", "<t>", scene_path=scene, skills_path=shipped_library("libero"))
-    assert pick.plan is not None
-    step = pick.plan.steps[0]
+    step = _one_step("pick(alphabet_soup_1)", scene)
     world = SimWorld.from_manifest(scene)
     wins, failed = 0, []
     try:
