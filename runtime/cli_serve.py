@@ -121,7 +121,6 @@ def run_serve(args: argparse.Namespace) -> int:
     from runtime.interaction.remote.servers import ServerLimits, make_server
 
     checkpoint = load_checkpoint(args.checkpoint)
-    policy = _load_policy(args.policy, args.seed)
     port = DEFAULT_PORTS[args.protocol] if args.port is None else args.port
     if args.host not in ("127.0.0.1", "localhost", "::1"):
         print(f"lilo serve: warning: binding {args.host}, reachable beyond this machine", file=sys.stderr)
@@ -136,7 +135,11 @@ def run_serve(args: argparse.Namespace) -> int:
     if limits.token is None and args.host not in ("127.0.0.1", "localhost", "::1"):
         print("lilo serve: warning: no --token, so anyone who reaches the port drives it", file=sys.stderr)
     try:
-        server = make_server(args.protocol, policy, checkpoint, args.host, port, limits)
+        # One policy now (a bad --policy fails here, before anything listens); openpi builds one more
+        # for each further connection, so that clients never share a skill's state.
+        server = make_server(
+            args.protocol, lambda: _load_policy(args.policy, args.seed), checkpoint, args.host, port, limits
+        )
     except OSError as exc:
         print(f"lilo serve: cannot listen on {args.host}:{port}: {exc.strerror or exc}", file=sys.stderr)
         return EXIT_USAGE

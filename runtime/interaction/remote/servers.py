@@ -17,7 +17,7 @@ import json
 import logging
 import threading
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
@@ -105,8 +105,12 @@ def error_line(exc: BaseException) -> str:
 
 
 class PolicyHost:
-    """One served policy: rebuilds each request's Observation, resets on new skill executions, answers
-    the chunk in the checkpoint's wire convention. Requests are served one at a time."""
+    """One served policy session: rebuilds each request's Observation, resets on new skill executions,
+    answers the chunk in the checkpoint's wire convention. Requests are served one at a time.
+
+    An openpi server gives every websocket connection a host of its own (a policy built for it), so
+    that two clients never reset or advance each other's skill; an OpenVLA-OFT server has no sessions
+    (HTTP requests carry none) and serves every request from one host."""
 
     def __init__(self, policy: SkillPolicy, checkpoint: Checkpoint) -> None:
         """Serve ``policy`` with ``checkpoint``'s keys and conventions.
@@ -144,14 +148,16 @@ class OpenPIServer:
 
     def __init__(
         self,
-        host: PolicyHost,
+        hosts: Callable[[], PolicyHost],
         bind: str = "127.0.0.1",
         port: int = 0,
         metadata: Mapping[str, Any] | None = None,
         limits: ServerLimits | None = None,
     ) -> None:
-        """Bind ``bind:port`` (0: any free port) now; serve from :meth:`start` or :meth:`serve_forever`."""
-        self.host = host
+        """Bind ``bind:port`` (0: any free port) now; serve from :meth:`start` or :meth:`serve_forever`.
+
+        ``hosts`` builds the policy session of each new connection (before its metadata frame)."""
+        self.hosts = hosts
         self.metadata = dict(metadata or {})
         self.limits = limits or ServerLimits()
         self._slots = _Slots(self.limits.max_connections)
@@ -194,6 +200,13 @@ class OpenPIServer:
     def _serve(self, ws: ServerConnection) -> None:
         prev_total_ms: float | None = None
         try:
+            try:
+                host = self.hosts()
+            except Exception as exc:  # a policy that cannot be built for this connection
+                LOG.exception("openpi connection: building its policy failed")
+                ws.send(error_line(exc))
+                ws.close(1011, OPENPI_ERROR_REASON)
+                return
             ws.send(msgpack_packb(self.metadata))
             while True:
                 try:
@@ -207,7 +220,7 @@ class OpenPIServer:
                         raise ProtocolError("requests must be binary msgpack frames")
                     request = msgpack_unpackb(frame)
                     check_nesting(request, MAX_REQUEST_NESTING)
-                    actions = self.host.infer(request)
+                    actions = host.infer(request)
                     infer_ms = 1000.0 * (time.monotonic() - started)
                     server_timing = {"infer_ms": infer_ms}
                     if prev_total_ms is not None:
@@ -431,13 +444,17 @@ class OpenVLAOFTServer:
 
 def make_server(
     protocol: WireProtocol,
-    policy: SkillPolicy,
+    policies: Callable[[], SkillPolicy],
     checkpoint: Checkpoint,
     bind: str = "127.0.0.1",
     port: int = 0,
     limits: ServerLimits | None = None,
 ) -> OpenPIServer | OpenVLAOFTServer:
-    """A server for ``policy`` speaking ``protocol`` with ``checkpoint``'s conventions, already listening.
+    """A server speaking ``protocol`` with ``checkpoint``'s conventions, already listening.
+
+    ``policies`` builds a policy (a class or any factory): one now, which an OpenVLA-OFT server serves
+    every request with (and which shows a broken factory before anything listens), then one for each
+    openpi connection after the first.
 
     Raises:
         RemoteConfigError: the checkpoint does not describe this protocol or cannot be served.
@@ -445,7 +462,15 @@ def make_server(
     """
     if protocol not in checkpoint.protocols:
         raise RemoteConfigError(f"checkpoint {checkpoint.name!r} does not speak the {protocol} protocol")
-    host = PolicyHost(policy, checkpoint)
+    first = [PolicyHost(policies(), checkpoint)]
     if protocol == "openpi":
-        return OpenPIServer(host, bind, port, metadata={"lilo_checkpoint": checkpoint.name}, limits=limits)
-    return OpenVLAOFTServer(host, bind, port, limits)
+        lock = threading.Lock()
+
+        def hosts() -> PolicyHost:
+            with lock:
+                if first:
+                    return first.pop()
+            return PolicyHost(policies(), checkpoint)
+
+        return OpenPIServer(hosts, bind, port, metadata={"lilo_checkpoint": checkpoint.name}, limits=limits)
+    return OpenVLAOFTServer(first[0], bind, port, limits)

@@ -188,7 +188,7 @@ def test_served_over_both_wire_protocols_it_answers_its_own_chunks(saved: Path, 
     served = LearnedPolicy(load_checkpoint(saved))
     client_type = OpenPIClient if protocol == "openpi" else OpenVLAOFTClient
     with (
-        make_server(protocol, served, wire).start() as server,
+        make_server(protocol, lambda: served, wire).start() as server,
         client_type(server.url, wire, SETTINGS) as client,
     ):
         for seed in range(2):

@@ -68,7 +68,7 @@ def libero_obs() -> Observation:
 def test_serves_an_embedded_policy_end_to_end(embedded: Checkpoint) -> None:
     policy = EchoPolicy()
     with (
-        make_server("openpi", policy, embedded).start() as server,
+        make_server("openpi", lambda: policy, embedded).start() as server,
         OpenPIClient(server.url, embedded, PATIENT) as client,
     ):
         assert client.health()
@@ -83,6 +83,28 @@ def test_serves_an_embedded_policy_end_to_end(embedded: Checkpoint) -> None:
             assert set(client.server_timing) == {"infer_ms", "prev_total_ms"}
     assert len(policy.resets) == 2  # one per execution, carried by the request's reset flag
     assert policy.observations[0].extras == {}
+
+
+def test_each_connection_gets_a_policy_of_its_own(embedded: Checkpoint) -> None:
+    built: list[EchoPolicy] = []
+
+    def policies() -> EchoPolicy:
+        built.append(EchoPolicy())
+        return built[-1]
+
+    with (
+        make_server("openpi", policies, embedded).start() as server,
+        OpenPIClient(server.url, embedded, PATIENT) as a,
+        OpenPIClient(server.url, embedded, PATIENT) as b,
+    ):
+        a.reset("pick up the black bowl")
+        b.reset("pick up the black bowl")
+        for call in (1, 2, 3):  # interleaved: neither client resets or advances the other's skill
+            for client in (a, b):
+                obs = observation(call)
+                np.testing.assert_allclose(client.act(obs), expected_chunk(obs, call))
+    assert len(built) == 2
+    assert all(len(p.resets) == 1 and len(p.observations) == 3 for p in built)
 
 
 def test_health_is_false_without_a_server(embedded: Checkpoint) -> None:
@@ -256,7 +278,7 @@ def test_error_frame_then_1011_from_lilos_server(embedded: Checkpoint) -> None:
         def act(self, observation: Observation) -> FloatArray:
             raise RuntimeError("policy exploded")
 
-    with make_server("openpi", Failing(), embedded).start() as server:
+    with make_server("openpi", Failing, embedded).start() as server:
         client = OpenPIClient(server.url, embedded, PATIENT)
         with pytest.raises(PolicyServerError, match="RuntimeError: policy exploded"):
             client.act(observation())

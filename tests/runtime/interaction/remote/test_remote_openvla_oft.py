@@ -61,7 +61,7 @@ def _is_fresh(rows: np.ndarray) -> bool:
 def test_serves_an_embedded_policy_end_to_end(double_encode: bool) -> None:
     embedded = load_checkpoint("lilo-embedded")
     policy = EchoPolicy()
-    with make_server("openvla-oft", policy, embedded).start() as server:
+    with make_server("openvla-oft", lambda: policy, embedded).start() as server:
         client = OpenVLAOFTClient(server.url, embedded, PATIENT, double_encode=double_encode)
         client.reset("pick up the black bowl")
         for call in (1, 2, 3):
@@ -89,7 +89,7 @@ def test_oft_gripper_convention_survives_the_round_trip(
     path.write_text(yaml.safe_dump(data))
     oft = load_checkpoint(str(path))
     policy = EchoPolicy()
-    with make_server("openvla-oft", policy, oft).start() as server:
+    with make_server("openvla-oft", lambda: policy, oft).start() as server:
         client = OpenVLAOFTClient(server.url, oft, PATIENT)
         np.testing.assert_allclose(client.act(libero_obs), expected_chunk(libero_obs, 1))
         np.testing.assert_allclose(client.act(libero_obs), expected_chunk(libero_obs, 2))
@@ -271,7 +271,7 @@ def test_bad_replies_fail_closed(
 
 def test_lilos_server_answers_error_for_bad_requests(oft: Checkpoint) -> None:
     embedded = load_checkpoint("lilo-embedded")
-    with make_server("openvla-oft", EchoPolicy(), embedded).start() as server:
+    with make_server("openvla-oft", EchoPolicy, embedded).start() as server:
         # A client speaking another checkpoint's keys: the server answers "error", status 200, as OFT does.
         client = OpenVLAOFTClient(server.url, oft, PATIENT)
         with pytest.raises(PolicyServerError, match="reported an error"):

@@ -46,7 +46,7 @@ def embedded() -> Checkpoint:
 
 @pytest.fixture
 def oft_server(embedded: Checkpoint) -> Iterator[OpenVLAOFTServer]:
-    server = make_server("openvla-oft", EchoPolicy(), embedded, limits=LIMITS)
+    server = make_server("openvla-oft", EchoPolicy, embedded, limits=LIMITS)
     assert isinstance(server, OpenVLAOFTServer)
     with server.start():
         yield server
@@ -54,7 +54,7 @@ def oft_server(embedded: Checkpoint) -> Iterator[OpenVLAOFTServer]:
 
 @pytest.fixture
 def openpi_server(embedded: Checkpoint) -> Iterator[OpenPIServer]:
-    server = make_server("openpi", EchoPolicy(), embedded, limits=LIMITS)
+    server = make_server("openpi", EchoPolicy, embedded, limits=LIMITS)
     assert isinstance(server, OpenPIServer)
     with server.start():
         yield server
@@ -136,7 +136,7 @@ def test_connections_beyond_the_bound_get_503(oft_server: OpenVLAOFTServer) -> N
 
 
 def test_oft_failures_carry_no_traceback(embedded: Checkpoint) -> None:
-    with make_server("openvla-oft", Failing(), embedded, limits=LIMITS).start() as server:
+    with make_server("openvla-oft", Failing, embedded, limits=LIMITS).start() as server:
         body = b'{"not": "a request"}'
         header = f"POST /act HTTP/1.1\r\nHost: x\r\nContent-Length: {len(body)}\r\n\r\n".encode()
         reply = _exchange(server, header + body, wait_s=1.5)
@@ -146,7 +146,7 @@ def test_oft_failures_carry_no_traceback(embedded: Checkpoint) -> None:
 @pytest.mark.parametrize("protocol", ["openpi", "openvla-oft"])
 def test_token_is_checked_on_every_request(protocol: str, embedded: Checkpoint) -> None:
     limits = ServerLimits(token="s3cret")
-    with make_server(protocol, EchoPolicy(), embedded, limits=limits).start() as server:  # type: ignore[arg-type]
+    with make_server(protocol, EchoPolicy, embedded, limits=limits).start() as server:  # type: ignore[arg-type]
         if isinstance(server, OpenPIServer):
             assert not OpenPIClient(server.url, embedded, SETTINGS).health()
             assert OpenPIClient(server.url, embedded, SETTINGS, api_key="s3cret").health()
@@ -208,7 +208,7 @@ def test_openpi_connections_beyond_the_bound_are_refused(openpi_server: OpenPISe
 
 def test_openpi_failures_carry_no_traceback(embedded: Checkpoint) -> None:
     with (
-        make_server("openpi", Failing(), embedded, limits=LIMITS).start() as server,
+        make_server("openpi", Failing, embedded, limits=LIMITS).start() as server,
         connect(server.url, open_timeout=2.0) as ws,
     ):
         ws.recv(timeout=2.0)
@@ -224,7 +224,7 @@ def test_openpi_failures_carry_no_traceback(embedded: Checkpoint) -> None:
 @pytest.mark.parametrize("protocol", ["openpi", "openvla-oft"])
 def test_a_client_reconnects_after_the_idle_timeout(protocol: str, embedded: Checkpoint) -> None:
     limits = ServerLimits(idle_timeout_s=0.3)
-    with make_server(protocol, EchoPolicy(), embedded, limits=limits).start() as server:  # type: ignore[arg-type]
+    with make_server(protocol, EchoPolicy, embedded, limits=limits).start() as server:  # type: ignore[arg-type]
         if isinstance(server, OpenPIServer):
             client: OpenPIClient | OpenVLAOFTClient = OpenPIClient(server.url, embedded, SETTINGS)
         else:
