@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 from collections.abc import Callable
 
 
@@ -35,15 +36,29 @@ def port(text: str) -> int:
     return _bounded_int(text, 0, 65535, "a port")
 
 
-def positive_seconds(text: str) -> float:
-    """A duration in seconds, more than 0 and at most a day."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"a duration must be a number of seconds, not `{text}`") from None
-    if not 0 < value <= 86400:
-        raise argparse.ArgumentTypeError(f"a duration must be more than 0 and at most 86400 s, not {value}")
-    return value
+def bounded_float(
+    what: str, accepts: Callable[[float], bool], bounds: str, unit: str = "a number"
+) -> Callable[[str], float]:
+    """An argument type for a finite number that ``accepts`` holds for, named ``what`` in its errors:
+    ``{what} must be {unit}, not `text``` when it is no number, ``{what} must be {bounds}, not value``
+    when it is out of bounds (NaN and infinities are always out)."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{what} must be {unit}, not `{text}`") from None
+        if not math.isfinite(value) or not accepts(value):
+            raise argparse.ArgumentTypeError(f"{what} must be {bounds}, not {value}")
+        return value
+
+    return parse
+
+
+positive_seconds = bounded_float(
+    "a duration", lambda v: 0 < v <= 86400, "more than 0 and at most 86400 s", "a number of seconds"
+)
+"""A duration in seconds, more than 0 and at most a day."""
 
 
 def connections(text: str) -> int:

@@ -34,14 +34,7 @@ _COUNT = argtypes.bounded_int(1, 100_000, "a count")
 """--episodes-per-skill and --jobs: 1 to 100000."""
 
 
-def _sigma(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"a standard deviation must be a number, not `{text}`") from None
-    if not 0.0 <= value < 1e3 or math.isnan(value):
-        raise argparse.ArgumentTypeError(f"a standard deviation must be 0 or more, not {value}")
-    return value
+_sigma = argtypes.bounded_float("a standard deviation", lambda v: 0.0 <= v < 1e3, "0 or more")
 
 
 def add_collect_parser(sub: Any) -> None:
@@ -153,24 +146,10 @@ def _collect(args: argparse.Namespace) -> int:
     return 0
 
 
-def _fraction(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"a fraction must be a number, not `{text}`") from None
-    if not 0.0 <= value < 1.0:
-        raise argparse.ArgumentTypeError(f"a fraction must be in [0, 1), not {value}")
-    return value
+_fraction = argtypes.bounded_float("a fraction", lambda v: 0.0 <= v < 1.0, "in [0, 1)")
 
 
-def _rate(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"a learning rate must be a number, not `{text}`") from None
-    if not 0.0 < value <= 1.0:
-        raise argparse.ArgumentTypeError(f"a learning rate must be in (0, 1], not {value}")
-    return value
+_rate = argtypes.bounded_float("a learning rate", lambda v: 0.0 < v <= 1.0, "in (0, 1]")
 
 
 def add_train_parser(sub: Any) -> None:
