@@ -79,6 +79,11 @@ the hand, or was picked lying down, is let go where it was meant to be."""
 EXTRA_CROWDED = "reference_crowded_xy"
 """Observation extra: (2,) the world direction from a pick's reference, lying on its side or an upright
 can, to a neighbour it lies or stands against (a basket's outer wall); absent when nothing is that near."""
+EXTRA_KNOB = "knob_rad"
+"""Observation extra: the switch's knob angle now, radians (``turn_on``, ``turn_off``). The twist grips
+the bar where it stands: a ``turn_on`` that stopped short (at 0.73 rad, the wrist at its joint limit)
+left it there, and a ``turn_off`` planned for the full on angle came down 35° across the bar with the
+hand's length over a moka pot standing beside the stove, and knocked it over."""
 EXTRA_RELEASE_OFFSET = "release_offset_m"
 """Observation extra: (3,) where to let go relative to the target's usual release point, in the target's
 frame, metres (a free spot in a container that already holds something)."""
@@ -380,10 +385,10 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
         knob = KNOBS.get(category)
         if knob is None:
             raise ValueError(f"no scripted knob for category `{category}` (known: {', '.join(KNOBS)})")
-        turn = knob.turn_rad if skill == "turn_on" else -knob.turn_rad
-        return _twist(
-            np.array(knob.point_m) + offset_m, 0.0 if skill == "turn_on" else knob.turn_rad, turn, T
-        )
+        nominal = 0.0 if skill == "turn_on" else knob.turn_rad
+        now = float(observation.extras.get(EXTRA_KNOB, nominal))
+        goal = knob.turn_rad if skill == "turn_on" else 0.0
+        return _twist(np.array(knob.point_m) + offset_m, now, goal - now, T)
     if skill in ("open", "close"):
         table = OPENS if skill == "open" else CLOSES
         slide = table.get(category)

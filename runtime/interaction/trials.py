@@ -26,10 +26,17 @@ from runtime.geometry import FloatArray, log_so3, se3_exp
 from runtime.reaching.approach import approach_pose, yaw_twins
 from runtime.reaching.sampler import perturbation_covariance
 
-from .grasps import DEFAULT_GRASP, GRASPS, lies_on_its_side, upright
+from .grasps import DEFAULT_GRASP, GRASPS, KNOBS, lies_on_its_side, upright
 from .policy import SkillPolicy
 from .runner import SkillResult, run_skill
-from .scripted import EXTRA_CROWDED, EXTRA_HELD, EXTRA_HELD_BOTTOM, EXTRA_RELATION, ScriptedPolicy
+from .scripted import (
+    EXTRA_CROWDED,
+    EXTRA_HELD,
+    EXTRA_HELD_BOTTOM,
+    EXTRA_KNOB,
+    EXTRA_RELATION,
+    ScriptedPolicy,
+)
 
 if TYPE_CHECKING:
     from runtime.sim import SimWorld
@@ -245,8 +252,9 @@ def crowded_from(world: SimWorld, name: str, gap_m: float = CROWD_GAP_M) -> Floa
 def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str, object]:
     """What a policy is told beside its observation for ``step``: the relation a place must make, the
     category of the object in the hand and where its lowest point hangs in the end-effector frame
-    (:func:`held_bottom_in_ee`); for a pick of an object lying on its side, or of an upright can (any
-    grasp yaw holds it), the direction of a neighbour it stands against (:func:`crowded_from`)."""
+    (:func:`held_bottom_in_ee`); for a turn of a knob, the knob's angle now; for a pick of an object
+    lying on its side, or of an upright can (any grasp yaw holds it), the direction of a neighbour it
+    stands against (:func:`crowded_from`)."""
     extras: dict[str, object] = {}
     if step.skill == "pick" and step.reference is not None:
         R = world.object_pose(step.reference)[:3, :3]
@@ -258,6 +266,9 @@ def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str,
             crowd = crowded_from(world, step.reference, UPRIGHT_CROWD_GAP_M)
         if crowd is not None:
             extras[EXTRA_CROWDED] = (float(crowd[0]), float(crowd[1]))
+    turn = step.skill in ("turn_on", "turn_off")
+    if turn and step.reference is not None and world.category(step.reference) in KNOBS:
+        extras[EXTRA_KNOB] = world.joint_state(step.reference)
     if "relation" in step.params:
         extras[EXTRA_RELATION] = step.params["relation"]
     if held is not None:

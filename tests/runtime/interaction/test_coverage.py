@@ -245,6 +245,49 @@ def test_turning_on_the_stove_never_touches_the_pot_on_it() -> None:
 
 
 @pytest.mark.sim
+@pytest.mark.parametrize("knob_rad", [0.7, 0.9])
+def test_turning_off_a_knob_left_short_of_full_grips_it_where_it_stands(knob_rad: float) -> None:
+    # A turn_on that stopped short (the wrist at its joint limit) left the knob at 0.73 rad; turn_off,
+    # planned for the full on angle, came down across the bar with the hand's length over the moka pot
+    # standing beside the stove (cooking_prep's layout) and knocked it over (here it touched the pot on
+    # 2 of these 4 seeds at either angle). It grips the bar where it stands now, 1.8 cm or more clear
+    # of the pot.
+    from lilo_dsl.worlds import shipped_scene
+    from runtime.interaction.embedded import embedded_policy
+    from runtime.interaction.trials import approach_of, check, execute, teleport_to
+    from runtime.sim import SimWorld
+
+    scene = shipped_scene("cooking_prep")
+    step = _one_step("turn_off(stove_1)", scene)
+    world = SimWorld.from_manifest(scene)
+    failed: list[str] = []
+    touched: list[float] = []
+
+    def watch(w: object) -> None:
+        if world.touching("moka_pot_1", world.robot_id):
+            touched.append(world.simulated_time_s)
+
+    try:
+        for seed in range(570, 574):
+            world.reset(seed)
+            world.set_joint_state("stove_1", knob_rad)
+            assert world.evaluate("turned_on", ["stove_1"])
+            assert teleport_to(world, approach_of(world, step))
+            touched.clear()
+            world.step_listeners.append(watch)
+            try:
+                execute(world, step, embedded_policy("embedded", seed=seed))
+            finally:
+                world.step_listeners.remove(watch)
+            why = check(world, step)
+            if why is not None or touched:
+                failed.append(f"seed {seed}: {why}, the hand touched the pot at {len(touched)} physics steps")
+    finally:
+        world.close()
+    assert not failed, failed
+
+
+@pytest.mark.sim
 @pytest.mark.parametrize("side", [1.0, -1.0])
 def test_an_upright_can_against_the_baskets_outer_wall_is_picked(side: float) -> None:
     # A finger went down between the can and the wall and pushed the can over (a place left of the
