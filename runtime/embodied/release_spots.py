@@ -28,6 +28,10 @@ SIDE_REACH_M = (0.30, 0.70)
 bowl moved to 0.80 m could not be picked again)."""
 OCCUPANT_SLACK_M = 0.02
 """An object counts as inside a container when its origin lies in the inner box grown by this (xy)."""
+NEST_TOL_M = 0.01
+"""A held object nests in an occupant of its category when let go over the occupant's middle, or this
+near it where the walls keep the spot off it (a bowl let go 2 cm off another's middle came to rest
+tilted on its rim, 4 cm higher)."""
 SPOT_PREFER_WORLD_XY_M = (0.45, 0.0)
 """Of a free-standing container's equally good release spots, the one nearest this point is taken: the
 middle of the arm's comfortable reach in front of its base. A near basket then fills from its far end
@@ -64,6 +68,7 @@ def free_release_spot(
     prefer_xy_m: FloatArray | None = None,
     tops_m: Sequence[float] | None = None,
     rest_limit_m: float | None = None,
+    nests_m: Sequence[float | None] | None = None,
 ) -> FloatArray:
     """Where in a container to let an object go: a spot (3,) in the container frame, z the height
     above the inner floor the object comes to rest at (0 unless it goes on top of others).
@@ -77,7 +82,10 @@ def free_release_spot(
     ``prefer_xy_m``). When none is free and the occupants' heights are given, the spot where the
     object rests lowest on the occupants it overlaps, if that keeps it in the container (its resting
     height within ``rest_limit_m``; ties: the spot farthest from the occupants): a seventh object
-    goes on the boxes, not on the cans. Otherwise the spot farthest from the occupants.
+    goes on the boxes, not on the cans. An occupant the object nests in (``nests_m``) offers its middle
+    (moved into the grid's bounds), where the object rests at that height instead of on its top: a
+    second bowl goes into the one a drawer holds, low enough for the drawer to close over both.
+    Otherwise the spot farthest from the occupants.
 
     Args:
         inner_lo_m: (3,) the inner box's lower corner in the container frame.
@@ -87,6 +95,9 @@ def free_release_spot(
         prefer_xy_m: (2,) a point in the container frame that breaks ties (:data:`SPOT_PREFER_WORLD_XY_M`).
         tops_m: the height of each occupant's top above the inner floor, metres; None: unknown.
         rest_limit_m: the highest the object may rest above the inner floor and still be inside.
+        nests_m: for each occupant, the height above the inner floor the object rests at let go
+            centred over it, inside it (:attr:`~runtime.sim.models.ObjectModel.nest_rest_m`); None
+            for one it does not nest in. None: it nests in none.
     """
     lo, hi = np.asarray(inner_lo_m, dtype=np.float64)[:2], np.asarray(inner_hi_m, dtype=np.float64)[:2]
     mid = (lo + hi) / 2.0
@@ -98,6 +109,16 @@ def free_release_spot(
         axes.append(np.unique(np.r_[mid[k] + SPOT_GRID_M * np.arange(-n, n + 1), a[k], b[k]]))
     xx, yy = np.meshgrid(axes[0], axes[1], indexing="ij")
     spots = np.stack([xx.ravel(), yy.ravel()], axis=1)
+    # Each nest's spot: the occupant's middle moved into the bounds, kept only when that is near it.
+    nests = list(nests_m) if nests_m is not None else [None] * len(occupants)
+    nest_at: list[int | None] = []
+    for (centre, _), nest in zip(occupants, nests, strict=True):
+        spot = np.clip(centre, a, b)
+        if nest is None or float(np.linalg.norm(spot - centre)) > NEST_TOL_M:
+            nest_at.append(None)
+            continue
+        nest_at.append(len(spots))
+        spots = np.vstack([spots, spot])
     clearance = np.full(len(spots), np.inf)
     for centre, half in occupants:
         apart = np.abs(spots - centre) - (held_half_m + half)
@@ -114,9 +135,12 @@ def free_release_spot(
         return np.array([spots[best, 0], spots[best, 1], 0.0])
     if tops_m is not None and rest_limit_m is not None and len(occupants):
         rest = np.zeros(len(spots))
-        for (centre, half), top in zip(occupants, tops_m, strict=True):
+        for (centre, half), top, nest, at in zip(occupants, tops_m, nests, nest_at, strict=True):
             under = (np.abs(spots - centre) - (held_half_m + half)).max(axis=1) < 0.0
-            rest = np.where(under, np.maximum(rest, top), rest)
+            on_it = np.full(len(spots), float(top))
+            if at is not None and nest is not None:
+                on_it[at] = nest
+            rest = np.where(under, np.maximum(rest, on_it), rest)
         fits = rest <= rest_limit_m
         if fits.any():
             # Lowest rest first; of equal rests (within a centimetre), the most clearance.
@@ -240,6 +264,8 @@ class ReleaseSpots:
         held_lo, held_hi = sim.object_aabb(held)
         occupants: list[tuple[FloatArray, FloatArray]] = []
         tops: list[float] = []
+        nests: list[float | None] = []
+        held_model = sim.entity(held).model
         for name in sim.object_names():
             entity = sim.entity(name)
             if name in (container, held) or entity.link >= 0 or entity.model.mass_kg == 0.0:
@@ -256,6 +282,10 @@ class ReleaseSpots:
                     half = aligned_half_extents(T_c_o[:3, :3], entity.model.half_footprint_m)
                 occupants.append((centre, half))
                 tops.append(top - float(lo[2]))
+                nest = entity.model.nest_rest_m
+                nestable = nest is not None and entity.category == held_model.category
+                nestable = nestable and upright(T_c_o[:3, :3]) and upright(sim.object_pose(held)[:3, :3])
+                nests.append(float(p[2] - lo[2]) + nest if nestable and nest is not None else None)
         toward = (0.0, 0.0) if sliding else SPOT_PREFER_WORLD_XY_M
         prefer = T_c_world @ np.array([*toward, 0.0, 1.0])
         # It stays in when the middle of its body does (``in``'s test, less a centimetre to spare).
@@ -268,6 +298,7 @@ class ReleaseSpots:
             prefer[:2].astype(np.float64),
             tops,
             limit,
+            nests,
         )
 
     def _beside(

@@ -75,6 +75,9 @@ class ObjectModel:
         friction_anchor: pybullet's positional friction correction on its contacts: two nested bowls
             (many contact points between polygonal walls) otherwise creep across the table, and a
             stacked bowl climbs out of the one under it, in a dozen seconds of standing still.
+        nest_rest_m: For a category whose objects nest (bowls), the height above one's bottom at which
+            another of its category, let go centred over it, comes to rest inside it; None when they
+            do not nest.
     """
 
     category: str
@@ -92,6 +95,7 @@ class ObjectModel:
     com_m: Vec3 = field(default=(0.0, 0.0, 0.0))
     round_footprint: bool = False
     friction_anchor: bool = False
+    nest_rest_m: float | None = None
 
     def open_inner_box(self, q: float) -> tuple[Vec3, Vec3] | None:
         """The part of the inner box (joint link frame) out of the fixture's body with the joint at ``q``:
@@ -230,6 +234,7 @@ def _bowl() -> ObjectModel:
         com_m=(0.0, 0.0, 0.02),
         round_footprint=True,
         friction_anchor=True,
+        nest_rest_m=0.028,  # settled centred in another: 2.4 cm below its rim (measured in the sim)
     )
 
 

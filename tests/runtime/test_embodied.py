@@ -75,6 +75,20 @@ def test_in_a_full_container_an_object_goes_on_the_low_occupants_not_the_tall_on
     assert spot[2] == 0.0
 
 
+def test_a_bowl_goes_into_the_middle_of_a_bowl_it_nests_in() -> None:
+    # A drawer (22 x 27 cm inside, 8 cm deep) holding one bowl has no free spot for another, and on the
+    # first bowl's rim it would stand out of the drawer: the fallback let it go half over the rim, and
+    # it came to rest tilted across the first, higher than the cabinet's opening.
+    lo, hi = np.array([-0.078, -0.135, 0.0]), np.array([0.11, 0.135, 0.08])
+    bowl = np.array([0.071, 0.071])
+    first = (np.array([0.02, 0.002]), bowl)
+    spot = free_release_spot(lo, hi, bowl, [first], tops_m=[0.052], rest_limit_m=0.043, nests_m=[0.028])
+    assert np.allclose(spot, [0.02, 0.002, 0.028])
+    # Where it does not nest, the old rule holds: the spot farthest from the occupant, on the floor.
+    spot = free_release_spot(lo, hi, bowl, [first], tops_m=[0.052], rest_limit_m=0.043, nests_m=[None])
+    assert spot[2] == 0.0 and np.linalg.norm(spot[:2] - first[0]) > 0.04
+
+
 LAYOUTS = (0, 1, 2)
 """Layout seeds of the end-to-end properties below: each must hold in at least two of the three (a
 property of the release spots, not of one layout's luck), and in every episode where it can be judged."""
@@ -272,3 +286,21 @@ def test_beside_a_target_a_taken_spot_moves_to_the_nearest_free_one_in_the_band(
     assert SIDE_MARGIN_M - 1e-9 <= beyond <= SIDE_BAND_M - SIDE_MARGIN_M + 1e-9, "still right of the plate"
     wall = (np.array([0.40, 0.11]), np.array([0.80, 0.60]))  # a cabinet along the whole side
     assert free_side_spot(nominal, plate_lo, plate_hi, 1.0, CAN, [wall], table_lo, table_hi) is None
+
+
+@pytest.mark.sim
+def test_a_second_bowl_into_the_drawer_nests_in_the_first_and_the_drawer_closes_over_both() -> None:
+    # kitchen_org's drawer holds one bowl on its floor; the second was let go half over the first's rim
+    # and came to rest tilted across it, out of the drawer (`in` failed), or standing so high that the
+    # close pushed against the cabinet and shoved both bowls (0 of 4 layouts ended with both in and
+    # the drawer closed).
+    program = (
+        "goal in(black_bowl_3, bottom_drawer) and in(black_bowl_2, bottom_drawer) and closed(bottom_drawer)\n"
+        "pick(black_bowl_3) -> place(black_bowl_3, bottom_drawer)"
+        " -> pick(black_bowl_2) -> place(black_bowl_2, bottom_drawer) -> close(bottom_drawer)"
+    )
+    done = 0
+    for seed in LAYOUTS:
+        contract, _poses = _episode(program, "kitchen_org", seed)
+        done += bool(contract["goal"])
+    assert done >= 2, f"both bowls ended in the closed drawer in {done} of {len(LAYOUTS)} layouts"
