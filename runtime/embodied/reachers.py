@@ -27,6 +27,16 @@ GEOMETRIC_FAILURES = ("unreachable", "collide", "joint limits")
 within the joint limits, a start that collides."""
 
 
+OUT_OF_REACH = "no IK solution within the joint limits"
+"""A reach failure's words for a target the arm cannot get to at all (rather than only into a wall)."""
+OTHER_SPOT_VARIANTS = 2
+"""Over a release spot after the first, a reach tries this many approach variants (the canonical one and
+the quarter turn, the hand's length along either horizontal axis): the first spot's other turns
+already showed what turning does, and each variant that fails costs a full IK search (about half a
+second), so a hopeless reach over :data:`~runtime.embodied.release_spots.SPOT_TRIES` spots stays at a
+few seconds."""
+
+
 def geometric(message: str) -> bool:
     """Whether a reach failure's message names a geometric cause (:data:`GEOMETRIC_FAILURES`)."""
     return any(word in message for word in GEOMETRIC_FAILURES)
@@ -46,39 +56,68 @@ class PlannedReacher:
     def reach(self, world: World, T_world_obj: FloatArray, step: PlanStep) -> Outcome:
         """Plan from the current configuration to the step's approach pose and track the trajectory.
 
-        A ``place ... in`` a container that already holds something approaches over a free spot in it.
-        When the approach fails for its geometry (no IK solution is free or within the limits, or the
-        start collides), the reach tries what can change that before it answers: the approach turned
-        about the vertical (:data:`~runtime.reaching.approach.APPROACH_TURNS_RAD`), and, holding an
-        object whose start collides, a lift straight up first. A success that needed a variant says
-        which in its ``note`` (the trace keeps it); a failure says what each variant hit.
+        A ``place ... in`` a container that already holds something approaches over a free spot in it
+        (beside a target: over a free spot in the side's band). When the approach fails for its
+        geometry (no IK solution is free or within the limits, or the start collides), the reach tries
+        what can change that before it answers: the approach turned about the vertical
+        (:data:`~runtime.reaching.approach.APPROACH_TURNS_RAD`); holding an object whose start
+        collides, a lift straight up first; and for a place, the next release spots the step's check
+        also accepts (:meth:`ReleaseSpots.candidates`, at most
+        :data:`~runtime.embodied.release_spots.SPOT_TRIES` in all), each with the first
+        :data:`OTHER_SPOT_VARIANTS` approaches; where the first spot lay out of the arm's reach
+        (:data:`OUT_OF_REACH` for every approach), only the spots nearer the robot's base. The spot the
+        reach went over is the one the release uses (:meth:`ReleaseSpots.keep`). A success that needed a
+        variant or another spot says which in its ``note`` (the trace keeps it); a failure says what
+        each variant over the first spot hit, and what the first approach over each other spot hit.
         """
         from runtime.reaching.approach import approach_pose, approach_variants
         from runtime.reaching.reacher import ReachFailure
 
-        T_world_target = approach_pose(T_world_obj, step.approach_offset_m)
-        spot = self.spots.plan(step, T_world_target[:3, :3])
-        if spot is not None:
-            T_world_target = approach_pose(T_world_obj, tuple(np.asarray(step.approach_offset_m) + spot))
+        T_world_nominal = approach_pose(T_world_obj, step.approach_offset_m)
         t0 = time.perf_counter()
+        spots = self.spots.candidates(step, T_world_nominal[:3, :3])
         if self.sim.holding() is None and self.sim.finger_contacts():
             # A failed grasp can leave the object against (or wedged between) the open fingers: lift
             # straight off it first, or the reach drags it along (off the table, at worst).
             self.sim.release()
-        tried: list[str] = []
-        for turn, T_variant in approach_variants(T_world_target):
-            result = self._plan(T_variant)
+        first: list[str] = []  # what each variant hit over the first spot
+        missed: list[str] = []  # what the canonical approach hit over each later spot
+        first_radius = 0.0
+        for spot in spots:
+            T_world_target = T_world_nominal
+            if spot is not None:
+                T_world_target = approach_pose(T_world_obj, tuple(np.asarray(step.approach_offset_m) + spot))
+            radius = float(np.hypot(T_world_target[0, 3], T_world_target[1, 3]))
+            variants = approach_variants(T_world_target)
+            if spot is spots[0]:
+                first_radius = radius
+            elif all(OUT_OF_REACH in why for why in first) and radius >= first_radius:
+                continue  # out of the arm's reach: a spot no nearer its base is no better
+            else:
+                variants = variants[:OTHER_SPOT_VARIANTS]
+            tried: list[str] = []
+            for turn, T_variant in variants:
+                result = self._plan(T_variant)
+                if result.ok or not geometric(result.message):
+                    break
+                tried.append(f"turned {np.degrees(turn):+.0f}°: {result.message}" if turn else result.message)
+            if spot is spots[0]:
+                first = tried
             if result.ok or not geometric(result.message):
                 break
-            tried.append(f"turned {np.degrees(turn):+.0f}°: {result.message}" if turn else result.message)
+            if spot is not spots[0]:
+                missed.append(f"{self._moved_cm(spots[0], spot):.1f} cm: {tried[0]}")
+        self.spots.keep(step, spot if result.ok else spots[0])
         self.timings.reach_plan_s += time.perf_counter() - t0
         self.timings.reaches += 1
         if not result.ok or result.trajectory is None:
             unreachable = result.failure is ReachFailure.UNREACHABLE
             kind = FailureKind.UNREACHABLE if unreachable else FailureKind.NO_PATH
             message = result.message
-            if len(tried) > 1:
-                message = "every approach variant failed: " + "; ".join(tried)
+            if len(first) > 1:
+                message = "every approach variant failed: " + "; ".join(first)
+            if missed:
+                message += f"; over {len(missed)} other release spot(s) too, moved " + "; ".join(missed)
             return Outcome.fail(kind, message, "reach")
         T_world_target = T_variant
         t1 = time.perf_counter()
@@ -94,10 +133,25 @@ class PlannedReacher:
             else:
                 why = f"the arm stopped {error * 100:.1f} cm short of the approach pose"
             return Outcome.fail(FailureKind.NO_PATH, why, "reach")
+        notes = []
+        if spot is not spots[0]:
+            also = f"; {len(missed)} more missed" if missed else ""
+            notes.append(
+                f"reach: release spot moved {self._moved_cm(spots[0], spot):.1f} cm "
+                f"(the first one: {first[0]}{also})"
+            )
         if tried:
-            note = f"reach: approach turned {np.degrees(turn):+.0f}° (the canonical one: {tried[0]})"
-            return Outcome.success("reach", result.message, note)
+            notes.append(f"reach: approach turned {np.degrees(turn):+.0f}° (the canonical one: {tried[0]})")
+        if notes:
+            return Outcome.success("reach", result.message, "; ".join(notes))
         return Outcome.success("reach", result.message)
+
+    @staticmethod
+    def _moved_cm(first: FloatArray | None, spot: FloatArray | None) -> float:
+        """How far (cm, in the horizontal) ``spot`` lies from ``first`` (None: the nominal release)."""
+        a = np.zeros(2) if first is None else np.asarray(first, dtype=np.float64)[:2]
+        b = np.zeros(2) if spot is None else np.asarray(spot, dtype=np.float64)[:2]
+        return float(np.hypot(*(b - a))) * 100.0
 
     def _plan(self, T_world_target: FloatArray) -> ReachResult:
         """One reach plan to ``T_world_target``, backing off a contact at the start first (an empty

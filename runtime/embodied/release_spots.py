@@ -26,6 +26,21 @@ SIDE_MARGIN_M = 0.01
 SIDE_REACH_M = (0.30, 0.70)
 """Radial distances from the robot base (m) a moved side spot keeps to: where a later pick reaches it (a
 bowl moved to 0.80 m could not be picked again)."""
+SPOT_TRIES = 4
+"""At most this many release spots (the first one included) a reach tries before it fails for its
+geometry: over each after the first it makes up to two plans (:data:`~runtime.embodied.reachers.
+OTHER_SPOT_VARIANTS`), and a plan that finds no IK solution takes about half a second, so a hopeless
+reach costs a few seconds more than the first spot's four approach yaws alone; four spots
+:data:`SPOT_APART_M` apart reach 4 to 8 cm from the first one."""
+SPOT_APART_M = 0.04
+"""Least distance between two release spots a reach tries: a spot a centimetre or two from one that
+failed puts the arm within as much of the same pose, and fails the same way."""
+ON_SPOT_SHARE = 0.5
+"""An ``on`` release tries spots this share of the target's ``on_tolerance_m`` from its release point:
+the check accepts the object's middle anywhere within that tolerance, and half of it is left for
+what the object slides or rocks as it comes to rest."""
+ON_SPOT_TURNS = 8
+"""Directions (evenly spaced) an ``on`` release's spots lie in around the nominal release point."""
 OCCUPANT_SLACK_M = 0.02
 """An object counts as inside a container when its origin lies in the inner box grown by this (xy)."""
 NEST_TOL_M = 0.01
@@ -60,6 +75,20 @@ def held_footprint_half(R_c_held: FloatArray, m: ObjectModel) -> FloatArray:
     return out
 
 
+def spread(
+    ranked: Sequence[FloatArray], limit: int = SPOT_TRIES, apart_m: float = SPOT_APART_M
+) -> list[FloatArray]:
+    """Of spots ranked best first, the first ``limit`` that lie at least ``apart_m`` (in xy) from every
+    better one taken: the spots a reach tries in turn, the first of them the best."""
+    out: list[FloatArray] = []
+    for spot in ranked:
+        if len(out) >= limit:
+            break
+        if all(float(np.hypot(*(spot[:2] - o[:2]))) >= apart_m for o in out):
+            out.append(spot)
+    return out
+
+
 def free_release_spot(
     inner_lo_m: FloatArray,
     inner_hi_m: FloatArray,
@@ -70,6 +99,22 @@ def free_release_spot(
     rest_limit_m: float | None = None,
     nests_m: Sequence[float | None] | None = None,
 ) -> FloatArray:
+    """The best of :func:`free_release_spots`: where in a container to let an object go."""
+    box = (inner_lo_m, inner_hi_m)
+    return free_release_spots(*box, held_half_m, occupants, prefer_xy_m, tops_m, rest_limit_m, nests_m)[0]
+
+
+def free_release_spots(
+    inner_lo_m: FloatArray,
+    inner_hi_m: FloatArray,
+    held_half_m: FloatArray,
+    occupants: Sequence[tuple[FloatArray, FloatArray]],
+    prefer_xy_m: FloatArray | None = None,
+    tops_m: Sequence[float] | None = None,
+    rest_limit_m: float | None = None,
+    nests_m: Sequence[float | None] | None = None,
+    limit: int = SPOT_TRIES,
+) -> list[FloatArray]:
     """Where in a container to let an object go: a spot (3,) in the container frame, z the height
     above the inner floor the object comes to rest at (0 unless it goes on top of others).
 
@@ -87,6 +132,10 @@ def free_release_spot(
     second bowl goes into the one a drawer holds, low enough for the drawer to close over both.
     Otherwise the spot farthest from the occupants.
 
+    That spot comes first in the list; after it, while there are free spots, the next free ones in
+    score order (at most ``limit`` in all, :func:`spread` apart): where a reach that cannot get over
+    the first one goes instead.
+
     Args:
         inner_lo_m: (3,) the inner box's lower corner in the container frame.
         inner_hi_m: (3,) its upper corner.
@@ -98,6 +147,7 @@ def free_release_spot(
         nests_m: for each occupant, the height above the inner floor the object rests at let go
             centred over it, inside it (:attr:`~runtime.sim.models.ObjectModel.nest_rest_m`); None
             for one it does not nest in. None: it nests in none.
+        limit: the most spots returned.
     """
     lo, hi = np.asarray(inner_lo_m, dtype=np.float64)[:2], np.asarray(inner_hi_m, dtype=np.float64)[:2]
     mid = (lo + hi) / 2.0
@@ -131,8 +181,8 @@ def free_release_spot(
     score = score - 1e-6 * np.linalg.norm(spots - toward, axis=1)
     free = clearance >= SPOT_GAP_M
     if free.any():
-        best = int(np.argmax(np.where(free, score, -np.inf)))
-        return np.array([spots[best, 0], spots[best, 1], 0.0])
+        ranked = np.flatnonzero(free)[np.argsort(-score[free], kind="stable")]
+        return spread([np.array([spots[k, 0], spots[k, 1], 0.0]) for k in ranked], limit)
     if tops_m is not None and rest_limit_m is not None and len(occupants):
         rest = np.zeros(len(spots))
         for (centre, half), top, nest, at in zip(occupants, tops_m, nests, nest_at, strict=True):
@@ -146,9 +196,9 @@ def free_release_spot(
             # Lowest rest first; of equal rests (within a centimetre), the most clearance.
             key = np.where(fits, -np.round(rest, 2) * 1e3 + clearance, -np.inf)
             best = int(np.argmax(key))
-            return np.array([spots[best, 0], spots[best, 1], float(rest[best])])
+            return [np.array([spots[best, 0], spots[best, 1], float(rest[best])])]
     best = int(np.argmax(clearance))
-    return np.array([spots[best, 0], spots[best, 1], 0.0])
+    return [np.array([spots[best, 0], spots[best, 1], 0.0])]
 
 
 def free_side_spot(
@@ -163,9 +213,31 @@ def free_side_spot(
     origin_from_centre_m: FloatArray | None = None,
 ) -> FloatArray | None:
     """Where beside b to let go (world xy (2,) of the held footprint's centre) when the nominal point
-    is taken: the free spot nearest it, inside the ``right_of``/``left_of`` band; None when the nominal
-    point is free, or no spot is. ``origin_from_centre_m`` (2,): where the held object's origin lies
-    from its footprint's centre (a moka pot's handle puts them 2 cm apart): the band is the origin's.
+    is taken: the first of :func:`free_side_spots`; None when the nominal point is free, or no spot is."""
+    args = (nominal_xy_m, b_lo_m, b_hi_m, side, held_half_m, obstacles, table_lo_m, table_hi_m)
+    spots = free_side_spots(*args, origin_from_centre_m, limit=1)
+    if not spots or np.allclose(spots[0], nominal_xy_m):
+        return None
+    return spots[0]
+
+
+def free_side_spots(
+    nominal_xy_m: FloatArray,
+    b_lo_m: FloatArray,
+    b_hi_m: FloatArray,
+    side: float,
+    held_half_m: FloatArray,
+    obstacles: Sequence[tuple[FloatArray, FloatArray]],
+    table_lo_m: FloatArray,
+    table_hi_m: FloatArray,
+    origin_from_centre_m: FloatArray | None = None,
+    limit: int = SPOT_TRIES,
+) -> list[FloatArray]:
+    """Where beside b a release may let go (world xy (2,) of the held footprint's centre), best first:
+    the nominal point when it is free, then the free spots inside the ``right_of``/``left_of`` band,
+    nearest it first (at most ``limit`` in all, :func:`spread` apart); empty when none is free.
+    ``origin_from_centre_m`` (2,): where the held object's origin lies from its footprint's centre (a
+    moka pot's handle puts them 2 cm apart): the band is the origin's.
 
     A spot is free when the held footprint (half extents ``held_half_m`` along world x and y) keeps
     :data:`SPOT_GAP_M` from every obstacle's bounding box (``(lo (2,), hi (2,))``, world xy), stays
@@ -185,8 +257,6 @@ def free_side_spot(
         return all(float(np.max(np.maximum(o_lo - hi, lo - o_hi))) >= SPOT_GAP_M for o_lo, o_hi in obstacles)
 
     nominal = np.asarray(nominal_xy_m, dtype=np.float64)
-    if free(nominal):
-        return None
     centre, half = (b_lo_m + b_hi_m) / 2.0, (b_hi_m - b_lo_m) / 2.0
     beyond = np.arange(SIDE_MARGIN_M, SIDE_BAND_M - SIDE_MARGIN_M + 1e-9, SPOT_GRID_M)
     ys = centre[1] + side * (half[1] + held_half_m[1] + beyond)
@@ -195,18 +265,19 @@ def free_side_spot(
     offset = np.zeros(2) if origin_from_centre_m is None else np.asarray(origin_from_centre_m)
     candidates = np.array([[x, y] for x in xs for y in ys]) - offset  # origins in the band → centres
     order = np.argsort(np.linalg.norm(candidates - nominal, axis=1), kind="stable")
-    for k in order:
-        if free(candidates[k]):
-            out: FloatArray = candidates[k]
-            return out
-    return None
+    ranked = [nominal] if free(nominal) else []
+    ranked += [candidates[k] for k in order if free(candidates[k])]
+    return spread(ranked, limit)
 
 
 class ReleaseSpots:
-    """Chooses where a ``place ... in`` lets go, from the oracle poses of what the container holds.
+    """Chooses where a place lets go: a free spot in a container (from the oracle poses of what it
+    holds), a free spot beside a target, and, for a reach that cannot get to the first choice, the
+    next ones (:meth:`candidates`).
 
-    The reacher asks first (it shifts the approach pose over the spot); the executor then takes the
-    same spot for the step and hands it to the policy as ``extras["release_offset_m"]``.
+    The reacher asks first (it shifts the approach pose over the spot) and :meth:`keep` records the
+    one it went to; the executor then takes that spot for the step and hands it to the policy as
+    ``extras["release_offset_m"]``.
     """
 
     def __init__(self, sim: SimWorld) -> None:
@@ -214,35 +285,74 @@ class ReleaseSpots:
         self._last: tuple[int, FloatArray | None] | None = None
 
     def plan(self, step: PlanStep, R_world_ee_at_release: FloatArray | None = None) -> FloatArray | None:
-        """The release spot (3,) for ``step`` in its reference's frame; None where none applies.
+        """The release spot (3,) for ``step`` in its reference's frame (the first of :meth:`candidates`);
+        None where none applies (the nominal release).
 
         Args:
-            step: the plan step (a ``place`` with relation ``in`` into a container gets a spot).
+            step: the plan step (a ``place`` into a container, or beside a target, gets a spot).
             R_world_ee_at_release: (3, 3) the gripper orientation the release will have, to turn the held
                 object's footprint; None takes the gripper as it is now.
         """
-        spot = self._compute(step, R_world_ee_at_release)
-        self._last = (step.index, spot)
+        spot = self.candidates(step, R_world_ee_at_release, 1)[0]
+        self.keep(step, spot)
         return spot
 
+    def candidates(
+        self, step: PlanStep, R_world_ee_at_release: FloatArray | None = None, limit: int = SPOT_TRIES
+    ) -> list[FloatArray | None]:
+        """The release spots (3,) for ``step`` in its reference's frame, best first (None: the nominal
+        release), at most ``limit``, :data:`SPOT_APART_M` apart; the first is :meth:`plan`'s. Each is a
+        release the step's check accepts and a later pick reaches: ``in``, the free spots in the
+        container in :func:`free_release_spots`' order; ``right_of``/``left_of``, the free ones in the
+        band, nearest the nominal first (:func:`free_side_spots`); ``on``, the nominal, then spots
+        :data:`ON_SPOT_SHARE` of the target's ``on_tolerance_m`` around it (:meth:`_on`). Anything else:
+        the nominal release alone."""
+        container, held = step.reference, self.sim.holding()
+        relation = step.params.get("relation", "on" if step.skill == "stack" else None)
+        if step.skill not in ("place", "stack") or container is None or held is None:
+            return [None]
+        if relation in SIDE_RELATIONS:
+            return self._beside(container, held, str(relation), R_world_ee_at_release, limit)
+        if relation == "on":
+            return self._on(container, limit)
+        if relation != "in":
+            return [None]
+        found = self._in(container, held, R_world_ee_at_release, limit)
+        return [None] if found is None else list(found)
+
+    def keep(self, step: PlanStep, spot: FloatArray | None) -> None:
+        """Record ``spot`` as the one ``step``'s release goes to (the one its reach went over)."""
+        self._last = (step.index, spot)
+
     def take(self, step: PlanStep) -> FloatArray | None:
-        """The spot planned for ``step`` by the reach before it, else one planned now."""
+        """The spot kept for ``step`` by the reach before it, else one planned now."""
         if self._last is not None and self._last[0] == step.index:
             return self._last[1]
         return self.plan(step)
 
-    def _compute(self, step: PlanStep, R_world_ee_at_release: FloatArray | None) -> FloatArray | None:
-        sim, container, held = self.sim, step.reference, self.sim.holding()
-        relation = step.params.get("relation")
-        if (
-            step.skill == "place"
-            and relation in SIDE_RELATIONS
-            and container is not None
-            and held is not None
-        ):
-            return self._beside(container, held, str(relation), R_world_ee_at_release)
-        if step.skill != "place" or relation != "in" or container is None or held is None:
-            return None
+    def _on(self, target: str, limit: int) -> list[FloatArray | None]:
+        """``on``: the nominal release, then up to ``limit - 1`` spots (target frame) around it,
+        :data:`ON_SPOT_SHARE` of the target's ``on_tolerance_m`` away (the check's reach for the
+        object's middle), those nearest :data:`SPOT_PREFER_WORLD_XY_M` (the arm's comfortable reach)
+        first."""
+        sim = self.sim
+        radius = ON_SPOT_SHARE * sim.entity(target).model.on_tolerance_m
+        T_world_b = sim.object_pose(target)
+        turns = 2.0 * np.pi * np.arange(ON_SPOT_TURNS) / ON_SPOT_TURNS
+        around = [radius * np.array([np.cos(a), np.sin(a), 0.0]) for a in turns]
+        world = [(T_world_b[:3, :3] @ v + T_world_b[:3, 3])[:2] for v in around]
+        order = np.argsort([np.linalg.norm(w - SPOT_PREFER_WORLD_XY_M) for w in world], kind="stable")
+        zero = np.zeros(3)
+        # The ring is closer than SPOT_APART_M around a small target: its spots keep its radius apart.
+        ranked = spread([zero, *(around[k] for k in order)], limit, min(SPOT_APART_M, radius))
+        return [None if spot is zero else spot for spot in ranked]
+
+    def _in(
+        self, container: str, held: str, R_world_ee_at_release: FloatArray | None, limit: int
+    ) -> list[FloatArray] | None:
+        """``in``: the free spots in the container (:func:`free_release_spots`); None for a target that
+        is no container."""
+        sim = self.sim
         holder = sim.entity(container)
         box = holder.model.inner_box_m
         if box is None:
@@ -289,24 +399,25 @@ class ReleaseSpots:
         toward = (0.0, 0.0) if sliding else SPOT_PREFER_WORLD_XY_M
         prefer = T_c_world @ np.array([*toward, 0.0, 1.0])
         # It stays in when the middle of its body does (``in``'s test, less a centimetre to spare).
-        limit = float(hi[2] - lo[2]) - float(held_hi[2] - held_lo[2]) / 2.0
-        return free_release_spot(
+        rest_limit = float(hi[2] - lo[2]) - float(held_hi[2] - held_lo[2]) / 2.0
+        return free_release_spots(
             np.asarray(spot_box[0]),
             np.asarray(spot_box[1]),
             held_half,
             occupants,
             prefer[:2].astype(np.float64),
             tops,
-            limit,
+            rest_limit,
             nests,
+            limit,
         )
 
     def _beside(
-        self, target: str, held: str, relation: str, R_world_ee_at_release: FloatArray | None
-    ) -> FloatArray | None:
-        """A spot (3,) in the target's frame, relative to the nominal release beside it, when something
-        stands where that release would put the held object (another object, a cabinet); None keeps
-        the nominal release."""
+        self, target: str, held: str, relation: str, R_world_ee_at_release: FloatArray | None, limit: int
+    ) -> list[FloatArray | None]:
+        """Spots (3,) in the target's frame, relative to the nominal release beside it
+        (:func:`free_side_spots`): None for the nominal release where it is free; the first free spot
+        nearest it where something stands there (another object, a cabinet), else the nominal alone."""
         sim = self.sim
         T_world_b = sim.object_pose(target)
         R_world_b = T_world_b[:3, :3]
@@ -337,15 +448,17 @@ class ReleaseSpots:
         table_lo = np.array(TABLE_CENTRE_M) - np.array(TABLE_HALF_M[:2])
         table_hi = np.array(TABLE_CENTRE_M) + np.array(TABLE_HALF_M[:2])
         side = SIDE_RELATIONS[relation]
-        xy = free_side_spot(
-            nominal_xy, b_lo[:2], b_hi[:2], side, held_half, obstacles, table_lo, table_hi, origin_from_centre
-        )
-        if xy is None:
-            return None
-        shift_world = np.array([xy[0] - nominal_xy[0], xy[1] - nominal_xy[1], 0.0])
-        out: FloatArray = R_world_b.T @ shift_world
-        out[2] = 0.0
-        return out
+        args = (nominal_xy, b_lo[:2], b_hi[:2], side, held_half, obstacles, table_lo, table_hi)
+        found = free_side_spots(*args, origin_from_centre, limit)
+        out: list[FloatArray | None] = []
+        for xy in found:
+            if np.allclose(xy, nominal_xy):
+                out.append(None)
+                continue
+            spot: FloatArray = R_world_b.T @ np.array([xy[0] - nominal_xy[0], xy[1] - nominal_xy[1], 0.0])
+            spot[2] = 0.0
+            out.append(spot)
+        return out or [None]
 
 
 def _box_in(sim: SimWorld, name: str, T_c_world: FloatArray) -> tuple[FloatArray, FloatArray, float]:
