@@ -304,3 +304,130 @@ def test_a_second_bowl_into_the_drawer_nests_in_the_first_and_the_drawer_closes_
         contract, _poses = _episode(program, "kitchen_org", seed)
         done += bool(contract["goal"])
     assert done >= 2, f"both bowls ended in the closed drawer in {done} of {len(LAYOUTS)} layouts"
+
+
+def test_the_side_spots_a_reach_tries_are_free_in_the_band_nearest_the_nominal_first_and_apart() -> None:
+    from runtime.embodied.release_spots import SIDE_REACH_M, SPOT_APART_M, SPOT_TRIES, free_side_spots
+    from runtime.sim.predicates import side_of
+
+    plate_lo, plate_hi = np.array([0.50, -0.10]), np.array([0.70, 0.10])
+    table_lo, table_hi = np.array([0.15, -0.65]), np.array([1.05, 0.65])
+    nominal = np.array([0.60, 0.17])  # right of the plate (+y)
+    args = (plate_lo, plate_hi, 1.0, CAN)
+    free = free_side_spots(nominal, *args, [], table_lo, table_hi)
+    assert np.allclose(free[0], nominal), "a free nominal point comes first"
+    bowl = (np.array([0.53, 0.12]), np.array([0.67, 0.26]))  # a bowl stands on the nominal spot
+    for obstacles in ([], [bowl]):
+        spots = free_side_spots(nominal, *args, obstacles, table_lo, table_hi)
+        assert 2 <= len(spots) <= SPOT_TRIES
+        away = [float(np.linalg.norm(s - nominal)) for s in spots]
+        assert away == sorted(away), "nearest the nominal first"
+        for i, s in enumerate(spots):
+            for o_lo, o_hi in obstacles:
+                assert gap(s, CAN, (o_lo + o_hi) / 2.0, (o_hi - o_lo) / 2.0) >= SPOT_GAP_M - 1e-9
+            assert side_of(s, np.r_[plate_lo, 0.0], np.r_[plate_hi, 0.0], 1.0, float(CAN[1])), s
+            assert SIDE_REACH_M[0] <= float(np.hypot(*s)) <= SIDE_REACH_M[1], "a later pick reaches it"
+            assert all(np.linalg.norm(s - t) >= SPOT_APART_M - 1e-9 for t in spots[:i])
+    far = np.array([0.78, -0.25])  # on the table, but its whole left band lies beyond a later pick's reach
+    beside = far - np.array([0.0, 0.15])
+    assert not free_side_spots(beside, far - 0.1, far + 0.1, -1.0, CAN, [], table_lo, table_hi)
+
+
+def test_the_container_spots_a_reach_tries_are_free_inside_the_walls_best_first_and_apart() -> None:
+    from runtime.embodied.release_spots import SPOT_APART_M, SPOT_TRIES, free_release_spots
+
+    occupant = (np.array([-0.09, 0.05]), CAN)
+    spots = free_release_spots(BASKET_LO, BASKET_HI, CAN, [occupant])
+    assert np.allclose(spots[0], free_release_spot(BASKET_LO, BASKET_HI, CAN, [occupant]))
+    assert 2 <= len(spots) <= SPOT_TRIES
+    for i, s in enumerate(spots):
+        assert gap(s, CAN, *occupant) >= SPOT_GAP_M - 1e-9
+        assert np.all(s[:2] - CAN >= BASKET_LO[:2] + SPOT_WALL_M - 1e-9)
+        assert np.all(s[:2] + CAN <= BASKET_HI[:2] - SPOT_WALL_M + 1e-9)
+        assert all(np.linalg.norm(s[:2] - t[:2]) >= SPOT_APART_M - 1e-9 for t in spots[:i])
+
+
+class _OnStub:
+    """What :class:`ReleaseSpots` reads of a world for an ``on`` place: a plate at ``T``, a can held."""
+
+    def __init__(self, T: np.ndarray) -> None:
+        self.T = T
+
+    def holding(self) -> str:
+        return "alphabet_soup_1"
+
+    def entity(self, name: str) -> Any:
+        return type("E", (), {"model": model("plate")})()
+
+    def object_pose(self, name: str) -> np.ndarray:
+        return self.T
+
+
+def test_the_on_spots_a_reach_tries_keep_the_object_within_the_targets_on_tolerance() -> None:
+    from lilo_dsl.check import check_text
+    from runtime.embodied.release_spots import ON_SPOT_SHARE, SPOT_PREFER_WORLD_XY_M, ReleaseSpots
+
+    program = "scene table_org\npick(alphabet_soup_1) -> place(alphabet_soup_1, plate_1)\n"
+    checked = check_text(program, base_dir=TASKS)
+    assert checked.plan is not None, checked.diagnostics
+    step = checked.plan.steps[1]
+    T = yaw_matrix(0.70, 0.20, 0.0, 0.6)
+    spots = ReleaseSpots(_OnStub(T)).candidates(step)  # type: ignore[arg-type]
+    assert spots[0] is None, "the nominal release first"
+    assert len(spots) >= 3
+    tolerance = model("plate").on_tolerance_m
+    moved = [np.asarray(s) for s in spots[1:] if s is not None]
+    assert len(moved) == len(spots) - 1
+    for s in moved:
+        assert np.linalg.norm(s[:2]) == pytest.approx(ON_SPOT_SHARE * tolerance) and s[2] == 0.0
+    toward = [float(np.linalg.norm((T @ np.r_[s, 1.0])[:2] - SPOT_PREFER_WORLD_XY_M)) for s in moved]
+    assert toward == sorted(toward), "the spots nearest the arm's comfortable reach first"
+    assert ReleaseSpots(_OnStub(T)).plan(step) is None, "a plan keeps the nominal release"
+
+
+@pytest.mark.sim
+def test_a_place_in_a_basket_at_the_edge_of_reach_moves_to_a_spot_the_arm_reaches() -> None:
+    # Two cans fill the basket's near end; the free spot the release spots rank first, at its far end,
+    # lies beyond the arm's reach for every approach yaw (the place failed "no IK solution within the
+    # joint limits" on every retry). The reach now goes over the next free spot nearer the base, and
+    # the release lets go there.
+    from lilo_dsl.check import check_text
+    from runtime.interpreter import Backend, Interpreter
+
+    class _AsBuilt(SimWorldAdapter):
+        """The world as the test built it: a run does not lay the scene out again."""
+
+        def reset(self, seed: int) -> None:
+            pass
+
+    program = (
+        "scene table_org\npick(cream_cheese_1) [retries=0] -> place(cream_cheese_1, basket_1) [retries=0]\n"
+    )
+    checked = check_text(program, base_dir=TASKS)
+    assert checked.plan is not None, checked.diagnostics
+    basket = model("basket")
+    inner_lo, inner_hi = (np.asarray(v) for v in basket.inner_box_m)  # type: ignore[union-attr]
+    r = max(model("alphabet_soup").half_footprint_m) + SPOT_WALL_M
+    placed, moved, failed = 0, 0, []
+    for seed, (bx, by) in zip(range(700, 703), [(0.70, -0.26), (0.72, -0.20), (0.71, -0.23)], strict=True):
+        backend, _timings, sim = sim_backend(TASKS / "scenes" / "table_org.yaml", seed=seed)
+        try:
+            sim.set_object_pose("basket_1", yaw_matrix(bx, by, 0.0, 0.0))
+            aside = ("tomato_sauce_2", "alphabet_soup_2", "cream_cheese_2", "black_bowl_2", "black_bowl_1")
+            for k, name in enumerate(aside):  # out of the way, along the table's far edge
+                sim.set_object_pose(name, yaw_matrix(0.95, -0.45 + 0.15 * k, 0.002, 0.0))
+            for name, y in (("alphabet_soup_1", inner_hi[1] - r), ("tomato_sauce_1", inner_lo[1] + r)):
+                sim.set_object_pose(name, yaw_matrix(bx + inner_lo[0] + r, by + y, inner_lo[2] + 0.002, 0.0))
+            sim.set_object_pose("cream_cheese_1", yaw_matrix(0.45, 0.0, 0.002, 0.0))
+            assert sim.settle(2.0), seed
+            trace = Interpreter(
+                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
+            ).run(seed=seed)
+            done = sim.evaluate("in", ["cream_cheese_1", "basket_1"])
+            placed += done
+            moved += any("release spot moved" in e.message for e in trace.events if e.step == 2)
+            failed.append(None if done else [(e.step, e.phase, e.message[-200:]) for e in trace.events])
+        finally:
+            sim.close()
+    assert placed >= 2, failed
+    assert moved >= placed, "each place got there over another spot"
