@@ -235,7 +235,10 @@ def free_side_spots(
 ) -> list[FloatArray]:
     """Where beside b a release may let go (world xy (2,) of the held footprint's centre), best first:
     the nominal point when it is free, then the free spots inside the ``right_of``/``left_of`` band,
-    nearest it first (at most ``limit`` in all, :func:`spread` apart); empty when none is free.
+    nearest it first (at most ``limit`` in all, :func:`spread` apart). When none is free but some lie
+    clear of the obstacles beyond :data:`SIDE_REACH_M`'s far end but nearer the base than the nominal
+    point (a target near the table's far corner), those, nearest the base first: a later pick is
+    likelier to reach them than the nominal point. Empty when no spot is.
     ``origin_from_centre_m`` (2,): where the held object's origin lies from its footprint's centre (a
     moka pot's handle puts them 2 cm apart): the band is the origin's.
 
@@ -248,13 +251,15 @@ def free_side_spots(
     """
     from runtime.sim.predicates import SIDE_ALONG_SLACK_M, SIDE_BAND_M  # importing runtime.sim loads pybullet
 
-    def free(xy: FloatArray) -> bool:
+    def clear(xy: FloatArray) -> bool:
         lo, hi = xy - held_half_m, xy + held_half_m
         if np.any(lo < table_lo_m) or np.any(hi > table_hi_m):
             return False
-        if not SIDE_REACH_M[0] <= float(np.hypot(xy[0], xy[1])) <= SIDE_REACH_M[1]:
-            return False  # the next step picks it up again from there
         return all(float(np.max(np.maximum(o_lo - hi, lo - o_hi))) >= SPOT_GAP_M for o_lo, o_hi in obstacles)
+
+    def free(xy: FloatArray) -> bool:
+        # Within reach: the next step picks it up again from there.
+        return SIDE_REACH_M[0] <= float(np.hypot(xy[0], xy[1])) <= SIDE_REACH_M[1] and clear(xy)
 
     nominal = np.asarray(nominal_xy_m, dtype=np.float64)
     centre, half = (b_lo_m + b_hi_m) / 2.0, (b_hi_m - b_lo_m) / 2.0
@@ -267,6 +272,10 @@ def free_side_spots(
     order = np.argsort(np.linalg.norm(candidates - nominal, axis=1), kind="stable")
     ranked = [nominal] if free(nominal) else []
     ranked += [candidates[k] for k in order if free(candidates[k])]
+    if not ranked:
+        out_to = float(np.hypot(*nominal))  # no farther out than the nominal point
+        far = [c for c in candidates if SIDE_REACH_M[1] < float(np.hypot(*c)) < out_to and clear(c)]
+        ranked = sorted(far, key=lambda c: float(np.hypot(*c)))
     return spread(ranked, limit)
 
 

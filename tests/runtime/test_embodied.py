@@ -330,7 +330,10 @@ def test_the_side_spots_a_reach_tries_are_free_in_the_band_nearest_the_nominal_f
             assert all(np.linalg.norm(s - t) >= SPOT_APART_M - 1e-9 for t in spots[:i])
     far = np.array([0.78, -0.25])  # on the table, but its whole left band lies beyond a later pick's reach
     beside = far - np.array([0.0, 0.15])
-    assert not free_side_spots(beside, far - 0.1, far + 0.1, -1.0, CAN, [], table_lo, table_hi)
+    spots = free_side_spots(beside, far - 0.1, far + 0.1, -1.0, CAN, [], table_lo, table_hi)
+    out = [float(np.hypot(*s)) for s in spots]
+    assert spots and out == sorted(out) and out[0] < float(np.hypot(*beside)) - 0.05, "nearest the base first"
+    assert all(side_of(s, np.r_[far - 0.1, 0.0], np.r_[far + 0.1, 0.0], -1.0, float(CAN[1])) for s in spots)
 
 
 def test_the_container_spots_a_reach_tries_are_free_inside_the_walls_best_first_and_apart() -> None:
