@@ -29,8 +29,9 @@ bowl moved to 0.80 m could not be picked again)."""
 SPOT_TRIES = 4
 """At most this many release spots (the first one included) a reach tries before it fails for its
 geometry: over each after the first it makes up to two plans (:data:`~runtime.embodied.reachers.
-OTHER_SPOT_VARIANTS`), and a plan that finds no IK solution takes about half a second, so a hopeless
-reach costs a few seconds more than the first spot's four approach yaws alone; four spots
+OTHER_SPOT_VARIANTS`), and a plan that finds no IK solution takes half a second to a second (measured
+on a loaded two-core machine), so a hopeless reach costs a few seconds more than the first spot's four
+approach yaws alone; four spots
 :data:`SPOT_APART_M` apart reach 4 to 8 cm from the first one."""
 SPOT_APART_M = 0.04
 """Least distance between two release spots a reach tries: a spot a centimetre or two from one that
@@ -311,11 +312,11 @@ class ReleaseSpots:
     ) -> list[FloatArray | None]:
         """The release spots (3,) for ``step`` in its reference's frame, best first (None: the nominal
         release), at most ``limit``, :data:`SPOT_APART_M` apart; the first is :meth:`plan`'s. Each is a
-        release the step's check accepts and a later pick reaches: ``in``, the free spots in the
-        container in :func:`free_release_spots`' order; ``right_of``/``left_of``, the free ones in the
-        band, nearest the nominal first (:func:`free_side_spots`); ``on``, the nominal, then spots
-        :data:`ON_SPOT_SHARE` of the target's ``on_tolerance_m`` around it (:meth:`_on`). Anything else:
-        the nominal release alone."""
+        release the step's check accepts: ``in``, the free spots in the container in
+        :func:`free_release_spots`' order; ``right_of``/``left_of``, the free ones in the band where a
+        later pick reaches them, nearest the nominal first (:func:`free_side_spots`); ``on``, the
+        nominal, then spots :data:`ON_SPOT_SHARE` of the target's ``on_tolerance_m`` around it
+        (:meth:`_on`). Anything else: the nominal release alone."""
         container, held = step.reference, self.sim.holding()
         relation = step.params.get("relation", "on" if step.skill == "stack" else None)
         if step.skill not in ("place", "stack") or container is None or held is None:
@@ -424,9 +425,10 @@ class ReleaseSpots:
     def _beside(
         self, target: str, held: str, relation: str, R_world_ee_at_release: FloatArray | None, limit: int
     ) -> list[FloatArray | None]:
-        """Spots (3,) in the target's frame, relative to the nominal release beside it
-        (:func:`free_side_spots`): None for the nominal release where it is free; the first free spot
-        nearest it where something stands there (another object, a cabinet), else the nominal alone."""
+        """Spots (3,) in the target's frame, relative to the nominal release beside it, in
+        :func:`free_side_spots`' order: None for the nominal release (first where it is free, alone
+        where no spot is), the others where something stands there (another object, a cabinet) or a
+        reach cannot get there."""
         sim = self.sim
         T_world_b = sim.object_pose(target)
         R_world_b = T_world_b[:3, :3]
