@@ -434,3 +434,46 @@ def test_a_place_in_a_basket_at_the_edge_of_reach_moves_to_a_spot_the_arm_reache
             sim.close()
     assert placed >= 2, failed
     assert moved >= placed, "each place got there over another spot"
+
+
+@pytest.mark.sim
+def test_a_place_beside_a_bowl_near_the_tables_far_corner_lets_go_where_the_arm_reaches() -> None:
+    # Left of a bowl 74 cm out, every spot of the band lies beyond a later pick's reach, and the
+    # nominal one (81 cm out) beyond the place's own: it failed "no IK solution within the joint
+    # limits" on every retry. The release now goes to the clear spot of the band nearest the base.
+    from lilo_dsl.check import check_text
+    from runtime.interpreter import Backend, Interpreter
+    from runtime.sim.predicates import SIDE_BAND_M
+
+    class _AsBuilt(SimWorldAdapter):
+        """The world as the test built it: a run does not lay the scene out again."""
+
+        def reset(self, seed: int) -> None:
+            pass
+
+    program = (
+        "scene kitchen_org\npick(black_bowl_1) [retries=0]"
+        " -> place(black_bowl_1, black_bowl_2, relation=left_of) [retries=0]\n"
+    )
+    checked = check_text(program, base_dir=TASKS)
+    assert checked.plan is not None, checked.diagnostics
+    placed, failed = 0, []
+    for seed, (bx, by) in zip(range(710, 713), [(0.69, -0.28), (0.70, -0.27), (0.68, -0.29)], strict=True):
+        backend, _timings, sim = sim_backend(TASKS / "scenes" / "kitchen_org.yaml", seed=seed)
+        try:
+            sim.set_object_pose("black_bowl_2", yaw_matrix(bx, by, 0.002, 0.0))
+            sim.set_object_pose("black_bowl_1", yaw_matrix(0.45, -0.10, 0.002, 0.0))
+            sim.set_object_pose("black_bowl_3", yaw_matrix(0.40, 0.12, 0.002, 0.0))
+            assert sim.settle(2.0), seed
+            trace = Interpreter(
+                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
+            ).run(seed=seed)
+            done = sim.evaluate("left_of", ["black_bowl_1", "black_bowl_2"])
+            placed += done
+            out = float(np.hypot(*sim.object_pose("black_bowl_1")[:2, 3]))
+            nominal = float(np.hypot(bx, by - SIDE_BAND_M))
+            assert not done or out < nominal - 0.03, (seed, out, nominal)
+            failed.append(None if done else [(e.step, e.phase, e.message[-200:]) for e in trace.events])
+        finally:
+            sim.close()
+    assert placed >= 2, failed
