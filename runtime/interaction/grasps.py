@@ -31,13 +31,17 @@ class Grasp:
         tip_guard: a tall object a finger landing on would push over (a can, a mug, the moka pot): the pick
             gives up (and backs off) when the object tips before the fingers close, so a retry finds
             it standing, not rolled away or lying where a place could not stand it up again.
-        round_body: lying on its side, its body is round across its axis (a can, the moka pot): the
-            fingers close square to the axis.
+        round_body: lying on its side, its body is round across its axis (a can, the moka pot, a mug):
+            the fingers close square to the axis.
         height_m: for a body that is the same turned over (a carton, a can), its height: upside down
             it is grasped ``center_ee_m[2]`` above the face it now stands on, as upright. None: not
             picked upside down.
         lying_along_m: for a category picked lying (:data:`LYING_PICKS`), how far from its bottom along
             its axis the fingers close across it; None: ``center_ee_m[2]``, the upright grasp's height.
+        lying_above_axis_m: for a category picked lying, how far above its axis (in the world's up) the
+            tool-centre point closes: 0 for a body narrower than the open hand (a can), so the fingertips
+            pass its widest line; for one about as wide as the hand opens (a mug, 8 cm), the fingertips
+            close on a chord above its widest line, where it is narrower.
     """
 
     center_ee_m: Vec3
@@ -48,6 +52,7 @@ class Grasp:
     round_body: bool = False
     height_m: float | None = None
     lying_along_m: float | None = None
+    lying_above_axis_m: float = 0.0
 
     @property
     def along_lying_m(self) -> float:
@@ -59,6 +64,16 @@ class Grasp:
         out: FloatArray = -R_obj_ee @ np.asarray(self.center_ee_m)
         return out
 
+
+MUG_GRASP = Grasp(
+    (0.0, 0.0375, 0.072), tip_guard=True, round_body=True, lying_along_m=0.045, lying_above_axis_m=0.026
+)
+"""A mug (8 cm across, 9 cm tall, its handle along x) is grasped upright by its wall at the rim, away from
+the handle. Lying on its side, knocked over by a failed attempt, it is grasped across its body near its
+middle (the centre of mass), the tool-centre point 2.6 cm above its axis: the fingertips (1.1 cm below
+it) close 1.5 cm above the axis, where the body is 7.4 cm across, inside the hand's 8 cm opening, above
+the handle wherever it points but up (lying, a mug rolls onto its handle, below the axis; pointing up,
+the handle stands between the fingers)."""
 
 GRASPS: dict[str, Grasp] = {
     "alphabet_soup": Grasp(
@@ -79,18 +94,18 @@ GRASPS: dict[str, Grasp] = {
     "orange_juice": Grasp((0.0, 0.0, 0.135), lying_along_m=0.11),
     "black_bowl": Grasp((0.0, 0.061, 0.040), axisymmetric=True, world_yaw_rad=float(np.pi / 2.0)),
     "moka_pot": Grasp((0.0, 0.0, 0.100), tip_guard=True, round_body=True),
-    "white_mug": Grasp((0.0, 0.0375, 0.072), tip_guard=True),
-    "yellow_white_mug": Grasp((0.0, 0.0375, 0.072), tip_guard=True),
-    "red_mug": Grasp((0.0, 0.0375, 0.072), tip_guard=True),
+    "white_mug": MUG_GRASP,
+    "yellow_white_mug": MUG_GRASP,
+    "red_mug": MUG_GRASP,
 }
 """Category → how the scripted policy grasps it."""
 
 LYING_PICKS = frozenset(
     {"alphabet_soup", "tomato_sauce", "cream_cheese", "butter", "chocolate_pudding", "ketchup", "milk"}
-    | {"orange_juice"}
+    | {"orange_juice", "white_mug", "yellow_white_mug", "red_mug"}
 )
-"""Categories the scripted pick also grasps lying on their side (a can or box knocked over by a failed
-attempt): from above, across the body at the upright grasp's point along its axis. Not the moka pot: it
+"""Categories the scripted pick also grasps lying on their side (a can, box or mug knocked over by a failed
+attempt): from above, across the body at :attr:`Grasp.along_lying_m` along its axis. Not the moka pot: it
 can be picked lying, but a place cannot stand it on the stove again; its pick backs off before pushing it
 over instead (``tip_guard``)."""
 

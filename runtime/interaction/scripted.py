@@ -361,7 +361,9 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
     if skill == "pick":
         grasp = GRASPS.get(category, DEFAULT_GRASP)
         if category in LYING_PICKS and lies_on_its_side(R_world_obj):
-            phases = _pick_turned(category, T, R_world_obj, offset_m, grasp.along_lying_m)
+            phases = _pick_turned(
+                category, T, R_world_obj, offset_m, grasp.along_lying_m, above_m=grasp.lying_above_axis_m
+            )
             crowd = observation.extras.get(EXTRA_CROWDED)
             if crowd is None:
                 return phases
@@ -438,18 +440,20 @@ def _pick_turned(
     offset_m: FloatArray,
     along_axis_m: float,
     guard: bool = False,
+    above_m: float = 0.0,
 ) -> list[Phase]:
     """Pick an object lying on its side or standing on its top: face down from above, the fingers
     closing across its body (horizontally: square to its axis for a can lying, at the yaw the hand
     arrives with for one standing, along its thinner horizontal side for a box) ``along_axis_m`` from
-    its origin along its axis; every "up" is the world's, expressed in the object frame. ``guard``:
-    give up when the object tips before the fingers close (as an upright pick of a tall object)."""
+    its origin along its axis and ``above_m`` above that point; every "up" is the world's, expressed in
+    the object frame. ``guard``: give up when the object tips before the fingers close (as an upright
+    pick of a tall object)."""
     up = R_world_obj.T @ np.array([0.0, 0.0, 1.0])
     across = _across_world(category, T, R_world_obj)
     # face_down(yaw) closes its fingers along (sin yaw, -cos yaw, 0) in the frame it is given in.
     R_world_ee = face_down(float(np.arctan2(across[0], -across[1])))
     R = nearest_symmetric(T[:3, :3], R_world_obj.T @ R_world_ee)
-    tcp = np.array([0.0, 0.0, along_axis_m]) + offset_m
+    tcp = np.array([0.0, 0.0, along_axis_m]) + up * above_m + offset_m
     return [
         Phase("pregrasp", tcp + up * PREGRASP_DZ_M, R, OPEN, tol_m=0.008, tol_rad=0.05, guard_tip=guard),
         Phase("descend", tcp, R, OPEN, tol_m=0.003, speed_m=0.008, confirm=True, guard_tip=guard),
@@ -486,9 +490,10 @@ def _body_m(category: str) -> FloatArray:
 
 
 def _lying_top_m(category: str, R_world_obj: FloatArray) -> float:
-    """How far the top of ``category``'s body, lying on its side, lies above its axis (metres)."""
+    """How far the top of ``category``'s body, lying on its side, lies above its axis (metres): a round
+    body's radius (the smaller half footprint: a mug's larger one reaches out to its handle's end)."""
     if GRASPS.get(category, DEFAULT_GRASP).round_body:
-        return float(max(model(category).half_footprint_m))
+        return float(min(model(category).half_footprint_m))
     half = _body_m(category) / 2.0
     return float(abs(R_world_obj[2, 0]) * half[0] + abs(R_world_obj[2, 1]) * half[1])
 
@@ -536,7 +541,9 @@ def _replanned_pick(
     R_world_now = R_world_obj @ T_start_now[:3, :3]
     grasp = GRASPS.get(category, DEFAULT_GRASP)
     if category in LYING_PICKS and lies_on_its_side(R_world_now):
-        phases = _pick_turned(category, T_now_ee, R_world_now, offset_m, grasp.along_lying_m)
+        phases = _pick_turned(
+            category, T_now_ee, R_world_now, offset_m, grasp.along_lying_m, above_m=grasp.lying_above_axis_m
+        )
     else:
         phases = _pick(category, T_now_ee, R_world_now, offset_m)
     R0, p0 = T_start_now[:3, :3], T_start_now[:3, 3]

@@ -149,10 +149,11 @@ def test_a_tall_carton_stacked_on_a_bowl_stays_on_it(tmp_path: Path) -> None:
 
 
 @pytest.mark.sim
-@pytest.mark.parametrize("category", ["alphabet_soup", "milk"])
+@pytest.mark.parametrize("category", ["alphabet_soup", "milk", "red_mug"])
 def test_an_object_lying_against_the_baskets_outer_wall_is_picked(category: str, tmp_path: Path) -> None:
     # The fingers, closing across its body, have no room on the wall's side: the pick rolls or tips it
-    # away with the closed fingers first (0 of 5 for either before).
+    # away with the closed fingers first (0 of 5 for either can or carton before; a mug lying was not
+    # picked at all).
     wins, failed = _wins(Cell("pick", category), tmp_path, range(520, 525), "after_failure")
     assert wins >= 4, failed
 
@@ -325,3 +326,38 @@ def test_an_upright_can_against_the_baskets_outer_wall_is_picked(side: float) ->
     finally:
         world.close()
     assert wins >= 3, failed
+
+
+@pytest.mark.sim
+def test_a_mug_lying_on_its_side_is_picked_wherever_its_handle_points() -> None:
+    # A failed pick knocks a mug over; the retries grasped it as if upright and never lifted it (5 of 24
+    # over handle rolls and seeds before grasping across its body above its axis).
+    from lilo_dsl.worlds import shipped_scene
+    from runtime.geometry import yaw_matrix
+    from runtime.interaction.scripted import ScriptedPolicy
+    from runtime.interaction.trials import approach_of, check, execute, teleport_to
+    from runtime.sim import SimWorld
+
+    scene = shipped_scene("two_mugs")
+    step = _one_step("pick(red_mug_1)", scene)
+    world = SimWorld.from_manifest(scene)
+    lie = np.array([[0.0, 0, 1, 0], [0, 1, 0, 0], [-1, 0, 0, 0], [0, 0, 0, 1]])  # its axis along x
+    wins, failed = 0, []
+    try:
+        for seed in range(580, 583):
+            for roll_deg in (0.0, 90.0, 180.0):  # its handle down, to a side (it rolls onto it), up
+                world.reset(seed)
+                p = world.object_pose("red_mug_1")[:3, 3]
+                yaw = float(np.random.default_rng(seed).uniform(-np.pi, np.pi))
+                T = yaw_matrix(float(p[0]), float(p[1]), 0.06, yaw) @ lie
+                world.set_object_pose("red_mug_1", T @ yaw_matrix(0.0, 0.0, 0.0, np.radians(roll_deg)))
+                world.settle(1.5)
+                world.mark("red_mug_1")
+                assert teleport_to(world, approach_of(world, step))
+                execute(world, step, ScriptedPolicy())
+                why = check(world, step)
+                wins += why is None
+                failed.append(why)
+    finally:
+        world.close()
+    assert wins >= 8, failed
