@@ -218,6 +218,29 @@ def test_a_lying_object_is_grasped_from_above_across_its_body(category: str) -> 
     assert np.allclose(lift, [0.0, 0.0, 0.10])  # straight up in the world
 
 
+def test_a_mug_lying_is_grasped_across_its_body_above_its_axis() -> None:
+    from runtime.interaction.scripted import plan
+
+    grasp = GRASPS["red_mug"]
+    # On its side, its axis along the world's (1, 1, 0) at its radius above the table, the handle up.
+    R_world_obj = rot_z(np.pi / 4) @ np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+    R_world_obj = R_world_obj @ rot_z(-np.pi / 2)
+    assert np.allclose(R_world_obj[:, 0], [0.0, 0.0, 1.0])
+    T_world_obj = make_pose(R_world_obj, (0.5, 0.0, 0.04))
+    robot = KinematicRobot(make_pose(rot_z(0.1) @ np.diag([1.0, -1.0, -1.0]), (0.5, 0.0, 0.25)))
+    phases = plan(_observe(robot, T_world_obj, "pick", "red_mug"), np.zeros(3))
+    assert [p.name for p in phases] == ["pregrasp", "descend", "close", "lift"]
+    tcp_world = (T_world_obj @ np.r_[phases[2].target_m, 1.0])[:3]
+    axis_point = (T_world_obj @ np.array([0.0, 0.0, grasp.along_lying_m, 1.0]))[:3]
+    assert np.allclose(tcp_world - axis_point, [0.0, 0.0, grasp.lying_above_axis_m])
+    # The fingertips close inside the hand's 8 cm opening: the body's chord there is narrower.
+    tips_above_axis = grasp.lying_above_axis_m - 0.011
+    assert 2.0 * np.sqrt(0.040**2 - tips_above_axis**2) < 0.076
+    R_world_ee = R_world_obj @ phases[1].R_target
+    assert np.allclose(R_world_ee[:, 2], [0.0, 0.0, -1.0])  # face down
+    assert abs(R_world_ee[:, 1] @ R_world_obj[:, 2]) < 1e-9  # closing square to its axis
+
+
 @pytest.mark.parametrize(
     "category", ["cream_cheese", "butter", "chocolate_pudding", "alphabet_soup", "tomato_sauce"]
 )
