@@ -29,6 +29,10 @@ within the joint limits, a start that collides."""
 
 OUT_OF_REACH = "no IK solution within the joint limits"
 """A reach failure's words for a target the arm cannot get to at all (rather than only into a wall)."""
+REACH_GAIN_M = 0.02
+"""Where the first release spot lay out of the arm's reach, a later spot is tried only when it lies at
+least this much nearer the robot's base: one a centimetre or so nearer (a spot on a bowl's top, 1.5 cm
+off its middle) failed the same way every time, and each try costs two IK searches."""
 OTHER_SPOT_VARIANTS = 2
 """Over a release spot after the first, a reach tries this many approach variants (the canonical one and
 the quarter turn, the hand's length along either horizontal axis): the first spot's other turns
@@ -65,7 +69,8 @@ class PlannedReacher:
         also accepts (:meth:`ReleaseSpots.candidates`, at most
         :data:`~runtime.embodied.release_spots.SPOT_TRIES` in all), each with the first
         :data:`OTHER_SPOT_VARIANTS` approaches; where the first spot lay out of the arm's reach
-        (:data:`OUT_OF_REACH` for every approach), only the spots nearer the robot's base. The spot the
+        (:data:`OUT_OF_REACH` for every approach), only the spots :data:`REACH_GAIN_M` nearer the robot's
+        base. The spot the
         reach went over is the one the release uses (:meth:`ReleaseSpots.keep`). A success that needed a
         variant or another spot says which in its ``note`` (the trace keeps it); a failure says what
         each variant over the first spot hit, and what the first approach over each other spot hit.
@@ -91,8 +96,8 @@ class PlannedReacher:
             variants = approach_variants(T_world_target)
             if spot is spots[0]:
                 first_radius = radius
-            elif all(OUT_OF_REACH in why for why in first) and radius >= first_radius:
-                continue  # out of the arm's reach: a spot no nearer its base is no better
+            elif all(OUT_OF_REACH in why for why in first) and radius > first_radius - REACH_GAIN_M:
+                continue  # out of the arm's reach: a spot not nearer its base is no better
             else:
                 variants = variants[:OTHER_SPOT_VARIANTS]
             tried: list[str] = []
