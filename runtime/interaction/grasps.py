@@ -196,15 +196,17 @@ class Knob:
 
     Attributes:
         point_m: tool-centre point on the bar.
-        turn_rad: signed yaw to twist by to switch on (off is the opposite sign).
+        turn_rad: the knob angle a switch-on twists it to (switching off twists it back to 0).
     """
 
     point_m: Vec3
     turn_rad: float
 
 
-KNOBS: dict[str, Knob] = {"stove": Knob((0.140, 0.075, 0.056), 1.35)}
-"""Switch category → its knob."""
+KNOBS: dict[str, Knob] = {"stove": Knob((0.140, 0.075, 0.056), 1.0)}
+"""Switch category → its knob. The stove's is turned on to 1.0 rad, twice ``turned_on``'s 0.5: at
+1.35 the hand's length, across the bar, came within 0.5 mm of a moka pot standing beside the stove
+(cooking_prep's layout) on 6 of 12 layouts; at 1.0 it keeps 3 mm or more."""
 
 
 @dataclass(frozen=True)

@@ -246,6 +246,50 @@ def test_turning_on_the_stove_never_touches_the_pot_on_it() -> None:
 
 
 @pytest.mark.sim
+def test_turning_the_stove_on_and_off_keeps_off_the_pot_standing_beside_it() -> None:
+    # cooking_prep lays a moka pot out 14 cm from the knob; twisted to 1.35 rad the hand's length,
+    # across the bar, came within 0.5 mm of it on 6 of 12 layouts. Turned to 1.0 rad it keeps 3 mm
+    # or more (a layout or two may still come within the 4 mm `touching` counts).
+    from lilo_dsl.worlds import shipped_scene
+    from runtime.interaction.embedded import embedded_policy
+    from runtime.interaction.trials import approach_of, check, execute, teleport_to
+    from runtime.sim import SimWorld
+
+    scene = shipped_scene("cooking_prep")
+    steps = [_one_step(call, scene) for call in ("turn_on(stove_1)", "turn_off(stove_1)")]
+    world = SimWorld.from_manifest(scene)
+    touched: set[int] = set()
+    failed: list[str] = []
+    seeds = range(580, 586)
+    try:
+        for seed in seeds:
+            world.reset(seed)
+            T_pot = world.object_pose("moka_pot_1")
+
+            def watch(w: object, seed: int = seed) -> None:
+                if world.touching("moka_pot_1", world.robot_id):
+                    touched.add(seed)
+
+            world.step_listeners.append(watch)
+            try:
+                for step in steps:
+                    assert teleport_to(world, approach_of(world, step))
+                    execute(world, step, embedded_policy("embedded", seed=seed))
+                    why = check(world, step)
+                    if why is not None:
+                        failed.append(f"seed {seed}: `{step.text}` failed {why}")
+            finally:
+                world.step_listeners.remove(watch)
+            moved = float(np.linalg.norm(world.object_pose("moka_pot_1")[:3, 3] - T_pot[:3, 3]))
+            if moved > 0.005:
+                failed.append(f"seed {seed}: the pot moved {moved:.3f} m")
+    finally:
+        world.close()
+    assert not failed, failed
+    assert len(touched) <= 1, f"the hand touched the pot in layouts {sorted(touched)}"
+
+
+@pytest.mark.sim
 @pytest.mark.parametrize("knob_rad", [0.7, 0.9])
 def test_turning_off_a_knob_left_short_of_full_grips_it_where_it_stands(knob_rad: float) -> None:
     # A turn_on that stopped short (the wrist at its joint limit) left the knob at 0.73 rad; turn_off,

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 from runtime.geometry import exp_so3, inverse, make_pose, rot_z
-from runtime.interaction.grasps import GRASPS, RELEASES
+from runtime.interaction.grasps import GRASPS, KNOBS, RELEASES
 from runtime.interaction.policy import CHUNK, Observation, SkillPolicy
-from runtime.interaction.scripted import EXTRA_HELD, EXTRA_RELATION, Noise, ScriptedPolicy
+from runtime.interaction.scripted import EXTRA_HELD, EXTRA_KNOB, EXTRA_RELATION, Noise, ScriptedPolicy
 from runtime.interaction.servo import face_down
 
 
@@ -161,8 +161,25 @@ def test_twist_turns_the_gripper_about_the_knob_axis() -> None:
     closed = [i for i, g in enumerate(robot.gripper) if g > 0]
     R0, R1 = path[closed[0]][:3, :3], path[closed[-1]][:3, :3]
     turn = np.arctan2((R1 @ R0.T)[1, 0], (R1 @ R0.T)[0, 0])
-    assert turn == pytest.approx(1.35, abs=0.06)
+    assert turn == pytest.approx(KNOBS["stove"].turn_rad, abs=0.06)
     assert np.allclose(path[closed[-1]][:3, 3], path[closed[0]][:3, 3], atol=0.004)
+
+
+@pytest.mark.parametrize(("skill", "knob_rad", "goal_rad"), [("turn_off", 0.7, 0.0), ("turn_on", 0.3, None)])
+def test_twist_grips_the_knob_where_it_stands(skill: str, knob_rad: float, goal_rad: float | None) -> None:
+    # A turn_off planned for the full on angle came down across a bar a short turn_on had left at 0.73 rad.
+    T_obj = make_pose(rot_z(0.3), (0.4, 0.2, 0.0))
+    robot = KinematicRobot(_start(T_obj, (0.0, 0.0, 0.20)))
+    path = _run(ScriptedPolicy(), robot, T_obj, skill, "stove", **{EXTRA_KNOB: knob_rad})
+    closed = [i for i, g in enumerate(robot.gripper) if g > 0]
+
+    def yaw_mod_pi(T: np.ndarray) -> float:
+        yaw = float(np.arctan2(T[1, 0], T[0, 0]))
+        return float(np.angle(np.exp(2j * yaw)) / 2.0)  # the grasp and its half turn are one
+
+    goal = KNOBS["stove"].turn_rad if goal_rad is None else goal_rad
+    assert yaw_mod_pi(path[closed[0]]) == pytest.approx(knob_rad, abs=0.05)
+    assert yaw_mod_pi(path[closed[-1]]) == pytest.approx(goal, abs=0.06)
 
 
 def test_noise_perturbs_and_level_zero_is_the_clean_policy() -> None:
