@@ -40,6 +40,15 @@ FINGER_FORCE_N = 70.0
 FINGER_FRICTION = 1.2
 FINGER_SPINNING_FRICTION = 0.05
 """Torsional friction of the finger pads (m), which keeps rim-grasped bowls and mugs from pivoting."""
+FINGER_COUPLING_FORCE_N = 50.0
+"""Largest force of the gear constraint that moves the two fingers as one, mirrored about the hand's
+middle (the Franka Hand's fingers are geared together). Uncoupled, each finger pressed its own 70 N on
+a grasped object: any sideways push slid both fingers and the object together across the hand (a
+carton held 2 cm off the middle swapped to 2 cm off the other side as the place descended, and landed
+on the basket's rim). The force need only beat the inertia of what is held; a few kilograms' worth."""
+FINGER_COUPLING_ERP = 0.1
+"""How much of the fingers' mismatch the coupling corrects per physics tick (pybullet's error
+reduction parameter): firm without making the fingers chatter."""
 
 
 MAX_PARTS_PER_LINK = 16
@@ -211,7 +220,7 @@ def build_table(client_id: int) -> tuple[int, int]:
 
 def build_panda(client_id: int) -> int:
     """Load the Panda from ``pybullet_data`` with its base at the world origin, the datasheet's joint
-    limits and fingers with grip friction."""
+    limits, and fingers with grip friction that move as one (:data:`FINGER_COUPLING_FORCE_N`)."""
     p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=client_id)
     robot = int(p.loadURDF(PANDA_URDF, [0.0, 0.0, 0.0], useFixedBase=True, physicsClientId=client_id))
     for j, lo, hi in zip(ARM_JOINTS, Q_MIN_RAD, Q_MAX_RAD, strict=True):
@@ -225,4 +234,16 @@ def build_panda(client_id: int) -> int:
             spinningFriction=FINGER_SPINNING_FRICTION,
             physicsClientId=client_id,
         )
+    left, right = FINGER_JOINTS
+    coupling = p.createConstraint(
+        robot, left, robot, right, p.JOINT_GEAR, [1, 0, 0], [0, 0, 0], [0, 0, 0], physicsClientId=client_id
+    )
+    # Gear ratio -1 keeps the two finger joints equal (each opens along its own axis).
+    p.changeConstraint(
+        coupling,
+        gearRatio=-1,
+        erp=FINGER_COUPLING_ERP,
+        maxForce=FINGER_COUPLING_FORCE_N,
+        physicsClientId=client_id,
+    )
     return robot

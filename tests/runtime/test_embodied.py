@@ -128,6 +128,26 @@ def test_a_second_object_in_the_basket_lands_beside_the_first() -> None:
 
 
 @pytest.mark.sim
+def test_tall_bottles_go_into_a_basket_that_holds_others_and_nothing_leaves_it() -> None:
+    # A carton held off the middle of uncoupled fingers slid across them as the place descended and
+    # landed on the rim (it fell over, and the re-pick caught the wall); the bottles here stand 17 cm,
+    # twice the basket's height, and the last goes in between the other two.
+    program = (
+        "goal in(orange_juice_1, basket_1) and in(milk_1, basket_1) and in(ketchup_1, basket_1)\n"
+        "pick(orange_juice_1) -> place(orange_juice_1, basket_1) -> pick(milk_1) -> place(milk_1, basket_1)"
+        " -> pick(ketchup_1) -> place(ketchup_1, basket_1)"
+    )
+    all_in = 0
+    for seed in LAYOUTS:
+        contract, _poses = _episode(program, "cheese_butter", seed)
+        held = {c["conjunct"]: c["value"] for c in contract["goal_conjuncts"]}
+        failed = [(e["call"], e["message"]) for e in contract["events"] if e["outcome"] != "success"]
+        assert held["in(orange_juice_1, basket_1)"] and held["in(milk_1, basket_1)"], (seed, held, failed)
+        all_in += bool(contract["goal"]) and not failed
+    assert all_in >= 2, f"every bottle went in at the first try in {all_in} of {len(LAYOUTS)} layouts"
+
+
+@pytest.mark.sim
 def test_a_lone_box_goes_to_the_far_end_of_a_basket_near_the_table_edge() -> None:
     # kitchen_org's basket stands 10 cm from the table's near edge; its near end put the release over it.
     lo, hi = (np.asarray(c) for c in model("basket").inner_box_m)  # type: ignore[union-attr]

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from conftest import SCENES
 from scipy.spatial.transform import Rotation
-from sim_scripted import pick, push_drawer_closed, turn_knob
+from sim_scripted import CLOSE, pick, push_drawer_closed, servo, turn_knob
 
 from runtime.sim import CameraConfig, SimWorld
 from runtime.sim.arm import within_speed
@@ -206,3 +206,22 @@ def test_a_stacked_bowl_stays_in_the_bowl_under_it(worlds: Worlds) -> None:
     assert np.linalg.norm(world.object_pose("black_bowl_2")[:3, 3] - lower) < 0.01
     assert np.linalg.norm(world.object_pose("black_bowl_3")[:3, 3] - upper) < 0.02
     assert world.evaluate("on", ("black_bowl_3", "black_bowl_2"))
+
+
+@pytest.mark.parametrize("name", ["ketchup_1", "orange_juice_1", "alphabet_soup_1"])
+def test_a_held_object_stays_in_the_middle_of_the_fingers_as_the_hand_swings(
+    worlds: Worlds, name: str
+) -> None:
+    # Uncoupled fingers let a sideways push slide both of them, and the object, across the hand: a
+    # carton ended 2 cm off the middle, then 2 cm off the other side, and a place let it go on a rim.
+    world = worlds("soup_tomato")
+    world.reset(3)
+    assert pick(world, name)
+    T = world.ee_pose()
+    across = T[:3, 1]  # the fingers close along the end effector's y
+    for k in range(6):
+        side = 0.06 if k % 2 == 0 else -0.06
+        servo(world, T[:3, 3] + side * across, T[:3, :3], CLOSE)
+        offset = float((world.object_pose(name)[:3, 3] - world.ee_pose()[:3, 3]) @ across)
+        assert abs(offset) < 0.006, (k, offset)
+    assert world.holding() == name
