@@ -13,8 +13,9 @@ waits). What it reads, all of it ground truth from the simulator:
   skill began: a pick that first moved its object plans its grasp again from where it lies);
 * once per skill (:func:`~runtime.interaction.trials.skill_extras` and the embodied backend's release
   spots): ``reference_crowded_xy`` (for a pick of an object lying on its side, the world direction of a
-  neighbour whose bounding box comes within 2 cm of its own: the fingers, pressed on its top, roll or tip
-  it away first; for an upright can, one within 3 cm: the fingers close along that neighbour's side),
+  neighbour whose bounding box, or an inner wall of the container it lies in, comes within 2 cm of its
+  own: the fingers, pressed on its top, roll or tip it away first; for an upright can, one within 3 cm:
+  the fingers close along that neighbour's side),
   ``held_category`` (the category of the object the simulator's contact test finds between the
   fingers), ``held_bottom_ee_m`` (where the held object's bottom is in the end-effector frame, from its true
   pose and bounding box: how it really hangs in the hand, slipped or tilted)
@@ -78,7 +79,8 @@ point, not the category's nominal grasp, at its release point, so an object that
 the hand, or was picked lying down, is let go where it was meant to be."""
 EXTRA_CROWDED = "reference_crowded_xy"
 """Observation extra: (2,) the world direction from a pick's reference, lying on its side or an upright
-can, to a neighbour it lies or stands against (a basket's outer wall); absent when nothing is that near."""
+can, to a neighbour it lies or stands against (a basket's outer wall, or an inner wall of the container
+it lies in); absent when nothing is that near."""
 EXTRA_KNOB = "knob_rad"
 """Observation extra: the switch's knob angle now, radians (``turn_on``, ``turn_off``). The twist grips
 the bar where it stands: a ``turn_on`` that stopped short (at 0.73 rad, the wrist at its joint limit)

@@ -229,8 +229,9 @@ def _pose_error(T_a: FloatArray, T_b: FloatArray) -> tuple[float, float]:
 
 def crowded_from(world: SimWorld, name: str, gap_m: float = CROWD_GAP_M) -> FloatArray | None:
     """The world direction (2,) from ``name`` to its nearest neighbour beside it, when that neighbour's
-    bounding box comes within ``gap_m`` of its own at the same height (a wall it lies against);
-    None when nothing does. A neighbour around it (the container it lies in) is not one beside it."""
+    bounding box comes within ``gap_m`` of its own at the same height (a wall it lies against), or
+    when it lies in a container whose inner wall comes that near (:func:`_inner_wall_near`); None when
+    nothing does. A container around it is not a neighbour beside it; its inner walls are."""
     lo, hi = world.object_aabb(name)
     centre = (lo[:2] + hi[:2]) / 2.0
     best: tuple[float, FloatArray] | None = None
@@ -238,7 +239,12 @@ def crowded_from(world: SimWorld, name: str, gap_m: float = CROWD_GAP_M) -> Floa
         if other == name or other == world.holding():
             continue
         o_lo, o_hi = world.object_aabb(other)
-        if o_lo[2] >= hi[2] or o_hi[2] <= lo[2] or np.all((o_lo[:2] <= centre) & (centre <= o_hi[:2])):
+        if o_lo[2] >= hi[2] or o_hi[2] <= lo[2]:
+            continue
+        if np.all((o_lo[:2] <= centre) & (centre <= o_hi[:2])):
+            wall = _inner_wall_near(world, name, other, gap_m)
+            if wall is not None and (best is None or wall[0] < best[0]):
+                best = wall
             continue
         gap = np.maximum(np.maximum(o_lo[:2] - hi[:2], lo[:2] - o_hi[:2]), 0.0)
         if float(gap.max()) > gap_m:
@@ -247,6 +253,33 @@ def crowded_from(world: SimWorld, name: str, gap_m: float = CROWD_GAP_M) -> Floa
         if np.linalg.norm(nearest) > 1e-6 and (best is None or float(gap.max()) < best[0]):
             best = (float(gap.max()), nearest / np.linalg.norm(nearest))
     return None if best is None else best[1]
+
+
+def _inner_wall_near(
+    world: SimWorld, name: str, container: str, gap_m: float
+) -> tuple[float, FloatArray] | None:
+    """For ``name`` inside ``container``: the gap (m) to the container's nearest inner wall and that
+    wall's outward direction in the world (2,), when the gap is within ``gap_m`` (a bottle lying along
+    a basket's wall, where a finger would come down on the wall and close on it with the bottle);
+    None when no wall is that near or ``container`` has no inner box in its own frame."""
+    e = world.entity(container)
+    box = e.model.inner_box_m
+    if box is None or (e.link < 0 and e.model.joint is not None):
+        return None  # not a container, or a fixture whose inner box is its drawer's
+    T_c = world.object_pose(container)
+    lo, hi = world.object_aabb(name)
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    in_c = (corners - T_c[:3, 3]) @ T_c[:3, :3]  # the object's box corners in the container frame
+    c_lo, c_hi = in_c.min(axis=0), in_c.max(axis=0)
+    if c_lo[2] >= box[1][2]:
+        return None  # above the walls
+    gaps = np.array([c_lo[0] - box[0][0], box[1][0] - c_hi[0], c_lo[1] - box[0][1], box[1][1] - c_hi[1]])
+    k = int(np.argmin(gaps))
+    if float(gaps[k]) > gap_m:
+        return None
+    outward = np.array([(-1.0, 0.0), (1.0, 0.0), (0.0, -1.0), (0.0, 1.0)][k])
+    direction = T_c[:2, :2] @ outward
+    return max(float(gaps[k]), 0.0), direction / np.linalg.norm(direction)
 
 
 def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str, object]:

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import importlib.util
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pytest
@@ -22,6 +24,9 @@ from runtime.interaction.coverage import (
     resolve,
     sample_cells,
 )
+
+if TYPE_CHECKING:
+    from runtime.sim import SimWorld
 
 ROOT = Path(__file__).resolve().parents[3]
 
@@ -104,9 +109,15 @@ def _one_step(call: str, scene: Path) -> PlanStep:
 
 
 def _wins(
-    cell: Cell, directory: Path, seeds: range, start: str = "canonical"
+    cell: Cell,
+    directory: Path,
+    seeds: range,
+    start: str = "canonical",
+    stage: Callable[[SimWorld, str], None] | None = None,
 ) -> tuple[int, list[str | None]]:
-    """Successes of a cell's trials over ``seeds`` from one kind of start, and what failed in each."""
+    """Successes of a cell's trials over ``seeds`` from one kind of start, and what failed in each;
+    ``stage(world, obj)`` replaces the start's changes to the layout (an ``after_failure`` state of
+    the test's own)."""
     from runtime.interaction.coverage import after_failure
     from runtime.interaction.embedded import embedded_policy
     from runtime.interaction.trials import Perturbation, run_trial
@@ -117,6 +128,13 @@ def _wins(
     path, case = resolved
     names = list(case.step.objects)
     prepare = after_failure(cell, names[0], names[1] if len(names) > 1 else None)
+    if stage is not None:
+        staged = stage
+
+        def prepare(world: SimWorld) -> None:
+            staged(world, names[0])
+            world.settle(1.0)
+
     world = SimWorld.from_manifest(path)
     try:
         outcomes = [
@@ -126,7 +144,7 @@ def _wins(
                 embedded_policy("embedded", seed=s),
                 seed=s,
                 perturbation=Perturbation() if start == "perturbed" else None,
-                prepare=prepare if start == "after_failure" else None,
+                prepare=prepare if start == "after_failure" or stage is not None else None,
             )
             for s in seeds
         ]
@@ -156,6 +174,48 @@ def test_an_object_lying_against_the_baskets_outer_wall_is_picked(category: str,
     # picked at all).
     wins, failed = _wins(Cell("pick", category), tmp_path, range(520, 525), "after_failure")
     assert wins >= 4, failed
+
+
+def _lying_inside_along(wall: str) -> Callable[[SimWorld, str], None]:
+    """Stage an object lying on the floor of the basket with its axis along one inner wall (``near``:
+    the basket's -x, ``left``: its -y), 3 mm from it: where a release that tipped over leaves it."""
+
+    def stage(world: SimWorld, obj: str) -> None:
+        basket = next(n for n in world.object_names() if world.category(n) == "basket")
+        T_c = world.object_pose(basket)
+        inner = world.entity(basket).model.inner_box_m
+        assert inner is not None
+        normal = np.array([-1.0, 0.0]) if wall == "near" else np.array([0.0, -1.0])
+        yaw = float(np.arctan2(normal[1], normal[0])) + np.pi / 2.0  # its axis along the wall
+        lying = np.array([[0.0, 0, 1, 0], [0, 1, 0, 0], [-1, 0, 0, 0], [0, 0, 0, 1]])  # z along x
+        T = T_c @ np.array(
+            [[np.cos(yaw), -np.sin(yaw), 0, 0], [np.sin(yaw), np.cos(yaw), 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
+        )
+        T = T @ lying
+        world.set_object_pose(obj, T)
+        lo, hi = world.object_aabb(obj)
+        across = abs((np.asarray(hi) - np.asarray(lo))[:2] @ np.abs(T_c[:2, :2] @ normal)) / 2.0
+        reach = -inner[0][0] if wall == "near" else -inner[0][1]
+        target = T_c[:2, 3] + T_c[:2, :2] @ (normal * (reach - across - 0.003))
+        T[:2, 3] += target - (np.asarray(lo[:2]) + np.asarray(hi[:2])) / 2.0
+        T[2, 3] += T_c[2, 3] + inner[0][2] + 0.002 - lo[2]
+        world.set_object_pose(obj, T)
+
+    return stage
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize(
+    ("category", "wall"), [("ketchup", "near"), ("ketchup", "left"), ("tomato_sauce", "left")]
+)
+def test_a_bottle_lying_in_the_basket_along_its_wall_is_picked_again(
+    category: str, wall: str, tmp_path: Path
+) -> None:
+    # A bottle that tipped over as it was let go lay along the basket's inner wall: a finger came down
+    # on the wall and closed on it with the bottle, and the pick lifted the basket (0 of 2 each before);
+    # the closed fingers now roll or tip it away from the wall first.
+    wins, failed = _wins(Cell("pick", category), tmp_path, range(6100, 6104), stage=_lying_inside_along(wall))
+    assert wins >= 3, failed
 
 
 @pytest.mark.sim
