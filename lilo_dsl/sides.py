@@ -123,9 +123,12 @@ def _covered(
 def _blockers(layout: Layout, scene: Scene, obj: str, target: str, half: float) -> list[_Blocker]:
     """The fixtures and the objects that never move, other than ``obj`` and ``target`` (and the cabinet
     of a drawer ``target``), each where it stands wherever its region puts it. The released object's
-    centre must stay its half width plus :data:`SIDE_CLEARANCE_M` from them, and at least
-    :data:`HAND_HALF_WIDTH_M` plus that from a fixture (a cabinet, a stove), which the descending hand
-    would hit; a plate or a basket is lower than the hand over a released object."""
+    centre must keep its half width (``half``) from each, its footprint clear of theirs. A fixture that
+    nothing goes on (no ``surface`` kind: a cabinet, 0.26 m high, above any held object) must keep
+    :data:`HAND_HALF_WIDTH_M` or that half width, whichever is more, plus :data:`SIDE_CLEARANCE_M` from it:
+    the hand coming down over the object, a centimetre or two off its aim, hits its side. Low ones (a
+    stove's 3 cm top, a plate) are passed over: a bowl put left of one stove, 17 cm from the other, and a
+    moka pot right of a plate 11 cm from the table's edge were placed on three seeds of three."""
     found: list[tuple[str, str, str]] = []
     for key, fixture in layout.fixtures.items():
         if fixture.drawer != target:
@@ -146,8 +149,9 @@ def _blockers(layout: Layout, scene: Scene, obj: str, target: str, half: float) 
             continue
         x = layout.origin_m[0] + region.centre_m[0]
         y = layout.origin_m[1] + region.centre_m[1]
-        room = max(half, HAND_HALF_WIDTH_M) if info.fixed else half
-        out.append(_Blocker(words, x, y, hx, hy, disc, room + SIDE_CLEARANCE_M))
+        tall = info.fixed and "surface" not in info.kinds
+        room = max(half, HAND_HALF_WIDTH_M) + SIDE_CLEARANCE_M if tall else half
+        out.append(_Blocker(words, x, y, hx, hy, disc, room))
     return out
 
 
@@ -158,11 +162,11 @@ def no_room_beside(scene: Scene, relation: str, obj: str, target: str) -> str | 
 
     The most favourable case is judged: the target at the end of its region nearest the side, the object
     at its narrowest, its centre just clear of the target (:data:`SIDE_CLEARANCE_M`) and at the x in the
-    band nearest the robot base. It must lie on the table with that clearance from the edge, and within
-    :data:`~lilo_dsl.catalogue.REACH_M` of the base. Then some centre in the band (any pose of the target
-    in its region, searched every :data:`GRID_M`) must be clear of every fixture and object that never
-    moves, each taken where its region lets it cover least (:func:`_blockers` says how clear); the
-    refusal names the one that blocks most of the band.
+    band nearest the robot base. Beside a fixture it must lie on the table with that clearance from the
+    edge, and within :data:`~lilo_dsl.catalogue.REACH_M` of the base. Then some centre in the band (any
+    pose of the target in its region, on the table, within reach, searched every :data:`GRID_M`) must be
+    clear of every fixture and object that never moves, each taken where its region lets it cover least
+    (:func:`_blockers` says how clear); the refusal names the one that blocks most of the band.
     """
     side = SIDES.get(relation)
     layout = scene.layout
@@ -174,6 +178,7 @@ def no_room_beside(scene: Scene, relation: str, obj: str, target: str) -> str | 
         return None
     category, region_name = fixed
     region = layout.regions[region_name]
+    pinned = catalogue.MODELS[category].fixed  # a fixture keeps SIDE_CLEARANCE_M from the table's edge
     ex, ey = footprint_extent_m(category, region.yaw_deg)
     cx, cy = layout.origin_m[0] + region.centre_m[0], layout.origin_m[1] + region.centre_m[1]
     edge = side * (cy - side * region.half_m[1]) + ey  # along the side, the nearest the edge can be
@@ -181,7 +186,7 @@ def no_room_beside(scene: Scene, relation: str, obj: str, target: str) -> str | 
     (tx0, tx1), (ty0, ty1) = catalogue.TABLE_X_M, catalogue.TABLE_Y_M
     table_end = ty1 if side > 0 else -ty0
     words = "right" if side > 0 else "left"
-    if y + half + SIDE_CLEARANCE_M > table_end:
+    if pinned and y + half + SIDE_CLEARANCE_M > table_end:
         return (
             f"`{target}` stands {table_end - edge:.2f} m from the table's {words} edge; "
             f"`{obj}` needs {2 * (half + SIDE_CLEARANCE_M):.2f} m beside it"
@@ -190,7 +195,7 @@ def no_room_beside(scene: Scene, relation: str, obj: str, target: str) -> str | 
     x_hi = min(cx + region.half_m[0] + ex + SIDE_ALONG_SLACK_M, tx1 - half - SIDE_CLEARANCE_M)
     x = min(max(0.0, x_lo), x_hi)
     reach = math.hypot(x, side * y)
-    if reach > catalogue.REACH_M[1]:
+    if pinned and reach > catalogue.REACH_M[1]:
         return (
             f"the table {words} of `{target}` lies {reach:.2f} m from the robot base, out of reach"
             f" (objects must lie within {catalogue.REACH_M[1]:g} m of it)"
@@ -198,7 +203,7 @@ def no_room_beside(scene: Scene, relation: str, obj: str, target: str) -> str | 
     blockers = _blockers(layout, scene, obj, target, half)
     if not blockers:
         return None
-    far = min(side * cy + region.half_m[1] + ey + SIDE_BAND_M, table_end - half - SIDE_CLEARANCE_M)
+    far = min(side * cy + region.half_m[1] + ey + SIDE_BAND_M, table_end - half)
     xs, ss = np.meshgrid(_steps(x_lo, x_hi), _steps(y, far))
     xs, ys = xs.ravel(), side * ss.ravel()
     spots = np.hypot(xs, ys) <= catalogue.REACH_M[1]

@@ -89,3 +89,10 @@ def test_the_plate_by_the_cabinet_is_refused_in_the_json_the_planner_reads() -> 
     assert "`tomato_sauce_1` needs 0.11 m beside it" in d["message"]
     assert "`left_of`" in (d["help"] or "")
     assert check_text(text.replace("right_of", "left_of"), "<t>").plan is not None
+
+
+def test_low_objects_in_the_way_and_a_plate_by_the_tables_edge_leave_room() -> None:
+    """Placed on every seed tried: a bowl between the two stoves, a moka pot between a plate and the edge."""
+    scene = load_scene(shipped_scene("cooking_prep"))
+    assert no_room_beside(scene, "left_of", "black_bowl_1", "stove_2") is None
+    assert no_room_beside(scene, "right_of", "moka_pot_2", "plate_2") is None
