@@ -3,12 +3,24 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from lilo_dsl.plan import PlanStep
-from runtime.interaction.grasps import SIDE_RELATIONS, beside_point, upright
+from runtime.interaction.grasps import (
+    FINGER_HALF_WIDTH_M,
+    FINGER_OUT_M,
+    FINGER_TOP_ABOVE_TCP_M,
+    FINGERTIP_BELOW_TCP_M,
+    HAND_HALF_M,
+    SIDE_RELATIONS,
+    beside_point,
+    held_half_along,
+    release_rotation,
+    upright,
+)
 from runtime.interpreter.protocols import FloatArray
 
 if TYPE_CHECKING:
@@ -202,21 +214,94 @@ def free_release_spots(
     return [np.array([spots[best, 0], spots[best, 1], 0.0])]
 
 
+@dataclass(frozen=True)
+class Part:
+    """One part of what comes down at a release beside a target, as a world-axis-aligned rectangle:
+    the held object, the fingers around it, the hand above them.
+
+    Attributes:
+        offset_m: (2,) its centre's offset from the held footprint's centre, world xy.
+        half_m: (2,) its half extents along world x and y.
+        above_bottom_m: the height of its lowest point above the held object's bottom (the held
+            object: 0); an obstacle lower than that passes under it.
+    """
+
+    offset_m: FloatArray
+    half_m: FloatArray
+    above_bottom_m: float
+
+
+Obstacle = tuple[FloatArray, FloatArray] | tuple[FloatArray, FloatArray, float]
+"""An obstacle beside a release: its bounding box's lower and upper corners (2,) in world xy, and its
+top's height (m; left out: it reaches above every part)."""
+
+
+def side_clearance(
+    xy_m: FloatArray, parts: Sequence[Part], obstacles: Sequence[Obstacle], bottom_z_m: float
+) -> float:
+    """The least gap (m; negative: overlap) between any part of a release with the held footprint's centre
+    at ``xy_m`` (2,) and any obstacle that reaches above that part's lowest point, the held object's
+    bottom at ``bottom_z_m``; infinite when none does."""
+    least = float("inf")
+    for part in parts:
+        centre = xy_m + part.offset_m
+        lo, hi = centre - part.half_m, centre + part.half_m
+        for obstacle in obstacles:
+            top = obstacle[2] if len(obstacle) == 3 else float("inf")
+            if top > bottom_z_m + part.above_bottom_m:
+                least = min(least, float(np.max(np.maximum(obstacle[0] - hi, lo - obstacle[1]))))
+    return least
+
+
+def release_parts(
+    held_half_m: FloatArray,
+    tcp_from_centre_m: FloatArray,
+    tcp_above_bottom_m: float,
+    opening_m: float,
+    closing_xy: FloatArray,
+) -> list[Part]:
+    """The parts that come down at a release (:class:`Part`): the held footprint (half extents
+    ``held_half_m`` (2,), world x and y), the fingers (as wide apart as ``opening_m``, each reaching
+    :data:`~runtime.interaction.grasps.FINGER_OUT_M` beyond, from their tips up to the hand) and the
+    hand, both centred on the tool-centre point (``tcp_from_centre_m`` (2,) from the held footprint's
+    centre, ``tcp_above_bottom_m`` above its bottom) and turned so that the fingers close along
+    ``closing_xy`` (a world xy direction)."""
+    along = np.abs(np.asarray(closing_xy, dtype=np.float64)) / max(float(np.linalg.norm(closing_xy)), 1e-9)
+    across = along[::-1]
+
+    def rect(half_across: float, half_along: float) -> FloatArray:
+        out: FloatArray = half_along * along + half_across * across
+        return out
+
+    tcp = np.asarray(tcp_from_centre_m, dtype=np.float64)
+    return [
+        Part(np.zeros(2), np.asarray(held_half_m, dtype=np.float64), 0.0),
+        Part(
+            tcp,
+            rect(FINGER_HALF_WIDTH_M, opening_m / 2.0 + FINGER_OUT_M),
+            tcp_above_bottom_m - FINGERTIP_BELOW_TCP_M,
+        ),
+        Part(tcp, rect(*HAND_HALF_M), tcp_above_bottom_m + FINGER_TOP_ABOVE_TCP_M),
+    ]
+
+
 def free_side_spot(
     nominal_xy_m: FloatArray,
     b_lo_m: FloatArray,
     b_hi_m: FloatArray,
     side: float,
     held_half_m: FloatArray,
-    obstacles: Sequence[tuple[FloatArray, FloatArray]],
+    obstacles: Sequence[Obstacle],
     table_lo_m: FloatArray,
     table_hi_m: FloatArray,
     origin_from_centre_m: FloatArray | None = None,
+    parts: Sequence[Part] | None = None,
+    bottom_z_m: float = 0.0,
 ) -> FloatArray | None:
     """Where beside b to let go (world xy (2,) of the held footprint's centre) when the nominal point
     is taken: the first of :func:`free_side_spots`; None when the nominal point is free, or no spot is."""
     args = (nominal_xy_m, b_lo_m, b_hi_m, side, held_half_m, obstacles, table_lo_m, table_hi_m)
-    spots = free_side_spots(*args, origin_from_centre_m, limit=1)
+    spots = free_side_spots(*args, origin_from_centre_m, 1, parts, bottom_z_m)
     if not spots or np.allclose(spots[0], nominal_xy_m):
         return None
     return spots[0]
@@ -228,39 +313,48 @@ def free_side_spots(
     b_hi_m: FloatArray,
     side: float,
     held_half_m: FloatArray,
-    obstacles: Sequence[tuple[FloatArray, FloatArray]],
+    obstacles: Sequence[Obstacle],
     table_lo_m: FloatArray,
     table_hi_m: FloatArray,
     origin_from_centre_m: FloatArray | None = None,
     limit: int = SPOT_TRIES,
+    parts: Sequence[Part] | None = None,
+    bottom_z_m: float = 0.0,
 ) -> list[FloatArray]:
     """Where beside b a release may let go (world xy (2,) of the held footprint's centre), best first:
     the nominal point when it is free, then the free spots inside the ``right_of``/``left_of`` band,
-    nearest it first (at most ``limit`` in all, :func:`spread` apart). When none is free but some lie
-    clear of the obstacles beyond :data:`SIDE_REACH_M`'s far end but nearer the base than the nominal
-    point (a target near the table's far corner), those, nearest the base first: a later pick is
-    likelier to reach them than the nominal point. Empty when no spot is.
+    nearest it first (at most ``limit`` in all, :func:`spread` apart). When none is free with the
+    fingers and the hand (``parts``), those free for the held object alone. When none is free but some
+    lie clear of the obstacles beyond :data:`SIDE_REACH_M`'s far end but nearer the base than the
+    nominal point (a target near the table's far corner), those, nearest the base first: a later pick
+    is likelier to reach them than the nominal point. Empty when no spot is.
     ``origin_from_centre_m`` (2,): where the held object's origin lies from its footprint's centre (a
     moka pot's handle puts them 2 cm apart): the band is the origin's.
 
-    A spot is free when the held footprint (half extents ``held_half_m`` along world x and y) keeps
-    :data:`SPOT_GAP_M` from every obstacle's bounding box (``(lo (2,), hi (2,))``, world xy), stays
-    on the table, and lies within :data:`SIDE_REACH_M` of the robot's base (at the world origin).
-    Candidates lie along world y (``side`` +1 right, -1 left) from b's edge out to the band's end,
-    less a margin, and along x within b's extent and the band's slack: what the checks
-    (:func:`runtime.sim.predicates.side_of`) accept.
+    A spot is free when the held footprint (half extents ``held_half_m`` along world x and y) and every
+    part of ``parts`` (:class:`Part`: the fingers and the hand, beside the held object; None: none)
+    keep :data:`SPOT_GAP_M` from every obstacle that reaches above their lowest point
+    (:func:`side_clearance`; an obstacle is ``(lo (2,), hi (2,)[, top])``, world, b among them where
+    it counts), the held footprint, its bottom at ``bottom_z_m``, stays on the table, and it lies
+    within :data:`SIDE_REACH_M` of the robot's base (at the world origin). Candidates lie along world
+    y (``side`` +1 right, -1 left) from b's edge out to the band's end, less a margin, and along x
+    within b's extent and the band's slack: what the checks (:func:`runtime.sim.predicates.side_of`)
+    accept.
     """
     from runtime.sim.predicates import SIDE_ALONG_SLACK_M, SIDE_BAND_M  # importing runtime.sim loads pybullet
 
-    def clear(xy: FloatArray) -> bool:
+    held = Part(np.zeros(2), np.asarray(held_half_m, dtype=np.float64), 0.0)
+    every = [held, *(parts or [])[1:]] if parts else [held]
+
+    def clear(xy: FloatArray, what: Sequence[Part]) -> bool:
         lo, hi = xy - held_half_m, xy + held_half_m
         if np.any(lo < table_lo_m) or np.any(hi > table_hi_m):
             return False
-        return all(float(np.max(np.maximum(o_lo - hi, lo - o_hi))) >= SPOT_GAP_M for o_lo, o_hi in obstacles)
+        return side_clearance(xy, what, obstacles, bottom_z_m) >= SPOT_GAP_M
 
-    def free(xy: FloatArray) -> bool:
+    def free(xy: FloatArray, what: Sequence[Part]) -> bool:
         # Within reach: the next step picks it up again from there.
-        return SIDE_REACH_M[0] <= float(np.hypot(xy[0], xy[1])) <= SIDE_REACH_M[1] and clear(xy)
+        return SIDE_REACH_M[0] <= float(np.hypot(xy[0], xy[1])) <= SIDE_REACH_M[1] and clear(xy, what)
 
     nominal = np.asarray(nominal_xy_m, dtype=np.float64)
     centre, half = (b_lo_m + b_hi_m) / 2.0, (b_hi_m - b_lo_m) / 2.0
@@ -271,11 +365,15 @@ def free_side_spots(
     offset = np.zeros(2) if origin_from_centre_m is None else np.asarray(origin_from_centre_m)
     candidates = np.array([[x, y] for x in xs for y in ys]) - offset  # origins in the band → centres
     order = np.argsort(np.linalg.norm(candidates - nominal, axis=1), kind="stable")
-    ranked = [nominal] if free(nominal) else []
-    ranked += [candidates[k] for k in order if free(candidates[k])]
+    ranked: list[FloatArray] = []
+    for what in (every, [held]) if len(every) > 1 else ([held],):
+        ranked = [nominal] if free(nominal, what) else []
+        ranked += [candidates[k] for k in order if free(candidates[k], what)]
+        if ranked:
+            break
     if not ranked:
         out_to = float(np.hypot(*nominal))  # no farther out than the nominal point
-        far = [c for c in candidates if SIDE_REACH_M[1] < float(np.hypot(*c)) < out_to and clear(c)]
+        far = [c for c in candidates if SIDE_REACH_M[1] < float(np.hypot(*c)) < out_to and clear(c, [held])]
         ranked = sorted(far, key=lambda c: float(np.hypot(*c)))
     return spread(ranked, limit)
 
@@ -427,40 +525,60 @@ class ReleaseSpots:
     ) -> list[FloatArray | None]:
         """Spots (3,) in the target's frame, relative to the nominal release beside it, in
         :func:`free_side_spots`' order: None for the nominal release (first where it is free, alone
-        where no spot is), the others where something stands there (another object, a cabinet) or a
-        reach cannot get there."""
+        where no spot is), the others where the held object, the fingers or the hand would come down on
+        something there (the target, another object, a cabinet) or a reach cannot get there. The hand
+        is turned as the policy turns it (:func:`~runtime.interaction.grasps.release_rotation`)."""
         sim = self.sim
         T_world_b = sim.object_pose(target)
         R_world_b = T_world_b[:3, :3]
-        nominal_b = beside_point(sim.category(target), relation, R_world_b)
+        T_world_ee = sim.ee_pose()
+        R_arrive = T_world_ee[:3, :3] if R_world_ee_at_release is None else R_world_ee_at_release
+        R_b_ee = release_rotation(relation, R_world_b.T @ R_arrive, R_world_b)
+        R_world_ee = R_world_b @ R_b_ee
+        # The policy's nominal point (release_tcp's): from the held category's footprint and grasp.
+        side_b = R_world_b.T @ np.array([0.0, SIDE_RELATIONS[relation], 0.0])
+        side_b[2] = 0.0
+        side_b /= max(float(np.linalg.norm(side_b)), 1e-9)
+        held_half_side = held_half_along(sim.category(held), R_b_ee, side_b)
+        nominal_b = beside_point(sim.category(target), relation, R_world_b, held_half_side)
+        bottom_z = float((R_world_b @ nominal_b + T_world_b[:3, 3])[2])
         nominal_b[2] = 0.0  # its footprint's place on the table: the release height is the policy's
         nominal_xy = (R_world_b @ nominal_b + T_world_b[:3, 3])[:2]
-        T_world_ee = sim.ee_pose()
-        R_world_ee = T_world_ee[:3, :3] if R_world_ee_at_release is None else R_world_ee_at_release
+        turn = R_world_ee @ T_world_ee[:3, :3].T  # the hand's turn from now to the release
         T_world_held = sim.object_pose(held)
-        R_world_held = R_world_ee @ T_world_ee[:3, :3].T @ T_world_held[:3, :3]
+        R_world_held = turn @ T_world_held[:3, :3]
         h_lo, h_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(held))
         if upright(T_world_held[:3, :3]):
             held_half = held_footprint_half(R_world_held, sim.entity(held).model)
         else:
-            held_half = (h_hi[:2] - h_lo[:2]) / 2.0
-        origin_now = T_world_held[:3, 3] - (h_lo + h_hi) / 2.0
+            held_half = np.abs(turn[:2, :2]) @ ((h_hi[:2] - h_lo[:2]) / 2.0)
+        centre_now = (h_lo + h_hi) / 2.0
+        origin_now = T_world_held[:3, 3] - centre_now
         origin_now[2] = 0.0
-        origin_from_centre = (R_world_ee @ T_world_ee[:3, :3].T @ origin_now)[:2]
+        origin_from_centre = (turn @ origin_now)[:2]
+        tcp_now = T_world_ee[:3, 3] - centre_now
+        tcp_now[2] = 0.0
+        parts = release_parts(
+            held_half,
+            (turn @ tcp_now)[:2],
+            float(T_world_ee[2, 3] - h_lo[2]),
+            sim.gripper_width_m(),
+            R_world_ee[:2, 1],
+        )
         b_lo, b_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(target))
-        obstacles = []
+        obstacles: list[Obstacle] = []
         for name in sim.object_names():
-            if name in (target, held):
+            if name == held:
                 continue
-            o_lo, o_hi = sim.object_aabb(name)
-            obstacles.append((np.asarray(o_lo[:2], dtype=np.float64), np.asarray(o_hi[:2], dtype=np.float64)))
+            o_lo, o_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(name))
+            obstacles.append((o_lo[:2], o_hi[:2], float(o_hi[2])))
         from runtime.sim.bodies import TABLE_CENTRE_M, TABLE_HALF_M
 
         table_lo = np.array(TABLE_CENTRE_M) - np.array(TABLE_HALF_M[:2])
         table_hi = np.array(TABLE_CENTRE_M) + np.array(TABLE_HALF_M[:2])
         side = SIDE_RELATIONS[relation]
         args = (nominal_xy, b_lo[:2], b_hi[:2], side, held_half, obstacles, table_lo, table_hi)
-        found = free_side_spots(*args, origin_from_centre, limit)
+        found = free_side_spots(*args, origin_from_centre, limit, parts, bottom_z)
         out: list[FloatArray | None] = []
         for xy in found:
             if np.allclose(xy, nominal_xy):

@@ -13,6 +13,8 @@ import numpy as np
 
 from runtime.geometry import FloatArray
 
+from .servo import face_down, nearest_symmetric
+
 Vec3 = tuple[float, float, float]
 
 
@@ -186,6 +188,17 @@ spare: the object comes down clear of the cabinet's side wall, still within the 
 
 DEFAULT_BESIDE = Beside(0.15, 0.015)
 
+FINGER_OUT_M = 0.027
+"""How far a finger's outer face lies beyond the face of the object it grips, along the closing direction
+(the Panda finger's collision mesh: 2.0 cm at the tool-centre point, 2.7 cm 3 cm above it)."""
+FINGER_HALF_WIDTH_M = 0.015
+"""Half a finger's width across the closing direction (its collision mesh)."""
+FINGER_TOP_ABOVE_TCP_M = 0.035
+"""Where the fingers end and the hand begins, above the tool-centre point."""
+HAND_HALF_M = (0.036, 0.105)
+"""The hand's half extents (across, along the fingers' closing direction) from the tool-centre point: it
+is 21 cm long across its fingers."""
+
 DEFAULT_RELEASE_CLEARANCE_M = 0.03
 """For a target missing from :data:`RELEASES`: release this far above the target's approach-free origin."""
 
@@ -255,14 +268,69 @@ OPENS: dict[str, Slide] = {
 along the front), the hand leaning out away from the cabinet above the drawer, and pull."""
 
 
-def beside_point(target_category: str, relation: str, R_world_obj: FloatArray) -> FloatArray:
+def release_rotation(relation: str, R_obj_ee: FloatArray, R_world_obj: FloatArray) -> FloatArray:
+    """The gripper orientation (3, 3) at a place's release, in the target's frame, for a hand arriving at
+    ``R_obj_ee`` (3, 3) over a target of orientation ``R_world_obj`` (3, 3): face down, of a yaw and
+    its half turn the one nearer the arrival. Beside a target (``right_of``/``left_of``, a world-y
+    direction) the fingers close along world x, square to the side: neither finger nor the hand, 21 cm
+    long across its fingers, comes down between the held object and the target (a finger landed on a
+    basket's wall, and the box was let go leaning on it, where no pick could get a finger beside it).
+    Otherwise at the quarter turn of the target's axes nearest the arrival yaw (a box goes into a basket
+    along its walls)."""
+    if relation in SIDE_RELATIONS:
+        # face_down(yaw) closes the fingers along (sin yaw, -cos yaw, 0): world x at pi/2 - target yaw.
+        yaw = float(np.pi / 2.0) - float(np.arctan2(R_world_obj[1, 0], R_world_obj[0, 0]))
+        return nearest_symmetric(R_obj_ee, face_down(yaw))
+    yaw_now = float(np.arctan2(R_obj_ee[1, 0], R_obj_ee[0, 0]))
+    quarter = 0.0 if abs(np.cos(yaw_now)) >= abs(np.sin(yaw_now)) else float(np.pi / 2.0)
+    return nearest_symmetric(R_obj_ee, face_down(quarter))
+
+
+BESIDE_GAP_M = 0.015
+"""The least gap a release beside a target leaves between the held object's footprint and the target's
+(their models' footprints, the held one turned as the hand holds it): a basket's half width (10.8 cm)
+and a box's length (4.5 cm half) do not fit in :data:`DEFAULT_BESIDE`'s 15 cm, and the box came down
+on the basket's wall."""
+
+
+def half_along(category: str, R_frame_body: FloatArray, direction: FloatArray) -> float | None:
+    """Half the extent of ``category``'s footprint along a horizontal ``direction`` (3,) of a frame, its
+    body turned by ``R_frame_body`` (3, 3) in that frame; None for a category without a model."""
+    from runtime.sim.models import MODELS  # here: importing runtime.sim loads pybullet
+
+    m = MODELS.get(category)
+    if m is None:
+        return None
+    hx, hy = m.half_footprint_m
+    if m.round_footprint:
+        return float(max(hx, hy))
+    d = np.asarray(direction, dtype=np.float64)
+    return float(abs(d @ R_frame_body[:, 0]) * hx + abs(d @ R_frame_body[:, 1]) * hy)
+
+
+def held_half_along(held_category: str, R_obj_ee: FloatArray, direction: FloatArray) -> float | None:
+    """:func:`half_along` for an object held in its category's upright grasp by a gripper of orientation
+    ``R_obj_ee`` (3, 3) in the frame of ``direction`` (the grasp closes the fingers along its y)."""
+    grasp = GRASPS.get(held_category, DEFAULT_GRASP)
+    return half_along(held_category, R_obj_ee @ face_down(grasp.yaw_rad).T, direction)
+
+
+def beside_point(
+    target_category: str, relation: str, R_world_obj: FloatArray, held_half_m: float | None = None
+) -> FloatArray:
     """Where a ``right_of``/``left_of`` release puts the held object's bottom (3,), in the target's frame:
     :data:`BESIDE`'s distance along the world side (``R_world_obj`` (3, 3), the target's orientation),
-    at its height."""
+    at its height; farther where the held object's footprint, ``held_half_m`` along the side, would
+    come nearer the target's than :data:`BESIDE_GAP_M`."""
     beside = BESIDE.get(target_category, DEFAULT_BESIDE)
     side_obj = R_world_obj.T @ np.array([0.0, SIDE_RELATIONS[relation], 0.0])
     side_obj[2] = 0.0
-    point: FloatArray = beside.distance_m * side_obj / max(float(np.linalg.norm(side_obj)), 1e-9)
+    side_obj = side_obj / max(float(np.linalg.norm(side_obj)), 1e-9)
+    distance = beside.distance_m
+    target_half = half_along(target_category, np.eye(3), side_obj)
+    if held_half_m is not None and target_half is not None:
+        distance = max(distance, target_half + held_half_m + BESIDE_GAP_M)
+    point: FloatArray = distance * side_obj
     point[2] = beside.height_m
     return point
 
@@ -292,7 +360,10 @@ def release_tcp(
     """
     rim_m: float | None = None
     if relation in SIDE_RELATIONS:
-        point = beside_point(target_category, relation, R_world_obj)
+        side = R_world_obj.T @ np.array([0.0, SIDE_RELATIONS[relation], 0.0])
+        side[2] = 0.0
+        half = held_half_along(held_category, R_obj_ee, side / max(float(np.linalg.norm(side)), 1e-9))
+        point = beside_point(target_category, relation, R_world_obj, half)
     else:
         release = RELEASES.get((target_category, relation))
         point = np.array(release.point_m if release else (0.0, 0.0, DEFAULT_RELEASE_CLEARANCE_M))

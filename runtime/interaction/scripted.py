@@ -14,8 +14,9 @@ waits). What it reads, all of it ground truth from the simulator:
 * once per skill (:func:`~runtime.interaction.trials.skill_extras` and the embodied backend's release
   spots): ``reference_crowded_xy`` (for a pick of an object lying on its side, the world direction of a
   neighbour whose bounding box, or an inner wall of the container it lies in, comes within 2 cm of its
-  own: the fingers, pressed on its top, roll or tip it away first; for an upright can, one within 3 cm:
-  the fingers close along that neighbour's side),
+  own: the fingers, pressed on its top, roll or tip it away first; for an upright can or box, one within
+  3 cm: the fingers close along that neighbour's side, or, for a box too long to grasp that way, press on
+  its top and slide it away first),
   ``held_category`` (the category of the object the simulator's contact test finds between the
   fingers), ``held_bottom_ee_m`` (where the held object's bottom is in the end-effector frame, from its true
   pose and bounding box: how it really hangs in the hand, slipped or tilted)
@@ -51,6 +52,7 @@ from .grasps import (
     OPENS,
     Slide,
     lies_on_its_side,
+    release_rotation,
     release_tcp,
     upside_down,
 )
@@ -79,8 +81,8 @@ point, not the category's nominal grasp, at its release point, so an object that
 the hand, or was picked lying down, is let go where it was meant to be."""
 EXTRA_CROWDED = "reference_crowded_xy"
 """Observation extra: (2,) the world direction from a pick's reference, lying on its side or an upright
-can, to a neighbour it lies or stands against (a basket's outer wall, or an inner wall of the container
-it lies in); absent when nothing is that near."""
+can or box, to a neighbour it lies or stands against (a basket's outer wall, or an inner wall of the
+container it lies in); absent when nothing is that near."""
 EXTRA_KNOB = "knob_rad"
 """Observation extra: the switch's knob angle now, radians (``turn_on``, ``turn_off``). The twist grips
 the bar where it stands: a ``turn_on`` that stopped short (at 0.73 rad, the wrist at its joint limit)
@@ -376,7 +378,10 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
             return _pick_turned(category, T, R_world_obj, offset_m, along, guard=grasp.tip_guard)
         beside = observation.extras.get(EXTRA_CROWDED)
         beside_xy = None if beside is None else np.asarray(beside, dtype=np.float64).reshape(2)
-        return _pick(category, T, R_world_obj, offset_m, beside_xy)
+        phases = _pick(category, T, R_world_obj, offset_m, beside_xy)
+        if beside_xy is None or grasp.axisymmetric or category not in LYING_PICKS:
+            return phases
+        return _nudge_upright_first(category, T, R_world_obj, offset_m, beside_xy) or phases
     if skill in ("place", "stack"):
         relation = str(observation.extras.get(EXTRA_RELATION, "on"))
         held = str(observation.extras.get(EXTRA_HELD, ""))
@@ -409,10 +414,18 @@ def _pick(
     offset_m: FloatArray,
     crowd_xy: FloatArray | None = None,
 ) -> list[Phase]:
-    """An upright pick. ``crowd_xy``: the world direction to a neighbour an axisymmetric object stands
-    against (a basket's outer wall): the fingers then close along that neighbour's side, so that
-    neither has to go between them (one did, and pushed a can over onto its side)."""
+    """An upright pick. ``crowd_xy``: the world direction to a neighbour the object stands against (a
+    basket's outer wall): the fingers then close along that neighbour's side, so that neither has to go
+    between them (one did, and pushed a can over onto its side); for a box, only where its other side
+    fits between the open fingers (:func:`_turned_grasp_fits`; a box too long for that is nudged away
+    first: :func:`_nudge_upright_first`)."""
     grasp = GRASPS.get(category, DEFAULT_GRASP)
+    yaw_rad = grasp.yaw_rad
+    box = category in LYING_PICKS and not grasp.axisymmetric
+    if box and crowd_xy is not None and _turned_grasp_fits(category, grasp.yaw_rad):
+        closing = R_world_obj @ np.array([np.sin(grasp.yaw_rad), -np.cos(grasp.yaw_rad), 0.0])
+        if _toward(closing, crowd_xy):
+            yaw_rad = grasp.yaw_rad + float(np.pi / 2.0)
     if grasp.axisymmetric and grasp.world_yaw_rad is None and crowd_xy is not None:
         # The hand's x along the neighbour's direction: its fingers close along y, square to it.
         yaw_world = float(np.arctan2(crowd_xy[1], crowd_xy[0]))
@@ -424,7 +437,7 @@ def _pick(
     elif grasp.axisymmetric:
         R = face_down(float(np.arctan2(T[1, 0], T[0, 0])))
     else:
-        R = nearest_symmetric(T[:3, :3], face_down(grasp.yaw_rad))
+        R = nearest_symmetric(T[:3, :3], face_down(yaw_rad))
     tcp = grasp.tcp_in_object(R) + offset_m
     guard = grasp.tip_guard
     return [
@@ -433,6 +446,30 @@ def _pick(
         Phase("close", tcp, R, CLOSE, hold_steps=10),
         Phase("lift", _lifted(tcp, LIFT_DZ_M), R, CLOSE, tol_m=0.01, tol_rad=0.1),
     ]
+
+
+GRIPPER_OPEN_M = 0.08
+"""The open fingers' gap (the Panda's, 2 × 4 cm)."""
+TURNED_GRASP_ROOM_M = 0.012
+"""How much wider than a box's side the open fingers must be to grasp it across that side instead of
+its usual one: 6 mm each side for a grasp planned a few millimetres off."""
+
+
+def _turned_grasp_fits(category: str, yaw_rad: float) -> bool:
+    """Whether the box ``category`` fits between the open fingers across the side a quarter turn from
+    its grasp's (``yaw_rad``: 0 closes along its y, so the turned grasp closes along its x)."""
+    body = _body_m(category)
+    side = body[0] if abs(np.cos(yaw_rad)) >= abs(np.sin(yaw_rad)) else body[1]
+    return bool(side <= GRIPPER_OPEN_M - TURNED_GRASP_ROOM_M)
+
+
+def _toward(closing_world: FloatArray, crowd_xy: FloatArray) -> bool:
+    """Whether a neighbour in the world direction ``crowd_xy`` (2,) lies within 60 degrees of the line the
+    fingers close along (``closing_world`` (3,)): a finger would go down between them."""
+    c = np.array([closing_world[0], closing_world[1]])
+    c = c / max(float(np.linalg.norm(c)), 1e-9)
+    d = crowd_xy / max(float(np.linalg.norm(crowd_xy)), 1e-9)
+    return bool(abs(float(c @ d)) >= CROWD_ACROSS_COS)
 
 
 def _pick_turned(
@@ -508,6 +545,38 @@ def _nudge_first(
     (a can rolls, a carton tips over or slides), rise, and plan the pick again from where it lies then.
     None when the neighbour leaves the fingers room."""
     across = _across_world(category, T, R_world_obj)
+    axis_point = np.array([0.0, 0.0, GRASPS.get(category, DEFAULT_GRASP).along_lying_m]) + offset_m
+    return _nudge(T, R_world_obj, crowd_xy, across, axis_point, _lying_top_m(category, R_world_obj))
+
+
+def _nudge_upright_first(
+    category: str, T: FloatArray, R_world_obj: FloatArray, offset_m: FloatArray, crowd_xy: FloatArray
+) -> list[Phase] | None:
+    """For an upright box standing against a neighbour on a finger's side (``crowd_xy``, world) whose
+    other side does not fit between the open fingers (a cream cheese box, 9 cm long, let go 1 cm
+    from a basket's wall): press the closed fingertips on its top and slide it :data:`NUDGE_M` away
+    (as :func:`_nudge_first`), then plan the pick again. None when the fingers have room, or the grasp
+    turns instead (:func:`_pick`)."""
+    grasp = GRASPS.get(category, DEFAULT_GRASP)
+    if _turned_grasp_fits(category, grasp.yaw_rad):
+        return None
+    closing = R_world_obj @ np.array([np.sin(grasp.yaw_rad), -np.cos(grasp.yaw_rad), 0.0])
+    closing[2] = 0.0
+    across = closing / max(float(np.linalg.norm(closing)), 1e-9)
+    return _nudge(T, R_world_obj, crowd_xy, across, offset_m.copy(), float(_body_m(category)[2]))
+
+
+def _nudge(
+    T: FloatArray,
+    R_world_obj: FloatArray,
+    crowd_xy: FloatArray,
+    across: FloatArray,
+    centre_obj: FloatArray,
+    top_m: float,
+) -> list[Phase] | None:
+    """The nudge of :func:`_nudge_first`: the fingers would close along ``across`` (3,, world); the top
+    of the body lies ``top_m`` above ``centre_obj`` (3,, object frame) along the world's up. None when
+    the neighbour in ``crowd_xy`` (2,, world) is not on a finger's side."""
     away = -np.array([crowd_xy[0], crowd_xy[1], 0.0]) / max(float(np.linalg.norm(crowd_xy)), 1e-9)
     if abs(float(across @ away)) < CROWD_ACROSS_COS:
         return None
@@ -515,9 +584,7 @@ def _nudge_first(
     away_obj = R_world_obj.T @ away
     # face_down(yaw) closes the fingers along (sin yaw, -cos yaw): square to the motion.
     R = nearest_symmetric(T[:3, :3], R_world_obj.T @ face_down(float(np.arctan2(away[1], away[0]))))
-    top = _lying_top_m(category, R_world_obj)
-    axis_point = np.array([0.0, 0.0, GRASPS.get(category, DEFAULT_GRASP).along_lying_m]) + offset_m
-    press = axis_point + up * (top - NUDGE_PRESS_M + FINGERTIP_BELOW_TCP_M) - away_obj * (top / 3.0)
+    press = centre_obj + up * (top_m - NUDGE_PRESS_M + FINGERTIP_BELOW_TCP_M) - away_obj * (top_m / 3.0)
     end = press + away_obj * NUDGE_M
     return [
         Phase("nudge above", press + up * 0.05, R, CLOSE, tol_m=0.008, tol_rad=0.05),
@@ -562,9 +629,7 @@ def _place(
     spot_m: FloatArray | None = None,
     held_bottom_ee_m: FloatArray | None = None,
 ) -> list[Phase]:
-    yaw_now = float(np.arctan2(T[1, 0], T[0, 0]))
-    R = face_down(0.0) if abs(np.cos(yaw_now)) >= abs(np.sin(yaw_now)) else face_down(np.pi / 2.0)
-    R = nearest_symmetric(T[:3, :3], R)
+    R = release_rotation(relation, T[:3, :3], R_world_obj)
     tcp = release_tcp(target, relation, held, R, R_world_obj, spot_m, held_bottom_ee_m) + offset_m
     transit = tcp.copy()
     transit[2] = max(T[2, 3], tcp[2] + PREGRASP_DZ_M)

@@ -26,7 +26,7 @@ from runtime.geometry import FloatArray, log_so3, se3_exp
 from runtime.reaching.approach import approach_pose, yaw_twins
 from runtime.reaching.sampler import perturbation_covariance
 
-from .grasps import DEFAULT_GRASP, GRASPS, KNOBS, lies_on_its_side, upright
+from .grasps import DEFAULT_GRASP, GRASPS, KNOBS, LYING_PICKS, lies_on_its_side, upright
 from .policy import SkillPolicy
 from .runner import SkillResult, run_skill
 from .scripted import (
@@ -49,8 +49,10 @@ CROWD_GAP_M = 0.02
 """A pick's reference counts as crowded by a neighbour whose bounding box comes this close to its own
 beside it (a finger, 1.5 cm thick, does not fit between them)."""
 UPRIGHT_CROWD_GAP_M = 0.03
-"""The same for an upright can, whose grasp can turn to close along the neighbour's side: a finger going
-down between them needs its 1.5 cm and room to spare, or it pushes the can over."""
+"""The same for an upright can or box, whose grasp can turn to close along the neighbour's side (a box
+too long for that is nudged away first): a finger going down between them needs its 2-2.7 cm
+(:data:`~runtime.interaction.grasps.FINGER_OUT_M`) and room to spare, or it pushes the can over or lands on
+the neighbour."""
 
 
 @dataclass(frozen=True)
@@ -286,16 +288,17 @@ def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str,
     """What a policy is told beside its observation for ``step``: the relation a place must make, the
     category of the object in the hand and where its lowest point hangs in the end-effector frame
     (:func:`held_bottom_in_ee`); for a turn of a knob, the knob's angle now; for a pick of an object
-    lying on its side, or of an upright can (any grasp yaw holds it), the direction of a neighbour it
-    stands against (:func:`crowded_from`)."""
+    lying on its side, or of an upright can or box (:data:`~runtime.interaction.grasps.LYING_PICKS`),
+    the direction of a neighbour it stands against (:func:`crowded_from`)."""
     extras: dict[str, object] = {}
     if step.skill == "pick" and step.reference is not None:
         R = world.object_pose(step.reference)[:3, :3]
-        grasp = GRASPS.get(world.category(step.reference), DEFAULT_GRASP)
+        category = world.category(step.reference)
+        grasp = GRASPS.get(category, DEFAULT_GRASP)
         crowd = None
         if lies_on_its_side(R):
             crowd = crowded_from(world, step.reference)
-        elif upright(R) and grasp.axisymmetric and grasp.world_yaw_rad is None:
+        elif upright(R) and grasp.world_yaw_rad is None and (grasp.axisymmetric or category in LYING_PICKS):
             crowd = crowded_from(world, step.reference, UPRIGHT_CROWD_GAP_M)
         if crowd is not None:
             extras[EXTRA_CROWDED] = (float(crowd[0]), float(crowd[1]))

@@ -497,3 +497,47 @@ def test_a_place_beside_a_bowl_near_the_tables_far_corner_lets_go_where_the_arm_
         finally:
             sim.close()
     assert placed >= 2, failed
+
+
+def test_beside_a_basket_the_fingers_and_the_hand_clear_its_wall() -> None:
+    # A box let go at the nominal 15 cm from a basket's middle comes down 1.4 cm from its wall: the
+    # finger on that side landed on the wall. With the fingers closing toward the basket the spot moves
+    # out until the finger and the hand (lower than the wall's top) clear it; with them closing along
+    # the wall (the release's turn), only until the box does.
+    from runtime.embodied.release_spots import free_side_spot, release_parts, side_clearance
+    from runtime.interaction.grasps import FINGER_OUT_M, HAND_HALF_M
+
+    basket = (np.array([0.40, 0.18]), np.array([0.70, 0.39]), 0.08)
+    table_lo, table_hi = np.array([0.15, -0.65]), np.array([1.05, 0.65])
+    nominal = np.array([0.55, 0.435])
+    bottom = 0.015
+    box = np.array([0.045, 0.028])  # the cream cheese box, long along world x
+    toward = release_parts(box, np.zeros(2), 0.022, 0.056, np.array([0.0, 1.0]))
+    assert toward[1].half_m[1] == pytest.approx(0.028 + FINGER_OUT_M)
+    assert toward[2].half_m[1] == pytest.approx(HAND_HALF_M[1])
+    assert side_clearance(nominal, toward, [basket], bottom) < 0.0, "the finger lands on the wall"
+    lo, hi = basket[0], basket[1]
+    spot = free_side_spot(nominal, lo, hi, 1.0, box, [basket], table_lo, table_hi, None, toward, bottom)
+    assert spot is not None and side_clearance(spot, toward, [basket], bottom) >= SPOT_GAP_M - 1e-9
+    along = release_parts(box[::-1], np.zeros(2), 0.022, 0.056, np.array([1.0, 0.0]))
+    spot_along = free_side_spot(
+        nominal, lo, hi, 1.0, box[::-1], [basket], table_lo, table_hi, None, along, bottom
+    )
+    assert spot_along is not None
+    assert side_clearance(spot_along, along, [basket], bottom) >= SPOT_GAP_M - 1e-9
+    assert spot_along[1] < spot[1], "closing along the wall, the box goes nearer it"
+
+
+def test_a_release_beside_a_target_closes_the_fingers_along_world_x() -> None:
+    from runtime.geometry import rot_z
+    from runtime.interaction.grasps import release_rotation
+    from runtime.interaction.servo import face_down
+
+    for yaw_b in (0.0, 0.4, -1.2, np.pi):
+        R_world_b = rot_z(yaw_b)
+        for arrive in (0.0, 1.0, 2.5):
+            R = release_rotation("right_of", face_down(arrive - yaw_b), R_world_b)
+            closing = R_world_b @ R[:, 1]
+            assert abs(closing[0]) == pytest.approx(1.0), (yaw_b, arrive)
+            assert R[2, 2] == pytest.approx(-1.0)
+    assert np.allclose(release_rotation("in", face_down(0.1), np.eye(3)), face_down(0.0))

@@ -465,3 +465,127 @@ def test_a_mug_lying_on_its_side_is_picked_wherever_its_handle_points() -> None:
     finally:
         world.close()
     assert wins >= 8, failed
+
+
+def _placed_then_picked(cell: Cell, directory: Path, seeds: range) -> tuple[int, list[str | None]]:
+    """Over ``seeds``: the cell's place (its pick first), then a pick of the placed object from where it
+    was let go; how many of both succeeded with the placed object left standing clear of the target,
+    and what failed in each."""
+    from runtime.interaction.embedded import embedded_policy
+    from runtime.interaction.grasps import upright
+    from runtime.interaction.trials import approach_of, check, execute, run_trial, teleport_to
+    from runtime.sim import SimWorld
+
+    resolved = resolve(cell, category_kinds(), directory)
+    assert not isinstance(resolved, str), resolved
+    path, case = resolved
+    obj, target = case.step.objects[0], case.step.objects[1]
+    pick = _one_step(f"pick({obj})", path)
+    world = SimWorld.from_manifest(path)
+    wins, failed = 0, []
+    try:
+        for seed in seeds:
+            placed = run_trial(world, case, embedded_policy("embedded", seed=seed), seed=seed)
+            if not placed.success:
+                failed.append(f"place: {placed.failed}")
+                continue
+            if not upright(world.object_pose(obj)[:3, :3]) or world.touching(obj, target):
+                failed.append("place: let go leaning or against the target")
+                continue
+            world.mark(obj)
+            assert teleport_to(world, approach_of(world, pick))
+            execute(world, pick, embedded_policy("embedded", seed=seed))
+            why = check(world, pick)
+            wins += why is None
+            failed.append(why)
+    finally:
+        world.close()
+    return wins, failed
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize(
+    ("category", "relation"), [("cream_cheese", "right_of"), ("butter", "left_of"), ("milk", "right_of")]
+)
+def test_a_box_put_beside_a_basket_stands_clear_of_it_and_is_picked_again(
+    category: str, relation: str, tmp_path: Path
+) -> None:
+    # The fingers closed toward the basket: the one on its side landed on the wall, the box was let go
+    # against it (or leaning on it) and every later pick failed. They now close along the wall, and the
+    # release spot keeps the box, the fingers and the hand clear of it.
+    wins, failed = _placed_then_picked(Cell("place", category, "basket", relation), tmp_path, range(580, 585))
+    assert wins >= 4, failed
+
+
+@pytest.mark.sim
+def test_a_can_put_beside_a_bowl_is_picked_again(tmp_path: Path) -> None:
+    wins, failed = _placed_then_picked(
+        Cell("place", "alphabet_soup", "black_bowl", "right_of"), tmp_path, range(590, 594)
+    )
+    assert wins >= 3, failed
+
+
+def _staged_pick(
+    scene: str, obj: str, neighbour: str, seeds: range, *, lying: bool, gap_m: float
+) -> tuple[int, list[str | None]]:
+    """Over ``seeds``: ``obj`` put ``gap_m`` beside ``neighbour`` on its side toward the table's middle
+    (lying with its axis along it, or standing with its long side along it), then picked."""
+    from lilo_dsl.worlds import shipped_scene
+    from runtime.geometry import yaw_matrix
+    from runtime.interaction.scripted import ScriptedPolicy
+    from runtime.interaction.trials import approach_of, check, execute, teleport_to
+    from runtime.sim import SimWorld
+
+    path = shipped_scene(scene)
+    step = _one_step(f"pick({obj})", path)
+    world = SimWorld.from_manifest(path)
+    wins, failed = 0, []
+    try:
+        for seed in seeds:
+            world.reset(seed)
+            T_n = world.object_pose(neighbour)
+            lo_n, hi_n = world.object_aabb(neighbour)
+            T = yaw_matrix(float(T_n[0, 3]), float(T_n[1, 3]), 0.0, 0.0)
+            if lying:  # a quarter turn about its x: its axis along world y, then along x
+                T = yaw_matrix(float(T_n[0, 3]), float(T_n[1, 3]), 0.0, float(np.pi / 2.0))
+                T = T @ np.array([[1.0, 0, 0, 0], [0, 0, -1.0, 0], [0, 1.0, 0, 0], [0, 0, 0, 1.0]])
+            world.set_object_pose(obj, T)
+            lo, hi = world.object_aabb(obj)
+            toward_middle = -1.0 if T_n[1, 3] > 0.0 else 1.0
+            T[1, 3] += (lo_n[1] - gap_m - hi[1]) if toward_middle < 0 else (hi_n[1] + gap_m - lo[1])
+            T[2, 3] += 0.002 - lo[2]
+            world.set_object_pose(obj, T)
+            x, y = T[0, 3], T[1, 3]
+            for other in world.object_names():  # nothing else in the way of the hand
+                entity = world.entity(other)
+                if other not in (obj, neighbour) and entity.link < 0 and entity.model.mass_kg > 0.0:
+                    o_lo, o_hi = world.object_aabb(other)
+                    if np.hypot((o_lo[0] + o_hi[0]) / 2 - x, (o_lo[1] + o_hi[1]) / 2 - y) < 0.18:
+                        world.set_object_pose(other, yaw_matrix(0.9, -0.5 + 0.25 * (seed % 5), 0.002, 0.0))
+            world.settle(1.0)
+            world.mark(obj)
+            assert teleport_to(world, approach_of(world, step))
+            execute(world, step, ScriptedPolicy())
+            why = check(world, step)
+            wins += why is None
+            failed.append(why)
+    finally:
+        world.close()
+    return wins, failed
+
+
+@pytest.mark.sim
+def test_a_can_lying_beside_a_bowl_is_picked(tmp_path: Path) -> None:
+    wins, failed = _staged_pick(
+        "table_org", "alphabet_soup_1", "black_bowl_1", range(600, 604), lying=True, gap_m=0.005
+    )
+    assert wins >= 3, failed
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize("obj", ["cream_cheese_1", "milk_1"])
+def test_a_box_standing_against_the_baskets_outer_wall_is_picked(obj: str) -> None:
+    # Its fingers close toward the wall: the milk carton's grasp turns a quarter (its other side fits the
+    # open hand); the cream cheese box, 9 cm long, is slid away from the wall with the closed fingers first.
+    wins, failed = _staged_pick("soup_tomato", obj, "basket_1", range(610, 614), lying=False, gap_m=0.005)
+    assert wins >= 3, failed
