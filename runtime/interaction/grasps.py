@@ -112,6 +112,13 @@ can be picked lying, but a place cannot stand it on the stove again; its pick ba
 over instead (``tip_guard``)."""
 
 
+def is_box(category: str) -> bool:
+    """Whether ``category`` is a box (a carton of :data:`LYING_PICKS`: not round lying, not the same at
+    every yaw): its pick turns or nudges it away from a neighbour on a finger's side."""
+    grasp = GRASPS.get(category, DEFAULT_GRASP)
+    return category in LYING_PICKS and not grasp.axisymmetric and not grasp.round_body
+
+
 LYING_TILT_RAD = (float(np.radians(45.0)), float(np.radians(135.0)))
 """The tilt of an object's z axis from the world's up at which it counts as lying on its side."""
 

@@ -51,6 +51,7 @@ from .grasps import (
     LYING_PICKS,
     OPENS,
     Slide,
+    is_box,
     lies_on_its_side,
     release_rotation,
     release_tcp,
@@ -379,7 +380,7 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
         beside = observation.extras.get(EXTRA_CROWDED)
         beside_xy = None if beside is None else np.asarray(beside, dtype=np.float64).reshape(2)
         phases = _pick(category, T, R_world_obj, offset_m, beside_xy)
-        if beside_xy is None or grasp.axisymmetric or category not in LYING_PICKS:
+        if beside_xy is None or not is_box(category):
             return phases
         return _nudge_upright_first(category, T, R_world_obj, offset_m, beside_xy) or phases
     if skill in ("place", "stack"):
@@ -421,8 +422,7 @@ def _pick(
     first: :func:`_nudge_upright_first`)."""
     grasp = GRASPS.get(category, DEFAULT_GRASP)
     yaw_rad = grasp.yaw_rad
-    box = category in LYING_PICKS and not grasp.axisymmetric
-    if box and crowd_xy is not None and _turned_grasp_fits(category, grasp.yaw_rad):
+    if is_box(category) and crowd_xy is not None and _turned_grasp_fits(category, grasp.yaw_rad):
         closing = R_world_obj @ np.array([np.sin(grasp.yaw_rad), -np.cos(grasp.yaw_rad), 0.0])
         if _toward(closing, crowd_xy):
             yaw_rad = grasp.yaw_rad + float(np.pi / 2.0)

@@ -26,7 +26,7 @@ from runtime.geometry import FloatArray, log_so3, se3_exp
 from runtime.reaching.approach import approach_pose, yaw_twins
 from runtime.reaching.sampler import perturbation_covariance
 
-from .grasps import DEFAULT_GRASP, GRASPS, KNOBS, LYING_PICKS, lies_on_its_side, upright
+from .grasps import DEFAULT_GRASP, GRASPS, KNOBS, is_box, lies_on_its_side, upright
 from .policy import SkillPolicy
 from .runner import SkillResult, run_skill
 from .scripted import (
@@ -288,7 +288,7 @@ def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str,
     """What a policy is told beside its observation for ``step``: the relation a place must make, the
     category of the object in the hand and where its lowest point hangs in the end-effector frame
     (:func:`held_bottom_in_ee`); for a turn of a knob, the knob's angle now; for a pick of an object
-    lying on its side, or of an upright can or box (:data:`~runtime.interaction.grasps.LYING_PICKS`),
+    lying on its side, or of an upright can or box (:func:`~runtime.interaction.grasps.is_box`),
     the direction of a neighbour it stands against (:func:`crowded_from`)."""
     extras: dict[str, object] = {}
     if step.skill == "pick" and step.reference is not None:
@@ -298,7 +298,7 @@ def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str,
         crowd = None
         if lies_on_its_side(R):
             crowd = crowded_from(world, step.reference)
-        elif upright(R) and grasp.world_yaw_rad is None and (grasp.axisymmetric or category in LYING_PICKS):
+        elif upright(R) and grasp.world_yaw_rad is None and (grasp.axisymmetric or is_box(category)):
             crowd = crowded_from(world, step.reference, UPRIGHT_CROWD_GAP_M)
         if crowd is not None:
             extras[EXTRA_CROWDED] = (float(crowd[0]), float(crowd[1]))
