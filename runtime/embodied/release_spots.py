@@ -533,7 +533,8 @@ class ReleaseSpots:
         R_world_b = T_world_b[:3, :3]
         T_world_ee = sim.ee_pose()
         R_arrive = T_world_ee[:3, :3] if R_world_ee_at_release is None else R_world_ee_at_release
-        R_b_ee = release_rotation(relation, R_world_b.T @ R_arrive, R_world_b)
+        held_upright = upright(sim.object_pose(held)[:3, :3])
+        R_b_ee = release_rotation(relation, R_world_b.T @ R_arrive, R_world_b, held_upright)
         R_world_ee = R_world_b @ R_b_ee
         # The policy's nominal point (release_tcp's): from the held category's footprint and grasp.
         side_b = R_world_b.T @ np.array([0.0, SIDE_RELATIONS[relation], 0.0])

@@ -275,16 +275,21 @@ OPENS: dict[str, Slide] = {
 along the front), the hand leaning out away from the cabinet above the drawer, and pull."""
 
 
-def release_rotation(relation: str, R_obj_ee: FloatArray, R_world_obj: FloatArray) -> FloatArray:
+def release_rotation(
+    relation: str, R_obj_ee: FloatArray, R_world_obj: FloatArray, held_upright: bool = True
+) -> FloatArray:
     """The gripper orientation (3, 3) at a place's release, in the target's frame, for a hand arriving at
     ``R_obj_ee`` (3, 3) over a target of orientation ``R_world_obj`` (3, 3): face down, of a yaw and
     its half turn the one nearer the arrival. Beside a target (``right_of``/``left_of``, a world-y
     direction) the fingers close along world x, square to the side: neither finger nor the hand, 21 cm
     long across its fingers, comes down between the held object and the target (a finger landed on a
     basket's wall, and the box was let go leaning on it, where no pick could get a finger beside it).
-    Otherwise at the quarter turn of the target's axes nearest the arrival yaw (a box goes into a basket
-    along its walls)."""
-    if relation in SIDE_RELATIONS:
+    Otherwise, and beside a target for an object held lying (``held_upright`` false: a carton picked
+    after it fell over, grasped across its width), at the quarter turn of the target's axes nearest the
+    arrival yaw (a box goes into a basket along its walls): square to the side, a lying carton's
+    15-17 cm length would point at the target, and the release, which spaces it by its upright
+    footprint, let it go over the basket's wall (0 of 5 beside the basket)."""
+    if relation in SIDE_RELATIONS and held_upright:
         # face_down(yaw) closes the fingers along (sin yaw, -cos yaw, 0): world x at pi/2 - target yaw.
         yaw = float(np.pi / 2.0) - float(np.arctan2(R_world_obj[1, 0], R_world_obj[0, 0]))
         return nearest_symmetric(R_obj_ee, face_down(yaw))

@@ -19,8 +19,8 @@ waits). What it reads, all of it ground truth from the simulator:
   its top and slide it away first),
   ``held_category`` (the category of the object the simulator's contact test finds between the
   fingers), ``held_bottom_ee_m`` (where the held object's bottom is in the end-effector frame, from its true
-  pose and bounding box: how it really hangs in the hand, slipped or tilted)
-  and ``release_offset_m`` (a free spot in a
+  pose and bounding box: how it really hangs in the hand, slipped or tilted), ``held_upright`` (whether
+  the held object stands upright, from its true pose) and ``release_offset_m`` (a free spot in a
   container, computed from the container's inner box, a drawer's joint opening, the true poses and
   footprints of the objects already inside and the held object's true orientation in the hand);
   ``relation`` and ``offset_m`` come from the plan and the skill library;
@@ -80,6 +80,9 @@ EXTRA_HELD_BOTTOM = "held_bottom_ee_m"
 box's middle when lying (:func:`~runtime.interaction.trials.held_bottom_in_ee`). A place puts that
 point, not the category's nominal grasp, at its release point, so an object that slipped or tilted in
 the hand, or was picked lying down, is let go where it was meant to be."""
+EXTRA_HELD_UPRIGHT = "held_upright"
+"""Observation extra: whether the held object stands upright in the hand (false: picked lying on its
+side), for a place beside a target (:func:`~runtime.interaction.grasps.release_rotation`)."""
 EXTRA_CROWDED = "reference_crowded_xy"
 """Observation extra: (2,) the world direction from a pick's reference, lying on its side or an upright
 can or box, to a neighbour it lies or stands against (a basket's outer wall, or an inner wall of the
@@ -390,7 +393,8 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
         spot_m = None if spot is None else np.asarray(spot, dtype=np.float64).reshape(3)
         bottom = observation.extras.get(EXTRA_HELD_BOTTOM)
         bottom_m = None if bottom is None else np.asarray(bottom, dtype=np.float64).reshape(3)
-        return _place(category, relation, held, T, R_world_obj, offset_m, spot_m, bottom_m)
+        held_upright = bool(observation.extras.get(EXTRA_HELD_UPRIGHT, True))
+        return _place(category, relation, held, T, R_world_obj, offset_m, spot_m, bottom_m, held_upright)
     if skill in ("turn_on", "turn_off"):
         knob = KNOBS.get(category)
         if knob is None:
@@ -628,8 +632,9 @@ def _place(
     offset_m: FloatArray,
     spot_m: FloatArray | None = None,
     held_bottom_ee_m: FloatArray | None = None,
+    held_upright: bool = True,
 ) -> list[Phase]:
-    R = release_rotation(relation, T[:3, :3], R_world_obj)
+    R = release_rotation(relation, T[:3, :3], R_world_obj, held_upright)
     tcp = release_tcp(target, relation, held, R, R_world_obj, spot_m, held_bottom_ee_m) + offset_m
     transit = tcp.copy()
     transit[2] = max(T[2, 3], tcp[2] + PREGRASP_DZ_M)

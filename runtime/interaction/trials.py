@@ -33,6 +33,7 @@ from .scripted import (
     EXTRA_CROWDED,
     EXTRA_HELD,
     EXTRA_HELD_BOTTOM,
+    EXTRA_HELD_UPRIGHT,
     EXTRA_KNOB,
     EXTRA_RELATION,
     ScriptedPolicy,
@@ -310,6 +311,7 @@ def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str,
     if held is not None:
         extras[EXTRA_HELD] = world.category(held)
         extras[EXTRA_HELD_BOTTOM] = tuple(float(v) for v in held_bottom_in_ee(world, held))
+        extras[EXTRA_HELD_UPRIGHT] = upright(world.object_pose(held)[:3, :3])
     return extras
 
 

@@ -265,6 +265,18 @@ def test_a_can_picked_lying_from_against_the_wall_is_put_on_a_plate(tmp_path: Pa
 
 
 @pytest.mark.sim
+@pytest.mark.parametrize(("category", "relation"), [("ketchup", "right_of"), ("milk", "left_of")])
+def test_a_carton_picked_lying_is_put_beside_the_basket(category: str, relation: str, tmp_path: Path) -> None:
+    # Held lying, the release beside a target keeps the quarter turn nearest the arrival: turned to
+    # close square to the side, the carton's length pointed at the basket and it was let go over the
+    # wall (0 of 5 for each carton beside the basket).
+    wins, failed = _wins(
+        Cell("place", category, "basket", relation), tmp_path, range(9100, 9104), "after_failure"
+    )
+    assert wins >= 3, failed
+
+
+@pytest.mark.sim
 def test_turning_on_the_stove_never_touches_the_pot_on_it() -> None:
     # From the approach pose over the stove's middle, a slanting line down to the knob swept the
     # fingers through a pot standing there (it touched the pot on every seed; now and then it tipped
