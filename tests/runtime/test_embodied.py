@@ -21,6 +21,13 @@ BOX = np.array([0.045, 0.028])
 TASKS = Path(__file__).resolve().parents[2] / "tasks"
 
 
+class _AsBuilt(SimWorldAdapter):
+    """The world as a test built it: a run does not lay the scene out again."""
+
+    def reset(self, seed: int) -> None:
+        pass
+
+
 def gap(spot: np.ndarray, half: np.ndarray, centre: np.ndarray, other: np.ndarray) -> float:
     """Axis-aligned separation of two footprints (negative when they overlap)."""
     return float(np.max(np.abs(spot[:2] - centre) - (half + other)))
@@ -175,12 +182,6 @@ def test_a_bowl_left_in_the_open_part_of_the_drawer_is_reached_again() -> None:
     # (the fingers meet the drawer's front wall; a known defect of the scripted pick).
     from lilo_dsl.check import check_text
     from runtime.interpreter import Backend, Interpreter
-
-    class _AsBuilt(SimWorldAdapter):
-        """The world as the test built it: a run does not lay the scene out again."""
-
-        def reset(self, seed: int) -> None:
-            pass
 
     checked = check_text("scene table_org\npick(black_bowl_1) [retries=0]\n", base_dir=TASKS)
     assert checked.plan is not None, checked.diagnostics
@@ -417,12 +418,6 @@ def test_a_place_in_a_basket_at_the_edge_of_reach_moves_to_a_spot_the_arm_reache
     from lilo_dsl.check import check_text
     from runtime.interpreter import Backend, Interpreter
 
-    class _AsBuilt(SimWorldAdapter):
-        """The world as the test built it: a run does not lay the scene out again."""
-
-        def reset(self, seed: int) -> None:
-            pass
-
     program = (
         "scene table_org\npick(cream_cheese_1) [retries=0] -> place(cream_cheese_1, basket_1) [retries=0]\n"
     )
@@ -464,12 +459,6 @@ def test_a_place_beside_a_bowl_near_the_tables_far_corner_lets_go_where_the_arm_
     from lilo_dsl.check import check_text
     from runtime.interpreter import Backend, Interpreter
     from runtime.sim.predicates import SIDE_BAND_M
-
-    class _AsBuilt(SimWorldAdapter):
-        """The world as the test built it: a run does not lay the scene out again."""
-
-        def reset(self, seed: int) -> None:
-            pass
 
     program = (
         "scene kitchen_org\npick(black_bowl_1) [retries=0]"
