@@ -3,9 +3,16 @@ policy is refused before anything runs, so no table reports it as if it had been
 
 from __future__ import annotations
 
-ABLATIONS = ("no-recovery", "no-reaching", "no-masking")
-"""``no-recovery``: every step is exhausted by its first failure; ``no-reaching``: the policy starts
-where the previous skill ended; ``no-masking``: the wrist image keeps the non-target objects."""
+ABLATIONS = ("no-recovery", "no-repair", "no-reaching", "no-masking")
+"""``no-recovery``: every step is exhausted by its first failure, and no goal repair; ``no-repair``: a
+path that succeeded with its goal false ends there (no goal repair, docs/language.md); ``no-reaching``:
+the policy starts where the previous skill ended; ``no-masking``: the wrist image keeps the non-target
+objects."""
+
+
+def repairs(ablation: str | None) -> bool:
+    """Whether a run under ``ablation`` repairs its goal: all but ``no-recovery`` and ``no-repair``."""
+    return ablation not in ("no-recovery", "no-repair")
 
 
 def reads_pixels(policy: str) -> bool:

@@ -65,10 +65,11 @@ def register_run(sub: Any) -> None:
     )
     p.add_argument(
         "--ablation",
-        choices=("no-reaching", "no-masking"),
+        choices=("no-reaching", "no-masking", "no-repair"),
         default=None,
         help="run the sim world without reaching (the policy starts where the last skill ended) or "
-        "without masking the wrist image (only for a policy that reads pixels)",
+        "without masking the wrist image (only for a policy that reads pixels); or, in any world, "
+        "without goal repair (a path that succeeded ends there even when its goal is false)",
     )
     p.add_argument("--gui", action="store_true", help="open a simulator window (where a display exists)")
     p.add_argument(
@@ -144,7 +145,7 @@ def run_command(args: argparse.Namespace) -> int:
     except InjectionError as e:
         _err(str(e))
         return EXIT_USAGE
-    if args.ablation is not None:
+    if args.ablation not in (None, "no-repair"):
         from runtime.ablations import refusal
 
         refused = (
@@ -181,7 +182,7 @@ def run_command(args: argparse.Namespace) -> int:
             time.monotonic,
             policy=args.policy,
             gui=args.gui,
-            ablation=args.ablation,
+            ablation=None if args.ablation == "no-repair" else args.ablation,
             attach=attach,
         )
         backend = build_backend(args.world, request)
@@ -209,7 +210,14 @@ def run_command(args: argparse.Namespace) -> int:
         _err(f"cannot write the trace file `{args.trace}`: {e.strerror or e}")
         return EXIT_USAGE
     try:
-        interp = Interpreter(plan, backend, inject=schedule, listeners=listeners, world_name=args.world)
+        interp = Interpreter(
+            plan,
+            backend,
+            inject=schedule,
+            listeners=listeners,
+            world_name=args.world,
+            repair=args.ablation != "no-repair",
+        )
         trace = interp.run(seed=args.seed)
         if trace_file is not None:
             trace_file.finish(trace)

@@ -28,7 +28,8 @@ class WorldRequest:
         clock: the run's clock (seconds).
         policy: the skill policy (``embedded``, ``embedded:LEVEL`` or a server address).
         gui: open a simulator window where a display exists.
-        ablation: ``no-reaching`` or ``no-masking`` (``no-recovery`` is a change of the plan).
+        ablation: ``no-reaching`` or ``no-masking`` (``no-recovery`` is a change of the plan, and
+            ``no-repair`` one of the interpreter).
         attach: called with the built world object of worlds that have one (a recorder hooks in).
     """
 

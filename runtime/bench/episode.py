@@ -29,6 +29,7 @@ def _checked(file: str) -> CheckResult:
 
 def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
     """Run one episode and return its record (metrics, reason, time split; ``error`` when it broke)."""
+    from runtime.ablations import repairs
     from runtime.embodied.policies import close_policy
     from runtime.interpreter import Interpreter
 
@@ -43,11 +44,15 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
         from runtime.symbolic import symbolic_backend
 
         backend = symbolic_backend(plan, checked.scene, checked.library)
-        trace = Interpreter(plan, backend, world_name=spec.world).run(seed=spec.seed)
+        trace = Interpreter(plan, backend, world_name=spec.world, repair=repairs(spec.ablation)).run(
+            seed=spec.seed
+        )
     else:
         backend, timing, sim = _sim_backend(checked, spec)
         try:
-            trace = Interpreter(plan, backend, world_name=spec.world).run(seed=spec.seed)
+            trace = Interpreter(plan, backend, world_name=spec.world, repair=repairs(spec.ablation)).run(
+                seed=spec.seed
+            )
         finally:
             sim.close()
             close_policy(backend)

@@ -1,6 +1,7 @@
 """The interpreter: runs a checked :class:`~lilo_dsl.plan.Plan` step by step over a :class:`Backend`
 and owns the recovery rules of LANGUAGE.md §5 (retry, backtrack, skip, exhaustion, fallback, group
-restart, budget). Each step execution is perceive → reach → interact → verify and emits one event.
+restart, budget), then the goal repair that extends them (docs/language.md, *Goal repair*). Each step
+execution is perceive → reach → interact → verify and emits one event.
 """
 
 from __future__ import annotations
@@ -21,11 +22,22 @@ from .trace import Conjunct, Decision, Event, EventOutcome, Reason, Trace, compl
 Listener = Callable[[Event], None]
 Clock = Callable[[], float]
 
+REPAIR_ROUNDS = 2
+"""Rounds of goal repair after a path that succeeded. The second round catches an atom that the first
+round's own motions undid (a re-placed object knocking a neighbour); a third would re-run the same
+steps against the same accident."""
+
+
+AT_REST_FALSE = frozenset({"holding", "lifted"})
+"""Predicates of the hand that no world at rest satisfies (the goal is judged with the hand open and
+empty): no repair can make them hold, so none is tried."""
+
 
 @dataclass(frozen=True)
 class _Next:
     decision: Decision
     goto: int | None
+    note: str = ""
 
 
 class Interpreter:
@@ -38,6 +50,8 @@ class Interpreter:
         clock: seconds, monotonic; the time budget and event times read it.
         listeners: called with each event as it happens (text trace, trace file).
         world_name: the kind of world, recorded in the trace.
+        repair: whether a path that succeeded with its goal false repairs the goal (docs/language.md,
+            *Goal repair*); the ``no-repair`` and ``no-recovery`` ablations turn it off.
     """
 
     def __init__(
@@ -49,6 +63,7 @@ class Interpreter:
         clock: Clock = time.monotonic,
         listeners: Sequence[Listener] = (),
         world_name: str | None = None,
+        repair: bool = True,
     ) -> None:
         self.plan = plan
         self.backend = backend
@@ -56,6 +71,7 @@ class Interpreter:
         self.clock = clock
         self.listeners = tuple(listeners)
         self.world_name = world_name
+        self.repair = repair
 
     def run(self, seed: int = 0) -> Trace:
         """Reset the world with ``seed`` and run the plan to its end; never raises for a broken world."""
@@ -79,6 +95,10 @@ class _Run:
         self.events: list[Event] = []
         self.phase: Phase | None = None
         self.t0 = 0.0
+        self.rounds = 0  # goal repair rounds begun
+        self.segments: list[tuple[int, ...]] = []  # repair segments left, the running one first
+        self.repaired = False  # whether a segment of this repair round ran to its end
+        self.rested = False  # whether the world came to rest after the last execution
 
     def go(self) -> Trace:
         """Run from the first step until done, abort, the budget, or a broken world."""
@@ -90,23 +110,30 @@ class _Run:
         except WorldError as e:
             return self.finish("world", f"the world broke at reset: {e}")
         current = self.structure.first()
-        budget = self.plan.budget
         while current is not None:
-            if len(self.events) >= budget.attempts:
-                return self.finish("budget", f"the budget of {budget.attempts} step executions is used up")
-            if budget.time_s is not None and self.i.clock() - self.t0 >= budget.time_s:
-                return self.finish("budget", f"the time budget of {budget.time_s:g} s is used up")
+            why = self.over_budget()
+            if why is not None:
+                # A goal repair past the budget stops there; the path had already succeeded.
+                if self.rounds:
+                    return self.finish(None, f"goal repair stopped: {why}")
+                return self.finish("budget", why)
             step = self.plan.step(current)
             self.reached = max(self.reached, current)
             self.executions[current] += 1
             started = self.i.clock()
             released: str | None = None
+            repairing = self.rounds > 0
             self.phase = None
             try:
                 released = self.reconcile_hand(step)
                 held_before = self.world.holding()
                 outcome = self.execute(step)
-                nxt = self.succeeded(step, held_before) if outcome.ok else self.failed(step)
+                if repairing:
+                    nxt = self.repair_succeeded(step, held_before) if outcome.ok else self.repair_failed(step)
+                else:
+                    nxt = self.succeeded(step, held_before) if outcome.ok else self.failed(step)
+                    if nxt.decision == "done":
+                        nxt = self.next_round(nxt)
             except WorldError as e:
                 self.emit(
                     step,
@@ -115,12 +142,13 @@ class _Run:
                     started,
                     released,
                     Outcome.fail(FailureKind.WORLD, str(e), self.phase),
+                    repairing,
                 )
                 return self.finish("world", f"the world broke: {e}")
             kind: EventOutcome = (
                 "success" if outcome.ok else "skipped" if nxt.decision == "skip" else "failure"
             )
-            self.emit(step, kind, nxt, started, released, outcome)
+            self.emit(step, kind, nxt, started, released, outcome, repairing)
             if nxt.decision == "abort":
                 return self.finish("exhausted", f"step {step.index} `{step.text}` is exhausted")
             if nxt.decision == "next" and nxt.goto is not None:
@@ -132,6 +160,15 @@ class _Run:
                 "skipped", f"the run went on past skipped step{'s' if len(self.skipped) > 1 else ''} {listed}"
             )
         return self.finish(None, "")
+
+    def over_budget(self) -> str | None:
+        """Why the next execution would go past the budget (rule 5), or None."""
+        budget = self.plan.budget
+        if len(self.events) >= budget.attempts:
+            return f"the budget of {budget.attempts} step executions is used up"
+        if budget.time_s is not None and self.i.clock() - self.t0 >= budget.time_s:
+            return f"the time budget of {budget.time_s:g} s is used up"
+        return None
 
     def reconcile_hand(self, step: PlanStep) -> str | None:
         """Release an object the step does not expect in the hand (after a backtrack, fallback, restart)."""
@@ -178,11 +215,132 @@ class _Run:
 
     def succeeded(self, step: PlanStep, held_before: str | None) -> _Next:
         """Remember the step that put an object in the hand; go on along the chain."""
+        self.remember_holder(step, held_before)
+        goto = self.structure.after(step.index)
+        return _Next("next", goto) if goto is not None else _Next("done", None)
+
+    def remember_holder(self, step: PlanStep, held_before: str | None) -> None:
         held = self.world.holding()
         if held is not None and held != held_before:
             self.holder[held] = step.index
-        goto = self.structure.after(step.index)
-        return _Next("next", goto) if goto is not None else _Next("done", None)
+
+    # goal repair (docs/language.md) ----------------------------------------------------------------
+    def path(self) -> list[int]:
+        """The steps of the chain as its alternatives now stand, in order: after a run's path
+        succeeded, the steps it went through."""
+        out: list[int] = []
+        step = self.structure.first()
+        while step is not None and len(out) < len(self.plan.steps):
+            out.append(step)
+            step = self.structure.after(step)
+        return out
+
+    def repair_segments(self) -> tuple[list[tuple[int, ...]], list[str]]:
+        """The steps that re-establish the goal's false atoms, and those atoms.
+
+        An atom qualifies when it is not under ``not`` nor one of :data:`AT_REST_FALSE`, the last step
+        of the path whose success check is that atom succeeded, and no later step of the path changes
+        any of the atom's objects (:func:`_changes`): then a side effect undid it, not the program. Its
+        segment is that step, from the step that put its held object in the hand when it needs one (a
+        place: from its pick). Of a false ``or``, the first atom that qualifies; segments run in path
+        order.
+        """
+        assert self.plan.goal is not None
+        path = self.path()
+        parts = self.plan.goal.operands if isinstance(self.plan.goal, ast.And) else (self.plan.goal,)
+        found: dict[tuple[int, ...], str] = {}
+        for part in parts:
+            if holds(self.world, part):
+                continue
+            for atom in _positive_atoms(part):
+                if atom.predicate.name in AT_REST_FALSE:
+                    continue
+                seg = self.segment_for(atom, path)
+                if seg is None or holds(self.world, atom):
+                    continue
+                found.setdefault(seg, format_cond(atom))
+                if isinstance(part, ast.Or):
+                    break
+        order = sorted(found, key=lambda seg: path.index(seg[0]))
+        return order, [found[seg] for seg in order]
+
+    def segment_for(self, atom: ast.Atom, path: list[int]) -> tuple[int, ...] | None:
+        key = (atom.predicate.name, tuple(a.name for a in atom.args))
+        last = next(
+            (
+                pos
+                for pos in range(len(path) - 1, -1, -1)
+                if any((c.predicate, c.args) == key for c in self.plan.step(path[pos]).success)
+            ),
+            None,
+        )
+        if last is None:
+            return None
+        if any(set(key[1]) & _changes(self.plan.step(s)) for s in path[last + 1 :]):
+            return None
+        step = self.plan.step(path[last])
+        if step.needs_held is None:
+            return (step.index,)
+        start = self.holder.get(step.needs_held, step.backtrack_to)
+        return (start, step.index) if start is not None and start in path[:last] else None
+
+    def next_round(self, done: _Next) -> _Next:
+        """After the path or a repair round: begin another round when the goal is false and some of
+        it can be repaired (at most :data:`REPAIR_ROUNDS`, and none after a round whose every segment
+        was skipped: it would meet the same state); else ``done``."""
+        if not self.i.repair or self.plan.goal is None or self.skipped or self.rounds >= REPAIR_ROUNDS:
+            return done
+        if self.rounds and not self.repaired:
+            return done
+        self.world.come_to_rest()
+        self.rested = True
+        if holds(self.world, self.plan.goal):
+            return done
+        segments, atoms = self.repair_segments()
+        if not segments:
+            return done
+        self.rounds += 1
+        self.rested = False
+        self.repaired = False
+        self.segments = segments
+        self.reset_failures(segments[0])
+        steps = "; ".join(", ".join(str(s) for s in seg) for seg in segments)
+        verb = "holds" if len(atoms) == 1 else "hold"
+        listed = ", ".join(f"`{a}`" for a in atoms)
+        note = f"goal repair {self.rounds}: {listed} no longer {verb}; re-running {steps}"
+        return _Next(done.decision if done.decision != "done" else "next", segments[0][0], note)
+
+    def reset_failures(self, segment: tuple[int, ...]) -> None:
+        for s in segment:
+            self.failures[s] = 0
+
+    def segment_over(self, decision: Decision) -> _Next:
+        """The running segment is over (its last step succeeded, or one was skipped): the next
+        segment, another round, or the end of the run."""
+        self.segments.pop(0)
+        self.repaired = self.repaired or decision == "next"
+        if self.segments:
+            self.reset_failures(self.segments[0])
+            return _Next(decision, self.segments[0][0])
+        end = self.next_round(_Next(decision, None))
+        return _Next("done", None) if end.goto is None and decision == "next" else end
+
+    def repair_succeeded(self, step: PlanStep, held_before: str | None) -> _Next:
+        self.remember_holder(step, held_before)
+        segment = self.segments[0]
+        pos = segment.index(step.index)
+        if pos + 1 < len(segment):
+            return _Next("next", segment[pos + 1])
+        return self.segment_over("next")
+
+    def repair_failed(self, step: PlanStep) -> _Next:
+        """In repair, a step recovers as on the path, within its segment; one that runs out of
+        retries (or whose ``on_fail`` is ``skip`` or ``fail``) is skipped: the repair goes on."""
+        self.failures[step.index] += 1
+        if self.failures[step.index] > step.retries or step.on_fail in ("skip", "fail"):
+            return self.segment_over("skip")
+        nxt = self.recover(step)
+        return nxt if nxt.goto in self.segments[0] else _Next("retry", step.index)
 
     def failed(self, step: PlanStep) -> _Next:
         """Rules 1–2 of LANGUAGE.md §5: count the failure, then exhaust or act on ``on_fail``."""
@@ -231,6 +389,7 @@ class _Run:
         started: float,
         released: str | None,
         outcome: Outcome,
+        repairing: bool = False,
     ) -> None:
         now = self.i.clock()
         event = Event(
@@ -245,8 +404,9 @@ class _Run:
             column=step.span.column,
             phase=None if outcome.ok else outcome.phase,
             failure=outcome.failure.value if outcome.failure is not None else None,
-            message=outcome.message,
+            message="; ".join(m for m in (nxt.note, outcome.message) if m),
             released=released,
+            repair=repairing,
             index=len(self.events) + 1,
             started_s=started - self.t0,
             duration_s=now - started,
@@ -261,7 +421,8 @@ class _Run:
         if self.plan.goal is not None:
             try:
                 # The goal is a statement about the world the robot leaves: nothing in the hand, at rest.
-                self.world.come_to_rest()
+                if not self.rested:
+                    self.world.come_to_rest()
                 goal = holds(self.world, self.plan.goal)
                 conjuncts = goal_conjuncts(self.world, self.plan.goal)
             except WorldError:
@@ -282,6 +443,22 @@ class _Run:
             world=self.i.world_name,
             goal_conjuncts=conjuncts,
         )
+
+
+def _changes(step: PlanStep) -> set[str]:
+    """The objects a step changes by intent: the one in its hand before or after (a pick or a place
+    moves it), or, with the hand empty throughout, its objects (an open, a close, a switch)."""
+    held = {o for o in (step.hand_before, step.hand_after) if o is not None}
+    return held or set(step.objects)
+
+
+def _positive_atoms(cond: ast.Cond) -> list[ast.Atom]:
+    """The atoms of ``cond`` not under a ``not``, in order."""
+    if isinstance(cond, ast.Atom):
+        return [cond]
+    if isinstance(cond, ast.Not):
+        return []
+    return [a for c in cond.operands for a in _positive_atoms(c)]
 
 
 def _in_phase(outcome: Outcome, phase: Phase) -> Outcome:

@@ -30,10 +30,13 @@ def event_line(event: Event) -> str:
         "skip, no step left" if event.decision == "skip" and event.goto is None else _ARROW[event.decision]
     )
     released = f" (after releasing {event.released})" if event.released else ""
-    return (
-        f"{where}  step {event.step} {event.call}  exec {event.execution}{released}  {outcome}"
+    repair = " (goal repair)" if event.repair else ""
+    line = (
+        f"{where}  step {event.step} {event.call}  exec {event.execution}{repair}{released}  {outcome}"
         f"  -> {arrow.format(goto=event.goto)}"
     )
+    # The start of a goal repair says which atoms no longer hold and which steps run again.
+    return line + f"  ({event.message})" if event.message.startswith("goal repair") else line
 
 
 def summary_lines(trace: Trace) -> list[str]:

@@ -56,6 +56,8 @@ class Event:
         index: position of this execution in the run, from 1.
         started_s: seconds from the start of the run to the start of this execution.
         duration_s: seconds this execution took.
+        repair: whether the execution was part of the goal repair after the path (docs/language.md,
+            *Goal repair*); in the trace file, not in ``--json``'s events.
     """
 
     step: int
@@ -74,6 +76,7 @@ class Event:
     index: int = 0
     started_s: float = 0.0
     duration_s: float = 0.0
+    repair: bool = False
 
     @property
     def failure_kind(self) -> FailureClass | None:

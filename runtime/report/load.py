@@ -42,6 +42,7 @@ EVENT_OPTIONAL: dict[str, tuple[type, ...]] = {
     "index": _INT,
     "started_s": _NUM,
     "duration_s": _NUM,
+    "repair": (bool,),
 }
 SUMMARY_FIELDS: dict[str, tuple[type, ...]] = {
     "result": _STR,
