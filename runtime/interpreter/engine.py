@@ -276,7 +276,7 @@ class _Run:
         )
         if last is None:
             return None
-        if any(set(key[1]) & _changes(self.plan.step(s)) for s in path[last + 1 :]):
+        if any(_changes(self.plan.step(s), key[1]) for s in path[last + 1 :]):
             return None
         step = self.plan.step(path[last])
         if step.needs_held is None:
@@ -445,11 +445,15 @@ class _Run:
         )
 
 
-def _changes(step: PlanStep) -> set[str]:
-    """The objects a step changes by intent: the one in its hand before or after (a pick or a place
-    moves it), or, with the hand empty throughout, its objects (an open, a close, a switch)."""
+def _changes(step: PlanStep, objects: tuple[str, ...]) -> bool:
+    """Whether a step changes an atom over ``objects`` by intent: it moves one of them in the hand (a
+    pick or a place of it), or, with the hand empty throughout, works the atom's first object (an
+    open or close of the drawer in ``closed(drawer)``; not of the drawer in ``left_of(x, drawer)``,
+    whose place a close does not move)."""
     held = {o for o in (step.hand_before, step.hand_after) if o is not None}
-    return held or set(step.objects)
+    if held:
+        return bool(held & set(objects))
+    return bool(objects) and objects[0] in step.objects
 
 
 def _positive_atoms(cond: ast.Cond) -> list[ast.Atom]:

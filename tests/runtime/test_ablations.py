@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from lilo_dsl import cli as lilo_cli
-from runtime.ablations import reads_pixels, refusal
+from runtime.ablations import reads_pixels, refusal, repairs
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -53,3 +53,16 @@ def test_only_pixel_policies_can_be_run_without_masking() -> None:
     assert refusal("learned", "no-masking") is None and refusal("learned:/tmp/x.pt", "no-masking") is None
     assert refusal("embedded", "no-reaching") is None and refusal("embedded", "no-recovery") is None
     assert refusal("embedded", None) is None
+
+
+def test_no_repair_runs_in_any_world_and_only_it_and_no_recovery_turn_repair_off(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    code = lilo_cli.main(
+        ["run", str(ROOT / "tasks" / "table_org.lilo"), "--world", "symbolic", "--ablation", "no-repair"]
+    )
+    assert code == 0, capsys.readouterr().err
+    assert [a for a in (None, "no-recovery", "no-repair", "no-reaching", "no-masking") if not repairs(a)] == [
+        "no-recovery",
+        "no-repair",
+    ]

@@ -167,3 +167,19 @@ def test_a_repair_stops_at_the_budget_without_failing_the_run() -> None:
     assert trace.executions == 5 and trace.path() == [1, 2, 3, 4, 1]
     assert trace.result == "success" and trace.reason is None
     assert trace.message.startswith("goal repair stopped: the budget of 5")
+
+
+def test_a_close_of_the_drawer_beside_it_does_not_stop_a_repair_of_left_of() -> None:
+    text = (
+        "goal left_of(alphabet_soup_1, bottom_drawer) and closed(bottom_drawer)\n"
+        "pick(alphabet_soup_1) -> place(alphabet_soup_1, bottom_drawer, relation=left_of) "
+        "-> close(bottom_drawer)"
+    )
+    knocked = ("left_of", ("alphabet_soup_1", "bottom_drawer"))
+    trace = run(text, lambda lib: Knocking(lib, at=3, fact=knocked))
+    assert trace.path() == [1, 2, 3, 1, 2] and trace.goal is True
+
+
+def test_a_state_the_program_turns_back_is_not_repaired() -> None:
+    trace = run("goal turned_on(stove_1)\nturn_on(stove_1) -> turn_off(stove_1)", SymbolicExecutor)
+    assert trace.path() == [1, 2] and trace.goal is False
