@@ -74,6 +74,8 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
         "completed": contract["completed"],
         "executions": len(contract["events"]),
         "decisions": [e["decision"] for e in contract["events"]],
+        # Executions of the goal repair after the path (docs/interpreter.md, *Goal repair*).
+        "repair_executions": sum(e.repair for e in trace.events),
         # Per execution: the skill's instruction, its outcome and the phase that failed (None on
         # success), so the results can say how often each skill succeeded inside the tasks.
         "attempts": [[plan.steps[e.step - 1].instruction, e.outcome, e.phase] for e in trace.events],

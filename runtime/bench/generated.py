@@ -122,4 +122,12 @@ def summary(records: Iterable[dict[str, Any]], scene_of: dict[str, str]) -> str:
         listed = ", ".join(f"{k} {v}" for k, v in sorted(kinds.items(), key=lambda kv: -kv[1]))
         lines.append("")
         lines.append(f"Failed executions by kind: {listed}.")
+    repaired = [r for r in every if r.get("repair_executions")]
+    if repaired:
+        held = sum(1 for r in repaired if task_success(r))
+        lines.append("")
+        lines.append(
+            f"Goal repair (docs/interpreter.md) ran in {len(repaired)} episode(s); the goal held after it "
+            f"in {held}."
+        )
     return "\n".join(lines) + "\n"

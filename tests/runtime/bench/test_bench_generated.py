@@ -11,7 +11,7 @@ import pytest
 
 from lilo_dsl.check import check_file
 from lilo_dsl.cli import main
-from runtime.bench.generated import shipped_sim_scenes, write_programs
+from runtime.bench.generated import shipped_sim_scenes, summary, write_programs
 from runtime.bench.results import ResultsFile
 from runtime.interpreter import Interpreter
 from runtime.symbolic import symbolic_backend
@@ -106,3 +106,14 @@ def test_bench_generated_runs_in_the_simulator(tmp_path: Path, capsys: pytest.Ca
     assert all(r["world"] == "sim" and 0.0 <= r["ap"] <= 1.0 for r in records)
     assert all(isinstance(r["task_success"], bool) for r in records)
     assert json.loads(json.dumps(records))  # the records are plain JSON
+
+
+def test_the_summary_counts_the_episodes_that_repaired_their_goal() -> None:
+    records = [
+        {"task": "G1", "sr": 1, "ap": 1.0, "goal": True, "task_success": True, "repair_executions": 2},
+        {"task": "G2", "sr": 1, "ap": 1.0, "goal": False, "task_success": False, "repair_executions": 5},
+        {"task": "G3", "sr": 1, "ap": 1.0, "goal": True, "task_success": True, "repair_executions": 0},
+    ]
+    text = summary(records, {"G1": "a", "G2": "a", "G3": "b"})
+    assert "Goal repair (docs/interpreter.md) ran in 2 episode(s); the goal held after it in 1." in text
+    assert "repair" not in summary(records[2:], {"G3": "b"})
