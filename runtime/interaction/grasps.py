@@ -206,6 +206,44 @@ HAND_HALF_M = (0.036, 0.105)
 """The hand's half extents (across, along the fingers' closing direction) from the tool-centre point: it
 is 21 cm long across its fingers."""
 
+HAND_HALF_HEIGHT_M = 0.03
+"""Half the hand's height above the fingers (the Panda hand, about 6 cm from the fingers to the flange)."""
+
+
+def open_hand_boxes(opening_m: float) -> list[tuple[FloatArray, FloatArray]]:
+    """The open hand as boxes in the end-effector frame (z down the fingers, y along their closing
+    direction): each finger (``opening_m`` apart, :data:`FINGER_OUT_M` thick, from its tip up to the
+    hand) and the hand above them, each ``(T_ee_box (4, 4), half extents (3,))``."""
+    up = (FINGER_TOP_ABOVE_TCP_M + FINGERTIP_BELOW_TCP_M) / 2.0
+    finger_z = (FINGERTIP_BELOW_TCP_M - FINGER_TOP_ABOVE_TCP_M) / 2.0
+    finger_y = opening_m / 2.0 + FINGER_OUT_M / 2.0
+    finger_half = np.array([FINGER_HALF_WIDTH_M, FINGER_OUT_M / 2.0, up])
+    hand = np.array([HAND_HALF_M[0], HAND_HALF_M[1], HAND_HALF_HEIGHT_M])
+    out: list[tuple[FloatArray, FloatArray]] = []
+    for centre, half in (
+        ((0.0, finger_y, finger_z), finger_half),
+        ((0.0, -finger_y, finger_z), finger_half),
+        ((0.0, 0.0, -FINGER_TOP_ABOVE_TCP_M - HAND_HALF_HEIGHT_M), hand),
+    ):
+        T = np.eye(4)
+        T[:3, 3] = centre
+        out.append((T, half))
+    return out
+
+
+RIM_SIDES = 24
+"""How many sides (every 15 degrees) a rim grasp (:attr:`Grasp.world_yaw_rad`) is tried at for room."""
+RIM_RAISES_M = (0.0, 0.005, 0.010)
+"""How much higher than its nominal height a rim grasp may close, lowest first: the fingers still
+cover a bowl's 2.2 cm rim band from 1 cm up, and the hand, 7.5 cm above the bowl's bottom at the
+nominal height, clears a drawer's walls (8 cm) or a basket's (7 cm over its floor) only raised."""
+RIM_ROOM_M = 0.008
+"""The room a rim grasp's fingers and hand must keep from everything but the grasped object (the
+drawer's front, a basket's walls, the rim of a bowl the grasped one stands in) for its side to be
+taken at a height, the nominal side first: the point is planned a few millimetres off, and the noisy
+policy's is off by 8 mm. More room counts the same."""
+
+
 DEFAULT_RELEASE_CLEARANCE_M = 0.03
 """For a target missing from :data:`RELEASES`: release this far above the target's approach-free origin."""
 

@@ -87,6 +87,11 @@ EXTRA_CROWDED = "reference_crowded_xy"
 """Observation extra: (2,) the world direction from a pick's reference, lying on its side or an upright
 can or box, to a neighbour it lies or stands against (a basket's outer wall, or an inner wall of the
 container it lies in); absent when nothing is that near."""
+EXTRA_RIM = "rim_grasp"
+"""Observation extra: (world yaw of the hand, rad; how much higher than nominal it closes, m) for a pick
+by the rim (a bowl, :attr:`~runtime.interaction.grasps.Grasp.world_yaw_rad`): the side around it
+where the open fingers and hand keep room from everything else
+(:func:`~runtime.interaction.trials.rim_grasp`). Absent: the grasp's nominal side and height."""
 EXTRA_KNOB = "knob_rad"
 """Observation extra: the switch's knob angle now, radians (``turn_on``, ``turn_off``). The twist grips
 the bar where it stands: a ``turn_on`` that stopped short (at 0.73 rad, the wrist at its joint limit)
@@ -382,7 +387,9 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
             return _pick_turned(category, T, R_world_obj, offset_m, along, guard=grasp.tip_guard)
         beside = observation.extras.get(EXTRA_CROWDED)
         beside_xy = None if beside is None else np.asarray(beside, dtype=np.float64).reshape(2)
-        phases = _pick(category, T, R_world_obj, offset_m, beside_xy)
+        rim = observation.extras.get(EXTRA_RIM)
+        rim_grasp = None if rim is None else (float(rim[0]), float(rim[1]))
+        phases = _pick(category, T, R_world_obj, offset_m, beside_xy, rim_grasp)
         if beside_xy is None or not is_box(category):
             return phases
         return _nudge_upright_first(category, T, R_world_obj, offset_m, beside_xy) or phases
@@ -418,12 +425,14 @@ def _pick(
     R_world_obj: FloatArray,
     offset_m: FloatArray,
     crowd_xy: FloatArray | None = None,
+    rim: tuple[float, float] | None = None,
 ) -> list[Phase]:
     """An upright pick. ``crowd_xy``: the world direction to a neighbour the object stands against (a
     basket's outer wall): the fingers then close along that neighbour's side, so that neither has to go
     between them (one did, and pushed a can over onto its side); for a box, only where its other side
     fits between the open fingers (:func:`_turned_grasp_fits`; a box too long for that is nudged away
-    first: :func:`_nudge_upright_first`)."""
+    first: :func:`_nudge_upright_first`). ``rim``: for a grasp by the rim, the world yaw of the hand
+    and how much higher it closes (:data:`EXTRA_RIM`), instead of the grasp's own."""
     grasp = GRASPS.get(category, DEFAULT_GRASP)
     yaw_rad = grasp.yaw_rad
     if is_box(category) and crowd_xy is not None and _turned_grasp_fits(category, grasp.yaw_rad):
@@ -436,13 +445,16 @@ def _pick(
         yaw_obj = yaw_world - float(np.arctan2(R_world_obj[1, 0], R_world_obj[0, 0]))
         R = nearest_symmetric(T[:3, :3], face_down(yaw_obj))
     elif grasp.axisymmetric and grasp.world_yaw_rad is not None:
-        yaw_obj = grasp.world_yaw_rad - float(np.arctan2(R_world_obj[1, 0], R_world_obj[0, 0]))
+        yaw_world = grasp.world_yaw_rad if rim is None else rim[0]
+        yaw_obj = yaw_world - float(np.arctan2(R_world_obj[1, 0], R_world_obj[0, 0]))
         R = face_down(yaw_obj)
     elif grasp.axisymmetric:
         R = face_down(float(np.arctan2(T[1, 0], T[0, 0])))
     else:
         R = nearest_symmetric(T[:3, :3], face_down(yaw_rad))
     tcp = grasp.tcp_in_object(R) + offset_m
+    if rim is not None and grasp.world_yaw_rad is not None:
+        tcp = tcp + np.array([0.0, 0.0, rim[1]])
     guard = grasp.tip_guard
     return [
         Phase("pregrasp", _lifted(tcp, PREGRASP_DZ_M), R, OPEN, tol_m=0.008, tol_rad=0.05, guard_tip=guard),

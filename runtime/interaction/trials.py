@@ -26,7 +26,18 @@ from runtime.geometry import FloatArray, log_so3, se3_exp
 from runtime.reaching.approach import approach_pose, yaw_twins
 from runtime.reaching.sampler import perturbation_covariance
 
-from .grasps import DEFAULT_GRASP, GRASPS, KNOBS, is_box, lies_on_its_side, upright
+from .grasps import (
+    DEFAULT_GRASP,
+    GRASPS,
+    KNOBS,
+    RIM_RAISES_M,
+    RIM_ROOM_M,
+    RIM_SIDES,
+    is_box,
+    lies_on_its_side,
+    open_hand_boxes,
+    upright,
+)
 from .policy import SkillPolicy
 from .runner import SkillResult, run_skill
 from .scripted import (
@@ -36,8 +47,12 @@ from .scripted import (
     EXTRA_HELD_UPRIGHT,
     EXTRA_KNOB,
     EXTRA_RELATION,
+    EXTRA_RIM,
+    GRIPPER_OPEN_M,
+    PREGRASP_DZ_M,
     ScriptedPolicy,
 )
+from .servo import face_down
 
 if TYPE_CHECKING:
     from runtime.sim import SimWorld
@@ -303,6 +318,9 @@ def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str,
             crowd = crowded_from(world, step.reference, UPRIGHT_CROWD_GAP_M)
         if crowd is not None:
             extras[EXTRA_CROWDED] = (float(crowd[0]), float(crowd[1]))
+        rim = rim_grasp(world, step.reference)
+        if rim is not None:
+            extras[EXTRA_RIM] = rim
     turn = step.skill in ("turn_on", "turn_off")
     if turn and step.reference is not None and world.category(step.reference) in KNOBS:
         extras[EXTRA_KNOB] = world.joint_state(step.reference)
@@ -313,6 +331,51 @@ def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str,
         extras[EXTRA_HELD_BOTTOM] = tuple(float(v) for v in held_bottom_in_ee(world, held))
         extras[EXTRA_HELD_UPRIGHT] = upright(world.object_pose(held)[:3, :3])
     return extras
+
+
+def rim_grasp(world: SimWorld, name: str) -> tuple[float, float] | None:
+    """For a pick of an object grasped by its rim (a bowl: :attr:`~runtime.interaction.grasps.Grasp.
+    world_yaw_rad`), the world yaw of the hand and how much higher than nominal it closes
+    (:data:`~runtime.interaction.scripted.EXTRA_RIM`): of :data:`RIM_SIDES` sides around it, at the
+    lowest of :data:`RIM_RAISES_M` where one keeps :data:`RIM_ROOM_M` (:func:`rim_room`), the one
+    nearest the nominal side; where none keeps that room at any height, the roomiest of all. The
+    nominal side (toward the robot) came down on a drawer's front or a basket's wall the same way
+    on every retry. None for another grasp."""
+    grasp = GRASPS.get(world.category(name), DEFAULT_GRASP)
+    if grasp.world_yaw_rad is None or not grasp.axisymmetric:
+        return None
+    best: tuple[float, float, float] | None = None  # (room, yaw, raise)
+    for raise_m in RIM_RAISES_M:
+        sides: list[tuple[float, float, float]] = []  # (room, -|turn|, yaw)
+        for k in range(RIM_SIDES):
+            turn = float(np.angle(np.exp(2j * np.pi * k / RIM_SIDES)))
+            yaw = float(np.angle(np.exp(1j * (grasp.world_yaw_rad + turn))))
+            sides.append((round(rim_room(world, name, yaw, raise_m), 4), -abs(turn), yaw))
+        room, _, yaw = max(sides)
+        if room >= RIM_ROOM_M:
+            return yaw, raise_m
+        if best is None or room > best[0]:
+            best = (room, yaw, raise_m)
+    assert best is not None
+    return best[1], best[2]
+
+
+def rim_room(world: SimWorld, name: str, yaw_world_rad: float, raise_m: float) -> float:
+    """The room (m, up to :data:`RIM_ROOM_M`; negative: they overlap) the open fingers and hand
+    (:func:`~runtime.interaction.grasps.open_hand_boxes`) keep from every body but ``name`` and the
+    robot, where a rim grasp at the hand's world yaw ``yaw_world_rad``, ``raise_m`` above its nominal
+    height, closes on ``name`` and on their way down to there from the pregrasp pose."""
+    grasp = GRASPS.get(world.category(name), DEFAULT_GRASP)
+    T_world_obj = world.object_pose(name)
+    T_obj_ee = np.eye(4)
+    T_obj_ee[:3, :3] = face_down(yaw_world_rad - float(np.arctan2(T_world_obj[1, 0], T_world_obj[0, 0])))
+    T_obj_ee[:3, 3] = grasp.tcp_in_object(T_obj_ee[:3, :3]) + np.array([0.0, 0.0, raise_m])
+    boxes = []
+    for dz in (0.0, PREGRASP_DZ_M / 2.0, PREGRASP_DZ_M):
+        T_world_ee = T_world_obj @ T_obj_ee
+        T_world_ee[2, 3] += dz
+        boxes += [(T_world_ee @ T_ee_box, half) for T_ee_box, half in open_hand_boxes(GRIPPER_OPEN_M)]
+    return world.boxes_clearance(boxes, ignore=(name,), limit_m=RIM_ROOM_M)
 
 
 def held_bottom_in_ee(world: SimWorld, held: str) -> FloatArray:

@@ -107,6 +107,7 @@ class SimWorld:
         )
         self.simulated_time_s: float = 0.0
         self._shapes = bodies.ShapeCache(cid)
+        self._probe_shapes: dict[tuple[float, ...], int] = {}
         table, floor = bodies.build_table(cid)
         self.robot_id: int = bodies.build_panda(cid)
         self._robot_rgba: dict[int, tuple[float, ...]] = {}
@@ -347,6 +348,32 @@ class SimWorld:
         pts = p.getClosestPoints(e.body_id, self.robot_id, predicates.CONTACT_M, linkIndexB=finger,
                                  physicsClientId=self.client_id)  # fmt: skip
         return len(pts) > 0
+
+    def boxes_clearance(
+        self, boxes: Sequence[tuple[Array, Array]], ignore: Sequence[str] = (), limit_m: float = 0.05
+    ) -> float:
+        """The least distance (m; negative: they overlap) between any of ``boxes`` (each ``T_world_box``
+        (4, 4), half extents (3,)) and any body but the robot and ``ignore``'s, the table included;
+        ``limit_m`` when nothing comes nearer. A query of shapes, not of bodies: nothing is added to
+        the world (a hand planned to come down somewhere, tested before it moves)."""
+        skip = {self.robot_id} | {self.entity(n).body_id for n in ignore}
+        others = {e.body_id for e in self._entities.values()} | set(self.fixed_body_ids.values())
+        least = float(limit_m)
+        for T, half in boxes:
+            key = tuple(round(float(h), 4) for h in half)
+            shape = self._probe_shapes.get(key)
+            if shape is None:
+                shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=key, physicsClientId=self.client_id)
+                self._probe_shapes[key] = shape
+            pos, orn = matrix_to_pose(T)
+            for body in others - skip:
+                pts = p.getClosestPoints(
+                    bodyA=-1, bodyB=body, distance=limit_m, collisionShapeA=shape,
+                    collisionShapePositionA=pos, collisionShapeOrientationA=orn,
+                    physicsClientId=self.client_id,
+                )  # fmt: skip
+                least = min([least, *(float(pt[8]) for pt in pts)])
+        return least
 
     def finger_contacts(self) -> tuple[str, ...]:
         """The graspable objects touching either finger (held or not)."""

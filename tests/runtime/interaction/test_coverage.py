@@ -601,3 +601,98 @@ def test_a_box_standing_against_the_baskets_outer_wall_is_picked(obj: str) -> No
     # open hand); the cream cheese box, 9 cm long, is slid away from the wall with the closed fingers first.
     wins, failed = _staged_pick("soup_tomato", obj, "basket_1", range(610, 614), lying=False, gap_m=0.005)
     assert wins >= 3, failed
+
+
+def _bowl_in(world: SimWorld, container: str, seed: int) -> str:
+    """Stage ``black_bowl_1`` standing in ``container`` (the bottom drawer, opened 20 cm, or a basket),
+    a little off its middle and turned by ``seed``, everything else moved away; returns the bowl."""
+    from runtime.geometry import yaw_matrix
+
+    bowl = "black_bowl_1"
+    r = np.random.default_rng(seed)
+    if world.category(container) == "drawer":
+        world.set_joint_state(container, 0.20)
+    T_c = world.object_pose(container)
+    m = world.entity(container).model
+    box = m.open_inner_box(world.joint_state(container)) if m.joint is not None else m.inner_box_m
+    assert box is not None
+    (lo_x, _, _), (hi_x, _, _) = box
+    # Where a release spot puts it: the middle of the part out of the cabinet (its frame's x), on the floor.
+    x = (lo_x + hi_x) / 2.0 if world.category(container) == "drawer" else 0.0
+    lift = 0.002 + (box[0][2] if world.category(container) != "drawer" else 0.0)
+    T = T_c @ yaw_matrix(x + r.uniform(-0.01, 0.01), r.uniform(-0.02, 0.02), lift, r.uniform(-np.pi, np.pi))
+    world.set_object_pose(bowl, T)
+    for other in world.object_names():  # nothing else in the way of the hand
+        entity = world.entity(other)
+        if other not in (bowl, container) and entity.link < 0 and entity.model.mass_kg > 0.0:
+            lo, hi = world.object_aabb(other)
+            if np.hypot((lo[0] + hi[0]) / 2 - T[0, 3], (lo[1] + hi[1]) / 2 - T[1, 3]) < 0.25:
+                world.set_object_pose(other, yaw_matrix(0.9, -0.5 + 0.25 * (seed % 5), 0.002, 0.0))
+    world.settle(1.0)
+    return bowl
+
+
+def _bowl_picked_from(scene: str, container: str, seeds: range) -> tuple[int, list[str | None]]:
+    """Over ``seeds`` (those whose approach the arm reaches): a bowl standing in ``container``
+    (:func:`_bowl_in`) picked by the clean policy; the successes and what failed in each."""
+    from lilo_dsl.worlds import shipped_scene
+    from runtime.interaction.scripted import ScriptedPolicy
+    from runtime.interaction.trials import approach_of, check, execute, teleport_to
+    from runtime.sim import SimWorld
+
+    path = shipped_scene(scene)
+    step = _one_step("pick(black_bowl_1)", path)
+    world = SimWorld.from_manifest(path)
+    wins, failed = 0, []
+    try:
+        for seed in seeds:
+            world.reset(seed)
+            world.mark(_bowl_in(world, container, seed))
+            if not teleport_to(world, approach_of(world, step)):
+                continue  # the layout put the container out of the arm's reach
+            execute(world, step, ScriptedPolicy())
+            why = check(world, step)
+            wins += why is None
+            failed.append(why)
+    finally:
+        world.close()
+    return wins, failed
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize(
+    ("scene", "container"), [("kitchen_org", "bottom_drawer"), ("table_org", "basket_1")]
+)
+def test_a_bowl_standing_in_a_drawer_or_basket_is_picked(scene: str, container: str) -> None:
+    # Its rim's nominal side (toward the robot) put a finger on the drawer's front (0 of 5 picked) or a
+    # basket's wall, and the hand on the walls' tops; a side with room, the grasp 5-10 mm higher, clears them.
+    wins, failed = _bowl_picked_from(scene, container, range(700, 708))
+    assert len(failed) >= 4, "too few layouts within reach"
+    assert wins >= len(failed) - 1, failed
+
+
+@pytest.mark.sim
+def test_a_rim_grasp_takes_a_side_with_room_where_the_nominal_side_has_none() -> None:
+    from lilo_dsl.worlds import shipped_scene
+    from runtime.interaction.grasps import GRASPS, RIM_ROOM_M
+    from runtime.interaction.trials import rim_grasp, rim_room
+    from runtime.sim import SimWorld
+
+    nominal = GRASPS["black_bowl"].world_yaw_rad
+    assert nominal is not None
+    world = SimWorld.from_manifest(shipped_scene("kitchen_org"))
+    try:
+        for seed in range(700, 704):
+            world.reset(seed)
+            rim = rim_grasp(world, "black_bowl_1")  # on the open table: the nominal side where it has room
+            assert rim is not None
+            if rim_room(world, "black_bowl_1", nominal, 0.0) >= RIM_ROOM_M:
+                assert rim == (pytest.approx(nominal), 0.0)
+            bowl = _bowl_in(world, "bottom_drawer", seed)
+            rim = rim_grasp(world, bowl)
+            assert rim is not None
+            assert rim_room(world, bowl, nominal, 0.0) < 0.0  # a finger on the drawer's front
+            assert rim_room(world, bowl, *rim) > 0.0
+            assert rim_room(world, bowl, *rim) > rim_room(world, bowl, nominal, rim[1]) + RIM_ROOM_M / 4.0
+    finally:
+        world.close()

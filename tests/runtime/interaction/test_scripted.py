@@ -349,3 +349,25 @@ def test_a_can_lying_against_a_wall_is_rolled_away_then_grasped_where_it_lies_no
     assert lowest == pytest.approx(0.033, abs=0.004)  # the grasp, at the can's axis
     grasp = next(T for T in path if abs(T[2, 3] - lowest) < 1e-3)
     assert grasp[1, 3] == pytest.approx(-0.17, abs=0.004)
+
+
+@pytest.mark.parametrize("yaw_world", [float(np.pi / 2.0), 0.3, -2.5])
+def test_a_rim_grasp_closes_on_the_side_and_at_the_height_it_is_told(yaw_world: float) -> None:
+    T_obj = make_pose(rot_z(0.7), (0.5, 0.1, 0.0))
+    robot = KinematicRobot(_start(T_obj, (0.0, 0.0, 0.15)))
+    rim = (yaw_world, 0.01)
+    path = _run(ScriptedPolicy(), robot, T_obj, "pick", "black_bowl", rim_grasp=rim)
+    first = next(i for i, g in enumerate(robot.gripper) if g > 0)
+    grasp = GRASPS["black_bowl"]
+    T_close = path[first]
+    assert abs(T_close[2, 3] - (grasp.center_ee_m[2] + 0.01)) < 0.004  # 1 cm higher than nominal
+    # The rim point lies from the bowl's middle along the hand's world yaw turned a quarter (the fingers
+    # close along the hand's y, the bowl's middle 6.1 cm along it).
+    side_world = T_obj[:3, :3] @ T_close[:3, 3]
+    side_world[2] = 0.0
+    assert abs(float(np.linalg.norm(side_world)) - grasp.center_ee_m[1]) < 0.004
+    R_world_ee = T_obj[:3, :3] @ T_close[:3, :3]
+    to_middle = R_world_ee @ np.array([0.0, 1.0, 0.0])
+    assert float(to_middle @ -side_world) > 0.99 * float(np.linalg.norm(side_world))
+    hand_yaw = float(np.arctan2(R_world_ee[1, 0], R_world_ee[0, 0]))
+    assert abs(float(np.angle(np.exp(1j * (hand_yaw - yaw_world))))) < 0.05
