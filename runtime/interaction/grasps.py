@@ -95,7 +95,11 @@ GRASPS: dict[str, Grasp] = {
     "milk": Grasp((0.0, 0.0, 0.135), lying_along_m=0.11),
     "orange_juice": Grasp((0.0, 0.0, 0.135), lying_along_m=0.11),
     "black_bowl": Grasp((0.0, 0.061, 0.040), axisymmetric=True, world_yaw_rad=float(np.pi / 2.0)),
-    "moka_pot": Grasp((0.0, 0.0, 0.100), tip_guard=True, round_body=True),
+    # Lying (FALLEN_PICKS), across its base (7.2 cm) near the centre of mass, the fingertips passing
+    # just above the axis: the upper body is narrower, but the handle stands out beside it.
+    "moka_pot": Grasp(
+        (0.0, 0.0, 0.100), tip_guard=True, round_body=True, lying_along_m=0.04, lying_above_axis_m=0.015
+    ),
     "white_mug": MUG_GRASP,
     "yellow_white_mug": MUG_GRASP,
     "red_mug": MUG_GRASP,
@@ -107,9 +111,18 @@ LYING_PICKS = frozenset(
     | {"orange_juice", "white_mug", "yellow_white_mug", "red_mug"}
 )
 """Categories the scripted pick also grasps lying on their side (a can, box or mug knocked over by a failed
-attempt): from above, across the body at :attr:`Grasp.along_lying_m` along its axis. Not the moka pot: it
-can be picked lying, but a place cannot stand it on the stove again; its pick backs off before pushing it
-over instead (``tip_guard``)."""
+attempt): from above, across the body at :attr:`Grasp.along_lying_m` along its axis. Not the moka pot: a
+place cannot stand it on the stove again, so its pick backs off before pushing it over (``tip_guard``), and
+the coverage benchmark's failed attempt leaves it standing (:data:`FALLEN_PICKS`)."""
+
+FALLEN_PICKS = frozenset({"moka_pot"})
+"""Categories the scripted pick grasps lying only because nothing else picks them up once they lie: the
+moka pot, let go tilted against a bowl or beside the stove by a noisy place, fell over, and every retry of
+its upright pick failed (its tip guard backed off, or the fingers closed on nothing); picked across its
+base it comes up (10 of 12 clean, 5 of 8 noisy, lying at any roll on the table)."""
+
+PICKED_LYING = LYING_PICKS | FALLEN_PICKS
+"""Every category the scripted pick grasps lying on its side."""
 
 
 def is_box(category: str) -> bool:

@@ -48,8 +48,8 @@ from .grasps import (
     FINGERTIP_BELOW_TCP_M,
     GRASPS,
     KNOBS,
-    LYING_PICKS,
     OPENS,
+    PICKED_LYING,
     Slide,
     is_box,
     lies_on_its_side,
@@ -373,7 +373,7 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
     R_world_obj = world_rotation_of_reference(observation.T_world_ee, T)
     if skill == "pick":
         grasp = GRASPS.get(category, DEFAULT_GRASP)
-        if category in LYING_PICKS and lies_on_its_side(R_world_obj):
+        if category in PICKED_LYING and lies_on_its_side(R_world_obj):
             phases = _pick_turned(
                 category, T, R_world_obj, offset_m, grasp.along_lying_m, above_m=grasp.lying_above_axis_m
             )
@@ -625,7 +625,7 @@ def _replanned_pick(
     T_now_ee = np.linalg.inv(T_start_now) @ T
     R_world_now = R_world_obj @ T_start_now[:3, :3]
     grasp = GRASPS.get(category, DEFAULT_GRASP)
-    if category in LYING_PICKS and lies_on_its_side(R_world_now):
+    if category in PICKED_LYING and lies_on_its_side(R_world_now):
         phases = _pick_turned(
             category, T_now_ee, R_world_now, offset_m, grasp.along_lying_m, above_m=grasp.lying_above_axis_m
         )

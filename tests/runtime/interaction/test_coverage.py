@@ -696,3 +696,40 @@ def test_a_rim_grasp_takes_a_side_with_room_where_the_nominal_side_has_none() ->
             assert rim_room(world, bowl, *rim) > rim_room(world, bowl, nominal, rim[1]) + RIM_ROOM_M / 4.0
     finally:
         world.close()
+
+
+@pytest.mark.sim
+def test_a_moka_pot_lying_on_the_table_is_picked() -> None:
+    # A noisy place let it go tilted against a bowl; it fell over, and its upright pick failed every retry.
+    from lilo_dsl.worlds import shipped_scene
+    from runtime.geometry import yaw_matrix
+    from runtime.interaction.grasps import lies_on_its_side
+    from runtime.interaction.scripted import ScriptedPolicy
+    from runtime.interaction.trials import approach_of, check, execute, teleport_to
+    from runtime.sim import SimWorld
+
+    path = shipped_scene("cooking_prep")
+    step = _one_step("pick(moka_pot_1)", path)
+    on_side = np.array([[1.0, 0, 0, 0], [0, 0, -1.0, 0], [0, 1.0, 0, 0], [0, 0, 0, 1.0]])  # axis level
+    world = SimWorld.from_manifest(path)
+    wins, failed = 0, []
+    try:
+        for seed in range(706, 714):
+            world.reset(seed)
+            r = np.random.default_rng(seed)
+            T0 = world.object_pose("moka_pot_1")
+            T = yaw_matrix(float(T0[0, 3]), float(T0[1, 3]), 0.04, r.uniform(-np.pi, np.pi)) @ on_side
+            world.set_object_pose("moka_pot_1", T @ yaw_matrix(0.0, 0.0, 0.0, r.uniform(-np.pi, np.pi)))
+            world.settle(1.5)
+            assert lies_on_its_side(world.object_pose("moka_pot_1")[:3, :3])
+            world.mark("moka_pot_1")
+            if not teleport_to(world, approach_of(world, step)):
+                continue
+            execute(world, step, ScriptedPolicy())
+            why = check(world, step)
+            wins += why is None
+            failed.append(why)
+    finally:
+        world.close()
+    assert len(failed) >= 5, "too few layouts within reach"
+    assert wins >= len(failed) - 2, failed
