@@ -11,6 +11,7 @@ from lilo_dsl.plan import PlanStep
 from runtime.interpreter.protocols import FailureKind, FloatArray, Outcome, World
 
 from .release_spots import ReleaseSpots
+from .retreat import Retreat
 from .timings import Timings
 
 if TYPE_CHECKING:
@@ -56,6 +57,8 @@ class PlannedReacher:
         self.reacher = reacher
         self.timings = timings
         self.spots = spots or ReleaseSpots(sim)
+        self.retreat = Retreat(sim, self._in_contact)
+        self._retreats: list[str] = []  # what the retreats of the current reach did beyond backing off
 
     def reach(self, world: World, T_world_obj: FloatArray, step: PlanStep) -> Outcome:
         """Plan from the current configuration to the step's approach pose and track the trajectory.
@@ -81,10 +84,12 @@ class PlannedReacher:
         T_world_nominal = approach_pose(T_world_obj, step.approach_offset_m)
         t0 = time.perf_counter()
         spots = self.spots.candidates(step, T_world_nominal[:3, :3])
+        self._retreats = []
         if self.sim.holding() is None and self.sim.finger_contacts():
             # A failed grasp can leave the object against (or wedged between) the open fingers: lift
-            # straight off it first, or the reach drags it along (off the table, at worst).
-            self.sim.release()
+            # straight off it first (parting it from the hand if it hangs on it), or the reach drags it
+            # along (off the table, at worst).
+            self._retreat()
         first: list[str] = []  # what each variant hit over the first spot
         missed: list[str] = []  # what the canonical approach hit over each later spot
         first_radius = 0.0
@@ -123,6 +128,8 @@ class PlannedReacher:
                 message = "every approach variant failed: " + "; ".join(first)
             if missed:
                 message += f"; over {len(missed)} other release spot(s) too, moved " + "; ".join(missed)
+            if self._retreats:
+                message += "; retreats: " + "; ".join(self._retreats)
             return Outcome.fail(kind, message, "reach")
         T_world_target = T_variant
         t1 = time.perf_counter()
@@ -145,6 +152,8 @@ class PlannedReacher:
                 f"reach: release spot moved {self._moved_cm(spots[0], spot):.1f} cm "
                 f"(the first one: {first[0]}{also})"
             )
+        if self._retreats:
+            notes.append("reach: retreated to a free start (" + "; ".join(self._retreats) + ")")
         if tried:
             notes.append(f"reach: approach turned {np.degrees(turn):+.0f}° (the canonical one: {tried[0]})")
         if notes:
@@ -160,7 +169,8 @@ class PlannedReacher:
 
     def _plan(self, T_world_target: FloatArray) -> ReachResult:
         """One reach plan to ``T_world_target``, backing off a contact at the start first (an empty
-        hand: 10 cm up, up to :data:`BACK_OFFS` times; holding: the object lifted :data:`LIFT_HELD_M`)."""
+        hand: 10 cm up, parting it from an object that hangs on it, up to :data:`BACK_OFFS` times
+        (:class:`~runtime.embodied.retreat.Retreat`); holding: the object lifted :data:`LIFT_HELD_M`)."""
         result = self.reacher.reach(self.sim.joint_positions(), T_world_target, held=self.sim.holding())
         if not result.ok and self.sim.holding() is not None and self._in_contact():
             # The held object (or the arm) touches something where the last skill left it: lift it
@@ -171,10 +181,18 @@ class PlannedReacher:
             if result.ok or self.sim.holding() is not None or not self._in_contact():
                 break
             # A failed grasp or place can leave the fingers touching the object: back straight off
-            # (again, while something still touches), and plan again.
-            self.sim.release()
+            # (again, while something still touches; parting an object that hangs on the open hand from
+            # it), and plan again.
+            self._retreat()
             result = self.reacher.reach(self.sim.joint_positions(), T_world_target, held=None)
         return result
+
+    def _retreat(self) -> None:
+        """Back the empty hand off to a free start (:meth:`Retreat.free_start`); keep what it did beyond
+        backing straight up for the reach's note."""
+        freed = self.retreat.free_start()
+        if freed.note:
+            self._retreats.append(freed.note)
 
     def _in_contact(self) -> bool:
         """Whether the arm, as it stands, touches something (the collision checker's view)."""

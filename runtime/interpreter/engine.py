@@ -179,8 +179,9 @@ class _Run:
         return None
 
     def execute(self, step: PlanStep) -> Outcome:
-        """Perceive → reach → interact → verify; the first failing phase answers. A success says
-        what a phase did beyond its usual course (its ``note``: another approach variant)."""
+        """Perceive → reach → interact → verify; the first failing phase answers. An outcome says
+        what the reach did beyond its usual course (its ``note``: another approach variant, a retreat
+        to a free start): a success as its message, a later phase's failure after its own."""
         injected = self.i.inject is not None and self.i.inject.fails(step.index, self.executions[step.index])
         note = ""
         if step.reference is not None:
@@ -195,21 +196,24 @@ class _Run:
             note = reached.note
         self.phase = "interact"
         if injected:
-            return Outcome.fail(
-                FailureKind.INJECTED,
-                f"injected failure of execution {self.executions[step.index]}",
-                "interact",
+            return _noted(
+                Outcome.fail(
+                    FailureKind.INJECTED,
+                    f"injected failure of execution {self.executions[step.index]}",
+                    "interact",
+                ),
+                note,
             )
         for name in step.objects:
             self.world.mark(name)
         done = self.i.backend.executor.run(self.world, step)
         if not done.ok:
-            return _in_phase(done, "interact")
+            return _noted(_in_phase(done, "interact"), note)
         self.phase = "verify"
         for check in step.success:
             problem = verify(self.world, check)
             if problem is not None:
-                return Outcome.fail(FailureKind.CHECK_FAILED, problem, "verify")
+                return _noted(Outcome.fail(FailureKind.CHECK_FAILED, problem, "verify"), note)
         self.phase = None
         return Outcome.success(message=note)
 
@@ -469,6 +473,13 @@ def _in_phase(outcome: Outcome, phase: Phase) -> Outcome:
     return (
         outcome if outcome.phase is not None else Outcome(outcome.ok, outcome.failure, outcome.message, phase)
     )
+
+
+def _noted(outcome: Outcome, note: str) -> Outcome:
+    """``outcome`` with the reach's ``note`` (when there is one) after its message."""
+    if not note:
+        return outcome
+    return Outcome(outcome.ok, outcome.failure, f"{outcome.message} (after {note})", outcome.phase)
 
 
 def verify(world: World, check: Check) -> str | None:

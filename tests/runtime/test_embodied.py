@@ -530,3 +530,65 @@ def test_a_release_beside_a_target_closes_the_fingers_along_world_x() -> None:
             assert abs(closing[0]) == pytest.approx(1.0), (yaw_b, arrive)
             assert R[2, 2] == pytest.approx(-1.0)
     assert np.allclose(release_rotation("in", face_down(0.1), np.eye(3)), face_down(0.0))
+
+
+class _RetreatSpy:
+    """A reacher's :class:`~runtime.embodied.retreat.Retreat` that keeps what each retreat said."""
+
+    def __init__(self, retreat: Any) -> None:
+        self.retreat = retreat
+        self.notes: list[str] = []
+
+    def free_start(self) -> Any:
+        freed = self.retreat.free_start()
+        self.notes.append(freed.note)
+        return freed
+
+
+@pytest.mark.sim
+def test_a_mug_hanging_on_the_open_hand_is_set_down_and_the_next_reach_starts_free() -> None:
+    # What a failed mug place or pick can leave: the open fingers around the mug (8 cm across, as wide as
+    # the hand opens), which then rises with every straight back-off; every reach refused its start
+    # ("start configuration collides: panda_hand hits ...") until the step was exhausted. Staged by
+    # putting the open hand around a mug standing on the table; the interpreter then runs a pick of
+    # another mug: its reach must arrive, having parted the hand from the hung mug (what the retreat said,
+    # recorded here: the step's own message is its failure's when the pick then fails), and the hung mug
+    # must be left on the table.
+    from lilo_dsl.check import check_text
+    from runtime.interpreter import Backend, Interpreter
+
+    checked = check_text("scene two_mugs\npick(red_mug_1) [retries=0]\n", base_dir=TASKS)
+    assert checked.plan is not None, checked.diagnostics
+    hung, reached, left_on_table, problems = 0, 0, 0, []
+    for seed in range(4):
+        backend, _timings, sim = sim_backend(TASKS / "scenes" / "two_mugs.yaml", seed=seed)
+        try:
+            P = sim.object_pose("white_mug_1")
+            T = np.eye(4)
+            T[:3, :3] = np.diag([1.0, -1.0, -1.0])  # face down, the fingers closing along world y
+            T[:3, 3] = [P[0, 3], P[1, 3], P[2, 3] + 0.05]  # the fingertips 4 cm up the mug's body
+            sim.set_robot_joints(sim.ik(T), gripper_closed=False)
+            sim.settle(0.5)
+            if "white_mug_1" not in sim.finger_contacts():
+                continue
+            hung += 1
+            spy = _RetreatSpy(backend.reacher.retreat)
+            backend.reacher.retreat = spy  # type: ignore[assignment]
+            trace = Interpreter(
+                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
+            ).run(seed=seed)
+            first = trace.events[0]
+            sim.settle(2.0)
+            P = sim.object_pose("white_mug_1")
+            # Standing or knocked over (lying, its axis 4 cm up), but off the hand and on the table.
+            on_table = P[2, 3] < 0.06 and "white_mug_1" not in sim.finger_contacts()
+            if first.phase != "reach" and any("hung on the open hand" in n for n in spy.notes):
+                reached += 1
+                left_on_table += bool(on_table)
+            else:
+                problems.append((seed, first.phase, first.message[-200:], spy.notes))
+        finally:
+            sim.close()
+    assert hung >= 3, "the staging puts the open hand around the mug"
+    assert reached >= hung - 1, problems
+    assert left_on_table == reached

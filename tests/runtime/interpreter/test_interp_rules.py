@@ -420,3 +420,29 @@ def test_a_reach_that_needed_another_approach_says_so_in_the_step_event() -> Non
     trace = Interpreter(checked.plan, backend).run(seed=0)
     assert_decisions(trace, [(1, "next", 2), (2, "done", None)])
     assert [e.message for e in trace.events] == ["reach: approach turned +90°", ""]
+
+
+def test_a_step_that_fails_after_a_reach_that_retreated_says_both_in_its_event() -> None:
+    from lilo_dsl.check import check_text
+    from runtime.interpreter import Interpreter
+    from runtime.interpreter.inject import FailureSchedule
+    from runtime.interpreter.protocols import Backend, Outcome
+    from runtime.symbolic.world import symbolic_backend
+
+    class RetreatedReacher:
+        """A scripted test double: every reach first retreated to a free start."""
+
+        def reach(self, world: object, T_world_obj: object, step: object) -> Outcome:
+            return Outcome.success("reach", "direct", "reach: retreated to a free start")
+
+    checked = check_text(SOUP, "<test>", scene_path=SCENE)
+    assert checked.plan is not None and checked.library is not None
+    plain = symbolic_backend(checked.plan, checked.scene, checked.library)
+    backend = Backend(plain.world, RetreatedReacher(), plain.executor)
+    trace = Interpreter(checked.plan, backend, inject=FailureSchedule({1: 1})).run(seed=0)
+    assert_decisions(trace, [(1, "retry", 1), (1, "next", 2), (2, "done", None)])
+    assert trace.events[0].failure == "injected" and trace.events[0].phase == "interact"
+    assert trace.events[0].message == (
+        "injected failure of execution 1 (after reach: retreated to a free start)"
+    )
+    assert trace.events[1].message == "reach: retreated to a free start"
