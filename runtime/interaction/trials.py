@@ -340,17 +340,26 @@ def rim_grasp(world: SimWorld, name: str) -> tuple[float, float] | None:
     lowest of :data:`RIM_RAISES_M` where one keeps :data:`RIM_ROOM_M` (:func:`rim_room`), the one
     nearest the nominal side; where none keeps that room at any height, the roomiest of all. The
     nominal side (toward the robot) came down on a drawer's front or a basket's wall the same way
-    on every retry. None for another grasp."""
+    on every retry. What the object carries (a bowl nested in it) comes up with it: it is no
+    obstacle. None for another grasp."""
     grasp = GRASPS.get(world.category(name), DEFAULT_GRASP)
     if grasp.world_yaw_rad is None or not grasp.axisymmetric:
         return None
+    from runtime.sim import checks  # here: importing runtime.sim loads pybullet
+
+    e = world.entity(name)
+    load = tuple(
+        o
+        for o in world.object_names()
+        if o != name and world.entity(o).graspable and checks.supported_by(world, world.entity(o), e)
+    )
     best: tuple[float, float, float] | None = None  # (room, yaw, raise)
     for raise_m in RIM_RAISES_M:
         sides: list[tuple[float, float, float]] = []  # (room, -|turn|, yaw)
         for k in range(RIM_SIDES):
             turn = float(np.angle(np.exp(2j * np.pi * k / RIM_SIDES)))
             yaw = float(np.angle(np.exp(1j * (grasp.world_yaw_rad + turn))))
-            sides.append((round(rim_room(world, name, yaw, raise_m), 4), -abs(turn), yaw))
+            sides.append((round(rim_room(world, name, yaw, raise_m, load), 4), -abs(turn), yaw))
         room, _, yaw = max(sides)
         if room >= RIM_ROOM_M:
             return yaw, raise_m
@@ -360,11 +369,14 @@ def rim_grasp(world: SimWorld, name: str) -> tuple[float, float] | None:
     return best[1], best[2]
 
 
-def rim_room(world: SimWorld, name: str, yaw_world_rad: float, raise_m: float) -> float:
+def rim_room(
+    world: SimWorld, name: str, yaw_world_rad: float, raise_m: float, load: tuple[str, ...] = ()
+) -> float:
     """The room (m, up to :data:`RIM_ROOM_M`; negative: they overlap) the open fingers and hand
-    (:func:`~runtime.interaction.grasps.open_hand_boxes`) keep from every body but ``name`` and the
-    robot, where a rim grasp at the hand's world yaw ``yaw_world_rad``, ``raise_m`` above its nominal
-    height, closes on ``name`` and on their way down to there from the pregrasp pose."""
+    (:func:`~runtime.interaction.grasps.open_hand_boxes`) keep from every body but ``name``, what it
+    carries (``load``) and the robot, where a rim grasp at the hand's world yaw ``yaw_world_rad``,
+    ``raise_m`` above its nominal height, closes on ``name`` and on their way down to there from the
+    pregrasp pose."""
     grasp = GRASPS.get(world.category(name), DEFAULT_GRASP)
     T_world_obj = world.object_pose(name)
     T_obj_ee = np.eye(4)
@@ -375,7 +387,7 @@ def rim_room(world: SimWorld, name: str, yaw_world_rad: float, raise_m: float) -
         T_world_ee = T_world_obj @ T_obj_ee
         T_world_ee[2, 3] += dz
         boxes += [(T_world_ee @ T_ee_box, half) for T_ee_box, half in open_hand_boxes(GRIPPER_OPEN_M)]
-    return world.boxes_clearance(boxes, ignore=(name,), limit_m=RIM_ROOM_M)
+    return world.boxes_clearance(boxes, ignore=(name, *load), limit_m=RIM_ROOM_M)
 
 
 def held_bottom_in_ee(world: SimWorld, held: str) -> FloatArray:

@@ -387,18 +387,36 @@ class SimWorld:
         """The graspable object between both fingers that nothing else carries (no support contact:
         not standing on the table, a wall's top or another object), else None. A neighbour it only
         brushes from the side does not count: a box lifted along a tall carton placed against it is
-        held."""
+        held. Where no object touches both fingers, one that touches a finger while what it carries
+        touches the other: a bowl gripped by its rim with another nested in it, whose wall lies against
+        its own between the fingers (one finger on each bowl, the pair lifted)."""
         if not self._gripper_closed:
             return None
-        for name, e in self._entities.items():
-            if not e.graspable:
+        fingers = self.finger_joint_indices
+        touched = {
+            name: {f for f in fingers if self._touches_finger(e, f)}
+            for name, e in self._entities.items()
+            if e.graspable
+        }
+        for name in (n for n, fs in touched.items() if len(fs) == len(fingers)):
+            if not self._carried(name):
+                return name
+        for name, fs in touched.items():
+            if not fs:
                 continue
-            if all(self._touches_finger(e, f) for f in self.finger_joint_indices):
-                carriers: list[Entity | str] = [o for n, o in self._entities.items() if n != name]
-                carriers += list(self.fixed_body_ids)
-                if not any(checks.supported_by(self, e, c) for c in carriers):
-                    return name
+            e = self._entities[name]
+            load = [o for o, ofs in touched.items() if o != name and ofs - fs]
+            load = [o for o in load if checks.supported_by(self, self._entities[o], e)]
+            if fs.union(*(touched[o] for o in load)) == set(fingers) and load and not self._carried(name):
+                return name
         return None
+
+    def _carried(self, name: str) -> bool:
+        """Whether anything (another object, a fixture, the table) carries ``name``: a support contact."""
+        e = self._entities[name]
+        carriers: list[Entity | str] = [o for n, o in self._entities.items() if n != name]
+        carriers += list(self.fixed_body_ids)
+        return any(checks.supported_by(self, e, c) for c in carriers)
 
     def at_rest(self, name: str) -> bool:
         """Whether ``name`` moves slower than ``REST_LIN_M_S`` and ``REST_ANG_RAD_S``."""

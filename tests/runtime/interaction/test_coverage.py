@@ -733,3 +733,39 @@ def test_a_moka_pot_lying_on_the_table_is_picked() -> None:
         world.close()
     assert len(failed) >= 5, "too few layouts within reach"
     assert wins >= len(failed) - 2, failed
+
+
+@pytest.mark.sim
+def test_a_bowl_with_another_nested_in_it_is_picked_with_it() -> None:
+    # Gripped by the rim, a finger lies on each bowl (their walls lie together between the fingers):
+    # `holding` found neither held, and every retry failed the same way (two bowls put in a basket).
+    from lilo_dsl.worlds import shipped_scene
+    from runtime.geometry import yaw_matrix
+    from runtime.interaction.scripted import ScriptedPolicy
+    from runtime.interaction.trials import approach_of, check, execute, teleport_to
+    from runtime.sim import SimWorld
+
+    path = shipped_scene("kitchen_org")
+    step = _one_step("pick(black_bowl_2)", path)
+    world = SimWorld.from_manifest(path)
+    nest = world.entity("black_bowl_1").model.nest_rest_m
+    assert nest is not None
+    wins, failed = 0, []
+    try:
+        for seed in range(710, 716):
+            world.reset(seed)
+            T = world.object_pose("black_bowl_2")
+            yaw = np.random.default_rng(seed).uniform(-np.pi, np.pi)
+            world.set_object_pose("black_bowl_1", T @ yaw_matrix(0.0, 0.0, nest + 0.001, yaw))
+            world.settle(1.0)
+            world.mark("black_bowl_2")
+            if not teleport_to(world, approach_of(world, step)):
+                continue
+            execute(world, step, ScriptedPolicy())
+            why = check(world, step)
+            wins += why is None
+            failed.append(why)
+    finally:
+        world.close()
+    assert len(failed) >= 4, "too few layouts within reach"
+    assert wins >= len(failed) - 1, failed
