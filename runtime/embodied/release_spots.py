@@ -7,17 +7,21 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import NDArray
 
 from lilo_dsl.plan import PlanStep
 from runtime.interaction.grasps import (
+    DEFAULT_GRASP,
     FINGER_HALF_WIDTH_M,
     FINGER_OUT_M,
     FINGER_TOP_ABOVE_TCP_M,
     FINGERTIP_BELOW_TCP_M,
+    GRASPS,
     HAND_HALF_M,
     SIDE_RELATIONS,
     beside_point,
     held_half_along,
+    pick_finger_room_m,
     release_rotation,
     upright,
 )
@@ -127,6 +131,8 @@ def free_release_spots(
     rest_limit_m: float | None = None,
     nests_m: Sequence[float | None] | None = None,
     limit: int = SPOT_TRIES,
+    pick_room_m: FloatArray | None = None,
+    fingertips_m: float = 0.0,
 ) -> list[FloatArray]:
     """Where in a container to let an object go: a spot (3,) in the container frame, z the height
     above the inner floor the object comes to rest at (0 unless it goes on top of others).
@@ -145,6 +151,11 @@ def free_release_spots(
     second bowl goes into the one a drawer holds, low enough for the drawer to close over both.
     Otherwise the spot farthest from the occupants.
 
+    With ``pick_room_m``, the free spots where a later pick's open fingers come down clear
+    (:func:`pick_room_clear`) rank before the other free ones: a box let go 3-6 mm from a basket's
+    wall along the line its fingers close on was never picked again (a finger landed on the wall);
+    2.5 cm off, 1 of 1 clean picks failed, 3.8 cm off none.
+
     That spot comes first in the list; after it, while there are free spots, the next free ones in
     score order (at most ``limit`` in all, :func:`spread` apart): where a reach that cannot get over
     the first one goes instead.
@@ -161,15 +172,28 @@ def free_release_spots(
             centred over it, inside it (:attr:`~runtime.sim.models.ObjectModel.nest_rest_m`); None
             for one it does not nest in. None: it nests in none.
         limit: the most spots returned.
+        pick_room_m: (2,) how far beyond the held footprint, each way along the container's x and y,
+            a later upright pick's open fingers come down (:func:`~runtime.interaction.grasps.
+            pick_finger_room_m` along the line they close on, 0 across it); None: no preference.
+        fingertips_m: how high above the held object's bottom those fingertips close: a wall or an
+            occupant lower than that passes under them.
     """
     lo, hi = np.asarray(inner_lo_m, dtype=np.float64)[:2], np.asarray(inner_hi_m, dtype=np.float64)[:2]
     mid = (lo + hi) / 2.0
     a = np.minimum(lo + held_half_m + SPOT_WALL_M, mid)
     b = np.maximum(hi - held_half_m - SPOT_WALL_M, mid)
+    fingers = np.zeros(2) if pick_room_m is None else np.asarray(pick_room_m, dtype=np.float64)
+    if float(np.asarray(inner_hi_m)[2] - np.asarray(inner_lo_m)[2]) <= fingertips_m:
+        room_walls = np.zeros(2)  # the fingertips stay above the walls
+    else:
+        room_walls = fingers
+    # The grid's points nearest the walls where the fingers have room, so that the best of those is exact.
+    a_room, b_room = lo + held_half_m + room_walls, hi - held_half_m - room_walls
     axes = []
     for k in (0, 1):
         n = int((b[k] - mid[k]) // SPOT_GRID_M)
-        axes.append(np.unique(np.r_[mid[k] + SPOT_GRID_M * np.arange(-n, n + 1), a[k], b[k]]))
+        extra = [v for v in (a_room[k], b_room[k]) if a[k] < v < b[k]] if fingers[k] > 0.0 else []
+        axes.append(np.unique(np.r_[mid[k] + SPOT_GRID_M * np.arange(-n, n + 1), a[k], b[k], extra]))
     xx, yy = np.meshgrid(axes[0], axes[1], indexing="ij")
     spots = np.stack([xx.ravel(), yy.ravel()], axis=1)
     # Each nest's spot: the occupant's middle moved into the bounds, kept only when that is near it.
@@ -194,6 +218,12 @@ def free_release_spots(
     score = score - 1e-6 * np.linalg.norm(spots - toward, axis=1)
     free = clearance >= SPOT_GAP_M
     if free.any():
+        if np.any(fingers > 0.0):
+            walls = (lo, hi) if np.any(room_walls > 0.0) else None
+            tops = list(tops_m) if tops_m is not None else [np.inf] * len(occupants)
+            near = [o for o, top in zip(occupants, tops, strict=True) if top > fingertips_m]
+            clear = pick_room_clear(spots, held_half_m, fingers, walls, near)
+            score = score + np.where(clear, 1e3, 0.0)  # the clear ones first, in their own order
         ranked = np.flatnonzero(free)[np.argsort(-score[free], kind="stable")]
         return spread([np.array([spots[k, 0], spots[k, 1], 0.0]) for k in ranked], limit)
     if tops_m is not None and rest_limit_m is not None and len(occupants):
@@ -212,6 +242,29 @@ def free_release_spots(
             return [np.array([spots[best, 0], spots[best, 1], float(rest[best])])]
     best = int(np.argmax(clearance))
     return [np.array([spots[best, 0], spots[best, 1], 0.0])]
+
+
+def pick_room_clear(
+    spots_m: FloatArray,
+    held_half_m: FloatArray,
+    room_m: FloatArray,
+    walls_m: tuple[FloatArray, FloatArray] | None,
+    occupants: Sequence[tuple[FloatArray, FloatArray]],
+) -> NDArray[np.bool_]:
+    """For spots (N, 2) of a held footprint's centre (half extents ``held_half_m`` (2,)) in a container
+    frame: whether that footprint grown by ``room_m`` (2,) each way (where a later pick's open fingers
+    come down) stays inside the walls (``walls_m``: the inner box's lower and upper xy corners; None:
+    the fingers pass over them) and off every occupant's footprint (centre (2,), half extents (2,))."""
+    grown = np.asarray(held_half_m, dtype=np.float64) + np.asarray(room_m, dtype=np.float64)
+    spots = np.asarray(spots_m, dtype=np.float64)
+    ok = np.ones(len(spots), dtype=bool)
+    if walls_m is not None:
+        lo, hi = walls_m
+        ok &= np.all(spots - grown >= np.asarray(lo)[:2] - 1e-9, axis=1)
+        ok &= np.all(spots + grown <= np.asarray(hi)[:2] + 1e-9, axis=1)
+    for centre, half in occupants:
+        ok &= (np.abs(spots - centre) - (grown + half)).max(axis=1) >= 0.0
+    return ok
 
 
 @dataclass(frozen=True)
@@ -506,6 +559,17 @@ class ReleaseSpots:
                 nests.append(float(p[2] - lo[2]) + nest if nestable and nest is not None else None)
         toward = (0.0, 0.0) if sliding else SPOT_PREFER_WORLD_XY_M
         prefer = T_c_world @ np.array([*toward, 0.0, 1.0])
+        room, fingertips = None, 0.0
+        if upright(sim.object_pose(held)[:3, :3]):
+            # A later upright pick closes the fingers along the line they close on now (a box's y; a
+            # can's pick turns its fingers along a wall it stands against), a quarter turn of the
+            # container's axes (release_rotation).
+            closing = np.abs((T_c_world[:3, :3] @ R_world_ee)[:2, 1])
+            k = int(np.argmax(closing))
+            room = np.zeros(2)
+            room[k] = pick_finger_room_m(held_model.category, float(held_half[k]))
+            grasp = GRASPS.get(held_model.category, DEFAULT_GRASP)
+            fingertips = grasp.center_ee_m[2] - FINGERTIP_BELOW_TCP_M
         # It stays in when the middle of its body does (``in``'s test, less a centimetre to spare).
         rest_limit = float(hi[2] - lo[2]) - float(held_hi[2] - held_lo[2]) / 2.0
         return free_release_spots(
@@ -518,6 +582,8 @@ class ReleaseSpots:
             rest_limit,
             nests,
             limit,
+            room,
+            fingertips,
         )
 
     def _beside(

@@ -215,6 +215,8 @@ FINGER_HALF_WIDTH_M = 0.015
 """Half a finger's width across the closing direction (its collision mesh)."""
 FINGER_TOP_ABOVE_TCP_M = 0.035
 """Where the fingers end and the hand begins, above the tool-centre point."""
+GRIPPER_OPEN_M = 0.08
+"""The open fingers' gap (the Panda's, 2 × 4 cm)."""
 HAND_HALF_M = (0.036, 0.105)
 """The hand's half extents (across, along the fingers' closing direction) from the tool-centre point: it
 is 21 cm long across its fingers."""
@@ -255,6 +257,17 @@ RIM_ROOM_M = 0.008
 drawer's front, a basket's walls, the rim of a bowl the grasped one stands in) for its side to be
 taken at a height, the nominal side first: the point is planned a few millimetres off, and the noisy
 policy's is off by 8 mm. More room counts the same."""
+
+
+def pick_finger_room_m(category: str, half_along_closing_m: float) -> float:
+    """How far beyond ``category``'s face, along the line its upright pick closes the fingers on, the
+    open fingers come down: the open hand's half gap less the object's half extent along that line
+    (``half_along_closing_m``), plus a finger's thickness (:data:`FINGER_OUT_M`). 0 for a grasp that
+    is not centred on the object (a bowl or mug held by its rim)."""
+    grasp = GRASPS.get(category, DEFAULT_GRASP)
+    if abs(grasp.center_ee_m[0]) > 1e-9 or abs(grasp.center_ee_m[1]) > 1e-9:
+        return 0.0
+    return max(GRIPPER_OPEN_M / 2.0 - half_along_closing_m, 0.0) + FINGER_OUT_M
 
 
 DEFAULT_RELEASE_CLEARANCE_M = 0.03

@@ -47,6 +47,7 @@ from .grasps import (
     DEFAULT_GRASP,
     FINGERTIP_BELOW_TCP_M,
     GRASPS,
+    GRIPPER_OPEN_M,
     KNOBS,
     OPENS,
     PICKED_LYING,
@@ -464,8 +465,6 @@ def _pick(
     ]
 
 
-GRIPPER_OPEN_M = 0.08
-"""The open fingers' gap (the Panda's, 2 × 4 cm)."""
 TURNED_GRASP_ROOM_M = 0.012
 """How much wider than a box's side the open fingers must be to grasp it across that side instead of
 its usual one: 6 mm each side for a grasp planned a few millimetres off."""

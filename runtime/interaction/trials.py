@@ -29,6 +29,7 @@ from runtime.reaching.sampler import perturbation_covariance
 from .grasps import (
     DEFAULT_GRASP,
     GRASPS,
+    GRIPPER_OPEN_M,
     KNOBS,
     RIM_RAISES_M,
     RIM_ROOM_M,
@@ -48,7 +49,6 @@ from .scripted import (
     EXTRA_KNOB,
     EXTRA_RELATION,
     EXTRA_RIM,
-    GRIPPER_OPEN_M,
     PREGRASP_DZ_M,
     ScriptedPolicy,
 )

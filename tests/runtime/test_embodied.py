@@ -40,6 +40,34 @@ def test_the_first_object_goes_to_a_corner_inside_the_walls() -> None:
     assert np.allclose(np.abs(spot[:2]), limit, atol=1e-9)
 
 
+def test_a_box_goes_where_a_later_picks_fingers_come_down_clear_of_the_walls() -> None:
+    # Its fingers close along the basket's y: a corner 8 mm from both walls put a finger on the wall
+    # and the box was never picked again; along x it may still go as near the wall as before.
+    from runtime.embodied.release_spots import free_release_spots, pick_room_clear
+    from runtime.interaction.grasps import FINGERTIP_BELOW_TCP_M, GRASPS, pick_finger_room_m
+
+    room = np.array([0.0, pick_finger_room_m("cream_cheese", float(BOX[1]))])
+    tips = GRASPS["cream_cheese"].center_ee_m[2] - FINGERTIP_BELOW_TCP_M
+    spots = free_release_spots(BASKET_LO, BASKET_HI, BOX, [], pick_room_m=room, fingertips_m=tips)
+    first = spots[0]
+    assert BASKET_HI[1] - BOX[1] - abs(first[1]) >= room[1] - 1e-9
+    assert np.isclose(abs(first[0]), BASKET_HI[0] - BOX[0] - SPOT_WALL_M)
+    walls = (BASKET_LO[:2], BASKET_HI[:2])
+    assert pick_room_clear(np.array([first[:2]]), BOX, room, walls, [])[0]
+    # An occupant the fingers would come down on counts as a wall; one lower than the fingertips not.
+    can = (np.array([first[0], 0.0]), CAN)
+    beside = free_release_spots(BASKET_LO, BASKET_HI, BOX, [can], tops_m=[0.10], pick_room_m=room)[0]
+    assert pick_room_clear(np.array([beside[:2]]), BOX, room, walls, [can])[0]
+
+
+def test_a_box_with_no_room_for_the_fingers_still_gets_a_free_spot() -> None:
+    from runtime.embodied.release_spots import free_release_spots
+
+    narrow_hi = np.array([0.14, 0.045, 0.08])  # 9 cm across: no room for the fingers along y
+    spots = free_release_spots(-narrow_hi, narrow_hi, BOX, [], pick_room_m=np.array([0.0, 0.04]))
+    assert spots and np.all(np.abs(spots[0][:2]) <= narrow_hi[:2] - BOX - SPOT_WALL_M + 1e-9)
+
+
 def test_of_equal_corners_the_one_nearest_the_preferred_point_is_taken() -> None:
     far = free_release_spot(BASKET_LO, BASKET_HI, CAN, [], prefer_xy_m=np.array([0.5, 0.3]))
     near = free_release_spot(BASKET_LO, BASKET_HI, CAN, [], prefer_xy_m=np.array([-0.5, -0.3]))
@@ -152,6 +180,22 @@ def test_tall_bottles_go_into_a_basket_that_holds_others_and_nothing_leaves_it()
         assert held["in(orange_juice_1, basket_1)"] and held["in(milk_1, basket_1)"], (seed, held, failed)
         all_in += bool(contract["goal"]) and not failed
     assert all_in >= 2, f"every bottle went in at the first try in {all_in} of {len(LAYOUTS)} layouts"
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize("box", ["butter_1", "cream_cheese_1"])
+def test_a_box_put_in_the_basket_is_picked_out_of_it_again(box: str) -> None:
+    # A lone box went to a corner, 8 mm from both walls: the finger on the wall's side came down on it
+    # and no pick got the box out again (soup_tomato G96, 4 of 4 retries; staged 0 of 3). The release
+    # now keeps the fingers' room along the line they close on.
+    program = f"goal in({box}, basket_1)\npick({box}) -> place({box}, basket_1) -> pick({box}) [retries=0]"
+    picked = 0
+    for seed in (*LAYOUTS, 3):
+        contract, _poses = _episode(program, "soup_tomato", seed)
+        last = [e for e in contract["events"] if e["call"].startswith("pick") and e["step"] == 3]
+        placed = any(e["step"] == 2 and e["outcome"] == "success" for e in contract["events"])
+        picked += placed and bool(last) and last[-1]["outcome"] == "success"
+    assert picked >= 3, f"the box was placed and picked out again in {picked} of {len(LAYOUTS) + 1} layouts"
 
 
 @pytest.mark.sim
