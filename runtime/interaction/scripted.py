@@ -115,6 +115,13 @@ guarded phase gives up: a pick whose fingers land on the object and start pushin
 instead, so the retry finds it standing rather than knocked over."""
 BACK_OFF_DZ_M = 0.08
 """How far a pick that gave up rises, straight up in the world, with the fingers open."""
+REDESCENTS = 2
+"""How many times a pick of a can that tipped under a finger (an axisymmetric, tip-guarded grasp) backs
+off and comes down again, shifted, before it gives up: the open fingers clear a tomato sauce can by
+4 mm a side, and a grasp point 6 mm off put a finger on its rim on every retry of a noisy policy."""
+REDESCENT_SHIFT_M = 0.006
+"""How far each such new descent moves the grasp point along the line the fingers close on, toward the
+side the can tipped to: a finger on the rim lies up to the can's clearance (4-6 mm) too far in."""
 NUDGE_M = 0.07
 """How far the closed fingers, pressed on top of an object lying against a neighbour, move away from it:
 a can rolls half that far, a carton tips onto its next side or slides; then the pick plans again."""
@@ -236,12 +243,14 @@ class ScriptedPolicy:
         self._live: FloatArray | None = None
         self._R_world_obj = np.eye(3)
         self._category = ""
+        self._redescents = 0
 
     def reset(self, instruction: str) -> None:
         """Forget the previous execution; draw a new grasp or release offset (and, with a profile, take
         the instruction's noise)."""
         self._phases = None
         self._index = 0
+        self._redescents = 0
         if self.profile is not None:
             self.noise = self.profile.noise(instruction)
         n = self.noise
@@ -326,7 +335,8 @@ class ScriptedPolicy:
 
     def _check_tip(self, T_obj_ee: FloatArray, R_world_obj: FloatArray, tip_rad: float | None) -> None:
         """At a chunk boundary: in a guarded phase, has the object tipped (``tip_rad``, None when the
-        observation does not say)? Then back off and end the skill."""
+        observation does not say)? Then back off and end the skill; a can (:meth:`_redescent_shift`)
+        is left to settle and the pick is planned again from where it stands, shifted."""
         if self._phases is None or self._index >= len(self._phases) or tip_rad is None:
             return
         if not self._phases[self._index].guard_tip or tip_rad <= TIP_GUARD_RAD:
@@ -334,9 +344,37 @@ class ScriptedPolicy:
         # Straight up in the world (the reference frame is the object's pose when the skill began), the
         # hand's orientation held.
         up = R_world_obj.T @ np.array([0.0, 0.0, BACK_OFF_DZ_M])
-        self._phases = [Phase("back off", up, T_obj_ee[:3, :3].copy(), OPEN, tol_m=0.015, relative=True)]
+        R = T_obj_ee[:3, :3].copy()
+        self._phases = [Phase("back off", up, R, OPEN, tol_m=0.015, relative=True)]
+        shift = self._redescent_shift(T_obj_ee, R_world_obj)
+        if shift is not None:
+            self._redescents += 1
+            self._offset_m = self._offset_m + shift
+            self._phases += [
+                Phase("back off settle", np.zeros(3), R, OPEN, hold_steps=24, relative=True),
+                Phase("replan", np.zeros(3), R, OPEN, replan=True),
+            ]
         self._index = 0
         self._begin(T_obj_ee)
+
+    def _redescent_shift(self, T_obj_ee: FloatArray, R_world_obj: FloatArray) -> FloatArray | None:
+        """For a can that tipped under a finger (:data:`REDESCENTS`): the grasp point's shift (3,, in the
+        frame the skill began in) :data:`REDESCENT_SHIFT_M` along the line the fingers close on,
+        toward the side the can tipped to (the finger came down on its rim there, the hand that far
+        off its middle the other way); None when the pick gives up instead."""
+        grasp = GRASPS.get(self._category, DEFAULT_GRASP)
+        if not (grasp.axisymmetric and grasp.tip_guard) or self._live is None:
+            return None
+        if self._redescents >= REDESCENTS:
+            return None
+        tilt = R_world_obj @ self._live[:3, 2]
+        closing = R_world_obj @ T_obj_ee[:3, 1]
+        tilt[2], closing[2] = 0.0, 0.0
+        if float(np.linalg.norm(closing)) < 1e-6 or abs(float(tilt @ closing)) < 1e-6:
+            return None
+        closing = closing / float(np.linalg.norm(closing))
+        out: FloatArray = R_world_obj.T @ (np.sign(float(tilt @ closing)) * REDESCENT_SHIFT_M * closing)
+        return out
 
     def _finished(self, phase: Phase, T_obj_ee: FloatArray, observed: bool = False) -> bool:
         """Whether ``phase`` is done at ``T_obj_ee`` (``observed``: the pose is the observation's)."""

@@ -445,6 +445,34 @@ def test_an_upright_can_against_the_baskets_outer_wall_is_picked(side: float) ->
 
 
 @pytest.mark.sim
+def test_a_noisy_pick_of_a_can_that_tips_under_a_finger_comes_down_again_and_lifts_it() -> None:
+    # The open fingers clear a tomato sauce can by 4 mm a side: a noisy grasp point put a finger on its
+    # rim, the can tipped, and the pick gave up on every retry (3 of 10 seeds lifted it before). It now
+    # backs off, lets the can settle and comes down again shifted toward the side it tipped to.
+    from lilo_dsl.worlds import shipped_scene
+    from runtime.interaction.embedded import embedded_policy
+    from runtime.interaction.trials import approach_of, check, execute, teleport_to
+    from runtime.sim import SimWorld
+
+    scene = shipped_scene("table_org")
+    step = _one_step("pick(tomato_sauce_1)", scene)
+    world = SimWorld.from_manifest(scene)
+    wins, failed = 0, []
+    try:
+        for seed in range(100, 110):
+            world.reset(seed)
+            world.mark("tomato_sauce_1")
+            assert teleport_to(world, approach_of(world, step))
+            execute(world, step, embedded_policy("embedded:noisy-80", seed=seed))
+            why = check(world, step)
+            wins += why is None
+            failed.append(why)
+    finally:
+        world.close()
+    assert wins >= 6, failed
+
+
+@pytest.mark.sim
 def test_a_mug_lying_on_its_side_is_picked_wherever_its_handle_points() -> None:
     # A failed pick knocks a mug over; the retries grasped it as if upright and never lifted it (5 of 24
     # over handle rolls and seeds before grasping across its body above its axis).
