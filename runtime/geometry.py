@@ -42,6 +42,12 @@ def rot_z(yaw_rad: float) -> FloatArray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+def rot_y(angle_rad: float) -> FloatArray:
+    """Rotation by ``angle_rad`` about y, shape ``(3, 3)``."""
+    c, s = np.cos(angle_rad), np.sin(angle_rad)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
 def make_T(R: FloatArray, p: FloatArray) -> FloatArray:
     """Homogeneous transform ``(4, 4)`` from a rotation ``(3, 3)`` and a translation ``(3,)``."""
     T = np.eye(4)

@@ -73,12 +73,14 @@ class PlannedReacher:
         :data:`~runtime.embodied.release_spots.SPOT_TRIES` in all), each with the first
         :data:`OTHER_SPOT_VARIANTS` approaches; where the first spot lay out of the arm's reach
         (:data:`OUT_OF_REACH` for every approach), only the spots :data:`REACH_GAIN_M` nearer the robot's
-        base. The spot the
-        reach went over is the one the release uses (:meth:`ReleaseSpots.keep`). A success that needed a
-        variant or another spot says which in its ``note`` (the trace keeps it); a failure says what
-        each variant over the first spot hit, and what the first approach over each other spot hit.
+        base; for a pick whose every approach over its object lay out of the arm's reach, the approach
+        pitched toward the object (:func:`~runtime.reaching.approach.pitched_variants`,
+        :meth:`_may_pitch`). The spot the reach went over is the one the release uses
+        (:meth:`ReleaseSpots.keep`). A success that needed a variant or another spot says which in its
+        ``note`` (the trace keeps it); a failure says what each variant over the first spot hit, and
+        what the first approach over each other spot hit.
         """
-        from runtime.reaching.approach import approach_pose, approach_variants
+        from runtime.reaching.approach import approach_pose, approach_variants, pitched_variants
         from runtime.reaching.reacher import ReachFailure
 
         T_world_nominal = approach_pose(T_world_obj, step.approach_offset_m)
@@ -117,6 +119,13 @@ class PlannedReacher:
                 break
             if spot is not spots[0]:
                 missed.append(f"{self._moved_cm(spots[0], spot):.1f} cm: {tried[0]}")
+        pitch = 0.0
+        if not result.ok and self._may_pitch(step, first):
+            for pitch, T_variant in pitched_variants(T_world_nominal):
+                result = self._plan(T_variant)
+                if result.ok or not geometric(result.message):
+                    break
+                first.append(f"pitched {np.degrees(pitch):.0f}°: {result.message}")
         self.spots.keep(step, spot if result.ok else spots[0])
         self.timings.reach_plan_s += time.perf_counter() - t0
         self.timings.reaches += 1
@@ -154,11 +163,25 @@ class PlannedReacher:
             )
         if self._retreats:
             notes.append("reach: retreated to a free start (" + "; ".join(self._retreats) + ")")
-        if tried:
+        if pitch:
+            notes.append(f"reach: approach pitched {np.degrees(pitch):.0f}° (face down: {first[0]})")
+        elif tried:
             notes.append(f"reach: approach turned {np.degrees(turn):+.0f}° (the canonical one: {tried[0]})")
         if notes:
             return Outcome.success("reach", result.message, "; ".join(notes))
         return Outcome.success("reach", result.message)
+
+    def _may_pitch(self, step: PlanStep, first: list[str]) -> bool:
+        """Whether a reach whose face-down approaches failed as ``first`` says tries them pitched
+        (:func:`~runtime.reaching.approach.pitched_variants`): a pick, the hand empty, every face-down
+        variant out of the arm's reach (:data:`OUT_OF_REACH`; one that collides is not helped by tilting
+        the hand). The scripted pick grasps at the pitch it arrives with; a held object would tilt."""
+        return (
+            step.skill == "pick"
+            and self.sim.holding() is None
+            and bool(first)
+            and all(OUT_OF_REACH in why for why in first)
+        )
 
     @staticmethod
     def _moved_cm(first: FloatArray | None, spot: FloatArray | None) -> float:

@@ -39,7 +39,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from runtime.geometry import FloatArray, exp_so3, log_so3, rot_z
+from runtime.geometry import FloatArray, exp_so3, log_so3, rot_y, rot_z
 from runtime.sim.models import model
 
 from .grasps import (
@@ -128,6 +128,10 @@ a can rolls half that far, a carton tips onto its next side or slides; then the 
 NUDGE_PRESS_M = 0.010
 """How far below the top of the lying object the closed fingertips are commanded while they nudge it: the
 arm's compliance stops them on it, pressing."""
+PITCHED_ARRIVAL_RAD = float(np.radians(10.0))
+"""A pick whose hand arrives tilted at least this far from face down grasps at that pitch: the reach
+pitched its approach (the object lay beyond the face-down reach, 20 or 35 degrees); a face-down approach
+arrives within the IK's 0.01 rad."""
 CROWD_ACROSS_COS = 0.5
 """A neighbour within 60 degrees of the fingers' closing direction leaves a finger no room: nudge first."""
 
@@ -411,27 +415,11 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
         raise ValueError("the scripted policy needs T_world_ee (the robot's own pose) in the observation")
     R_world_obj = world_rotation_of_reference(observation.T_world_ee, T)
     if skill == "pick":
-        grasp = GRASPS.get(category, DEFAULT_GRASP)
-        if category in PICKED_LYING and lies_on_its_side(R_world_obj):
-            phases = _pick_turned(
-                category, T, R_world_obj, offset_m, grasp.along_lying_m, above_m=grasp.lying_above_axis_m
-            )
-            crowd = observation.extras.get(EXTRA_CROWDED)
-            if crowd is None:
-                return phases
-            crowd_xy = np.asarray(crowd, dtype=np.float64).reshape(2)
-            return _nudge_first(category, T, R_world_obj, offset_m, crowd_xy) or phases
-        if grasp.height_m is not None and upside_down(R_world_obj):
-            along = grasp.height_m - grasp.center_ee_m[2]
-            return _pick_turned(category, T, R_world_obj, offset_m, along, guard=grasp.tip_guard)
-        beside = observation.extras.get(EXTRA_CROWDED)
-        beside_xy = None if beside is None else np.asarray(beside, dtype=np.float64).reshape(2)
-        rim = observation.extras.get(EXTRA_RIM)
-        rim_grasp = None if rim is None else (float(rim[0]), float(rim[1]))
-        phases = _pick(category, T, R_world_obj, offset_m, beside_xy, rim_grasp)
-        if beside_xy is None or not is_box(category):
-            return phases
-        return _nudge_upright_first(category, T, R_world_obj, offset_m, beside_xy) or phases
+        pitch = _arrival_pitch_rad(observation.T_world_ee)
+        if pitch > 0.0:
+            T_world_obj = observation.T_world_ee @ np.linalg.inv(T)
+            return _pitched(_pick_phases(observation, offset_m, R_world_obj), R_world_obj, T_world_obj, pitch)
+        return _pick_phases(observation, offset_m, R_world_obj)
     if skill in ("place", "stack"):
         relation = str(observation.extras.get(EXTRA_RELATION, "on"))
         held = str(observation.extras.get(EXTRA_HELD, ""))
@@ -456,6 +444,67 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
             raise ValueError(f"no scripted `{skill}` for category `{category}` (known: {', '.join(table)})")
         return _slide(replace(slide, contact_m=tuple(np.array(slide.contact_m) + offset_m)), T)
     raise ValueError(f"the embedded policy has no controller for skill `{skill}`")
+
+
+def _pick_phases(observation: Observation, offset_m: FloatArray, R_world_obj: FloatArray) -> list[Phase]:
+    """The face-down pick of :func:`plan`: lying (nudged first where it lies against a neighbour), on
+    its top, or upright (a box standing against a neighbour nudged first)."""
+    category, T = observation.category, observation.T_obj_ee
+    grasp = GRASPS.get(category, DEFAULT_GRASP)
+    if category in PICKED_LYING and lies_on_its_side(R_world_obj):
+        phases = _pick_turned(
+            category, T, R_world_obj, offset_m, grasp.along_lying_m, above_m=grasp.lying_above_axis_m
+        )
+        crowd = observation.extras.get(EXTRA_CROWDED)
+        if crowd is None:
+            return phases
+        crowd_xy = np.asarray(crowd, dtype=np.float64).reshape(2)
+        return _nudge_first(category, T, R_world_obj, offset_m, crowd_xy) or phases
+    if grasp.height_m is not None and upside_down(R_world_obj):
+        along = grasp.height_m - grasp.center_ee_m[2]
+        return _pick_turned(category, T, R_world_obj, offset_m, along, guard=grasp.tip_guard)
+    beside = observation.extras.get(EXTRA_CROWDED)
+    beside_xy = None if beside is None else np.asarray(beside, dtype=np.float64).reshape(2)
+    rim = observation.extras.get(EXTRA_RIM)
+    rim_grasp = None if rim is None else (float(rim[0]), float(rim[1]))
+    phases = _pick(category, T, R_world_obj, offset_m, beside_xy, rim_grasp)
+    if beside_xy is None or not is_box(category):
+        return phases
+    return _nudge_upright_first(category, T, R_world_obj, offset_m, beside_xy) or phases
+
+
+def _arrival_pitch_rad(T_world_ee: FloatArray) -> float:
+    """How far the hand arrived tilted from face down (its fingers' axis from the world's down), radians;
+    0 below :data:`PITCHED_ARRIVAL_RAD` (a face-down approach, tracked to within its tolerances)."""
+    tilt = float(np.arccos(np.clip(-T_world_ee[2, 2], -1.0, 1.0)))
+    return tilt if tilt >= PITCHED_ARRIVAL_RAD else 0.0
+
+
+def _pitched(
+    phases: list[Phase], R_world_obj: FloatArray, T_world_obj: FloatArray, pitch: float
+) -> list[Phase]:
+    """A face-down pick's phases pitched as the hand arrived (``pitch`` rad; the reach pitched a far
+    object's approach: :func:`~runtime.reaching.approach.pitched_variants`): each grasp orientation turned
+    about its own y axis (the line the fingers close along stays where it was) so the fingers point away
+    from the robot's base (the world origin) as far as the hand's x axis lies along the line from the base
+    to the object; the fingers close at the same point, coming to it along their own axis from
+    :data:`PREGRASP_DZ_M` back; the lift stays straight up. A nudge first (its rise, its replan) is left
+    face down."""
+    if phases[0].name != "pregrasp":
+        return phases
+    radial = T_world_obj[:2, 3] / max(float(np.linalg.norm(T_world_obj[:2, 3])), 1e-9)
+    out: list[Phase] = []
+    tcp = phases[1].target_m
+    for ph in phases:
+        x_world = (R_world_obj @ ph.R_target)[:2, 0]
+        sign = 1.0 if float(x_world @ radial) >= 0.0 else -1.0
+        # About the hand's y: its z (down the fingers) gains sin(pitch) of its x.
+        R = ph.R_target @ rot_y(sign * pitch)
+        if ph.name == "pregrasp":
+            out.append(replace(ph, target_m=tcp - R[:, 2] * PREGRASP_DZ_M, R_target=R))
+        else:
+            out.append(replace(ph, R_target=R))
+    return out
 
 
 def _pick(

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from runtime.geometry import FloatArray, make_T, rot_z
+from runtime.geometry import FloatArray, make_T, rot_y, rot_z
 
 R_FACE_DOWN = np.diag([1.0, -1.0, -1.0])
 """``Rx(π)``: the grasp frame's z axis (the approach direction) pointing down, world x kept."""
@@ -68,3 +68,22 @@ def approach_variants(T_world_target: FloatArray) -> list[tuple[float, FloatArra
     """The approach pose and its turned variants, ``(turn_rad, T_world_target (4, 4))`` in the order of
     :data:`APPROACH_TURNS_RAD`: the same position, the face-down gripper turned about the world z."""
     return [(turn, T_world_target @ make_T(rot_z(turn), np.zeros(3))) for turn in APPROACH_TURNS_RAD]
+
+
+APPROACH_PITCHES_RAD = (float(np.radians(20.0)), float(np.radians(35.0)))
+"""The pitches a pick's approach tries, in turn, once every face-down variant is out of the arm's reach:
+the fingers tilted this far from straight down toward the target, away from the robot's base, so the
+wrist comes back toward it. Face down, the Panda reaches about 0.80 m from its base (0.78 m at a moka
+pot's approach, 28 cm up); pitched 20 degrees, about 0.86 m, and 35 degrees, about 0.89 m (its IK, at
+heights 5 to 30 cm): a can or moka pot let go, or pushed, past 0.80 m is picked from there."""
+
+
+def pitched_variants(T_world_target: FloatArray) -> list[tuple[float, FloatArray]]:
+    """The approach pose pitched for a target beyond the face-down reach, ``(pitch_rad, T (4, 4))`` in
+    the order of :data:`APPROACH_PITCHES_RAD`: at the same position, the hand's x axis along the
+    horizontal line from the robot's base (the world origin) to the target, turned about its y axis (the
+    line its fingers close along, still horizontal) so the fingers point down and away from the base."""
+    p = np.asarray(T_world_target, dtype=np.float64)[:3, 3]
+    heading = float(np.arctan2(p[1], p[0]))
+    R_heading = rot_z(heading)
+    return [(pitch, make_T(R_heading @ rot_y(-pitch) @ R_FACE_DOWN, p)) for pitch in APPROACH_PITCHES_RAD]

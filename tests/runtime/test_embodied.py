@@ -636,3 +636,40 @@ def test_a_mug_hanging_on_the_open_hand_is_set_down_and_the_next_reach_starts_fr
     assert hung >= 3, "the staging puts the open hand around the mug"
     assert reached >= hung - 1, problems
     assert left_on_table == reached
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize(
+    ("scene", "obj", "spots"),
+    [
+        # Right of cooking_prep's plate, where a place had let it go (80 cm out), and farther.
+        ("cooking_prep", "moka_pot_2", [(0.50, 0.63, 0.0), (0.52, 0.64, 20.0), (0.86, 0.0, 0.0)]),
+        ("cheese_butter", "alphabet_soup_1", [(0.84, -0.10, 0.0), (0.86, -0.05, 0.0), (0.82, -0.08, 30.0)]),
+    ],
+)
+def test_an_object_beyond_the_face_down_reach_is_picked_with_the_hand_pitched(
+    scene: str, obj: str, spots: list[tuple[float, float, float]]
+) -> None:
+    # 80 to 86 cm from the base no face-down approach has an IK solution: the pick failed "every
+    # approach variant failed: ... no IK solution within the joint limits" on every retry. The reach
+    # now pitches the approach toward the object, and the pick grasps at that pitch.
+    from lilo_dsl.check import check_text
+    from runtime.interpreter import Backend, Interpreter
+
+    checked = check_text(f"scene {scene}\npick({obj}) [retries=0]\n", base_dir=TASKS)
+    assert checked.plan is not None, checked.diagnostics
+    picked, failed = 0, []
+    for seed, (x, y, yaw_deg) in zip(range(720, 723), spots, strict=True):
+        backend, _timings, sim = sim_backend(TASKS / "scenes" / f"{scene}.yaml", seed=seed)
+        try:
+            sim.set_object_pose(obj, yaw_matrix(x, y, 0.002, float(np.radians(yaw_deg))))
+            assert sim.settle(2.0), seed
+            trace = Interpreter(
+                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
+            ).run(seed=seed)
+            done = sim.holding() == obj and trace.events[-1].outcome == "success"
+            picked += done
+            failed.append(None if done else [(e.phase, e.message[-200:]) for e in trace.events])
+        finally:
+            sim.close()
+    assert picked >= 2, failed

@@ -6,7 +6,17 @@ import numpy as np
 import pytest
 
 from runtime.geometry import make_T, rot_z, se3_exp
-from runtime.reaching.approach import R_FACE_DOWN, approach_pose, face_down, object_yaw, yaw_twins
+from runtime.reaching import PandaKinematics
+from runtime.reaching.approach import (
+    R_FACE_DOWN,
+    approach_pose,
+    approach_variants,
+    face_down,
+    object_yaw,
+    pitched_variants,
+    yaw_twins,
+)
+from runtime.reaching.kinematics import Q_HOME_RAD, THOROUGH_IK
 
 
 @pytest.mark.parametrize("yaw", [0.0, 0.7, -2.5, np.pi])
@@ -43,3 +53,27 @@ def test_yaw_twins_are_the_same_grasp_half_a_turn_apart() -> None:
     assert np.allclose(twins[0], T)
     assert np.allclose(twins[1][:3, 3], T[:3, 3])
     assert np.allclose(twins[1][:3, :3], face_down(np.zeros(3), 0.3 + np.pi)[:3, :3])
+
+
+@pytest.mark.parametrize("heading_deg", [-60.0, -20.0, 25.0, 55.0])
+def test_past_the_face_down_reach_a_pitched_approach_reaches(
+    kinematics: PandaKinematics, heading_deg: float
+) -> None:
+    # 84 cm from the base, 20 cm up (a can's approach): no face-down yaw has an IK solution; the
+    # pitched approaches do, with the fingers pointing down and away from the base and closing along a
+    # horizontal line.
+    a = np.radians(heading_deg)
+    T = face_down(np.array([0.84 * np.cos(a), 0.84 * np.sin(a), 0.20]), 0.3)
+
+    def reached(T_target: np.ndarray) -> bool:
+        return len(kinematics.ik_grasp(T_target, Q_HOME_RAD[None], THOROUGH_IK).q_rad) > 0
+
+    assert not any(reached(T_v) for _, T_v in approach_variants(T))
+    pitched = pitched_variants(T)
+    assert [pitch for pitch, _ in pitched] == sorted(pitch for pitch, _ in pitched)
+    radial = np.array([np.cos(a), np.sin(a)])
+    for pitch, T_p in pitched:
+        assert np.allclose(T_p[:3, 3], T[:3, 3])
+        assert np.isclose(float(np.arccos(-T_p[2, 2])), pitch)
+        assert float(T_p[:2, 2] @ radial) > 0.0 and abs(T_p[2, 1]) < 1e-9
+    assert reached(pitched[0][1])
