@@ -132,6 +132,11 @@ PITCHED_ARRIVAL_RAD = float(np.radians(10.0))
 """A pick whose hand arrives tilted at least this far from face down grasps at that pitch: the reach
 pitched its approach (the object lay beyond the face-down reach, 20 or 35 degrees); a face-down approach
 arrives within the IK's 0.01 rad."""
+PITCHED_FROM_M = 0.75
+"""A pick grasps at a pitched arrival only for an object at least this far from the robot's base (its
+origin, horizontally): nearer, face-down approaches reach (0.78 m and more, at every approach height), so
+a hand arriving tilted there comes from another skill's pose (a drawer's slide, 34 degrees, with the
+``no-reaching`` ablation), and the pick turns it face down as before."""
 CROWD_ACROSS_COS = 0.5
 """A neighbour within 60 degrees of the fingers' closing direction leaves a finger no room: nudge first."""
 
@@ -416,8 +421,8 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
     R_world_obj = world_rotation_of_reference(observation.T_world_ee, T)
     if skill == "pick":
         pitch = _arrival_pitch_rad(observation.T_world_ee)
-        if pitch > 0.0:
-            T_world_obj = observation.T_world_ee @ np.linalg.inv(T)
+        T_world_obj = observation.T_world_ee @ np.linalg.inv(T)
+        if pitch > 0.0 and float(np.hypot(*T_world_obj[:2, 3])) >= PITCHED_FROM_M:
             return _pitched(_pick_phases(observation, offset_m, R_world_obj), R_world_obj, T_world_obj, pitch)
         return _pick_phases(observation, offset_m, R_world_obj)
     if skill in ("place", "stack"):
