@@ -15,6 +15,14 @@ its categories and targets once) and reports the sampled fraction; without it ev
 
     .venv/bin/python benchmarks/bench_coverage.py --trials 5 --jobs 2 --seed S              # all cells
     .venv/bin/python benchmarks/bench_coverage.py --trials 5 --jobs 2 --seed S --cells 42   # a sample
+
+For a noise profile's unlisted instructions: ``--unlisted PROFILE`` keeps the cells whose instruction
+the profile does not list, ``--per-skill K`` samples K of them per skill, ``--starts canonical`` runs
+the canonical starts only and ``--setup-policy`` runs the setup pick of a two-object skill with a
+noisy policy (a profile's levels are fitted so; ``bench_skills.py --fit-defaults`` fits from these):
+
+    .venv/bin/python benchmarks/bench_coverage.py --policy embedded:1.5 --unlisted noisy-80 \\
+        --per-skill 4 --starts canonical --setup-policy embedded:noisy-80 --setup-tries 5 --json c.json
 """
 
 from __future__ import annotations
@@ -34,6 +42,8 @@ CELL_TARGET = 0.90
 MEAN_TARGET = 0.97
 START_SEED_STRIDE = 100_003
 """Seed offset between the start kinds of a cell, so their layouts differ."""
+SETUP_POLICY_SEED_OFFSET = 500_000
+"""Seed offset of a trial's setup policy from its skill policy (``bench_skills.py`` uses the same)."""
 
 
 @dataclass(frozen=True)
@@ -48,6 +58,8 @@ class Unit:
     trials: int
     seed: int
     policy: str = "embedded"
+    setup_policy: str = "embedded"
+    setup_tries: int = 1
 
 
 @dataclass
@@ -107,6 +119,8 @@ def run_unit(unit: Unit) -> Tally:
                 case,
                 embedded_policy(unit.policy, seed=seed),
                 seed=seed,
+                setup_policy=embedded_policy(unit.setup_policy, seed=seed + SETUP_POLICY_SEED_OFFSET),
+                setup_tries=unit.setup_tries,
                 perturbation=Perturbation() if unit.start == "perturbed" else None,
                 prepare=prepare if unit.start == "after_failure" else None,
             )
@@ -120,15 +134,64 @@ def run_unit(unit: Unit) -> Tally:
     return tally
 
 
-def units_for(cells: list[Any], trials: int, seed: int, policy: str) -> list[Unit]:
-    """One unit per cell and start kind; seeds differ per start kind."""
+def units_for(
+    cells: list[Any],
+    trials: int,
+    seed: int,
+    policy: str,
+    starts: tuple[str, ...] | None = None,
+    setup: tuple[str, int] = ("embedded", 1),
+) -> list[Unit]:
+    """One unit per cell and start kind (``starts``, default all); seeds differ per start kind (by its
+    place in :data:`~runtime.interaction.coverage.STARTS`, so a subset keeps each start's seeds)."""
     from runtime.interaction.coverage import STARTS
 
     return [
-        Unit(c.skill, c.category, c.target, c.relation, start, trials, seed + k * START_SEED_STRIDE, policy)
+        Unit(
+            c.skill,
+            c.category,
+            c.target,
+            c.relation,
+            start,
+            trials,
+            seed + k * START_SEED_STRIDE,
+            policy,
+            *setup,
+        )
         for c in cells
         for k, start in enumerate(STARTS)
+        if starts is None or start in starts
     ]
+
+
+def unlisted_cells(cells: list[Any], profile: str) -> list[Any]:
+    """The cells whose call's instruction the embedded profile ``profile`` does not list (those that
+    take its default levels); a cell the checker refuses is left out."""
+    from runtime.interaction.coverage import category_kinds, resolve
+    from runtime.interaction.embedded import PROFILE_DIR, read_profile
+
+    listed = {s.instruction for s in read_profile(PROFILE_DIR / f"{profile}.yaml").skills.values()}
+    kinds = category_kinds()
+    keep = []
+    with tempfile.TemporaryDirectory(prefix="lilo-coverage-") as tmp:
+        for cell in cells:
+            resolved = resolve(cell, kinds, Path(tmp))
+            if not isinstance(resolved, str) and resolved[1].step.instruction not in listed:
+                keep.append(cell)
+    return keep
+
+
+def per_skill_sample(cells: list[Any], count: int, seed: int) -> list[Any]:
+    """``count`` cells of each skill drawn with ``seed`` (all of a skill that has fewer), in the
+    enumeration's order."""
+    import random
+
+    rng = random.Random(seed)
+    picked: set[Any] = set()
+    for skill in dict.fromkeys(c.skill for c in cells):
+        mine = [c for c in cells if c.skill == skill]
+        picked.update(rng.sample(mine, min(count, len(mine))))
+    return [c for c in cells if c in picked]
 
 
 def _progress(k: int, n: int, t: Tally) -> None:
@@ -201,6 +264,18 @@ def matrix(tallies: list[Tally]) -> tuple[str, float, float]:
     return "\n".join(lines), mean, at_target
 
 
+def per_skill(tallies: list[Tally]) -> str:
+    """Each skill's successes over all its trials (every cell and start pooled), one line."""
+    pooled: dict[str, list[int]] = {}
+    for t in tallies:
+        if t.refused is None:
+            c = pooled.setdefault(t.unit.skill, [0, 0])
+            c[0] += t.successes
+            c[1] += t.unit.trials
+    rates = ", ".join(f"{skill} {k}/{n} ({k / max(n, 1):.0%})" for skill, (k, n) in pooled.items())
+    return f"pooled per skill: {rates}"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -212,30 +287,65 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--sample-seed", type=int, default=15, help="seed of the cell sample (default 15)")
     parser.add_argument("--skills", default="", help="comma-separated skills to keep (default: all)")
     parser.add_argument("--policy", default="embedded", help="embedded policy name (default: embedded)")
+    parser.add_argument(
+        "--starts", default="", help="comma-separated start kinds to run (default: all three)"
+    )
+    parser.add_argument(
+        "--setup-policy", default="embedded", help="embedded policy of a cell's setup pick (default: clean)"
+    )
+    parser.add_argument("--setup-tries", type=int, default=1, help="layouts to try for a failing setup")
+    parser.add_argument(
+        "--unlisted", default="", help="keep the cells whose instruction this noise profile does not list"
+    )
+    parser.add_argument("--per-skill", type=int, default=0, help="sample this many cells per skill")
     parser.add_argument("--list", action="store_true", help="print the cells and exit")
     parser.add_argument("--json", type=Path, help="write the raw tallies here")
     args = parser.parse_args(argv)
-    if args.trials < 1 or args.jobs < 1 or args.cells < 0:
-        parser.error("--trials and --jobs must be >= 1 and --cells >= 0")
+    if args.trials < 1 or args.jobs < 1 or args.cells < 0 or args.per_skill < 0:
+        parser.error("--trials and --jobs must be >= 1, --cells and --per-skill >= 0")
+    if args.cells and args.per_skill:
+        parser.error("--cells and --per-skill are two ways to sample: give one")
 
-    from runtime.interaction.coverage import enumerate_cells, sample_cells
+    from runtime.interaction.coverage import STARTS, enumerate_cells, sample_cells
+    from runtime.interaction.embedded import PolicyNameError, noise_profile, profile_names
+
+    starts = tuple(s for s in args.starts.split(",") if s) or None
+    if starts is not None and not set(starts) <= set(STARTS):
+        parser.error(f"--starts: unknown start kinds (known: {', '.join(STARTS)})")
+    if args.unlisted and args.unlisted not in profile_names()[1:]:
+        parser.error(
+            f"--unlisted: no shipped profile `{args.unlisted}` (known: {', '.join(profile_names()[1:])})"
+        )
+    try:
+        for name in (args.policy, args.setup_policy):
+            noise_profile(name)
+    except PolicyNameError as e:
+        parser.error(str(e))
 
     cells = enumerate_cells()
     if args.skills:
         keep = set(args.skills.split(","))
         cells = [c for c in cells if c.skill in keep]
+    if args.unlisted:
+        cells = unlisted_cells(cells, args.unlisted)
     total = len(cells)
-    chosen = sample_cells(cells, args.cells, args.sample_seed) if args.cells else cells
+    if args.per_skill:
+        chosen = per_skill_sample(cells, args.per_skill, args.sample_seed)
+    else:
+        chosen = sample_cells(cells, args.cells, args.sample_seed) if args.cells else cells
     if args.list:
         for c in chosen:
             print(c.label)
         print(f"{len(chosen)} of {total} cells")
         return 0
     t0 = time.perf_counter()
-    tallies = run_all(units_for(chosen, args.trials, args.seed, args.policy), args.jobs, progress=True)
+    setup = (args.setup_policy, args.setup_tries)
+    units = units_for(chosen, args.trials, args.seed, args.policy, starts, setup)
+    tallies = run_all(units, args.jobs, progress=True)
     table, mean, at_target = matrix(tallies)
     print(table)
     print()
+    print(per_skill(tallies))
     fraction = len(chosen) / max(total, 1)
     ran = sum(t.unit.trials for t in tallies if t.refused is None)
     refused = len(
@@ -255,7 +365,9 @@ def main(argv: list[str] | None = None) -> int:
             {**asdict(t.unit), "successes": t.successes, "failures": dict(t.failures), "refused": t.refused}
             for t in tallies
         ]
-        args.json.write_text(json.dumps({"cells": total, "sampled": len(chosen), "tallies": rows}, indent=1))
+        command = "benchmarks/bench_coverage.py " + " ".join(sys.argv[1:] if argv is None else argv)
+        summary = {"cells": total, "sampled": len(chosen), "command": command, "tallies": rows}
+        args.json.write_text(json.dumps(summary, indent=1))
     return 0 if mean >= MEAN_TARGET and at_target >= 1.0 else 1
 
 

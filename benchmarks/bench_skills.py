@@ -13,6 +13,16 @@ success, the calibration behind the ``embedded:noisy-80`` profile:
     .venv/bin/python benchmarks/bench_skills.py --trials 20 --levels 0,0.25,0.5,1,2,4 --json runs/sweep.json
     .venv/bin/python benchmarks/bench_skills.py --fit runs/sweep.json --target 0.8 \\
         --write runtime/interaction/noise_profiles/noisy-80.yaml
+
+``--fit-defaults`` fits the profile's ``defaults``, each library skill's level for the instructions the
+profile does not list, from sweeps of unlisted coverage cells (``bench_coverage.py --unlisted``, one
+``--policy embedded:LEVEL`` a run, their ``--json``): a skill's level is the one at which its cells,
+pooled, succeed ``--target`` of the time; a skill with no such cell takes the median level of the listed
+skills whose instructions fit its template:
+
+    .venv/bin/python benchmarks/bench_skills.py --fit-defaults runs/cov_*.json --target 0.8 \\
+        --setup-policy embedded:noisy-80 --update runtime/interaction/noise_profiles/noisy-80.yaml \\
+        --write runtime/interaction/noise_profiles/noisy-80.yaml
 """
 
 from __future__ import annotations
@@ -179,7 +189,7 @@ def _fit(
     A skill with a setup (a ``place`` after its ``pick``) is fitted from the trials whose setup ran
     with ``setup_policy`` only: the same skill after a clean grasp is another measurement. With
     ``update`` (a profile file), only the swept skills are refitted (after a change to their
-    controllers, say) and the profile's other skills, and its command, are kept."""
+    controllers, say) and the profile's other skills, its ``defaults`` and its command are kept."""
     from runtime.interaction.embedded import PolicyNameError, ProfileFile, SkillLevel, fit_level, read_profile
     from runtime.interaction.trials import load_cases
 
@@ -258,10 +268,109 @@ def _fit(
                 ]
             ),
             skills=skills,
+            defaults=base.defaults if base is not None else {},
         )
         write.parent.mkdir(parents=True, exist_ok=True)
         header = f"# Noise profile: each skill's level fitted to {target:.0%} atomic success. Written by\n"
         header += "# `bench_skills.py --fit` from sweeps by `bench_skills.py --levels ... --json`.\n"
+        write.write_text(header + yaml.safe_dump(profile.model_dump(), sort_keys=False), encoding="utf-8")
+        print(f"\nwrote {write}")
+    return 0
+
+
+def _fit_defaults(
+    paths: list[Path], target: float, update: Path, write: Path | None, argv: list[str], setup_policy: str
+) -> int:
+    """Fit the ``defaults`` of the profile file ``update`` from coverage sweeps; print them, write it.
+
+    Only canonical starts count, and of a two-object cell (a place after its pick) only the trials
+    whose setup ran with ``setup_policy``, as :func:`_fit` does. The skills the sweeps do not cover keep
+    their entry in ``update``; a library skill with neither gets the median level of the listed skills
+    whose instruction fits its template, and one with no such skill gets no entry (its instructions
+    take the profile's ``default``)."""
+    from lilo_dsl.skills import load_library
+    from lilo_dsl.worlds import shipped_library
+    from runtime.interaction.embedded import PolicyNameError, SkillDefault, fit_level, read_profile
+    from runtime.interaction.scripted import template_pattern
+
+    try:
+        base = read_profile(update)
+    except PolicyNameError as e:
+        print(f"bench_skills: {e}", file=sys.stderr)
+        return 2
+    library = load_library(shipped_library("libero"))
+    counts: dict[str, dict[float, list[int]]] = {}  # skill -> level -> [successes, trials]
+    cells: dict[str, set[str]] = {}
+    sweeps: list[str] = []
+    for path in paths:
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+            for row in data["tallies"]:
+                if row["start"] != "canonical" or row.get("refused") is not None:
+                    continue
+                if row["target"] is not None and row.get("setup_policy", "embedded") != setup_policy:
+                    continue
+                head, _, level = str(row["policy"]).partition(":")
+                if head != "embedded" or not level:
+                    raise ValueError(f"policy {row['policy']} is not embedded:LEVEL")
+                c = counts.setdefault(str(row["skill"]), {}).setdefault(float(level), [0, 0])
+                c[0] += int(row["successes"])
+                c[1] += int(row["trials"])
+                where = f" → {row['target']} ({row['relation']})" if row["target"] else ""
+                cells.setdefault(str(row["skill"]), set()).add(f"{row['skill']} {row['category']}{where}")
+            if data.get("command") and data["command"] not in sweeps:
+                sweeps.append(str(data["command"]))
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            print(
+                f"bench_skills: {path}: not a sweep written by bench_coverage.py --json ({e})",
+                file=sys.stderr,
+            )
+            return 2
+    unknown = sorted(set(counts) - set(library.skills))
+    if not counts or unknown:
+        print(
+            f"bench_skills: no coverage sweep of the library's skills in {paths} {unknown or ''}",
+            file=sys.stderr,
+        )
+        return 2
+    defaults = dict(base.defaults)
+    for skill, by in counts.items():
+        measured = {lv: k / n for lv, (k, n) in sorted(by.items()) if n}
+        trials = {lv: n for lv, (_, n) in sorted(by.items()) if n}
+        defaults[skill] = SkillDefault(
+            template=library.skills[skill].instruction,
+            level=round(fit_level(measured, target, trials), 3),
+            cells=sorted(cells[skill]),
+            measured={lv: round(r, 3) for lv, r in measured.items()},
+            trials=trials,
+        )
+    for skill, spec in library.skills.items():
+        pattern = template_pattern(spec.instruction)
+        listed = {sid: sk for sid, sk in base.skills.items() if pattern.fullmatch(sk.instruction)}
+        if skill not in defaults and listed:
+            level = float(statistics.median(sk.level for sk in listed.values()))
+            defaults[skill] = SkillDefault(
+                template=spec.instruction, level=round(level, 3), from_skills=sorted(listed, key=_id_order)
+            )
+    lines = ["| skill | template | pooled success at each level (trials) | level |", "|---|---|---|---|"]
+    for skill, d in defaults.items():
+        if d.cells:
+            how = ", ".join(f"{lv:g}: {r:.0%} ({d.trials[lv]})" for lv, r in d.measured.items())
+            how += f" over {len(d.cells)} cells" + ("" if skill in counts else f", kept from {update}")
+        else:
+            how = f"median of {', '.join(d.from_skills)}"
+        lines.append(f"| {skill} | {d.template} | {how} | {d.level:.2f} |")
+    print(f"the level of each skill's unlisted instructions, fitted to {target:.0%}\n")
+    print("\n".join(lines))
+    if write is not None:
+        command = "; ".join([base.command, *sweeps, "benchmarks/bench_skills.py " + " ".join(argv)])
+        profile = base.model_copy(update={"defaults": defaults, "command": command})
+        write.parent.mkdir(parents=True, exist_ok=True)
+        header = (
+            f"# Noise profile: each skill's level fitted to {base.target:.0%} atomic success. Written by\n"
+        )
+        header += "# `bench_skills.py --fit` from sweeps by `bench_skills.py --levels ... --json`; its\n"
+        header += "# defaults (the levels of unlisted instructions) by `bench_skills.py --fit-defaults`.\n"
         write.write_text(header + yaml.safe_dump(profile.model_dump(), sort_keys=False), encoding="utf-8")
         print(f"\nwrote {write}")
     return 0
@@ -289,6 +398,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--setup-tries", type=int, default=1, help="layouts to try for a failing setup")
     parser.add_argument("--fit", type=Path, nargs="+", help="sweep tallies (--levels --json) to fit from")
+    parser.add_argument(
+        "--fit-defaults",
+        type=Path,
+        nargs="+",
+        help="coverage sweeps (bench_coverage.py --unlisted --json) to fit --update's defaults from",
+    )
     parser.add_argument("--target", type=float, default=0.8, help="atomic success to fit to (default 0.8)")
     parser.add_argument("--write", type=Path, help="with --fit: write the noise profile YAML here")
     parser.add_argument(
@@ -297,6 +412,19 @@ def main(argv: list[str] | None = None) -> int:
         help="with --fit: refit only the swept skills, keeping the rest of this profile file",
     )
     args = parser.parse_args(argv)
+    if args.fit_defaults:
+        if not 0.0 < args.target < 1.0:
+            parser.error("--target must lie between 0 and 1")
+        if args.update is None:
+            parser.error("--fit-defaults needs --update PROFILE (the profile whose defaults it fits)")
+        return _fit_defaults(
+            args.fit_defaults,
+            args.target,
+            args.update,
+            args.write,
+            sys.argv[1:] if argv is None else argv,
+            args.setup_policy,
+        )
     if args.around and not args.around.startswith("embedded"):
         args.around = f"embedded:{args.around}"
     if args.fit:

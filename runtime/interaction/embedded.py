@@ -11,6 +11,13 @@ every skill, see :meth:`~runtime.interaction.scripted.Noise.at_level`).
 A profile gives each skill instruction its own noise level, so that every skill, not only their
 average, has the calibrated success: the same metric noise is harmless to a wide butter box and ruinous
 to a narrow can. ``benchmarks/bench_skills.py --fit`` writes a profile from a sweep of levels.
+
+An instruction the profile does not list (``pick up the ketchup`` in a generated program) gets the
+level of its skill's ``defaults`` entry, the first whose instruction template it fits (the most
+specific, see :class:`~runtime.interaction.scripted.NoiseProfile`): fitted by
+``bench_skills.py --fit-defaults`` so that the skill's unlisted coverage cells succeed, pooled, as
+often as the target. An instruction that fits no template gets ``default``. A profile file without
+``defaults`` (written before they existed) gives every unlisted instruction ``default``, as it did.
 """
 
 from __future__ import annotations
@@ -20,11 +27,11 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from lilo_dsl.errors import LiloError
 
-from .scripted import Noise, NoiseProfile, ScriptedPolicy
+from .scripted import Noise, NoiseProfile, ScriptedPolicy, template_pattern
 
 PROFILE_DIR = Path(__file__).with_name("noise_profiles")
 CLEAN = "clean"
@@ -47,20 +54,70 @@ class SkillLevel(BaseModel):
     trials: dict[float, int] = Field(default_factory=dict, description="Trials behind each measured rate.")
 
 
+class SkillDefault(BaseModel):
+    """The level of one skill's unlisted instructions: those that fit its template and no ``skills``
+    entry lists. Fitted on ``cells`` (coverage cells whose instruction is unlisted, their success
+    pooled: ``measured``), or, where the skill has no such cell, the median level of the listed
+    skills ``from_skills``."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    template: str = Field(min_length=1, description="The skill's instruction template, as the library's.")
+    level: float = Field(ge=0.0, allow_inf_nan=False)
+    cells: list[str] = Field(default_factory=list, description="The coverage cells the level was fitted on.")
+    measured: dict[float, float] = Field(
+        default_factory=dict, description="The cells' pooled success at each swept level (canonical starts)."
+    )
+    trials: dict[float, int] = Field(default_factory=dict, description="Trials behind each measured rate.")
+    from_skills: list[str] = Field(
+        default_factory=list, description="Without cells: the listed skills whose median level this is."
+    )
+
+    @field_validator("template")
+    @classmethod
+    def _a_valid_template(cls, template: str) -> str:
+        template_pattern(template)  # its ValueError names the template and the problem
+        return template
+
+
 class ProfileFile(BaseModel):
     """A noise profile as written by ``bench_skills.py --fit`` (``noise_profiles/<name>.yaml``)."""
 
     model_config = ConfigDict(frozen=True, extra="forbid")
 
     target: float = Field(gt=0.0, le=1.0, description="The atomic success each level was fitted to.")
-    default: float = Field(ge=0.0, allow_inf_nan=False, description="The level of an unlisted instruction.")
+    default: float = Field(
+        ge=0.0,
+        allow_inf_nan=False,
+        description="The level of an instruction that no skill lists and that fits no template of defaults.",
+    )
     trials: int = Field(ge=1, description="The fewest trials behind any measured rate.")
     command: str = Field(description="The commands that produced the profile.")
     skills: dict[str, SkillLevel]
+    defaults: dict[str, SkillDefault] = Field(
+        default_factory=dict,
+        description="Per library skill: the level of its unlisted instructions (``--fit-defaults``).",
+    )
+
+    @model_validator(mode="after")
+    def _defaults_are_distinct_and_known(self) -> ProfileFile:
+        templates = [d.template for d in self.defaults.values()]
+        twice = sorted({t for t in templates if templates.count(t) > 1})
+        if twice:
+            raise ValueError(f"defaults: the template `{twice[0]}` is given more than once")
+        for skill, d in self.defaults.items():
+            unknown = [sid for sid in d.from_skills if sid not in self.skills]
+            if unknown:
+                raise ValueError(f"defaults.{skill}.from_skills: {', '.join(unknown)} not among the skills")
+        return self
 
     def profile(self) -> NoiseProfile:
-        """The policy-side profile: instruction → level."""
-        return NoiseProfile(self.default, tuple((s.instruction, s.level) for s in self.skills.values()))
+        """The policy-side profile: instruction → level, template → level, and the default."""
+        return NoiseProfile(
+            self.default,
+            tuple((s.instruction, s.level) for s in self.skills.values()),
+            tuple((d.template, d.level) for d in self.defaults.values()),
+        )
 
 
 def profile_names() -> list[str]:
@@ -113,7 +170,8 @@ def noise_profile(name: str) -> NoiseProfile:
 def embedded_policy(name: str = "embedded", seed: int = 0) -> ScriptedPolicy:
     """The embedded scripted policy of a name, its noise drawn from ``seed``."""
     profile = noise_profile(name)
-    noise: Noise | NoiseProfile = profile if profile.levels else Noise.at_level(profile.default)
+    per_instruction = profile.levels or profile.templates
+    noise: Noise | NoiseProfile = profile if per_instruction else Noise.at_level(profile.default)
     return ScriptedPolicy(noise, rng=np.random.default_rng(seed))
 
 

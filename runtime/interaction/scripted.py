@@ -35,7 +35,9 @@ offset of the skill's grasp or release point.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, replace
+from functools import cache
 
 import numpy as np
 
@@ -195,21 +197,58 @@ class Noise:
         return Noise(0.002 * level, 0.01 * level, 0.010 * level, 0.004 * level)
 
 
+_PLACEHOLDER = re.compile(r"\{(\w+)\}")
+
+
+@cache
+def template_pattern(template: str) -> re.Pattern[str]:
+    """The regular expression of an instruction template: each ``{name}`` stands for one or more
+    characters, the rest is literal (``pick up the {obj}`` matches ``pick up the red mug``).
+
+    Raises:
+        ValueError: a brace that is not part of a ``{name}`` placeholder, or no literal text at all.
+    """
+    parts = _PLACEHOLDER.split(template)  # literal, name, literal, name, …, literal
+    literal = parts[::2]
+    if any("{" in part or "}" in part for part in literal):
+        raise ValueError(f"instruction template `{template}`: a brace outside a {{name}} placeholder")
+    if not "".join(literal).strip():
+        raise ValueError(f"instruction template `{template}`: no literal text, it would match anything")
+    return re.compile("".join(re.escape(part) if k % 2 == 0 else "(.+)" for k, part in enumerate(parts)))
+
+
+def template_specificity(template: str) -> int:
+    """How many literal characters a template has: of two templates an instruction fits, the one with
+    more is the more specific and wins."""
+    return len("".join(_PLACEHOLDER.split(template)[::2]))
+
+
 @dataclass(frozen=True)
 class NoiseProfile:
     """Noise that depends on the skill, as a learned policy's competence does: a level per instruction.
 
     Attributes:
-        default: the level of an instruction the profile does not list.
+        default: the level of an instruction the profile does not list and that fits no template.
         levels: (instruction, level) pairs; the level scales :meth:`Noise.at_level`.
+        templates: (instruction template, level) pairs, a skill's level for the instructions the
+            profile does not list (``pick up the {obj}``: every unlisted pick); of several templates an
+            instruction fits, the most specific (:func:`template_specificity`, then the first) wins.
     """
 
     default: float = 0.0
     levels: tuple[tuple[str, float], ...] = ()
+    templates: tuple[tuple[str, float], ...] = ()
 
     def level(self, instruction: str) -> float:
-        """The noise level for an instruction."""
-        return dict(self.levels).get(instruction, self.default)
+        """The noise level for an instruction: its listed level, else the level of the most specific
+        template it fits, else the default."""
+        listed = dict(self.levels).get(instruction)
+        if listed is not None:
+            return listed
+        fits = [(t, lv) for t, lv in self.templates if template_pattern(t).fullmatch(instruction)]
+        if not fits:
+            return self.default
+        return max(fits, key=lambda f: template_specificity(f[0]))[1]
 
     def noise(self, instruction: str) -> Noise:
         """The noise of one execution of ``instruction``."""

@@ -77,6 +77,29 @@ def _bench() -> ModuleType:
     return module
 
 
+def test_the_unlisted_cells_of_a_profile_and_a_sample_of_each_skill() -> None:
+    """``--unlisted``: the cells whose instruction the profile has no level for; ``--per-skill``: a
+    fixed-seed draw of K of each skill's; ``--starts``: a subset of starts with the seeds it has in all."""
+    from runtime.interaction.embedded import PROFILE_DIR, read_profile
+
+    bench = _bench()
+    cells = enumerate_cells()
+    unlisted = bench.unlisted_cells(cells, "noisy-80")
+    listed = {s.instruction for s in read_profile(PROFILE_DIR / "noisy-80.yaml").skills.values()}
+    assert "pick up the alphabet soup" in listed and Cell("pick", "alphabet_soup") not in unlisted
+    assert Cell("pick", "ketchup") in unlisted and Cell("place", "ketchup", "basket", "in") in unlisted
+    assert len(unlisted) < len(cells)
+    sample = bench.per_skill_sample(unlisted, 3, 7)
+    by_skill = {k: [c for c in sample if c.skill == k] for k in {c.skill for c in unlisted}}
+    assert all(len(v) == min(3, sum(c.skill == k for c in unlisted)) for k, v in by_skill.items())
+    assert sample == bench.per_skill_sample(unlisted, 3, 7) != bench.per_skill_sample(unlisted, 3, 8)
+    every = bench.units_for(sample[:1], 2, 7, "embedded")
+    canonical = bench.units_for(sample[:1], 2, 7, "embedded:1", ("after_failure",), ("embedded:2", 5))
+    assert [u.start for u in canonical] == ["after_failure"]
+    assert canonical[0].seed == every[-1].seed and canonical[0].setup_policy == "embedded:2"
+    assert canonical[0].setup_tries == 5
+
+
 def test_a_cell_the_checker_refuses_runs_no_trial_and_stays_out_of_the_mean() -> None:
     bench = _bench()
     (unit,) = bench.units_for([Cell("place", "red_mug", "drawer", "right_of")], 2, 7, "embedded")[:1]
@@ -85,6 +108,7 @@ def test_a_cell_the_checker_refuses_runs_no_trial_and_stays_out_of_the_mean() ->
     table, _, _ = bench.matrix([tally])
     assert "Refused by the checker" in table and "`place red_mug → drawer (right_of)`" in table
     assert "| place | red_mug |" not in table
+    assert bench.per_skill([tally]) == "pooled per skill: "
 
 
 @pytest.mark.sim
@@ -97,6 +121,8 @@ def test_a_tiny_matrix_runs_one_trial_of_two_cells() -> None:
     assert table.count("\n| pick | butter |") == 1 and "| place | alphabet_soup | basket (in) |" in table
     assert sum(t.unit.trials for t in tallies) == 4
     assert 0.0 <= at_target <= 1.0 and 0.0 <= mean <= 1.0
+    pooled = bench.per_skill(tallies)
+    assert pooled.startswith("pooled per skill: pick ") and ", place " in pooled and "/2 (" in pooled
     assert all(not any(k.startswith(("error", "does not check")) for k in t.failures) for t in tallies)
 
 
