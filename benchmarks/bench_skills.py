@@ -316,7 +316,8 @@ def _fit_defaults(
                 c = counts.setdefault(str(row["skill"]), {}).setdefault(float(level), [0, 0])
                 c[0] += int(row["successes"])
                 c[1] += int(row["trials"])
-                where = f" → {row['target']} ({row['relation']})" if row["target"] else ""
+                relation = f" ({row['relation']})" if row["relation"] else ""
+                where = f" → {row['target']}{relation}" if row["target"] else ""  # as Cell.label
                 cells.setdefault(str(row["skill"]), set()).add(f"{row['skill']} {row['category']}{where}")
             if data.get("command") and data["command"] not in sweeps:
                 sweeps.append(str(data["command"]))
@@ -352,6 +353,8 @@ def _fit_defaults(
             defaults[skill] = SkillDefault(
                 template=spec.instruction, level=round(level, 3), from_skills=sorted(listed, key=_id_order)
             )
+    order = {skill: k for k, skill in enumerate(library.skills)}  # the library's order, others after
+    defaults = dict(sorted(defaults.items(), key=lambda kv: order.get(kv[0], len(order))))
     lines = ["| skill | template | pooled success at each level (trials) | level |", "|---|---|---|---|"]
     for skill, d in defaults.items():
         if d.cells:
@@ -371,7 +374,8 @@ def _fit_defaults(
         )
         header += "# `bench_skills.py --fit` from sweeps by `bench_skills.py --levels ... --json`; its\n"
         header += "# defaults (the levels of unlisted instructions) by `bench_skills.py --fit-defaults`.\n"
-        write.write_text(header + yaml.safe_dump(profile.model_dump(), sort_keys=False), encoding="utf-8")
+        text = yaml.safe_dump(profile.model_dump(), sort_keys=False, allow_unicode=True)
+        write.write_text(header + text, encoding="utf-8")
         print(f"\nwrote {write}")
     return 0
 

@@ -15,6 +15,7 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -29,6 +30,9 @@ from runtime.bench.table import (  # noqa: E402
     exhausted_steps,
     markdown,
 )
+
+if TYPE_CHECKING:
+    from runtime.interaction.embedded import ProfileFile
 
 HELDOUT_SEED = 1887519870
 """The held-out base seed: drawn once (``secrets.randbelow(2**31)``) on 2026-12-17 before the final runs,
@@ -291,6 +295,7 @@ def _calibration_section(path: Path | None) -> list[str]:
         f"Each level is fitted to {profile.target:.0%} success from canonical starts, a place after a pick",
         "made with the profile's own noise (so its grasp is as imperfect as inside a task); the sweeps and",
         "the fit are the profile's `command`.",
+        *_defaults_paragraph(profile),
     ]
     if path is not None and path.exists():
         rows = json.loads(path.read_text(encoding="utf-8"))
@@ -314,6 +319,39 @@ def _calibration_section(path: Path | None) -> list[str]:
             "73.3%.",
         ]
     return [*lines, ""]
+
+
+def _defaults_paragraph(profile: ProfileFile) -> list[str]:
+    """What an instruction the profile does not list gets: its skill's ``defaults`` entry, else
+    ``default``."""
+    import textwrap
+
+    if not profile.defaults:
+        return ["", f"An instruction the profile does not list gets `default`, level {profile.default:.2f}."]
+    fitted = [(skill, d) for skill, d in profile.defaults.items() if d.cells]
+    copied = [(skill, d) for skill, d in profile.defaults.items() if not d.cells]
+    most = max((n for _, d in fitted for n in d.trials.values()), default=0)
+    cells = ", ".join(
+        f"{skill} {d.level:.2f} ({len(d.cells)} cell{'s' if len(d.cells) > 1 else ''})" for skill, d in fitted
+    )
+    text = (
+        "An instruction the profile does not list (another object or target than Table 1's: `pick up the"
+        " ketchup`, `put the ketchup in the basket`: nearly half the calls of generated programs) gets the"
+        " level of its skill, the `defaults` entry whose instruction template it fits: the level at which a"
+        " fixed-seed sample of that skill's unlisted coverage cells (`bench_coverage.py --unlisted noisy-80"
+        " --per-skill K --starts canonical`, a place after a pick with the profile's noise) succeeds"
+        f" {profile.target:.0%} of the time, pooled: {cells}. At most {most} trials per swept level and"
+        " skill, so each level is coarse (a rate near 80% from that many trials has a standard error of"
+        f" about {40 / max(most, 1) ** 0.5:.0f} points)."
+    )
+    if copied:
+        median = ", ".join(f"{skill} {d.level:.2f} ({', '.join(d.from_skills)})" for skill, d in copied)
+        text += (
+            " A skill that was not swept takes the median level of the listed skills whose instruction"
+            f" fits its template: {median}."
+        )
+    text += f" An instruction that fits no template gets `default`, {profile.default:.2f}."
+    return ["", *textwrap.wrap(text, 100, break_on_hyphens=False)]
 
 
 def _shown(path: Path) -> str:

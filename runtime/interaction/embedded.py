@@ -57,8 +57,8 @@ class SkillLevel(BaseModel):
 class SkillDefault(BaseModel):
     """The level of one skill's unlisted instructions: those that fit its template and no ``skills``
     entry lists. Fitted on ``cells`` (coverage cells whose instruction is unlisted, their success
-    pooled: ``measured``), or, where the skill has no such cell, the median level of the listed
-    skills ``from_skills``."""
+    pooled: ``measured``), or, for a skill that was not swept, the median level of the listed skills
+    ``from_skills`` (those whose instruction fits the template)."""
 
     model_config = ConfigDict(frozen=True, extra="forbid")
 

@@ -1,5 +1,6 @@
 # Noise profile: each skill's level fitted to 80% atomic success. Written by
-# `bench_skills.py --fit` from sweeps by `bench_skills.py --levels ... --json`.
+# `bench_skills.py --fit` from sweeps by `bench_skills.py --levels ... --json`; its
+# defaults (the levels of unlisted instructions) by `bench_skills.py --fit-defaults`.
 target: 0.8
 default: 1.957
 trials: 20
@@ -52,6 +53,93 @@ command: benchmarks/bench_skills.py --trials 20 --levels 0 --jobs 2 --json runs/
   benchmarks/bench_skills.py --levels 1.6,2.2,3.0 --skills S20,S22 --trials 40 --seed
   6000 --setup-policy embedded:noisy-80 --setup-tries 5 --jobs 2 --json runs/calib/sweep_mugs_place_high.json;
   benchmarks/bench_skills.py --fit runs/calib/sweep_mugs_place.json runs/calib/sweep_mugs_place_high.json
+  --target 0.8 --setup-policy embedded:noisy-80 --update runtime/interaction/noise_profiles/noisy-80.yaml
+  --write runtime/interaction/noise_profiles/noisy-80.yaml; benchmarks/bench_coverage.py
+  --unlisted noisy-80 --skills open --per-skill 1 --sample-seed 7601 --starts canonical
+  --trials 15 --jobs 1 --seed 7601 --policy embedded:1.0 --setup-policy embedded:noisy-80
+  --setup-tries 5 --json runs/calib/defaults_open_1.0.json; benchmarks/bench_coverage.py
+  --unlisted noisy-80 --skills open --per-skill 1 --sample-seed 7601 --starts canonical
+  --trials 15 --jobs 1 --seed 7601 --policy embedded:2.0 --setup-policy embedded:noisy-80
+  --setup-tries 5 --json runs/calib/defaults_open_2.0.json; benchmarks/bench_coverage.py
+  --unlisted noisy-80 --skills open --per-skill 1 --sample-seed 7601 --starts canonical
+  --trials 15 --jobs 1 --seed 7601 --policy embedded:3.0 --setup-policy embedded:noisy-80
+  --setup-tries 5 --json runs/calib/defaults_open_3.0.json; benchmarks/bench_coverage.py
+  --unlisted noisy-80 --skills pick --per-skill 6 --sample-seed 7601 --starts canonical
+  --trials 3 --jobs 1 --seed 7601 --policy embedded:0.8 --json runs/calib/defaults_pick_0.8.json;
+  benchmarks/bench_coverage.py --unlisted noisy-80 --skills pick --per-skill 6 --sample-seed
+  7601 --starts canonical --trials 3 --jobs 1 --seed 7601 --policy embedded:1.4 --json
+  runs/calib/defaults_pick_1.4.json; benchmarks/bench_coverage.py --unlisted noisy-80
+  --skills pick --per-skill 6 --sample-seed 7601 --starts canonical --trials 3 --jobs
+  1 --seed 7601 --policy embedded:1.7 --setup-policy embedded:noisy-80 --setup-tries
+  5 --json runs/calib/defaults_pick_1.7.json; benchmarks/bench_coverage.py --unlisted
+  noisy-80 --skills pick --per-skill 6 --sample-seed 7601 --starts canonical --trials
+  3 --jobs 1 --seed 7601 --policy embedded:2.0 --json runs/calib/defaults_pick_2.0.json;
+  benchmarks/bench_coverage.py --unlisted noisy-80 --skills pick --per-skill 6 --sample-seed
+  7601 --starts canonical --trials 3 --jobs 1 --seed 7601 --policy embedded:2.6 --setup-policy
+  embedded:noisy-80 --setup-tries 5 --json runs/calib/defaults_pick_2.6.json; benchmarks/bench_coverage.py
+  --unlisted noisy-80 --skills place --per-skill 18 --sample-seed 7601 --starts canonical
+  --trials 1 --jobs 1 --seed 7601 --policy embedded:0 --setup-policy embedded:noisy-80
+  --setup-tries 5 --json runs/calib/defaults_place_0.json; benchmarks/bench_coverage.py
+  --unlisted noisy-80 --skills place --per-skill 18 --sample-seed 7601 --starts canonical
+  --trials 1 --jobs 1 --seed 7601 --policy embedded:0.6 --setup-policy embedded:noisy-80
+  --setup-tries 5 --json runs/calib/defaults_place_0.6.json; benchmarks/bench_coverage.py
+  --unlisted noisy-80 --skills place --per-skill 18 --sample-seed 7601 --starts canonical
+  --trials 1 --jobs 1 --seed 7601 --policy embedded:1.2 --setup-policy embedded:noisy-80
+  --setup-tries 5 --json runs/calib/defaults_place_1.2.json; benchmarks/bench_coverage.py
+  --unlisted noisy-80 --skills place --per-skill 18 --sample-seed 7602 --starts canonical
+  --trials 1 --jobs 1 --seed 7602 --policy embedded:1.2 --setup-policy embedded:noisy-80
+  --setup-tries 5 --json runs/calib/defaults_place_1.2_s7602.json; benchmarks/bench_coverage.py
+  --unlisted noisy-80 --skills place --per-skill 18 --sample-seed 7601 --starts canonical
+  --trials 1 --jobs 1 --seed 7601 --policy embedded:2.0 --setup-policy embedded:noisy-80
+  --setup-tries 5 --json runs/calib/defaults_place_2.0.json; benchmarks/bench_coverage.py
+  --unlisted noisy-80 --skills place --per-skill 18 --sample-seed 7602 --starts canonical
+  --trials 1 --jobs 1 --seed 7602 --policy embedded:2.0 --setup-policy embedded:noisy-80
+  --setup-tries 5 --json runs/calib/defaults_place_2.0_s7602.json; benchmarks/bench_coverage.py
+  --unlisted noisy-80 --skills place --per-skill 18 --sample-seed 7601 --starts canonical
+  --trials 1 --jobs 1 --seed 7601 --policy embedded:3.2 --setup-policy embedded:noisy-80
+  --setup-tries 5 --json runs/calib/defaults_place_3.2.json; benchmarks/bench_coverage.py
+  --unlisted noisy-80 --skills place --per-skill 18 --sample-seed 7602 --starts canonical
+  --trials 1 --jobs 1 --seed 7602 --policy embedded:3.2 --setup-policy embedded:noisy-80
+  --setup-tries 5 --json runs/calib/defaults_place_3.2_s7602.json; benchmarks/bench_coverage.py
+  --unlisted noisy-80 --skills stack --per-skill 18 --sample-seed 7601 --starts canonical
+  --trials 1 --jobs 1 --seed 7601 --policy embedded:0.5 --setup-policy embedded:noisy-80
+  --setup-tries 5 --json runs/calib/defaults_stack_0.5.json; benchmarks/bench_coverage.py
+  --unlisted noisy-80 --skills stack --per-skill 18 --sample-seed 7601 --starts canonical
+  --trials 1 --jobs 1 --seed 7601 --policy embedded:1.0 --setup-policy embedded:noisy-80
+  --setup-tries 5 --json runs/calib/defaults_stack_1.0.json; benchmarks/bench_coverage.py
+  --unlisted noisy-80 --skills stack --per-skill 18 --sample-seed 7602 --starts canonical
+  --trials 1 --jobs 1 --seed 7602 --policy embedded:1.0 --setup-policy embedded:noisy-80
+  --setup-tries 5 --json runs/calib/defaults_stack_1.0_s7602.json; benchmarks/bench_coverage.py
+  --unlisted noisy-80 --skills stack --per-skill 18 --sample-seed 7601 --starts canonical
+  --trials 1 --jobs 1 --seed 7601 --policy embedded:2.0 --setup-policy embedded:noisy-80
+  --setup-tries 5 --json runs/calib/defaults_stack_2.0.json; benchmarks/bench_coverage.py
+  --unlisted noisy-80 --skills stack --per-skill 18 --sample-seed 7602 --starts canonical
+  --trials 1 --jobs 1 --seed 7602 --policy embedded:2.0 --setup-policy embedded:noisy-80
+  --setup-tries 5 --json runs/calib/defaults_stack_2.0_s7602.json; benchmarks/bench_coverage.py
+  --unlisted noisy-80 --skills stack --per-skill 18 --sample-seed 7601 --starts canonical
+  --trials 1 --jobs 1 --seed 7601 --policy embedded:3.2 --setup-policy embedded:noisy-80
+  --setup-tries 5 --json runs/calib/defaults_stack_3.2.json; benchmarks/bench_coverage.py
+  --unlisted noisy-80 --skills stack --per-skill 18 --sample-seed 7602 --starts canonical
+  --trials 1 --jobs 1 --seed 7602 --policy embedded:3.2 --setup-policy embedded:noisy-80
+  --setup-tries 5 --json runs/calib/defaults_stack_3.2_s7602.json; benchmarks/bench_coverage.py
+  --unlisted noisy-80 --skills turn_off --per-skill 1 --sample-seed 7601 --starts
+  canonical --trials 15 --jobs 1 --seed 7601 --policy embedded:0.6 --setup-policy
+  embedded:noisy-80 --setup-tries 5 --json runs/calib/defaults_turn_off_0.6.json;
+  benchmarks/bench_coverage.py --unlisted noisy-80 --skills turn_off --per-skill 1
+  --sample-seed 7601 --starts canonical --trials 15 --jobs 1 --seed 7601 --policy
+  embedded:1.0 --setup-policy embedded:noisy-80 --setup-tries 5 --json runs/calib/defaults_turn_off_1.0.json;
+  benchmarks/bench_coverage.py --unlisted noisy-80 --skills turn_off --per-skill 1
+  --sample-seed 7601 --starts canonical --trials 15 --jobs 1 --seed 7601 --policy
+  embedded:1.6 --setup-policy embedded:noisy-80 --setup-tries 5 --json runs/calib/defaults_turn_off_1.6.json;
+  benchmarks/bench_skills.py --fit-defaults runs/calib/defaults_open_1.0.json runs/calib/defaults_open_2.0.json
+  runs/calib/defaults_open_3.0.json runs/calib/defaults_pick_0.8.json runs/calib/defaults_pick_1.4.json
+  runs/calib/defaults_pick_1.7.json runs/calib/defaults_pick_2.0.json runs/calib/defaults_pick_2.6.json
+  runs/calib/defaults_place_0.json runs/calib/defaults_place_0.6.json runs/calib/defaults_place_1.2.json
+  runs/calib/defaults_place_1.2_s7602.json runs/calib/defaults_place_2.0.json runs/calib/defaults_place_2.0_s7602.json
+  runs/calib/defaults_place_3.2.json runs/calib/defaults_place_3.2_s7602.json runs/calib/defaults_stack_0.5.json
+  runs/calib/defaults_stack_1.0.json runs/calib/defaults_stack_1.0_s7602.json runs/calib/defaults_stack_2.0.json
+  runs/calib/defaults_stack_2.0_s7602.json runs/calib/defaults_stack_3.2.json runs/calib/defaults_stack_3.2_s7602.json
+  runs/calib/defaults_turn_off_0.6.json runs/calib/defaults_turn_off_1.0.json runs/calib/defaults_turn_off_1.6.json
   --target 0.8 --setup-policy embedded:noisy-80 --update runtime/interaction/noise_profiles/noisy-80.yaml
   --write runtime/interaction/noise_profiles/noisy-80.yaml
 skills:
@@ -451,3 +539,164 @@ skills:
       1.6: 40
       2.2: 40
       3.0: 40
+defaults:
+  pick:
+    template: pick up the {obj}
+    level: 1.623
+    cells:
+    - pick cream_cheese
+    - pick ketchup
+    - pick milk
+    - pick orange_juice
+    - pick red_mug
+    - pick yellow_white_mug
+    measured:
+      0.8: 1.0
+      1.4: 0.944
+      1.7: 0.722
+      2.0: 0.778
+      2.6: 0.556
+    trials:
+      0.8: 18
+      1.4: 18
+      1.7: 18
+      2.0: 18
+      2.6: 18
+    from_skills: []
+  place:
+    template: put the {obj} {relation} the {target}
+    level: 2.034
+    cells:
+    - place alphabet_soup → black_bowl (left_of)
+    - place alphabet_soup → black_bowl (right_of)
+    - place black_bowl → basket (in)
+    - place black_bowl → stove (on)
+    - place butter → stove (on)
+    - place chocolate_pudding → black_bowl (on)
+    - place chocolate_pudding → plate (on)
+    - place cream_cheese → plate (on)
+    - place cream_cheese → stove (left_of)
+    - place cream_cheese → stove (right_of)
+    - place ketchup → basket (right_of)
+    - place ketchup → black_bowl (right_of)
+    - place milk → plate (left_of)
+    - place milk → plate (on)
+    - place moka_pot → basket (in)
+    - place moka_pot → basket (left_of)
+    - place moka_pot → basket (right_of)
+    - place moka_pot → black_bowl (on)
+    - place moka_pot → drawer (left_of)
+    - place moka_pot → stove (right_of)
+    - place orange_juice → black_bowl (on)
+    - place orange_juice → plate (on)
+    - place orange_juice → stove (left_of)
+    - place red_mug → black_bowl (right_of)
+    - place red_mug → plate (right_of)
+    - place tomato_sauce → black_bowl (left_of)
+    - place white_mug → basket (in)
+    - place white_mug → black_bowl (on)
+    - place white_mug → drawer (left_of)
+    - place yellow_white_mug → basket (left_of)
+    - place yellow_white_mug → black_bowl (on)
+    - place yellow_white_mug → plate (left_of)
+    measured:
+      0.0: 0.833
+      0.6: 0.833
+      1.2: 0.861
+      2.0: 0.806
+      3.2: 0.611
+    trials:
+      0.0: 18
+      0.6: 18
+      1.2: 36
+      2.0: 36
+      3.2: 36
+    from_skills: []
+  stack:
+    template: stack the {obj} on the {target}
+    level: 2.206
+    cells:
+    - stack alphabet_soup → black_bowl
+    - stack alphabet_soup → plate
+    - stack black_bowl → stove
+    - stack butter → black_bowl
+    - stack butter → stove
+    - stack chocolate_pudding → black_bowl
+    - stack chocolate_pudding → stove
+    - stack cream_cheese → black_bowl
+    - stack cream_cheese → plate
+    - stack cream_cheese → stove
+    - stack ketchup → black_bowl
+    - stack ketchup → plate
+    - stack ketchup → stove
+    - stack milk → black_bowl
+    - stack milk → plate
+    - stack moka_pot → stove
+    - stack orange_juice → black_bowl
+    - stack orange_juice → plate
+    - stack red_mug → black_bowl
+    - stack red_mug → plate
+    - stack tomato_sauce → black_bowl
+    - stack tomato_sauce → plate
+    - stack tomato_sauce → stove
+    - stack white_mug → black_bowl
+    - stack white_mug → plate
+    - stack white_mug → stove
+    - stack yellow_white_mug → black_bowl
+    - stack yellow_white_mug → plate
+    - stack yellow_white_mug → stove
+    measured:
+      0.5: 0.944
+      1.0: 0.889
+      2.0: 0.833
+      3.2: 0.639
+    trials:
+      0.5: 18
+      1.0: 36
+      2.0: 36
+      3.2: 36
+    from_skills: []
+  turn_on:
+    template: turn on the {obj}
+    level: 1.048
+    cells: []
+    measured: {}
+    trials: {}
+    from_skills:
+    - S14
+  turn_off:
+    template: turn off the {obj}
+    level: 1.4
+    cells:
+    - turn_off stove
+    measured:
+      0.6: 1.0
+      1.0: 0.933
+      1.6: 0.733
+    trials:
+      0.6: 15
+      1.0: 15
+      1.6: 15
+    from_skills: []
+  open:
+    template: open the {obj}
+    level: 1.5
+    cells:
+    - open drawer
+    measured:
+      1.0: 0.933
+      2.0: 0.667
+      3.0: 0.267
+    trials:
+      1.0: 15
+      2.0: 15
+      3.0: 15
+    from_skills: []
+  close:
+    template: close the {obj}
+    level: 1.594
+    cells: []
+    measured: {}
+    trials: {}
+    from_skills:
+    - S11

@@ -47,6 +47,33 @@ def test_noisy_80_gives_each_catalogue_skill_its_own_level() -> None:
     assert policy.noise == Noise.at_level(some.level)
 
 
+def test_noisy_80_gives_an_unlisted_instruction_its_skills_default() -> None:
+    """Every library skill has a default entry on its own template; an unlisted call of a generated
+    program (another object, another target) takes it, a listed one keeps its fitted level."""
+    from lilo_dsl.skills import load_library
+    from lilo_dsl.worlds import shipped_library
+
+    shipped = read_profile(PROFILE_DIR / "noisy-80.yaml")
+    library = load_library(shipped_library("libero"))
+    assert {s: d.template for s, d in shipped.defaults.items()} == {
+        s: spec.instruction for s, spec in library.skills.items()
+    }
+    profile = shipped.profile()
+    for skill, instruction in [
+        ("pick", "pick up the ketchup"),
+        ("place", "put the ketchup in the basket"),
+        ("place", "put the white mug to the left of the plate"),
+        ("stack", "stack the black bowl on the plate"),
+        ("open", "open the bottom drawer"),
+        ("turn_off", "turn off the stove"),
+    ]:
+        assert profile.level(instruction) == shipped.defaults[skill].level, instruction
+    assert profile.level("pick up the alphabet soup") == shipped.skills["S1"].level
+    for d in shipped.defaults.values():
+        assert bool(d.cells) != bool(d.from_skills), "fitted on cells, or the median of listed skills"
+        assert set(d.measured) == set(d.trials) and (not d.cells or d.measured)
+
+
 def test_a_listed_instruction_wins_then_the_most_specific_template() -> None:
     profile = NoiseProfile(
         1.0,
