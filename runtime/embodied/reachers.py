@@ -80,10 +80,15 @@ class PlannedReacher:
         ``note`` (the trace keeps it); a failure says what each variant over the first spot hit, and
         what the first approach over each other spot hit.
         """
+        from runtime.interaction.grasps import approach_offset_m
         from runtime.reaching.approach import approach_pose, approach_variants, pitched_variants
         from runtime.reaching.reacher import ReachFailure
 
-        T_world_nominal = approach_pose(T_world_obj, step.approach_offset_m)
+        category = self.sim.category(step.reference) if step.reference is not None else ""
+        offset_m = approach_offset_m(
+            step.params.get("relation"), category, T_world_obj, step.approach_offset_m
+        )
+        T_world_nominal = approach_pose(T_world_obj, offset_m)
         t0 = time.perf_counter()
         spots = self.spots.candidates(step, T_world_nominal[:3, :3])
         self._retreats = []
@@ -98,7 +103,7 @@ class PlannedReacher:
         for spot in spots:
             T_world_target = T_world_nominal
             if spot is not None:
-                T_world_target = approach_pose(T_world_obj, tuple(np.asarray(step.approach_offset_m) + spot))
+                T_world_target = approach_pose(T_world_obj, tuple(np.asarray(offset_m) + spot))
             radius = float(np.hypot(T_world_target[0, 3], T_world_target[1, 3]))
             variants = approach_variants(T_world_target)
             if spot is spots[0]:

@@ -11,7 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from runtime.geometry import FloatArray
+from runtime.geometry import FloatArray, rot_z
+from runtime.reaching.approach import object_yaw
 
 from .servo import face_down, nearest_symmetric
 
@@ -207,6 +208,28 @@ is its cabinet's half width (0.16 m) and the widest graspable's (a bowl, 0.071 m
 spare: the object comes down clear of the cabinet's side wall, still within the predicate's band."""
 
 DEFAULT_BESIDE = Beside(0.15, 0.015)
+
+
+def approach_offset_m(
+    relation: object, target_category: str, T_world_obj: FloatArray, offset_m: tuple[float, float, float]
+) -> tuple[float, float, float]:
+    """A step's approach offset (metres, in the reference object's yaw-only frame, as
+    :func:`~runtime.reaching.approach.approach_pose` takes it) for a place of ``relation`` over a target
+    of ``target_category`` at ``T_world_obj`` (4, 4). Beside a target (``right_of``/``left_of``, world
+    directions) the library's offset is a world one, out along the side at least as far as the
+    release's :data:`BESIDE` distance, turned into the target's yaw frame: the hand arrives over the
+    side the release lets go at. Taken in the target's frame, it put the approach beside a cabinet
+    turned a half turn (its front toward the robot) on the other side, over the cabinet; and 15 cm
+    out, 9 cm short of the drawer's release, a spot moved along the drawer put it inside the
+    cabinet's corner: every IK solution collided on every retry. Otherwise ``offset_m`` itself."""
+    side = SIDE_RELATIONS.get(relation) if isinstance(relation, str) else None
+    if side is None:
+        return offset_m
+    beside = BESIDE.get(target_category, DEFAULT_BESIDE)
+    world = np.array([offset_m[0], side * max(abs(offset_m[1]), beside.distance_m), offset_m[2]])
+    turned = rot_z(-object_yaw(T_world_obj)) @ world
+    return (float(turned[0]), float(turned[1]), float(turned[2]))
+
 
 FINGER_OUT_M = 0.027
 """How far a finger's outer face lies beyond the face of the object it grips, along the closing direction

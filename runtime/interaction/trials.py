@@ -34,6 +34,7 @@ from .grasps import (
     RIM_RAISES_M,
     RIM_ROOM_M,
     RIM_SIDES,
+    approach_offset_m,
     is_box,
     lies_on_its_side,
     open_hand_boxes,
@@ -190,7 +191,13 @@ def _reference(step: PlanStep) -> str:
 
 def approach_of(world: SimWorld, step: PlanStep) -> FloatArray:
     """The canonical approach pose (4, 4) of a step, of the yaw twins the one nearer the robot's heading."""
-    T = approach_pose(world.object_pose(_reference(step)), step.approach_offset_m)
+    T_world_obj = world.object_pose(_reference(step))
+    T = approach_pose(
+        T_world_obj,
+        approach_offset_m(
+            step.params.get("relation"), world.category(_reference(step)), T_world_obj, step.approach_offset_m
+        ),
+    )
     T_ee = world.ee_pose()
     heading = np.arctan2(T_ee[1, 0], T_ee[0, 0])  # a face-down frame's heading is its x axis's
     twins = yaw_twins(T)

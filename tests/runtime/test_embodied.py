@@ -673,3 +673,51 @@ def test_an_object_beyond_the_face_down_reach_is_picked_with_the_hand_pitched(
         finally:
             sim.close()
     assert picked >= 2, failed
+
+
+def test_beside_a_drawer_turned_to_face_the_robot_the_reach_arrives_on_the_side_it_lets_go_at() -> None:
+    # The cabinet stands a half turn about (its front toward the robot): the side approach's offset,
+    # taken in its frame, put the hand over the cabinet on the other side, and every IK solution
+    # collided ("all 64 IK solutions collide (first: panda_leftfinger hits bottom_drawer)") on every
+    # retry. The offset is along the world side now: the reach arrives and the object stands beside it.
+    from lilo_dsl.check import check_text
+    from runtime.interpreter import Backend, Interpreter
+
+    placed, failed = 0, []
+    for seed, obj in zip(
+        range(720, 723), ["cream_cheese_2", "tomato_sauce_2", "alphabet_soup_2"], strict=True
+    ):
+        program = (
+            f"scene table_org\npick({obj}) [retries=0]"
+            f" -> place({obj}, bottom_drawer, relation=left_of) [retries=0]\n"
+        )
+        checked = check_text(program, base_dir=TASKS)
+        assert checked.plan is not None, checked.diagnostics
+        backend, _timings, sim = sim_backend(TASKS / "scenes" / "table_org.yaml", seed=seed)
+        try:
+            trace = Interpreter(
+                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
+            ).run(seed=seed)
+            events = [(e.step, e.phase, e.message[-200:]) for e in trace.events]
+            assert all(e.phase != "reach" for e in trace.events), events
+            done = sim.evaluate("left_of", [obj, "bottom_drawer"])
+            placed += done
+            failed.append(None if done else events)
+        finally:
+            sim.close()
+    assert placed >= 2, failed
+
+
+def test_a_side_approach_lies_along_the_world_side_at_least_the_releases_distance_out() -> None:
+    from runtime.interaction.grasps import approach_offset_m
+    from runtime.reaching.approach import approach_pose
+
+    for yaw in (0.0, 0.5, np.pi, -2.0):
+        T = yaw_matrix(0.5, 0.1, 0.02, yaw)
+        for relation, side in (("left_of", -1.0), ("right_of", 1.0)):
+            library = (0.0, 0.15 * side, 0.22)
+            at = approach_pose(T, approach_offset_m(relation, "black_bowl", T, library))[:3, 3]
+            assert np.allclose(at, [0.5, 0.1 + 0.15 * side, 0.24], atol=1e-9), (yaw, relation)
+            at = approach_pose(T, approach_offset_m(relation, "drawer", T, library))[:3, 3]
+            assert np.allclose(at, [0.5, 0.1 + 0.24 * side, 0.24], atol=1e-9), (yaw, relation)
+        assert approach_offset_m("in", "basket", T, (0.0, 0.0, 0.3)) == (0.0, 0.0, 0.3)
