@@ -42,6 +42,10 @@ SIDE_MARGIN_M = 0.01
 SIDE_REACH_M = (0.30, 0.70)
 """Radial distances from the robot base (m) a moved side spot keeps to: where a later pick reaches it (a
 bowl moved to 0.80 m could not be picked again)."""
+TIGHT_GRID_M = 0.005
+"""Spacing along the side of the spots a release beside a target falls back to where no spot keeps
+:data:`SPOT_GAP_M` (:func:`free_side_spots`): a gap a centimetre wider than the held object leaves
+one or two of them, half a centimetre from either side."""
 SPOT_TRIES = 4
 """At most this many release spots (the first one included) a reach tries before it fails for its
 geometry: over each after the first it makes up to two plans (:data:`~runtime.embodied.reachers.
@@ -380,7 +384,12 @@ def free_side_spots(
     fingers and the hand (``parts``), those free for the held object alone. When none is free but some
     lie clear of the obstacles beyond :data:`SIDE_REACH_M`'s far end but nearer the base than the
     nominal point (a target near the table's far corner), those, nearest the base first: a later pick
-    is likelier to reach them than the nominal point. Empty when no spot is.
+    is likelier to reach them than the nominal point. When there are none of those either, the spots
+    from b's edge out (every :data:`TIGHT_GRID_M`) that overlap nothing, with the fingers and the hand
+    or else the held object alone, on the table and within reach, the most room first: a box 9 cm long
+    between a bowl and a cabinet 11 cm apart was let go at the nominal point instead, 3.5 cm into the
+    cabinet's wall, and came to rest leaning on it, where no pick reached it again. Empty when no spot
+    is.
     ``origin_from_centre_m`` (2,): where the held object's origin lies from its footprint's centre (a
     moka pot's handle puts them 2 cm apart): the band is the origin's.
 
@@ -399,15 +408,18 @@ def free_side_spots(
     held = Part(np.zeros(2), np.asarray(held_half_m, dtype=np.float64), 0.0)
     every = [held, *(parts or [])[1:]] if parts else [held]
 
+    def on_table(xy: FloatArray) -> bool:
+        return bool(np.all(xy - held_half_m >= table_lo_m) and np.all(xy + held_half_m <= table_hi_m))
+
     def clear(xy: FloatArray, what: Sequence[Part]) -> bool:
-        lo, hi = xy - held_half_m, xy + held_half_m
-        if np.any(lo < table_lo_m) or np.any(hi > table_hi_m):
-            return False
-        return side_clearance(xy, what, obstacles, bottom_z_m) >= SPOT_GAP_M
+        return on_table(xy) and side_clearance(xy, what, obstacles, bottom_z_m) >= SPOT_GAP_M
+
+    def placeable(xy: FloatArray) -> bool:
+        # Within reach: the next step picks it up again from there.
+        return SIDE_REACH_M[0] <= float(np.hypot(xy[0], xy[1])) <= SIDE_REACH_M[1] and on_table(xy)
 
     def free(xy: FloatArray, what: Sequence[Part]) -> bool:
-        # Within reach: the next step picks it up again from there.
-        return SIDE_REACH_M[0] <= float(np.hypot(xy[0], xy[1])) <= SIDE_REACH_M[1] and clear(xy, what)
+        return placeable(xy) and clear(xy, what)
 
     nominal = np.asarray(nominal_xy_m, dtype=np.float64)
     centre, half = (b_lo_m + b_hi_m) / 2.0, (b_hi_m - b_lo_m) / 2.0
@@ -428,6 +440,17 @@ def free_side_spots(
         out_to = float(np.hypot(*nominal))  # no farther out than the nominal point
         far = [c for c in candidates if SIDE_REACH_M[1] < float(np.hypot(*c)) < out_to and clear(c, [held])]
         ranked = sorted(far, key=lambda c: float(np.hypot(*c)))
+    if not ranked:
+        # No spot keeps SPOT_GAP_M: of those from b's edge out that overlap nothing, the most room first.
+        beyond = np.arange(0.0, SIDE_BAND_M - SIDE_MARGIN_M + 1e-9, TIGHT_GRID_M)
+        ys = centre[1] + side * (half[1] + held_half_m[1] + beyond)
+        tight = np.array([[x, y] for x in xs for y in ys]) - offset
+        for what in (every, [held]) if len(every) > 1 else ([held],):
+            room = np.array([side_clearance(c, what, obstacles, bottom_z_m) for c in tight])
+            order = np.argsort(-room, kind="stable")
+            ranked = [tight[k] for k in order if room[k] > 0.0 and placeable(tight[k])]
+            if ranked:
+                break
     return spread(ranked, limit)
 
 

@@ -721,3 +721,64 @@ def test_a_side_approach_lies_along_the_world_side_at_least_the_releases_distanc
             at = approach_pose(T, approach_offset_m(relation, "drawer", T, library))[:3, 3]
             assert np.allclose(at, [0.5, 0.1 + 0.24 * side, 0.24], atol=1e-9), (yaw, relation)
         assert approach_offset_m("in", "basket", T, (0.0, 0.0, 0.3)) == (0.0, 0.0, 0.3)
+
+
+def test_where_no_side_spot_keeps_the_gap_the_release_takes_the_roomiest_that_overlaps_nothing() -> None:
+    # kitchen_org: a bowl on the plate beside the cabinet leaves 11 cm between the two; the cream cheese
+    # box, held as a side release turns it, is 9 cm long across the gap. No spot kept SPOT_GAP_M from
+    # both, and the nominal release, 3.5 cm into the cabinet's wall, left the box leaning on it.
+    from runtime.embodied.release_spots import free_side_spots, release_parts, side_clearance
+    from runtime.sim.predicates import side_of
+
+    bowl = (np.array([0.585, 0.036]), np.array([0.733, 0.184]), 0.06)
+    cabinet = (np.array([0.476, 0.294]), np.array([0.756, 0.614]), 0.26)
+    table_lo, table_hi = np.array([0.15, -0.65]), np.array([1.05, 0.65])
+    box = np.array([0.028, 0.045])
+    parts = release_parts(box, np.zeros(2), 0.022, 0.056, np.array([1.0, 0.0]))
+    nominal = np.array([0.659, 0.26])
+    assert side_clearance(nominal, parts, [bowl, cabinet], 0.015) < 0.0, "the nominal release overlaps"
+    for width in (0.11, 0.10):  # the cabinet's wall 11 and 10 cm from the bowl's edge
+        wall = (cabinet[0] - [0.0, 0.11 - width], cabinet[1], cabinet[2])
+        obstacles = [bowl, wall]
+        spots = free_side_spots(
+            nominal, bowl[0], bowl[1], 1.0, box, obstacles, table_lo, table_hi, None, 4, parts, 0.015
+        )
+        assert spots, width
+        assert side_clearance(spots[0], parts, obstacles, 0.015) > 0.0, width
+        assert side_of(spots[0], np.r_[bowl[0], 0.0], np.r_[bowl[1], 0.06], 1.0, float(box[1])), width
+    closed_in = (cabinet[0] - [0.0, 0.03], cabinet[1], cabinet[2])  # 8 cm: the box cannot stand there
+    assert not free_side_spots(
+        nominal, bowl[0], bowl[1], 1.0, box, [bowl, closed_in], table_lo, table_hi, None, 4, parts, 0.015
+    )
+
+
+def test_right_of_a_bowl_on_the_plate_beside_the_cabinet_the_box_is_let_go_in_the_gap() -> None:
+    # kitchen_org: a bowl stacked on plate_2 stands 11 cm from the cabinet's side. No spot of the band
+    # kept a centimetre from both for the cream cheese box, and the nominal release lay 3.5 cm into the
+    # cabinet's wall, where the reach failed on every approach (or the box was left leaning on the wall).
+    from lilo_dsl.check import check_text
+    from runtime.interpreter import Backend, Interpreter
+
+    program = (
+        "scene kitchen_org\npick(cream_cheese_1) [retries=0]"
+        " -> place(cream_cheese_1, black_bowl_3, relation=right_of) [retries=0]\n"
+    )
+    checked = check_text(program, base_dir=TASKS)
+    assert checked.plan is not None, checked.diagnostics
+    placed, failed = 0, []
+    seeds = range(730, 736)
+    for seed in seeds:
+        backend, _timings, sim = sim_backend(TASKS / "scenes" / "kitchen_org.yaml", seed=seed)
+        try:
+            T = sim.object_pose("plate_2")
+            sim.set_object_pose("black_bowl_3", yaw_matrix(float(T[0, 3]), float(T[1, 3]), 0.01, 0.0))
+            assert sim.settle(2.0), seed
+            trace = Interpreter(
+                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
+            ).run(seed=seed)
+            done = sim.evaluate("right_of", ["cream_cheese_1", "black_bowl_3"])
+            placed += done
+            failed.append(None if done else [(e.step, e.phase, e.message[-200:]) for e in trace.events])
+        finally:
+            sim.close()
+    assert placed >= len(seeds) - 1, failed
