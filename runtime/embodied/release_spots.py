@@ -46,6 +46,10 @@ TIGHT_GRID_M = 0.005
 """Spacing along the side of the spots a release beside a target falls back to where no spot keeps
 :data:`SPOT_GAP_M` (:func:`free_side_spots`): a gap a centimetre wider than the held object leaves
 one or two of them, half a centimetre from either side."""
+TIGHT_ROOM_M = 0.005
+"""The least gap those fallback spots keep from everything: a box let go with 1 mm to spare between a
+bowl and an open drawer's wall came to rest on one of them every time (0 of 4), where the nominal release
+beside them got it right once in two."""
 SPOT_TRIES = 4
 """At most this many release spots (the first one included) a reach tries before it fails for its
 geometry: over each after the first it makes up to two plans (:data:`~runtime.embodied.reachers.
@@ -385,8 +389,9 @@ def free_side_spots(
     lie clear of the obstacles beyond :data:`SIDE_REACH_M`'s far end but nearer the base than the
     nominal point (a target near the table's far corner), those, nearest the base first: a later pick
     is likelier to reach them than the nominal point. When there are none of those either, the spots
-    from b's edge out (every :data:`TIGHT_GRID_M`) that overlap nothing, with the fingers and the hand
-    or else the held object alone, on the table and within reach, the most room first: a box 9 cm long
+    from b's edge out (every :data:`TIGHT_GRID_M`) that keep :data:`TIGHT_ROOM_M` from everything, with
+    the fingers and the hand or else the held object alone, on the table and within reach, the most room
+    first: a box 9 cm long
     between a bowl and a cabinet 11 cm apart was let go at the nominal point instead, 3.5 cm into the
     cabinet's wall, and came to rest leaning on it, where no pick reached it again. Empty when no spot
     is.
@@ -441,14 +446,14 @@ def free_side_spots(
         far = [c for c in candidates if SIDE_REACH_M[1] < float(np.hypot(*c)) < out_to and clear(c, [held])]
         ranked = sorted(far, key=lambda c: float(np.hypot(*c)))
     if not ranked:
-        # No spot keeps SPOT_GAP_M: of those from b's edge out that overlap nothing, the most room first.
+        # No spot keeps SPOT_GAP_M: of those from b's edge out keeping TIGHT_ROOM_M, the most room first.
         beyond = np.arange(0.0, SIDE_BAND_M - SIDE_MARGIN_M + 1e-9, TIGHT_GRID_M)
         ys = centre[1] + side * (half[1] + held_half_m[1] + beyond)
         tight = np.array([[x, y] for x in xs for y in ys]) - offset
         for what in (every, [held]) if len(every) > 1 else ([held],):
             room = np.array([side_clearance(c, what, obstacles, bottom_z_m) for c in tight])
             order = np.argsort(-room, kind="stable")
-            ranked = [tight[k] for k in order if room[k] > 0.0 and placeable(tight[k])]
+            ranked = [tight[k] for k in order if room[k] >= TIGHT_ROOM_M and placeable(tight[k])]
             if ranked:
                 break
     return spread(ranked, limit)

@@ -723,11 +723,11 @@ def test_a_side_approach_lies_along_the_world_side_at_least_the_releases_distanc
         assert approach_offset_m("in", "basket", T, (0.0, 0.0, 0.3)) == (0.0, 0.0, 0.3)
 
 
-def test_where_no_side_spot_keeps_the_gap_the_release_takes_the_roomiest_that_overlaps_nothing() -> None:
+def test_where_no_side_spot_keeps_the_gap_the_release_takes_the_roomiest_with_room_to_spare() -> None:
     # kitchen_org: a bowl on the plate beside the cabinet leaves 11 cm between the two; the cream cheese
     # box, held as a side release turns it, is 9 cm long across the gap. No spot kept SPOT_GAP_M from
     # both, and the nominal release, 3.5 cm into the cabinet's wall, left the box leaning on it.
-    from runtime.embodied.release_spots import free_side_spots, release_parts, side_clearance
+    from runtime.embodied.release_spots import TIGHT_ROOM_M, free_side_spots, release_parts, side_clearance
     from runtime.sim.predicates import side_of
 
     bowl = (np.array([0.585, 0.036]), np.array([0.733, 0.184]), 0.06)
@@ -737,16 +737,16 @@ def test_where_no_side_spot_keeps_the_gap_the_release_takes_the_roomiest_that_ov
     parts = release_parts(box, np.zeros(2), 0.022, 0.056, np.array([1.0, 0.0]))
     nominal = np.array([0.659, 0.26])
     assert side_clearance(nominal, parts, [bowl, cabinet], 0.015) < 0.0, "the nominal release overlaps"
-    for width in (0.11, 0.10):  # the cabinet's wall 11 and 10 cm from the bowl's edge
+    for width in (0.11, 0.105):  # the cabinet's wall 11 and 10.5 cm from the bowl's edge
         wall = (cabinet[0] - [0.0, 0.11 - width], cabinet[1], cabinet[2])
         obstacles = [bowl, wall]
         spots = free_side_spots(
             nominal, bowl[0], bowl[1], 1.0, box, obstacles, table_lo, table_hi, None, 4, parts, 0.015
         )
         assert spots, width
-        assert side_clearance(spots[0], parts, obstacles, 0.015) > 0.0, width
+        assert side_clearance(spots[0], parts, obstacles, 0.015) >= TIGHT_ROOM_M - 1e-9, width
         assert side_of(spots[0], np.r_[bowl[0], 0.0], np.r_[bowl[1], 0.06], 1.0, float(box[1])), width
-    closed_in = (cabinet[0] - [0.0, 0.03], cabinet[1], cabinet[2])  # 8 cm: the box cannot stand there
+    closed_in = (cabinet[0] - [0.0, 0.018], cabinet[1], cabinet[2])  # 9.2 cm: 1 mm each side, too tight
     assert not free_side_spots(
         nominal, bowl[0], bowl[1], 1.0, box, [bowl, closed_in], table_lo, table_hi, None, 4, parts, 0.015
     )
