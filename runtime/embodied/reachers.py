@@ -223,8 +223,20 @@ class PlannedReacher:
             self._retreats.append(freed.note)
 
     def _in_contact(self) -> bool:
-        """Whether the arm, as it stands, touches something (the collision checker's view)."""
-        return self.reacher.checker.explain(self.sim.joint_positions()) is not None
+        """Whether the arm, or the object it holds, touches something as it stands (the collision
+        checker's view, the held object attached as :meth:`Reacher.reach` attaches it). Unattached, the
+        fingers touch what they hold: every failed plan of a held object lifted it another
+        :data:`LIFT_HELD_M` (a mug from 0.2 to 0.5 m over one place's variants), and an arm stopped short
+        while holding let go."""
+        held = self.sim.holding()
+        checker = self.reacher.checker
+        if held is not None:
+            checker.attach(held)
+        try:
+            return checker.explain(self.sim.joint_positions()) is not None
+        finally:
+            if held is not None:
+                checker.detach()
 
 
 class StayReacher:

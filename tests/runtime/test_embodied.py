@@ -782,3 +782,27 @@ def test_right_of_a_bowl_on_the_plate_beside_the_cabinet_the_box_is_let_go_in_th
         finally:
             sim.close()
     assert placed >= len(seeds) - 1, failed
+
+
+@pytest.mark.sim
+def test_a_held_object_lifted_clear_is_no_contact_at_the_start_of_the_next_reach() -> None:
+    # The fingers always touch what they hold: checked without the held object attached, every held
+    # start counted as a contact, and each failed plan of a place lifted the object 10 cm more.
+    from lilo_dsl.check import check_text
+    from runtime.embodied.reachers import PlannedReacher
+    from runtime.interpreter import Interpreter
+
+    checked = check_text("scene soup_cheese\npick(alphabet_soup_1)\n", base_dir=TASKS)
+    assert checked.plan is not None, checked.diagnostics
+    clear = 0
+    for seed in LAYOUTS:
+        backend, _timings, sim = sim_backend(TASKS / "scenes" / "soup_cheese.yaml", seed=seed)
+        try:
+            trace = Interpreter(checked.plan, backend, world_name="sim").run(seed=seed)
+            reacher = backend.reacher
+            assert isinstance(reacher, PlannedReacher)
+            if trace.result == "success" and sim.holding() == "alphabet_soup_1":
+                clear += not reacher._in_contact()
+        finally:
+            sim.close()
+    assert clear >= 2, f"the held can counted as clear in {clear} of {len(LAYOUTS)} layouts"
