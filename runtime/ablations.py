@@ -5,7 +5,7 @@ from __future__ import annotations
 
 ABLATIONS = ("no-recovery", "no-repair", "no-reaching", "no-masking")
 """``no-recovery``: every step is exhausted by its first failure, and no goal repair; ``no-repair``: a
-path that succeeded with its goal false ends there (no goal repair, docs/language.md); ``no-reaching``:
+path that succeeded with its goal false ends there (no goal repair, docs/interpreter.md); ``no-reaching``:
 the policy starts where the previous skill ended; ``no-masking``: the wrist image keeps the non-target
 objects."""
 

@@ -1,6 +1,6 @@
 """The interpreter: runs a checked :class:`~lilo_dsl.plan.Plan` step by step over a :class:`Backend`
 and owns the recovery rules of LANGUAGE.md §5 (retry, backtrack, skip, exhaustion, fallback, group
-restart, budget), then the goal repair that extends them (docs/language.md, *Goal repair*). Each step
+restart, budget), then the goal repair that extends them (docs/interpreter.md, *Goal repair*). Each step
 execution is perceive → reach → interact → verify and emits one event.
 """
 
@@ -50,7 +50,7 @@ class Interpreter:
         clock: seconds, monotonic; the time budget and event times read it.
         listeners: called with each event as it happens (text trace, trace file).
         world_name: the kind of world, recorded in the trace.
-        repair: whether a path that succeeded with its goal false repairs the goal (docs/language.md,
+        repair: whether a path that succeeded with its goal false repairs the goal (docs/interpreter.md,
             *Goal repair*); the ``no-repair`` and ``no-recovery`` ablations turn it off.
     """
 
@@ -228,7 +228,7 @@ class _Run:
         if held is not None and held != held_before:
             self.holder[held] = step.index
 
-    # goal repair (docs/language.md) ----------------------------------------------------------------
+    # goal repair (docs/interpreter.md) -------------------------------------------------------------
     def path(self) -> list[int]:
         """The steps of the chain as its alternatives now stand, in order: after a run's path
         succeeded, the steps it went through."""

@@ -56,7 +56,7 @@ class Event:
         index: position of this execution in the run, from 1.
         started_s: seconds from the start of the run to the start of this execution.
         duration_s: seconds this execution took.
-        repair: whether the execution was part of the goal repair after the path (docs/language.md,
+        repair: whether the execution was part of the goal repair after the path (docs/interpreter.md,
             *Goal repair*); in the trace file, not in ``--json``'s events.
     """
 
