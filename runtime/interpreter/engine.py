@@ -256,7 +256,7 @@ class _Run:
         for part in parts:
             if holds(self.world, part):
                 continue
-            for atom in _positive_atoms(part):
+            for atom in _atoms(part, negated=False):
                 if atom.predicate.name in AT_REST_FALSE:
                     continue
                 seg = self.segment_for(atom, path)
@@ -460,15 +460,6 @@ def _changes(step: PlanStep, objects: tuple[str, ...]) -> bool:
     return bool(objects) and objects[0] in step.objects
 
 
-def _positive_atoms(cond: ast.Cond) -> list[ast.Atom]:
-    """The atoms of ``cond`` not under a ``not``, in order."""
-    if isinstance(cond, ast.Atom):
-        return [cond]
-    if isinstance(cond, ast.Not):
-        return []
-    return [a for c in cond.operands for a in _positive_atoms(c)]
-
-
 def _in_phase(outcome: Outcome, phase: Phase) -> Outcome:
     return (
         outcome if outcome.phase is not None else Outcome(outcome.ok, outcome.failure, outcome.message, phase)
@@ -517,12 +508,13 @@ def goal_conjuncts(world: World, cond: ast.Cond) -> tuple[Conjunct, ...]:
     )
 
 
-def _atoms(cond: ast.Cond) -> list[ast.Atom]:
+def _atoms(cond: ast.Cond, *, negated: bool = True) -> list[ast.Atom]:
+    """The atoms of ``cond`` in order; without those under a ``not`` when ``negated`` is false."""
     if isinstance(cond, ast.Atom):
         return [cond]
     if isinstance(cond, ast.Not):
-        return _atoms(cond.operand)
-    return [a for c in cond.operands for a in _atoms(c)]
+        return _atoms(cond.operand, negated=negated) if negated else []
+    return [a for c in cond.operands for a in _atoms(c, negated=negated)]
 
 
 def holds(world: World, cond: ast.Cond) -> bool:
