@@ -61,8 +61,11 @@ def test_a_dead_local_worker_loses_its_jobs_and_the_rest_still_run() -> None:
     results = list(LocalPool(2).map_unordered(_ok_or_die, jobs, _lost))
     assert sorted(x for x, _ in results) == jobs
     assert (3, "lost") in results
-    # At most four jobs are in flight (two per worker), so 7, 8 and 9 had not started: a new pool ran them.
-    assert {(x, "ok") for x in (7, 8, 9)} <= set(results)
+    # Only the jobs in flight when the break is seen are lost: at most four (two per worker). Which ones
+    # depends on how far the live worker got before the pool noticed (a quiet machine lost 3-6, a loaded
+    # one 9 too), so the test counts them; a new pool ran the rest (every job is reported once, above).
+    lost = [x for x, outcome in results if outcome == "lost"]
+    assert len(lost) <= 4, lost
 
 
 def test_one_local_worker_runs_in_this_process() -> None:
