@@ -176,6 +176,20 @@ def _id_order(skill_id: str) -> int:
     return int(skill_id.lstrip("S") or 0)
 
 
+def _write_profile(write: Path, profile: Any) -> None:
+    """Write a noise profile (a ``ProfileFile``) as YAML under a header saying what wrote it."""
+    target = f"{profile.target:.0%}"
+    header = f"# Noise profile: each skill's level fitted to {target} atomic success. Written by\n"
+    header += "# `bench_skills.py --fit` from sweeps by `bench_skills.py --levels ... --json`"
+    if profile.defaults:
+        header += "; its\n# defaults (the levels of unlisted instructions)"
+        header += " by `bench_skills.py --fit-defaults`"
+    text = yaml.safe_dump(profile.model_dump(), sort_keys=False, allow_unicode=True)
+    write.parent.mkdir(parents=True, exist_ok=True)
+    write.write_text(header + ".\n" + text, encoding="utf-8")
+    print(f"\nwrote {write}")
+
+
 def _fit(
     paths: list[Path],
     target: float,
@@ -270,11 +284,7 @@ def _fit(
             skills=skills,
             defaults=base.defaults if base is not None else {},
         )
-        write.parent.mkdir(parents=True, exist_ok=True)
-        header = f"# Noise profile: each skill's level fitted to {target:.0%} atomic success. Written by\n"
-        header += "# `bench_skills.py --fit` from sweeps by `bench_skills.py --levels ... --json`.\n"
-        write.write_text(header + yaml.safe_dump(profile.model_dump(), sort_keys=False), encoding="utf-8")
-        print(f"\nwrote {write}")
+        _write_profile(write, profile)
     return 0
 
 
@@ -368,15 +378,7 @@ def _fit_defaults(
     if write is not None:
         command = "; ".join([base.command, *sweeps, "benchmarks/bench_skills.py " + " ".join(argv)])
         profile = base.model_copy(update={"defaults": defaults, "command": command})
-        write.parent.mkdir(parents=True, exist_ok=True)
-        header = (
-            f"# Noise profile: each skill's level fitted to {base.target:.0%} atomic success. Written by\n"
-        )
-        header += "# `bench_skills.py --fit` from sweeps by `bench_skills.py --levels ... --json`; its\n"
-        header += "# defaults (the levels of unlisted instructions) by `bench_skills.py --fit-defaults`.\n"
-        text = yaml.safe_dump(profile.model_dump(), sort_keys=False, allow_unicode=True)
-        write.write_text(header + text, encoding="utf-8")
-        print(f"\nwrote {write}")
+        _write_profile(write, profile)
     return 0
 
 
