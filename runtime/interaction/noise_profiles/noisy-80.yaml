@@ -141,29 +141,23 @@ command: benchmarks/bench_skills.py --trials 20 --levels 0 --jobs 2 --json runs/
   runs/calib/defaults_stack_2.0_s7602.json runs/calib/defaults_stack_3.2.json runs/calib/defaults_stack_3.2_s7602.json
   runs/calib/defaults_turn_off_0.6.json runs/calib/defaults_turn_off_1.0.json runs/calib/defaults_turn_off_1.6.json
   --target 0.8 --setup-policy embedded:noisy-80 --update runtime/interaction/noise_profiles/noisy-80.yaml
-  --write runtime/interaction/noise_profiles/noisy-80.yaml
+  --write runtime/interaction/noise_profiles/noisy-80.yaml; benchmarks/bench_skills.py
+  --around noisy-80 --factors 1,2,3 --skills S1,S5 --trials 40 --seed 7000 --jobs
+  1 --json runs/calib/sweep_cans_repick.json; benchmarks/bench_skills.py --fit
+  runs/calib/sweep_cans_repick.json --target 0.8 --setup-policy embedded:noisy-80
+  --update runtime/interaction/noise_profiles/noisy-80.yaml --write runtime/interaction/noise_profiles/noisy-80.yaml
 skills:
   S1:
     instruction: pick up the alphabet soup
-    level: 0.464
+    level: 1.206
     measured:
-      0.0: 1.0
-      0.2: 1.0
-      0.3: 0.925
-      0.35: 0.95
-      0.4: 0.825
-      0.45: 0.833
-      0.5: 0.725
-      0.6: 0.575
+      0.464: 0.975
+      0.928: 0.95
+      1.392: 0.7
     trials:
-      0.0: 40
-      0.2: 40
-      0.3: 40
-      0.35: 60
-      0.4: 40
-      0.45: 60
-      0.5: 40
-      0.6: 40
+      0.464: 40
+      0.928: 40
+      1.392: 40
   S2:
     instruction: put the alphabet soup in the basket
     level: 2.112
@@ -217,25 +211,15 @@ skills:
       6.191: 30
   S5:
     instruction: pick up the tomato sauce
-    level: 0.487
+    level: 1.183
     measured:
-      0.0: 1.0
-      0.2: 0.975
-      0.3: 0.85
-      0.35: 0.983
-      0.4: 0.775
-      0.45: 0.933
-      0.5: 0.75
-      0.6: 0.8
+      0.487: 1.0
+      0.974: 0.875
+      1.461: 0.7
     trials:
-      0.0: 40
-      0.2: 40
-      0.3: 40
-      0.35: 60
-      0.4: 40
-      0.45: 60
-      0.5: 40
-      0.6: 40
+      0.487: 40
+      0.974: 40
+      1.461: 40
   S6:
     instruction: put the tomato sauce in the basket
     level: 1.812
