@@ -141,6 +141,8 @@ def free_release_spots(
     limit: int = SPOT_TRIES,
     pick_room_m: FloatArray | None = None,
     fingertips_m: float = 0.0,
+    hand_half_m: FloatArray | None = None,
+    hand_bottom_m: float = 0.0,
 ) -> list[FloatArray]:
     """Where in a container to let an object go: a spot (3,) in the container frame, z the height
     above the inner floor the object comes to rest at (0 unless it goes on top of others).
@@ -162,7 +164,13 @@ def free_release_spots(
     With ``pick_room_m``, the free spots where a later pick's open fingers come down clear
     (:func:`pick_room_clear`) rank before the other free ones: a box let go 3-6 mm from a basket's
     wall along the line its fingers close on was never picked again (a finger landed on the wall);
-    2.5 cm off, 1 of 1 clean picks failed, 3.8 cm off none.
+    2.5 cm off, 1 of 1 clean picks failed, 3.8 cm off none. With ``hand_half_m``, so do the free
+    spots where that pick's open hand, 21 cm long across its fingers, keeps off every occupant whose top
+    stands above the hand's underside (:func:`hand_room_clear`): a butter box let go in a basket with
+    the far end of its hand's line over a ketchup carton standing 2 cm from it was never picked again
+    (the hand came down on the carton's top, 10 cm above the box, on every retry). The walls are not
+    counted for the hand: a basket is narrower than the hand is long, and the hand pressing on its rim
+    stops a centimetre short with the fingers still on the box.
 
     That spot comes first in the list; after it, while there are free spots, the next free ones in
     score order (at most ``limit`` in all, :func:`spread` apart): where a reach that cannot get over
@@ -185,6 +193,11 @@ def free_release_spots(
             pick_finger_room_m` along the line they close on, 0 across it); None: no preference.
         fingertips_m: how high above the held object's bottom those fingertips close: a wall or an
             occupant lower than that passes under them.
+        hand_half_m: (2,) the half extents, along the container's x and y, of that pick's hand around
+            the held footprint's centre (:data:`~runtime.interaction.grasps.HAND_HALF_M`, turned as the
+            fingers close); None: no preference.
+        hand_bottom_m: how high above the held object's bottom the hand's underside comes down to: an
+            occupant lower than that passes under it.
     """
     lo, hi = np.asarray(inner_lo_m, dtype=np.float64)[:2], np.asarray(inner_hi_m, dtype=np.float64)[:2]
     mid = (lo + hi) / 2.0
@@ -232,6 +245,10 @@ def free_release_spots(
             near = [o for o, top in zip(occupants, tops, strict=True) if top > fingertips_m]
             clear = pick_room_clear(spots, held_half_m, fingers, walls, near)
             score = score + np.where(clear, 1e3, 0.0)  # the clear ones first, in their own order
+        if hand_half_m is not None:
+            tops = list(tops_m) if tops_m is not None else [np.inf] * len(occupants)
+            tall = [o for o, top in zip(occupants, tops, strict=True) if top > hand_bottom_m]
+            score = score + np.where(hand_room_clear(spots, hand_half_m, tall), 1e3, 0.0)
         ranked = np.flatnonzero(free)[np.argsort(-score[free], kind="stable")]
         return spread([np.array([spots[k, 0], spots[k, 1], 0.0]) for k in ranked], limit)
     if tops_m is not None and rest_limit_m is not None and len(occupants):
@@ -272,6 +289,19 @@ def pick_room_clear(
         ok &= np.all(spots + grown <= np.asarray(hi)[:2] + 1e-9, axis=1)
     for centre, half in occupants:
         ok &= (np.abs(spots - centre) - (grown + half)).max(axis=1) >= 0.0
+    return ok
+
+
+def hand_room_clear(
+    spots_m: FloatArray, hand_half_m: FloatArray, occupants: Sequence[tuple[FloatArray, FloatArray]]
+) -> NDArray[np.bool_]:
+    """For spots (N, 2) of a held footprint's centre in a container frame: whether a later pick's hand,
+    of half extents ``hand_half_m`` (2,) around that centre, keeps off every occupant's footprint
+    (centre (2,), half extents (2,))."""
+    spots = np.asarray(spots_m, dtype=np.float64)
+    ok = np.ones(len(spots), dtype=bool)
+    for centre, half in occupants:
+        ok &= (np.abs(spots - centre) - (np.asarray(hand_half_m) + half)).max(axis=1) >= 0.0
     return ok
 
 
@@ -587,7 +617,7 @@ class ReleaseSpots:
                 nests.append(float(p[2] - lo[2]) + nest if nestable and nest is not None else None)
         toward = (0.0, 0.0) if sliding else SPOT_PREFER_WORLD_XY_M
         prefer = T_c_world @ np.array([*toward, 0.0, 1.0])
-        room, fingertips = None, 0.0
+        room, fingertips, hand, hand_bottom = None, 0.0, None, 0.0
         if upright(sim.object_pose(held)[:3, :3]):
             # A later upright pick closes the fingers along the line they close on now (a box's y; a
             # can's pick turns its fingers along a wall it stands against), a quarter turn of the
@@ -598,6 +628,10 @@ class ReleaseSpots:
             room[k] = pick_finger_room_m(held_model.category, float(held_half[k]))
             grasp = GRASPS.get(held_model.category, DEFAULT_GRASP)
             fingertips = grasp.center_ee_m[2] - FINGERTIP_BELOW_TCP_M
+            if room[k] > 0.0:  # a grasp centred on the object: so is the hand
+                hand = np.full(2, HAND_HALF_M[0])
+                hand[k] = HAND_HALF_M[1]
+                hand_bottom = grasp.center_ee_m[2] + FINGER_TOP_ABOVE_TCP_M
         # It stays in when the middle of its body does (``in``'s test, less a centimetre to spare).
         rest_limit = float(hi[2] - lo[2]) - float(held_hi[2] - held_lo[2]) / 2.0
         return free_release_spots(
@@ -612,6 +646,8 @@ class ReleaseSpots:
             limit,
             room,
             fingertips,
+            hand,
+            hand_bottom,
         )
 
     def _beside(

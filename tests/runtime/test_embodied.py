@@ -60,6 +60,41 @@ def test_a_box_goes_where_a_later_picks_fingers_come_down_clear_of_the_walls() -
     assert pick_room_clear(np.array([beside[:2]]), BOX, room, walls, [can])[0]
 
 
+def test_a_box_goes_where_a_later_picks_hand_keeps_off_a_tall_occupant() -> None:
+    # A ketchup carton (17 cm tall) stands in the basket; the box's fingers close along the basket's y.
+    # Its hand, 21 cm long along that line, came down on the carton's top wherever the carton lay within
+    # 10.5 cm of the box's middle along y and within the hand's half width (3.6 cm) plus its own across.
+    from runtime.embodied.release_spots import free_release_spots, hand_room_clear
+    from runtime.interaction.grasps import (
+        FINGER_TOP_ABOVE_TCP_M,
+        FINGERTIP_BELOW_TCP_M,
+        GRASPS,
+        HAND_HALF_M,
+        pick_finger_room_m,
+    )
+
+    butter = np.array([0.055, 0.026])
+    room = np.array([0.0, pick_finger_room_m("butter", float(butter[1]))])
+    grasp_z = GRASPS["butter"].center_ee_m[2]
+    tips, bottom = grasp_z - FINGERTIP_BELOW_TCP_M, grasp_z + FINGER_TOP_ABOVE_TCP_M
+    hand = np.array([HAND_HALF_M[0], HAND_HALF_M[1]])
+    carton = (np.array([-0.09, -0.07]), np.array([0.035, 0.025]))
+
+    def first(top_m: float, hand_half: np.ndarray | None) -> np.ndarray:
+        return free_release_spots(
+            BASKET_LO, BASKET_HI, butter, [carton], tops_m=[top_m], pick_room_m=room, fingertips_m=tips,
+            hand_half_m=hand_half, hand_bottom_m=bottom,
+        )[0]  # fmt: skip
+
+    before = first(0.16, None)  # the fingers' room alone: the carton's corner lies under the hand
+    assert not hand_room_clear(np.array([before[:2]]), hand, [carton])[0]
+    spot = first(0.16, hand)
+    assert hand_room_clear(np.array([spot[:2]]), hand, [carton])[0]
+    assert gap(spot, butter, *carton) >= SPOT_GAP_M - 1e-9
+    # An occupant lower than the hand's underside (a box, 3.6 cm) leaves the spot where it was.
+    assert np.allclose(first(0.036, hand), before)
+
+
 def test_a_box_with_no_room_for_the_fingers_still_gets_a_free_spot() -> None:
     from runtime.embodied.release_spots import free_release_spots
 
@@ -196,6 +231,54 @@ def test_a_box_put_in_the_basket_is_picked_out_of_it_again(box: str) -> None:
         placed = any(e["step"] == 2 and e["outcome"] == "success" for e in contract["events"])
         picked += placed and bool(last) and last[-1]["outcome"] == "success"
     assert picked >= 3, f"the box was placed and picked out again in {picked} of {len(LAYOUTS) + 1} layouts"
+
+
+CARTON_CORNERS = ((1.0, -1.0), (-1.0, -1.0), (1.0, 1.0), (-1.0, 1.0))
+"""The basket's inner corners (signs along its x and y) a tall carton stands in, one per layout; a cream
+cheese box lies at the other end, as in cheese_butter G46."""
+
+
+def _box_put_beside_a_carton_and_picked(box: str, seed: int, corner: tuple[float, float]) -> bool:
+    """In cheese_butter laid out by ``seed``: the ketchup carton stood in ``corner`` of the basket and the
+    cream cheese box at its other end, then ``box`` picked, put in the basket and picked again; whether
+    that last pick succeeded."""
+    from lilo_dsl.check import check_text
+    from runtime.interpreter import Backend, Interpreter
+
+    program = (
+        f"scene cheese_butter\npick({box}) [retries=0] -> place({box}, basket_1) [retries=0]"
+        f" -> pick({box}) [retries=0]\n"
+    )
+    checked = check_text(program, base_dir=TASKS)
+    assert checked.plan is not None, checked.diagnostics
+    inner_lo, inner_hi = (np.asarray(v) for v in model("basket").inner_box_m)  # type: ignore[union-attr]
+    half = np.asarray(model("ketchup").half_footprint_m) + SPOT_WALL_M
+    backend, _timings, sim = sim_backend(TASKS / "scenes" / "cheese_butter.yaml", seed=seed)
+    try:
+        T_b = sim.object_pose("basket_1")
+        x, y = (c * (inner_hi[k] - half[k]) for k, c in enumerate(corner))
+        floor = float(inner_lo[2]) + 0.002
+        sim.set_object_pose("ketchup_1", T_b @ yaw_matrix(float(x), float(y), floor, 0.0))
+        # The cream cheese box at the other end, a little toward the carton's side (G46's layout).
+        cheese = T_b @ yaw_matrix(-corner[0] * 0.093, corner[1] * 0.033, floor, 0.0)
+        sim.set_object_pose("cream_cheese_1", cheese)
+        assert sim.settle(2.0), seed
+        trace = Interpreter(
+            checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
+        ).run(seed=seed)
+        return any(e.step == 3 and e.outcome == "success" for e in trace.events)
+    finally:
+        sim.close()
+
+
+@pytest.mark.sim
+def test_a_box_put_in_a_basket_beside_a_tall_carton_is_picked_out_of_it_again() -> None:
+    # The butter box went 2 cm beside a ketchup carton (16 cm tall) with the carton under the far end of
+    # its pick's hand, 21 cm long across the fingers: the hand came down on the carton's top 10 cm above
+    # the box on every retry (cheese_butter G46). The release now keeps that hand off tall occupants
+    # (2 of 4 layouts picked before).
+    picked = [_box_put_beside_a_carton_and_picked("butter_1", s, c) for s, c in enumerate(CARTON_CORNERS)]
+    assert sum(picked) >= 3, picked
 
 
 @pytest.mark.sim
