@@ -423,8 +423,11 @@ def free_side_spots(
     the fingers and the hand or else the held object alone, on the table and within reach, the most room
     first: a box 9 cm long
     between a bowl and a cabinet 11 cm apart was let go at the nominal point instead, 3.5 cm into the
-    cabinet's wall, and came to rest leaning on it, where no pick reached it again. Empty when no spot
-    is.
+    cabinet's wall, and came to rest leaning on it, where no pick reached it again. When none of those is
+    within reach either, those of them on the table beyond :data:`SIDE_REACH_M`'s far end but nearer the
+    base than the nominal point, nearest the base first: beside a plate 9 cm from the table's side edge,
+    a moka pot's nominal point lay 81 cm from the base and over the edge, out of the arm's reach, where a
+    spot on the table 72 cm out was reached and picked from again. Empty when no spot is.
     ``origin_from_centre_m`` (2,): where the held object's origin lies from its footprint's centre (a
     moka pot's handle puts them 2 cm apart): the band is the origin's.
 
@@ -476,16 +479,29 @@ def free_side_spots(
         far = [c for c in candidates if SIDE_REACH_M[1] < float(np.hypot(*c)) < out_to and clear(c, [held])]
         ranked = sorted(far, key=lambda c: float(np.hypot(*c)))
     if not ranked:
-        # No spot keeps SPOT_GAP_M: of those from b's edge out keeping TIGHT_ROOM_M, the most room first.
+        # No spot keeps SPOT_GAP_M: of those from b's edge out keeping TIGHT_ROOM_M, the most room first
+        # (within SIDE_REACH_M).
         beyond = np.arange(0.0, SIDE_BAND_M - SIDE_MARGIN_M + 1e-9, TIGHT_GRID_M)
         ys = centre[1] + side * (half[1] + held_half_m[1] + beyond)
         tight = np.array([[x, y] for x in xs for y in ys]) - offset
+        rooms = []
         for what in (every, [held]) if len(every) > 1 else ([held],):
             room = np.array([side_clearance(c, what, obstacles, bottom_z_m) for c in tight])
+            rooms.append(room)
             order = np.argsort(-room, kind="stable")
             ranked = [tight[k] for k in order if room[k] >= TIGHT_ROOM_M and placeable(tight[k])]
             if ranked:
                 break
+        if not ranked:
+            # None within SIDE_REACH_M either: those on the table beyond its far end but nearer the base
+            # than the nominal point, nearest the base first (the reach finds which the arm gets to).
+            out_to = float(np.hypot(*nominal))
+            for room in rooms:
+                near = [k for k in range(len(tight)) if room[k] >= TIGHT_ROOM_M and on_table(tight[k])]
+                near = [k for k in near if SIDE_REACH_M[0] <= float(np.hypot(*tight[k])) < out_to]
+                ranked = [tight[k] for k in sorted(near, key=lambda k: float(np.hypot(*tight[k])))]
+                if ranked:
+                    break
     return spread(ranked, limit)
 
 

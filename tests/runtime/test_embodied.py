@@ -835,6 +835,27 @@ def test_where_no_side_spot_keeps_the_gap_the_release_takes_the_roomiest_with_ro
     )
 
 
+def test_beside_a_plate_near_the_tables_edge_the_spot_stays_on_the_table_nearest_the_base() -> None:
+    # cooking_prep's plate_2, 9.3 cm from the table's right edge: right of it no spot keeps a moka pot
+    # (3.6 cm half wide) SPOT_GAP_M off the plate, on the table and within SIDE_REACH_M; the nominal
+    # point lies 81 cm from the base with the pot 2 cm over the edge. The spots now stay on the table,
+    # nearer the base than that, nearest first, and right_of holds at each.
+    from runtime.embodied.release_spots import SIDE_REACH_M, free_side_spots
+    from runtime.sim.predicates import side_of
+
+    plate = (np.array([0.414, 0.371]), np.array([0.600, 0.557]), 0.02)
+    table_lo, table_hi = np.array([0.15, -0.65]), np.array([1.05, 0.65])
+    pot = np.array([0.036, 0.036])
+    nominal = np.array([0.507, 0.634])
+    spots = free_side_spots(nominal, plate[0], plate[1], 1.0, pot, [plate], table_lo, table_hi)
+    assert spots
+    radii = [float(np.hypot(*xy)) for xy in spots]
+    assert radii == sorted(radii) and radii[-1] < float(np.hypot(*nominal)) and radii[0] >= SIDE_REACH_M[0]
+    for xy in spots:
+        assert np.all(xy - pot >= table_lo) and np.all(xy + pot <= table_hi), xy
+        assert side_of(xy, np.r_[plate[0], 0.0], np.r_[plate[1], 0.02], 1.0, float(pot[1])), xy
+
+
 def test_right_of_a_bowl_on_the_plate_beside_the_cabinet_the_box_is_let_go_in_the_gap() -> None:
     # kitchen_org: a bowl stacked on plate_2 stands 11 cm from the cabinet's side. No spot of the band
     # kept a centimetre from both for the cream cheese box, and the nominal release lay 3.5 cm into the
@@ -865,6 +886,46 @@ def test_right_of_a_bowl_on_the_plate_beside_the_cabinet_the_box_is_let_go_in_th
         finally:
             sim.close()
     assert placed >= len(seeds) - 1, failed
+
+
+@pytest.mark.sim
+def test_beside_a_plate_near_the_tables_edge_the_pot_is_let_go_on_the_table_and_picked_again() -> None:
+    # cooking_prep: its plates stand 9 to 10 cm from the table's side edges. Beside one, out toward the
+    # edge, no spot keeps the moka pot on the table within SIDE_REACH_M of the base, and the release fell
+    # back to the nominal point, 81 cm out and over the edge: every approach failed "no IK solution
+    # within the joint limits" on every retry (G83, seed 3008597732). It now takes the spot on the table
+    # nearest the base (72 cm out), and the next pick gets the pot from there.
+    from lilo_dsl.check import check_text
+    from runtime.interpreter import Backend, Interpreter
+
+    cases = [  # (pot, plate, relation, the plate's y): the plate at either end of its layout region
+        ("moka_pot_2", "plate_2", "right_of", 0.462),
+        ("moka_pot_2", "plate_2", "right_of", 0.470),
+        ("moka_pot_1", "plate_1", "left_of", -0.462),
+        ("moka_pot_1", "plate_1", "left_of", -0.470),
+    ]
+    placed, failed = 0, []
+    for seed, (pot, plate, relation, y) in zip(range(740, 744), cases, strict=True):
+        program = (
+            f"scene cooking_prep\npick({pot}) [retries=0]"
+            f" -> place({pot}, {plate}, relation={relation}) [retries=0] -> pick({pot}) [retries=0]\n"
+        )
+        checked = check_text(program, base_dir=TASKS)
+        assert checked.plan is not None, checked.diagnostics
+        backend, _timings, sim = sim_backend(TASKS / "scenes" / "cooking_prep.yaml", seed=seed)
+        try:
+            T = sim.object_pose(plate)
+            sim.set_object_pose(plate, yaw_matrix(float(T[0, 3]), y, float(T[2, 3]), 0.0))
+            assert sim.settle(2.0), seed
+            backend_run = Backend(_AsBuilt(sim), backend.reacher, backend.executor)
+            trace = Interpreter(checked.plan, backend_run, world_name="sim").run(seed=seed)
+            events = [(e.step, e.phase, e.message[-200:]) for e in trace.events]
+            done = [e.outcome for e in trace.events] == ["success"] * 3 and sim.holding() == pot
+            placed += done
+            failed.append(None if done else events)
+        finally:
+            sim.close()
+    assert placed >= 3, failed
 
 
 @pytest.mark.sim
