@@ -50,6 +50,11 @@ TIGHT_ROOM_M = 0.005
 """The least gap those fallback spots keep from everything: a box let go with 1 mm to spare between a
 bowl and an open drawer's wall came to rest on one of them every time (0 of 4), where the nominal release
 beside them got it right once in two."""
+LOW_OVERLAP_M = 0.008
+"""The most a held object's footprint may reach over an obstacle lower than its bottom at a release
+beside a target (one it passes over on the way down, and falls onto once let go): a box let go 6 mm
+over a plate's rim slid off it and stood upright on the table, where a bowl let go 3.4 cm over a
+stove's edge came to rest on it, tilted 20°."""
 SPOT_TRIES = 4
 """At most this many release spots (the first one included) a reach tries before it fails for its
 geometry: over each after the first it makes up to two plans (:data:`~runtime.embodied.reachers.
@@ -344,6 +349,21 @@ def side_clearance(
     return least
 
 
+def low_overlap(
+    xy_m: FloatArray, held_half_m: FloatArray, obstacles: Sequence[Obstacle], bottom_z_m: float
+) -> float:
+    """How far (m; 0 where none) the held footprint (centre ``xy_m`` (2,), half extents ``held_half_m``
+    (2,)) reaches over any obstacle whose top lies at or below its bottom at ``bottom_z_m``: what
+    :func:`side_clearance` leaves out, and what the object falls onto once let go."""
+    lo, hi = xy_m - held_half_m, xy_m + held_half_m
+    deepest = 0.0
+    for obstacle in obstacles:
+        top = obstacle[2] if len(obstacle) == 3 else float("inf")
+        if top <= bottom_z_m:
+            deepest = max(deepest, -float(np.max(np.maximum(obstacle[0] - hi, lo - obstacle[1]))))
+    return deepest
+
+
 def release_parts(
     held_half_m: FloatArray,
     tcp_from_centre_m: FloatArray,
@@ -435,7 +455,8 @@ def free_side_spots(
     part of ``parts`` (:class:`Part`: the fingers and the hand, beside the held object; None: none)
     keep :data:`SPOT_GAP_M` from every obstacle that reaches above their lowest point
     (:func:`side_clearance`; an obstacle is ``(lo (2,), hi (2,)[, top])``, world, b among them where
-    it counts), the held footprint, its bottom at ``bottom_z_m``, stays on the table, and it lies
+    it counts), the held footprint, its bottom at ``bottom_z_m``, stays on the table and reaches at
+    most :data:`LOW_OVERLAP_M` over any obstacle lower than that (:func:`low_overlap`), and it lies
     within :data:`SIDE_REACH_M` of the robot's base (at the world origin). Candidates lie along world
     y (``side`` +1 right, -1 left) from b's edge out to the band's end, less a margin, and along x
     within b's extent and the band's slack: what the checks (:func:`runtime.sim.predicates.side_of`)
@@ -449,12 +470,17 @@ def free_side_spots(
     def on_table(xy: FloatArray) -> bool:
         return bool(np.all(xy - held_half_m >= table_lo_m) and np.all(xy + held_half_m <= table_hi_m))
 
+    def lands(xy: FloatArray) -> bool:
+        # Not over the edge of something lower than the release, where it would come to rest tilted.
+        return low_overlap(xy, np.asarray(held_half_m), obstacles, bottom_z_m) <= LOW_OVERLAP_M
+
     def clear(xy: FloatArray, what: Sequence[Part]) -> bool:
-        return on_table(xy) and side_clearance(xy, what, obstacles, bottom_z_m) >= SPOT_GAP_M
+        return on_table(xy) and side_clearance(xy, what, obstacles, bottom_z_m) >= SPOT_GAP_M and lands(xy)
 
     def placeable(xy: FloatArray) -> bool:
         # Within reach: the next step picks it up again from there.
-        return SIDE_REACH_M[0] <= float(np.hypot(xy[0], xy[1])) <= SIDE_REACH_M[1] and on_table(xy)
+        reach = SIDE_REACH_M[0] <= float(np.hypot(xy[0], xy[1])) <= SIDE_REACH_M[1]
+        return reach and on_table(xy) and lands(xy)
 
     def free(xy: FloatArray, what: Sequence[Part]) -> bool:
         return placeable(xy) and clear(xy, what)
@@ -688,9 +714,8 @@ class ReleaseSpots:
         side_b /= max(float(np.linalg.norm(side_b)), 1e-9)
         held_half_side = held_half_along(sim.category(held), R_b_ee, side_b)
         nominal_b = beside_point(sim.category(target), relation, R_world_b, held_half_side)
-        bottom_z = float((R_world_b @ nominal_b + T_world_b[:3, 3])[2])
-        nominal_b[2] = 0.0  # its footprint's place on the table: the release height is the policy's
-        nominal_xy = (R_world_b @ nominal_b + T_world_b[:3, 3])[:2]
+        nominal = R_world_b @ nominal_b + T_world_b[:3, 3]
+        bottom_z, nominal_xy = float(nominal[2]), nominal[:2]
         turn = R_world_ee @ T_world_ee[:3, :3].T  # the hand's turn from now to the release
         T_world_held = sim.object_pose(held)
         R_world_held = turn @ T_world_held[:3, :3]
@@ -731,8 +756,8 @@ class ReleaseSpots:
             if np.allclose(xy, nominal_xy):
                 out.append(None)
                 continue
+            # A world move along the table, in b's frame (with a z of its own where b is tilted).
             spot: FloatArray = R_world_b.T @ np.array([xy[0] - nominal_xy[0], xy[1] - nominal_xy[1], 0.0])
-            spot[2] = 0.0
             out.append(spot)
         return out or [None]
 

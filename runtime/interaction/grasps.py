@@ -419,8 +419,11 @@ def beside_point(
 ) -> FloatArray:
     """Where a ``right_of``/``left_of`` release puts the held object's bottom (3,), in the target's frame:
     :data:`BESIDE`'s distance along the world side (``R_world_obj`` (3, 3), the target's orientation),
-    at its height; farther where the held object's footprint, ``held_half_m`` along the side, would
-    come nearer the target's than :data:`BESIDE_GAP_M`."""
+    farther where the held object's footprint, ``held_half_m`` along the side, would come nearer the
+    target's than :data:`BESIDE_GAP_M`, at :data:`BESIDE`'s height over the target's origin. The offset
+    is a world one (along world y, straight up) turned into the target's frame: in the frame of a bowl
+    tilted 11°, a point 15 cm along its y lay 3 cm lower in the world, under the table top, and the
+    release pushed a moka pot into the table."""
     beside = BESIDE.get(target_category, DEFAULT_BESIDE)
     side_obj = R_world_obj.T @ np.array([0.0, SIDE_RELATIONS[relation], 0.0])
     side_obj[2] = 0.0
@@ -429,9 +432,9 @@ def beside_point(
     target_half = half_along(target_category, np.eye(3), side_obj)
     if held_half_m is not None and target_half is not None:
         distance = max(distance, target_half + held_half_m + BESIDE_GAP_M)
-    point: FloatArray = distance * side_obj
-    point[2] = beside.height_m
-    return point
+    world = np.array([0.0, SIDE_RELATIONS[relation] * distance, beside.height_m])
+    out: FloatArray = R_world_obj.T @ world
+    return out
 
 
 def release_tcp(

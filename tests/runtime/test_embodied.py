@@ -950,3 +950,80 @@ def test_a_held_object_lifted_clear_is_no_contact_at_the_start_of_the_next_reach
         finally:
             sim.close()
     assert clear >= 2, f"the held can counted as clear in {clear} of {len(LAYOUTS)} layouts"
+
+
+def test_beside_a_tilted_target_the_release_point_lies_along_world_y_at_its_height() -> None:
+    # Taken in the frame of a bowl tilted 11°, the point 15 cm out lay 3 cm lower in the world, under the
+    # table top, and the release pushed a moka pot into the table.
+    from runtime.geometry import exp_so3
+    from runtime.interaction.grasps import BESIDE, DEFAULT_BESIDE, beside_point
+
+    for target, relation, tilt in [
+        ("black_bowl", "left_of", 0.0),
+        ("black_bowl", "right_of", 0.2),
+        ("plate", "left_of", -0.15),
+        ("drawer", "left_of", 0.1),
+    ]:
+        R = exp_so3(np.array([tilt, 0.0, 0.0])) @ yaw_matrix(0.0, 0.0, 0.0, 0.7)[:3, :3]
+        world = R @ beside_point(target, relation, R, 0.036)
+        beside = BESIDE.get(target, DEFAULT_BESIDE)
+        side = 1.0 if relation == "right_of" else -1.0
+        assert world[2] == pytest.approx(beside.height_m), (target, tilt)
+        assert world[0] == pytest.approx(0.0, abs=1e-9) and side * world[1] >= beside.distance_m - 1e-9
+
+
+def test_beside_a_target_the_release_keeps_off_the_edge_of_what_is_lower_than_it() -> None:
+    # Left of a bowl on a stove the release comes down over the stove's top: let go 3.4 cm over its
+    # edge, the bowl came to rest tilted 20° on it. A spot may reach a few millimetres over a low
+    # obstacle (a box let go 6 mm over a plate's rim slid off it), no more.
+    from runtime.embodied.release_spots import LOW_OVERLAP_M, free_side_spots, low_overlap
+    from runtime.sim.predicates import SIDE_BAND_M
+
+    bowl = np.array([0.072, 0.072])
+    b_lo, b_hi = np.array([0.546, 0.133]), np.array([0.682, 0.270])
+    stove = (np.array([0.436, 0.083]), np.array([0.736, 0.323]), 0.032)
+    obstacles = [stove, (b_lo, b_hi, 0.084)]
+    table = (np.array([0.15, -0.65]), np.array([1.05, 0.65]))
+    nominal = np.array([0.614, 0.045])
+    assert low_overlap(nominal, bowl, obstacles, 0.047) == pytest.approx(0.117 - 0.083, abs=1e-3)
+    spots = free_side_spots(nominal, b_lo, b_hi, -1.0, bowl, obstacles, *table, bottom_z_m=0.047)
+    assert spots
+    for xy in spots:
+        assert low_overlap(xy, bowl, obstacles, 0.047) <= LOW_OVERLAP_M
+        assert -SIDE_BAND_M <= xy[1] + bowl[1] - b_lo[1] <= 0.0
+
+
+@pytest.mark.sim
+def test_left_of_a_bowl_on_a_stove_the_bowl_comes_down_upright() -> None:
+    # cooking_prep: beside a bowl standing on a stove (3.2 cm up) the release let go 4.7 cm over the
+    # table, 3.4 cm over the stove's edge (lower than that, so no obstacle): the bowl came to rest 20°
+    # tilted on it, and a moka pot stacked on it later fell off every time.
+    from lilo_dsl.check import check_text
+    from runtime.interpreter import Backend, Interpreter
+
+    program = (
+        "scene cooking_prep\npick(black_bowl_2) [retries=0]"
+        " -> place(black_bowl_2, black_bowl_1, relation=left_of) [retries=0]\n"
+    )
+    checked = check_text(program, base_dir=TASKS)
+    assert checked.plan is not None, checked.diagnostics
+    placed, failed = 0, []
+    seeds = range(740, 744)
+    for seed in seeds:
+        backend, _timings, sim = sim_backend(TASKS / "scenes" / "cooking_prep.yaml", seed=seed)
+        try:
+            T = sim.object_pose("stove_2")
+            top = float(sim.object_aabb("stove_2")[1][2])
+            sim.set_object_pose("black_bowl_1", yaw_matrix(float(T[0, 3]), float(T[1, 3]), top + 0.002, 0.0))
+            assert sim.settle(2.0), seed
+            trace = Interpreter(
+                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
+            ).run(seed=seed)
+            done = sim.evaluate("left_of", ["black_bowl_2", "black_bowl_1"])
+            level = float(sim.object_pose("black_bowl_2")[2, 2]) >= np.cos(np.radians(8.0))  # 20° on the edge
+            placed += done and level
+            why = [(e.step, e.phase, e.message[-200:]) for e in trace.events]
+            failed.append(None if done and level else (seed, level, why))
+        finally:
+            sim.close()
+    assert placed >= len(seeds) - 1, failed
