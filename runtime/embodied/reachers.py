@@ -28,6 +28,8 @@ GEOMETRIC_FAILURES = ("unreachable", "collide", "joint limits")
 within the joint limits, a start that collides."""
 
 
+START_COLLIDES = "start configuration collides"
+"""A reach failure's words for a start that touches something (the Reaching Module's refusal)."""
 OUT_OF_REACH = "no IK solution within the joint limits"
 """A reach failure's words for a target the arm cannot get to at all (rather than only into a wall)."""
 REACH_GAIN_M = 0.02
@@ -198,13 +200,19 @@ class PlannedReacher:
     def _plan(self, T_world_target: FloatArray) -> ReachResult:
         """One reach plan to ``T_world_target``, backing off a contact at the start first (an empty
         hand: 10 cm up, parting it from an object that hangs on it, up to :data:`BACK_OFFS` times
-        (:class:`~runtime.embodied.retreat.Retreat`); holding: the object lifted :data:`LIFT_HELD_M`)."""
+        (:class:`~runtime.embodied.retreat.Retreat`); holding: the object lifted :data:`LIFT_HELD_M`).
+        A start that still touches the scene after that is left for the nearest free configuration
+        (:meth:`Reacher.reach`'s ``escape_contact``) where a plan from there arrives: a hand a failed pick
+        left tilted under a cabinet's front, or holding a bowl with another nested in it that touches a
+        finger, stayed in contact through every straight rise, and every reach of the step refused the
+        same start. Where that plan fails too, the start's refusal stands (the next approach variant
+        backs off again)."""
         result = self.reacher.reach(self.sim.joint_positions(), T_world_target, held=self.sim.holding())
         if not result.ok and self.sim.holding() is not None and self._in_contact():
             # The held object (or the arm) touches something where the last skill left it: lift it
             # straight up, still holding, and plan from there.
             self.sim.lift_holding(LIFT_HELD_M)
-            return self.reacher.reach(self.sim.joint_positions(), T_world_target, held=self.sim.holding())
+            result = self.reacher.reach(self.sim.joint_positions(), T_world_target, held=self.sim.holding())
         for _ in range(BACK_OFFS):
             if result.ok or self.sim.holding() is not None or not self._in_contact():
                 break
@@ -213,6 +221,13 @@ class PlannedReacher:
             # it), and plan again.
             self._retreat()
             result = self.reacher.reach(self.sim.joint_positions(), T_world_target, held=None)
+        if not result.ok and START_COLLIDES in result.message:
+            escaped = self.reacher.reach(
+                self.sim.joint_positions(), T_world_target, held=self.sim.holding(), escape_contact=True
+            )
+            if escaped.ok:
+                self._retreats.append(f"{result.message}: left for the nearest free configuration")
+                return escaped
         return result
 
     def _retreat(self) -> None:

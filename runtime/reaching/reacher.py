@@ -191,6 +191,7 @@ class Reacher:
         T_world_target: FloatArray,
         *,
         held: str | None = None,
+        escape_contact: bool = False,
     ) -> ReachResult:
         """Plan a timed, collision-free motion from ``q_start_rad`` to the grasp pose ``T_world_target``.
 
@@ -200,6 +201,10 @@ class Reacher:
             T_world_target: target pose of ``panda_grasptarget`` ``(4, 4)``; its half-turn twin about
                 the grasp axis is an equally good target.
             held: name of the object in the hand, checked for collisions along the way.
+            escape_contact: a start that touches the scene is left as one folded onto itself is (the
+                nearest free configuration first, then the plan from there), instead of refused: for a
+                caller whose own back-off did not free it (the hand wedged under a cabinet's front,
+                where a rise straight up stays in contact).
 
         Returns:
             The trajectory and timings, or the failure and why.
@@ -214,20 +219,23 @@ class Reacher:
             self.checker.attach(held)
         try:
             with self.checker.session(), single_torch_thread():
-                return self._reach(q_start, np.asarray(T_world_target, dtype=np.float64), t0)
+                return self._reach(q_start, np.asarray(T_world_target, dtype=np.float64), t0, escape_contact)
         finally:
             if held is not None:
                 self.checker.detach()
 
-    def _reach(self, q_start: FloatArray, T_world_target: FloatArray, t0: float) -> ReachResult:
+    def _reach(
+        self, q_start: FloatArray, T_world_target: FloatArray, t0: float, escape_contact: bool = False
+    ) -> ReachResult:
         cfg = self.config
         contact = self.checker.explain(q_start)
         q_folded: FloatArray | None = None  # the start, when the plan starts from its way out instead
-        if contact is not None and self.checker.self_contact(q_start) is None:
+        if contact is not None and not escape_contact and self.checker.self_contact(q_start) is None:
             # Touching the scene: the caller backs off (straight up, the way it came) and asks again.
             return self._fail(ReachFailure.NO_PATH, f"start configuration collides: {contact}", t0)
         if contact is not None:
-            # Folded onto itself: step to the nearest free configuration first, then plan from there.
+            # Folded onto itself (or touching the scene, asked to escape): step to the nearest free
+            # configuration first, then plan from there.
             escape = self._escape(q_start)
             if escape is None:
                 return self._fail(

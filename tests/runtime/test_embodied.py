@@ -721,6 +721,45 @@ def test_a_mug_hanging_on_the_open_hand_is_set_down_and_the_next_reach_starts_fr
     assert left_on_table == reached
 
 
+WEDGED_Q_RAD = np.array([-1.88, -1.32, 2.27, -0.73, -2.55, 3.74, -1.46])
+"""Where a failed pick of a bowl in kitchen_org's open drawer left the arm: the open hand tilted, its
+fingertips 3 mm under the cabinet's front (replayed; the cabinet stands within 5 mm of the same spot in
+every layout)."""
+
+
+@pytest.mark.sim
+def test_a_hand_left_under_the_cabinets_front_leaves_it_and_the_next_reach_arrives() -> None:
+    # A rise straight up stays under the cabinet's front: every reach of the step refused the same start
+    # ("start configuration collides: panda_hand hits ...") until the step was exhausted. Staged by
+    # putting the arm where the failed pick left it; the interpreter then runs a pick of a bowl on the
+    # table: its reach must arrive (the pick after it may still fail; its step's message is then the
+    # failure's).
+    from lilo_dsl.check import check_text
+    from runtime.interpreter import Backend, Interpreter
+
+    checked = check_text("scene kitchen_org\npick(black_bowl_3) [retries=0]\n", base_dir=TASKS)
+    assert checked.plan is not None, checked.diagnostics
+    wedged, problems = 0, []
+    for seed in range(6):
+        backend, _timings, sim = sim_backend(TASKS / "scenes" / "kitchen_org.yaml", seed=seed)
+        try:
+            sim.set_robot_joints(WEDGED_Q_RAD, gripper_closed=False)
+            sim.settle(0.5)
+            if not backend.reacher._in_contact():
+                continue  # this layout's drawer stands open far enough that the hand is clear
+            wedged += 1
+            trace = Interpreter(
+                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
+            ).run(seed=seed)
+            first = trace.events[0]
+            if first.phase == "reach":
+                problems.append((seed, first.message[-300:]))
+        finally:
+            sim.close()
+    assert wedged >= 2, "the staging leaves the hand touching the cabinet"
+    assert not problems, problems
+
+
 @pytest.mark.sim
 @pytest.mark.parametrize(
     ("scene", "obj", "spots"),

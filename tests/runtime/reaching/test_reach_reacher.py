@@ -108,6 +108,23 @@ def test_a_start_touching_the_scene_is_no_path(reacher: Reacher) -> None:
     assert "start configuration collides" in result.message
 
 
+def test_a_start_touching_the_scene_asked_to_escape_is_left_first(reacher: Reacher) -> None:
+    """Asked to (its caller's back-off did not free it), a start touching the scene steps to the nearest
+    free configuration, then plans from there: the trajectory begins at the start and is free from its
+    second point on."""
+    sols = reacher.kinematics.ik_grasp(face_down(np.array([0.45, 0.25, 0.08]), 0.0), Q_HOME_RAD[None])
+    q_start = sols.q_rad[0]
+    assert reacher.checker.explain(q_start) is not None
+    assert reacher.checker.self_contact(q_start) is None
+    result = reacher.reach(q_start, face_down(np.array([0.4, 0.0, 0.3]), 0.0), escape_contact=True)
+    assert result.ok and result.trajectory is not None, result.message
+    assert "out of a collision" in result.message
+    q = result.trajectory.q_rad
+    np.testing.assert_allclose(q[0], q_start, atol=1e-6)
+    left = int(np.argmax(reacher.checker.are_free(q)))
+    assert left > 0 and reacher.checker.all_free(q[left:])
+
+
 FOLDED_Q_RAD = np.array([1.48, 0.032, -0.3, -2.996, -2.031, -0.002, 2.133])
 """A wrist a skill left folded at joint 6's lower limit: panda_link5 touches panda_link7 (seen in a bench)."""
 
