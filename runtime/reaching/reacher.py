@@ -170,11 +170,17 @@ class Reacher:
     @classmethod
     def from_world(cls, world: Any, config: ReacherConfig | None = None, seed: int = 0) -> Reacher:
         """A reacher for a :class:`runtime.sim` world (anything with ``client_id``, ``robot_id``,
-        ``body_ids``, ``arm_joint_indices`` and ``ee_link_index``); every other body is an obstacle."""
+        ``body_ids``, ``arm_joint_indices`` and ``ee_link_index``, and optionally ``named_links`` for
+        messages); every other body is an obstacle."""
         from runtime.sim.collision import PybulletCollisionChecker
 
         checker = PybulletCollisionChecker(
-            world.client_id, world.robot_id, world.arm_joint_indices, world.ee_link_index, world.body_ids
+            world.client_id,
+            world.robot_id,
+            world.arm_joint_indices,
+            world.ee_link_index,
+            world.body_ids,
+            named_links=getattr(world, "named_links", None),
         )
         cfg = config or ReacherConfig()
         kinematics = PandaKinematics(checker.T_world_base, config=cfg.ik, seed=seed)

@@ -57,6 +57,7 @@ class PybulletCollisionChecker:
         ee_link_index: int,
         named_bodies: Mapping[str, int],
         tolerance_m: float = 1e-4,
+        named_links: Mapping[tuple[int, int], str] | None = None,
     ) -> None:
         """Read the robot and the world's bodies.
 
@@ -67,6 +68,9 @@ class PybulletCollisionChecker:
             ee_link_index: the grasp-frame link (``panda_grasptarget``).
             named_bodies: object names to body ids, for :meth:`attach` and messages.
             tolerance_m: penetration depth tolerated before a contact counts.
+            named_links: (body id, link index) to the name of what that link is (a drawer of a
+                cabinet), for messages; a body's other links are named by its first name in
+                ``named_bodies`` (the fixture's, not its drawer's).
         """
         cid = client_id
         self.client_id = cid
@@ -75,7 +79,10 @@ class PybulletCollisionChecker:
         self.ee_link = ee_link_index
         self.tolerance_m = tolerance_m
         self._bodies = dict(named_bodies)
-        self._names = {body: name for name, body in named_bodies.items()}
+        self._names: dict[int, str] = {}
+        for name, body in named_bodies.items():
+            self._names.setdefault(body, name)
+        self._link_labels = dict(named_links or {})
         n_links = p.getNumJoints(robot_id, physicsClientId=cid)
         self._link_names = {-1: "panda_link0"} | {
             j: p.getJointInfo(robot_id, j, physicsClientId=cid)[12].decode() for j in range(n_links)
@@ -242,6 +249,9 @@ class PybulletCollisionChecker:
         return None
 
     def _name(self, body: int, link: int = BASE_LINK) -> str:
+        label = self._link_labels.get((body, link))
+        if label is not None:
+            return label
         name = self._names.get(body, f"body {body}")
         return name if link == BASE_LINK else f"{name} (link {link})"
 

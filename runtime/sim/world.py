@@ -183,6 +183,12 @@ class SimWorld:
         """Object name → pybullet body id (a drawer maps to its cabinet's body; its link is 0)."""
         return {n: e.body_id for n, e in self._entities.items()}
 
+    @property
+    def named_links(self) -> dict[tuple[int, int], str]:
+        """(body id, link index) → name of each object that is a fixture's link (a drawer of its
+        cabinet), for messages that tell the two apart: :attr:`body_ids` maps both to the cabinet's body."""
+        return {(e.body_id, e.link): n for n, e in self._entities.items() if e.link >= 0}
+
     def entity(self, name: str) -> Entity:
         """The entity called ``name``; an unknown name is a ``KeyError`` listing the known ones."""
         try:

@@ -745,8 +745,11 @@ def test_a_hand_left_under_the_cabinets_front_leaves_it_and_the_next_reach_arriv
         try:
             sim.set_robot_joints(WEDGED_Q_RAD, gripper_closed=False)
             sim.settle(0.5)
-            if not backend.reacher._in_contact():
+            contact = backend.reacher.reacher.checker.explain(sim.joint_positions())
+            if contact is None:
                 continue  # this layout's drawer stands open far enough that the hand is clear
+            # The cabinet's body is named as the cabinet, its drawer's link as the drawer.
+            assert contact.endswith(("hits cabinet_1", "hits bottom_drawer")), contact
             wedged += 1
             trace = Interpreter(
                 checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
