@@ -564,9 +564,12 @@ def _pick(
     between them (one did, and pushed a can over onto its side); for a box, only where its other side
     fits between the open fingers (:func:`_turned_grasp_fits`; a box too long for that is nudged away
     first: :func:`_nudge_upright_first`). ``rim``: for a grasp by the rim, the world yaw of the hand
-    and how much higher it closes (:data:`EXTRA_RIM`), instead of the grasp's own."""
+    and how much higher it closes (:data:`EXTRA_RIM`), instead of the grasp's own. A rim grasp closes
+    on the side of the rim that yaw names, the hand at that yaw or its half turn, whichever is nearer
+    the yaw it arrives with (:func:`~runtime.interaction.servo.nearest_symmetric`)."""
     grasp = GRASPS.get(category, DEFAULT_GRASP)
     yaw_rad = grasp.yaw_rad
+    R_side: FloatArray | None = None
     if is_box(category) and crowd_xy is not None and _turned_grasp_fits(category, grasp.yaw_rad):
         closing = R_world_obj @ np.array([np.sin(grasp.yaw_rad), -np.cos(grasp.yaw_rad), 0.0])
         if _toward(closing, crowd_xy):
@@ -579,12 +582,17 @@ def _pick(
     elif grasp.axisymmetric and grasp.world_yaw_rad is not None:
         yaw_world = grasp.world_yaw_rad if rim is None else rim[0]
         yaw_obj = yaw_world - float(np.arctan2(R_world_obj[1, 0], R_world_obj[0, 0]))
-        R = face_down(yaw_obj)
+        # The side is the one face_down(yaw_obj) names; the hand may take it turned half a turn (the
+        # open hand is the same either way round): the approach arrives at the bowl's own yaw, any
+        # turn from the side's, and a wrist told to turn up to half a turn stopped at its joint limit
+        # with the fingers along the rim, not across it, and closed on nothing or pushed the bowl.
+        R_side = face_down(yaw_obj)
+        R = nearest_symmetric(T[:3, :3], R_side)
     elif grasp.axisymmetric:
         R = face_down(float(np.arctan2(T[1, 0], T[0, 0])))
     else:
         R = nearest_symmetric(T[:3, :3], face_down(yaw_rad))
-    tcp = grasp.tcp_in_object(R) + offset_m
+    tcp = grasp.tcp_in_object(R if R_side is None else R_side) + offset_m
     if rim is not None and grasp.world_yaw_rad is not None:
         tcp = tcp + np.array([0.0, 0.0, rim[1]])
     guard = grasp.tip_guard

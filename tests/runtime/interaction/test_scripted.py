@@ -351,8 +351,9 @@ def test_a_can_lying_against_a_wall_is_rolled_away_then_grasped_where_it_lies_no
     assert grasp[1, 3] == pytest.approx(-0.17, abs=0.004)
 
 
-@pytest.mark.parametrize("yaw_world", [float(np.pi / 2.0), 0.3, -2.5])
+@pytest.mark.parametrize("yaw_world", [float(np.pi / 2.0), 0.3, -2.5, 0.7 + float(np.pi)])
 def test_a_rim_grasp_closes_on_the_side_and_at_the_height_it_is_told(yaw_world: float) -> None:
+    # The hand arrives at world yaw 0.7 (the bowl's own): -2.5 and 0.7 + pi lie about a half turn away.
     T_obj = make_pose(rot_z(0.7), (0.5, 0.1, 0.0))
     robot = KinematicRobot(_start(T_obj, (0.0, 0.0, 0.15)))
     rim = (yaw_world, 0.01)
@@ -361,13 +362,16 @@ def test_a_rim_grasp_closes_on_the_side_and_at_the_height_it_is_told(yaw_world: 
     grasp = GRASPS["black_bowl"]
     T_close = path[first]
     assert abs(T_close[2, 3] - (grasp.center_ee_m[2] + 0.01)) < 0.004  # 1 cm higher than nominal
-    # The rim point lies from the bowl's middle along the hand's world yaw turned a quarter (the fingers
-    # close along the hand's y, the bowl's middle 6.1 cm along it).
+    # The rim point lies 6.1 cm from the bowl's middle, against the direction face_down(yaw_world)
+    # closes the fingers along, (sin yaw, -cos yaw): at pi/2, on the side toward the robot.
     side_world = T_obj[:3, :3] @ T_close[:3, 3]
     side_world[2] = 0.0
-    assert abs(float(np.linalg.norm(side_world)) - grasp.center_ee_m[1]) < 0.004
+    closing = np.array([np.sin(yaw_world), -np.cos(yaw_world), 0.0])
+    assert np.allclose(side_world, -grasp.center_ee_m[1] * closing, atol=0.004)
+    # The hand closes along that line, at the yaw or its half turn, whichever is nearer its arrival:
+    # it never turns more than a quarter turn about its fingers.
     R_world_ee = T_obj[:3, :3] @ T_close[:3, :3]
-    to_middle = R_world_ee @ np.array([0.0, 1.0, 0.0])
-    assert float(to_middle @ -side_world) > 0.99 * float(np.linalg.norm(side_world))
+    assert abs(float(R_world_ee[:, 1] @ closing)) > 0.99
     hand_yaw = float(np.arctan2(R_world_ee[1, 0], R_world_ee[0, 0]))
-    assert abs(float(np.angle(np.exp(1j * (hand_yaw - yaw_world))))) < 0.05
+    assert abs(float(np.angle(np.exp(2j * (hand_yaw - yaw_world))))) < 0.1
+    assert abs(float(np.angle(np.exp(1j * (hand_yaw - 0.7))))) < np.pi / 2.0 + 0.05
