@@ -823,3 +823,51 @@ def test_a_bowl_with_another_nested_in_it_is_picked_with_it() -> None:
         world.close()
     assert len(failed) >= 4, "too few layouts within reach"
     assert wins >= len(failed) - 1, failed
+
+
+@pytest.mark.sim
+def test_a_bowl_put_on_another_bowl_is_picked_again() -> None:
+    # Put on another, a bowl nests tilted 4-12 degrees, often 0.7-0.75 m out; the rim grasp's side
+    # asked the wrist for up to a half turn from the approach's yaw, it stopped at its joint limit with
+    # the fingers along the rim, and the pick closed on nothing and pushed the bowl on every retry.
+    from lilo_dsl.worlds import shipped_scene
+    from runtime.interaction.scripted import ScriptedPolicy
+    from runtime.interaction.trials import approach_of, carry_to, check, execute, teleport_to
+    from runtime.sim import SimWorld
+
+    path = shipped_scene("kitchen_org")
+    pick = _one_step("pick(black_bowl_1)", path)
+    checked = check_text(
+        "pick(black_bowl_1) -> place(black_bowl_1, black_bowl_2)",
+        "<test>",
+        scene_path=path,
+        skills_path=shipped_library("libero"),
+    )
+    assert checked.plan is not None, checked.diagnostics
+    first, place = checked.plan.steps
+    world = SimWorld.from_manifest(path)
+    wins, failed = 0, []
+    try:
+        for seed in range(720, 726):
+            world.reset(seed)
+            if not teleport_to(world, approach_of(world, first)):
+                continue
+            execute(world, first, ScriptedPolicy())
+            if check(world, first) is not None:
+                continue
+            carry_to(world, approach_of(world, place))
+            execute(world, place, ScriptedPolicy())
+            world.settle(1.5)
+            if check(world, place) is not None:
+                continue  # not nested: nothing to test in this layout
+            world.mark("black_bowl_1")
+            if not teleport_to(world, approach_of(world, pick)):
+                continue
+            execute(world, pick, ScriptedPolicy())
+            why = check(world, pick)
+            wins += why is None
+            failed.append(why)
+    finally:
+        world.close()
+    assert len(failed) >= 4, "too few nested layouts within reach"
+    assert wins >= len(failed) - 1, failed
