@@ -14,9 +14,10 @@ waits). What it reads, all of it ground truth from the simulator:
 * once per skill (:func:`~runtime.interaction.trials.skill_extras` and the embodied backend's release
   spots): ``reference_crowded_xy`` (for a pick of an object lying on its side, the world direction of a
   neighbour whose bounding box, or an inner wall of the container it lies in, comes within 2 cm of its
-  own: the fingers, pressed on its top, roll or tip it away first; for an upright can or box, one within
-  3 cm: the fingers close along that neighbour's side, or, for a box too long to grasp that way, press on
-  its top and slide it away first),
+  own: the fingers, pressed on its top, roll or tip it away from the nearest one on a finger's side
+  first; ``reference_crowded_all_xy`` gives the directions to all of them, nearest first, where more
+  than one is that near; for an upright can or box, one within 3 cm: the fingers close along that
+  neighbour's side, or, for a box too long to grasp that way, press on its top and slide it away first),
   ``held_category`` (the category of the object the simulator's contact test finds between the
   fingers), ``held_bottom_ee_m`` (where the held object's bottom is in the end-effector frame, from its true
   pose and bounding box: how it really hangs in the hand, slipped or tilted), ``held_upright`` (whether
@@ -90,6 +91,11 @@ EXTRA_CROWDED = "reference_crowded_xy"
 """Observation extra: (2,) the world direction from a pick's reference, lying on its side or an upright
 can or box, to a neighbour it lies or stands against (a basket's outer wall, or an inner wall of the
 container it lies in); absent when nothing is that near."""
+EXTRA_CROWDED_ALL = "reference_crowded_all_xy"
+"""Observation extra: for a pick's reference lying on its side with more than one neighbour that near,
+the world directions (2,) to every one of them, nearest first (the first is :data:`EXTRA_CROWDED`): the
+nudge goes away from the nearest one on a finger's side, which need not be the nearest (a cream cheese
+box lying against a cabinet's side, a bowl nearer to it off the fingers' line); absent otherwise."""
 EXTRA_RIM = "rim_grasp"
 """Observation extra: (world yaw of the hand, rad; how much higher than nominal it closes, m) for a pick
 by the rim (a bowl, :attr:`~runtime.interaction.grasps.Grasp.world_yaw_rad`): the side around it
@@ -499,11 +505,16 @@ def _pick_phases(observation: Observation, offset_m: FloatArray, R_world_obj: Fl
         phases = _pick_turned(
             category, T, R_world_obj, offset_m, grasp.along_lying_m, above_m=grasp.lying_above_axis_m
         )
-        crowd = observation.extras.get(EXTRA_CROWDED)
-        if crowd is None:
-            return phases
-        crowd_xy = np.asarray(crowd, dtype=np.float64).reshape(2)
-        return _nudge_first(category, T, R_world_obj, offset_m, crowd_xy) or phases
+        crowds = observation.extras.get(EXTRA_CROWDED_ALL)
+        if crowds is None:
+            crowd = observation.extras.get(EXTRA_CROWDED)
+            crowds = () if crowd is None else (crowd,)
+        for crowd in crowds:  # nearest first: the nearest one on a finger's side is nudged away from
+            crowd_xy = np.asarray(crowd, dtype=np.float64).reshape(2)
+            nudge = _nudge_first(category, T, R_world_obj, offset_m, crowd_xy)
+            if nudge is not None:
+                return nudge
+        return phases
     if grasp.height_m is not None and upside_down(R_world_obj):
         along = grasp.height_m - grasp.center_ee_m[2]
         return _pick_turned(category, T, R_world_obj, offset_m, along, guard=grasp.tip_guard)

@@ -44,6 +44,7 @@ from .policy import SkillPolicy
 from .runner import SkillResult, run_skill
 from .scripted import (
     EXTRA_CROWDED,
+    EXTRA_CROWDED_ALL,
     EXTRA_HELD,
     EXTRA_HELD_BOTTOM,
     EXTRA_HELD_UPRIGHT,
@@ -253,13 +254,20 @@ def _pose_error(T_a: FloatArray, T_b: FloatArray) -> tuple[float, float]:
 
 
 def crowded_from(world: SimWorld, name: str, gap_m: float = CROWD_GAP_M) -> FloatArray | None:
-    """The world direction (2,) from ``name`` to its nearest neighbour beside it, when that neighbour's
-    bounding box comes within ``gap_m`` of its own at the same height (a wall it lies against), or
-    when it lies in a container whose inner wall comes that near (:func:`_inner_wall_near`); None when
-    nothing does. A container around it is not a neighbour beside it; its inner walls are."""
+    """The world direction (2,) from ``name`` to its nearest neighbour beside it
+    (:func:`crowded_neighbours`); None when nothing comes within ``gap_m``."""
+    near = crowded_neighbours(world, name, gap_m)
+    return near[0] if near else None
+
+
+def crowded_neighbours(world: SimWorld, name: str, gap_m: float = CROWD_GAP_M) -> list[FloatArray]:
+    """The world directions (2,) from ``name`` to every neighbour beside it, nearest first: each whose
+    bounding box comes within ``gap_m`` of its own at the same height (a wall it lies against), and,
+    when it lies in a container, that container's nearest inner wall where it comes that near
+    (:func:`_inner_wall_near`). A container around it is not a neighbour beside it; its inner walls are."""
     lo, hi = world.object_aabb(name)
     centre = (lo[:2] + hi[:2]) / 2.0
-    best: tuple[float, FloatArray] | None = None
+    found: list[tuple[float, FloatArray]] = []
     for other in world.object_names():
         if other == name or other == world.holding():
             continue
@@ -268,16 +276,17 @@ def crowded_from(world: SimWorld, name: str, gap_m: float = CROWD_GAP_M) -> Floa
             continue
         if np.all((o_lo[:2] <= centre) & (centre <= o_hi[:2])):
             wall = _inner_wall_near(world, name, other, gap_m)
-            if wall is not None and (best is None or wall[0] < best[0]):
-                best = wall
+            if wall is not None:
+                found.append(wall)
             continue
         gap = np.maximum(np.maximum(o_lo[:2] - hi[:2], lo[:2] - o_hi[:2]), 0.0)
         if float(gap.max()) > gap_m:
             continue
         nearest = np.clip(centre, o_lo[:2], o_hi[:2]) - centre
-        if np.linalg.norm(nearest) > 1e-6 and (best is None or float(gap.max()) < best[0]):
-            best = (float(gap.max()), nearest / np.linalg.norm(nearest))
-    return None if best is None else best[1]
+        if np.linalg.norm(nearest) > 1e-6:
+            found.append((float(gap.max()), nearest / np.linalg.norm(nearest)))
+    found.sort(key=lambda f: f[0])
+    return [direction for _, direction in found]
 
 
 def _inner_wall_near(
@@ -312,7 +321,8 @@ def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str,
     category of the object in the hand and where its lowest point hangs in the end-effector frame
     (:func:`held_bottom_in_ee`); for a turn of a knob, the knob's angle now; for a pick of an object
     lying on its side, or of an upright can or box (:func:`~runtime.interaction.grasps.is_box`),
-    the direction of a neighbour it stands against (:func:`crowded_from`)."""
+    the direction of a neighbour it stands against (:func:`crowded_from`), and for one lying, where more
+    than one is that near, the directions of all of them, nearest first (:func:`crowded_neighbours`)."""
     extras: dict[str, object] = {}
     if step.skill == "pick" and step.reference is not None:
         R = world.object_pose(step.reference)[:3, :3]
@@ -320,7 +330,10 @@ def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str,
         grasp = GRASPS.get(category, DEFAULT_GRASP)
         crowd = None
         if lies_on_its_side(R):
-            crowd = crowded_from(world, step.reference)
+            near = crowded_neighbours(world, step.reference)
+            crowd = near[0] if near else None
+            if len(near) > 1:
+                extras[EXTRA_CROWDED_ALL] = tuple((float(d[0]), float(d[1])) for d in near)
         elif upright(R) and grasp.world_yaw_rad is None and (grasp.axisymmetric or is_box(category)):
             crowd = crowded_from(world, step.reference, UPRIGHT_CROWD_GAP_M)
         if crowd is not None:

@@ -202,6 +202,73 @@ def test_an_object_lying_against_the_baskets_outer_wall_is_picked(category: str,
     assert wins >= 4, failed
 
 
+def _picked_lying_against_wall_beside(obj: str, beside: str, seeds: range) -> tuple[int, list[str | None]]:
+    """Over ``seeds`` in ``table_org``: ``obj`` put lying against the basket's outer wall (as an
+    ``after_failure`` start) with ``beside`` standing 1 mm off one end of it, along its axis (nearer than
+    the wall, but off the line its fingers close along), then picked."""
+    from lilo_dsl.worlds import shipped_scene
+    from runtime.geometry import yaw_matrix
+    from runtime.interaction.coverage import against_wall
+    from runtime.interaction.grasps import is_box
+    from runtime.interaction.scripted import ScriptedPolicy
+    from runtime.interaction.trials import approach_of, check, crowded_neighbours, execute, teleport_to
+    from runtime.sim import SimWorld
+    from runtime.sim.models import model
+
+    path = shipped_scene("table_org")
+    step = _one_step(f"pick({obj})", path)
+    world = SimWorld.from_manifest(path)
+    wins, failed = 0, []
+    try:
+        for seed in seeds:
+            world.reset(seed)
+            against_wall(world, obj, "basket_1", lying=True)
+            if is_box(
+                world.category(obj)
+            ):  # on its long side: its height, the side grasped across, square to the wall
+                T_obj = world.object_pose(obj)
+                hx, hy = model(world.category(obj)).half_footprint_m
+                R = (
+                    np.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]])
+                    if hx >= hy
+                    else np.array([[0, 1.0, 0], [0, 0, -1.0], [-1.0, 0, 0]])
+                )
+                T_obj[:3, :3] = R
+                world.set_object_pose(obj, T_obj)
+                lo, hi = world.object_aabb(obj)
+                lo_c, hi_c = world.object_aabb("basket_1")
+                T_obj[1, 3] += hi_c[1] + 0.003 - lo[1] if T_obj[1, 3] > hi_c[1] else lo_c[1] - 0.003 - hi[1]
+                T_obj[2, 3] += 0.002 - lo[2]
+                world.set_object_pose(obj, T_obj)
+            lo, hi = world.object_aabb(obj)
+            T = yaw_matrix(0.0, float((lo[1] + hi[1]) / 2.0), 0.0, 0.0)
+            world.set_object_pose(beside, T)
+            o_lo, _ = world.object_aabb(beside)
+            T[0, 3] += hi[0] + 0.001 - o_lo[0]
+            T[2, 3] += 0.002 - o_lo[2]
+            world.set_object_pose(beside, T)
+            world.settle(1.0)
+            assert len(crowded_neighbours(world, obj)) >= 2  # the staged state: both are that near
+            world.mark(obj)
+            assert teleport_to(world, approach_of(world, step))
+            execute(world, step, ScriptedPolicy())
+            why = check(world, step)
+            wins += why is None
+            failed.append(why)
+    finally:
+        world.close()
+    return wins, failed
+
+
+@pytest.mark.sim
+def test_a_box_lying_against_the_wall_with_a_nearer_neighbour_off_its_fingers_line_is_picked() -> None:
+    # The nudge goes away from the wall, the nearest neighbour on a finger's side (before, only the
+    # nearest of all, off the fingers' line, was told, and no nudge was planned: 3 of 4 picked then too,
+    # the basket's wall being low; the cabinet's side, as tall as the hand's reach, left none).
+    wins, failed = _picked_lying_against_wall_beside("cream_cheese_1", "cream_cheese_2", range(530, 534))
+    assert wins >= 3, failed
+
+
 def _lying_inside_along(wall: str) -> Callable[[SimWorld, str], None]:
     """Stage an object lying on the floor of the basket with its axis along one inner wall (``near``:
     the basket's -x, ``left``: its -y), 3 mm from it: where a release that tipped over leaves it."""

@@ -351,6 +351,27 @@ def test_a_can_lying_against_a_wall_is_rolled_away_then_grasped_where_it_lies_no
     assert grasp[1, 3] == pytest.approx(-0.17, abs=0.004)
 
 
+def test_a_lying_can_is_nudged_from_the_nearest_neighbour_on_a_fingers_side_not_the_nearest_of_all() -> None:
+    from runtime.interaction.scripted import EXTRA_CROWDED, EXTRA_CROWDED_ALL, plan
+
+    # The can lies along world x; the nearest neighbour is off its end (+x), off the fingers' line; the
+    # next one, a wall, is at its -y side, where a finger would have to go.
+    R_world_obj = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+    T_world_obj = make_pose(R_world_obj, (0.5, -0.2, 0.033))
+    robot = KinematicRobot(make_pose(np.diag([1.0, -1.0, -1.0]), (0.5, -0.15, 0.25)))
+    both = {EXTRA_CROWDED: (1.0, 0.0), EXTRA_CROWDED_ALL: ((1.0, 0.0), (0.0, -1.0))}
+    observation = _observe(robot, T_world_obj, "pick", "alphabet_soup", **both)
+    phases = {p.name: p for p in plan(observation, np.zeros(3))}
+    assert "nudge" in phases and "replan" in phases and "pregrasp" not in phases
+    # The closed fingertips move away from the wall (world +y), not from the end neighbour.
+    move = R_world_obj @ (phases["nudge"].target_m - phases["nudge press"].target_m)
+    assert move[1] > 0.05 and abs(move[0]) < 1e-6
+    # Both off the fingers' line: the grasp as for a can with no neighbour.
+    off = {EXTRA_CROWDED: (1.0, 0.0), EXTRA_CROWDED_ALL: ((1.0, 0.0), (-1.0, 0.0))}
+    observation = _observe(robot, T_world_obj, "pick", "alphabet_soup", **off)
+    assert [p.name for p in plan(observation, np.zeros(3))] == ["pregrasp", "descend", "close", "lift"]
+
+
 @pytest.mark.parametrize("yaw_world", [float(np.pi / 2.0), 0.3, -2.5, 0.7 + float(np.pi)])
 def test_a_rim_grasp_closes_on_the_side_and_at_the_height_it_is_told(yaw_world: float) -> None:
     # The hand arrives at world yaw 0.7 (the bowl's own): -2.5 and 0.7 + pi lie about a half turn away.
