@@ -286,7 +286,18 @@ class _Run:
         if step.needs_held is None:
             return (step.index,)
         start = self.holder.get(step.needs_held, step.backtrack_to)
-        return (start, step.index) if start is not None and start in path[:last] else None
+        if start is None or start not in path[:last]:
+            return None
+        # A target the path worked with the hand empty before the pick and again after the place (a
+        # drawer opened, then closed) is worked again around them: a place into the closed drawer
+        # would meet the drawer's front.
+        around = [o for o in key[1][1:] if o != step.needs_held]
+        first = path.index(start)
+        before = next((s for s in reversed(path[:first]) if _works(self.plan.step(s), around)), None)
+        after = next((s for s in path[last + 1 :] if _works(self.plan.step(s), around)), None)
+        if before is not None and after is not None:
+            return (before, start, step.index, after)
+        return (start, step.index)
 
     def next_round(self, done: _Next) -> _Next:
         """After the path or a repair round: begin another round when the goal is false and some of
@@ -458,6 +469,11 @@ def _changes(step: PlanStep, objects: tuple[str, ...]) -> bool:
     if held:
         return bool(held & set(objects))
     return bool(objects) and objects[0] in step.objects
+
+
+def _works(step: PlanStep, objects: list[str]) -> bool:
+    """Whether a step works one of ``objects`` with the hand empty throughout (an open or a close)."""
+    return step.hand_before is None and step.hand_after is None and any(o in step.objects for o in objects)
 
 
 def _in_phase(outcome: Outcome, phase: Phase) -> Outcome:

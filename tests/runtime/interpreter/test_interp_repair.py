@@ -183,3 +183,27 @@ def test_a_close_of_the_drawer_beside_it_does_not_stop_a_repair_of_left_of() -> 
 def test_a_state_the_program_turns_back_is_not_repaired() -> None:
     trace = run("goal turned_on(stove_1)\nturn_on(stove_1) -> turn_off(stove_1)", SymbolicExecutor)
     assert trace.path() == [1, 2] and trace.goal is False
+
+
+def test_a_place_into_a_drawer_the_path_closed_is_repaired_between_its_open_and_close() -> None:
+    text = (
+        "goal in(alphabet_soup_1, bottom_drawer) and closed(bottom_drawer)\n"
+        "open(bottom_drawer) -> pick(alphabet_soup_1) -> place(alphabet_soup_1, bottom_drawer) "
+        "-> close(bottom_drawer)"
+    )
+    knocked = ("in", ("alphabet_soup_1", "bottom_drawer"))
+    trace = run(text, lambda lib: Knocking(lib, at=4, fact=knocked))
+    assert trace.path() == [1, 2, 3, 4, 1, 2, 3, 4] and trace.goal is True
+    assert "re-running 1, 2, 3, 4" in trace.events[3].message
+    assert_contract(trace)
+
+
+def test_a_place_into_a_container_nothing_closes_is_repaired_from_its_pick_alone() -> None:
+    text = (
+        "goal in(alphabet_soup_1, bottom_drawer)\n"
+        "open(bottom_drawer) -> pick(alphabet_soup_1) -> place(alphabet_soup_1, bottom_drawer) "
+        "-> pick(cream_cheese_1) -> place(cream_cheese_1, basket_1)"
+    )
+    knocked = ("in", ("alphabet_soup_1", "bottom_drawer"))
+    trace = run(text, lambda lib: Knocking(lib, at=5, fact=knocked))
+    assert trace.path() == [1, 2, 3, 4, 5, 2, 3] and trace.goal is True
