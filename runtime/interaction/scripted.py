@@ -147,6 +147,23 @@ a hand arriving tilted there comes from another skill's pose (a drawer's slide, 
 ``no-reaching`` ablation), and the pick turns it face down as before."""
 CROWD_ACROSS_COS = 0.5
 """A neighbour within 60 degrees of the fingers' closing direction leaves a finger no room: nudge first."""
+BLOCKED_ABOVE_M = 0.02
+"""A place whose descent stops making progress (:data:`BLOCKED_PROGRESS`) more than this far
+from its release point has set the held object down on something else: a container's rim, an object
+beside the spot. Nearer, it is the support itself, reached a little early (a release point planned a few
+millimetres low, the arm's compliance): the descent goes on as before."""
+BLOCKED_PROGRESS = 2.0 / 3.0
+"""A place's descent is blocked when a chunk brought it less than this share of what it commanded
+nearer its target: a free descent makes 90% and more; a can whose bottom came down on a basket's rim
+made 64% in the chunk it landed (tipping 13 degrees in the hand) and 10% in the next (30 degrees)."""
+BLOCKED_RISE_M = 0.04
+"""How far a blocked place lifts the held object (straight up in the world) before it comes down again:
+clear of the rim it stood on (a basket's rim is 1 cm wide; an upright can tips off it with 2 cm more)."""
+RESEATS = 1
+"""How many times a blocked place lifts and comes down again at its planned release point, without its
+execution's offset across the table. A place offset 3.5 cm onto a basket's rim that kept pressing slid
+the basket 13 cm, tipped the can out of the hand onto the table and let it roll off its edge; a second
+block leaves the place pressing until its phase ends and letting go there, as before."""
 
 
 @dataclass(frozen=True)
@@ -177,6 +194,9 @@ class Phase:
     guard_tip: bool = False
     replan: bool = False
     """A marker phase: the skill plans its pick again from the reference's live pose (after a nudge)."""
+    guard_blocked: bool = False
+    """A place's descent: when it is blocked farther than :data:`BLOCKED_ABOVE_M` from its target, the held
+    object is lifted and set down again at the planned release point (:data:`RESEATS`)."""
 
 
 @dataclass(frozen=True)
@@ -294,10 +314,13 @@ class ScriptedPolicy:
         self._push_start_m: FloatArray | None = None
         self._push_commanded_m = 0.0
         self._stalled = False
+        self._blocked = False
+        self._push_observed = False
         self._live: FloatArray | None = None
         self._R_world_obj = np.eye(3)
         self._category = ""
         self._redescents = 0
+        self._reseats = 0
 
     def reset(self, instruction: str) -> None:
         """Forget the previous execution; draw a new grasp or release offset (and, with a profile, take
@@ -305,6 +328,7 @@ class ScriptedPolicy:
         self._phases = None
         self._index = 0
         self._redescents = 0
+        self._reseats = 0
         if self.profile is not None:
             self.noise = self.profile.noise(instruction)
         n = self.noise
@@ -331,6 +355,7 @@ class ScriptedPolicy:
             self._phases = plan(observation, self._offset_m)
             self._begin(T)
         self._check_stall(T)
+        self._check_blocked(T, R_world_obj)
         tip = observation.extras.get(EXTRA_REFERENCE_TIP)
         self._check_tip(T, R_world_obj, None if tip is None else float(tip))
         actions: list[FloatArray] = []
@@ -346,7 +371,7 @@ class ScriptedPolicy:
                 break
             phase = self._phases[self._index]
             dp, dr = servo_step(T, self._target_m, phase.R_target, self.limits, phase.speed_m)
-            if phase.stall:
+            if phase.stall or phase.guard_blocked:
                 self._push_commanded_m += float(np.linalg.norm(dp))
             T = apply_step(T, dp, dr)
             n = self.noise
@@ -360,6 +385,8 @@ class ScriptedPolicy:
         """Start the current phase: resolve a relative target against the pose it starts from."""
         self._steps_in_phase = 0
         self._stalled = False
+        self._blocked = False
+        self._push_observed = False
         self._push_start_m = None
         if self._phases is None or self._index >= len(self._phases):
             return
@@ -371,7 +398,7 @@ class ScriptedPolicy:
             self._begin(T_obj_ee)
             return
         self._target_m = phase.target_m + (T_obj_ee[:3, 3] if phase.relative else 0.0)
-        if phase.stall:
+        if phase.stall or phase.guard_blocked:
             self._push_start_m = T_obj_ee[:3, 3].copy()
             self._push_commanded_m = 0.0
 
@@ -384,8 +411,49 @@ class ScriptedPolicy:
         moved = to_go - float(np.linalg.norm(self._target_m - T_obj_ee[:3, 3]))
         if self._push_commanded_m > 0.004 and moved < self._push_commanded_m / 3.0:
             self._stalled = True
+        # Only over a whole chunk from an observed pose: the first one starts from the in-chunk
+        # prediction of where the phase began, which an arm still catching up has not reached.
+        self._blocked = (
+            self._push_observed
+            and self._push_commanded_m > 0.004
+            and moved < self._push_commanded_m * BLOCKED_PROGRESS
+        )
         self._push_start_m = T_obj_ee[:3, 3].copy()
+        self._push_observed = True
         self._push_commanded_m = 0.0
+
+    def _check_blocked(self, T_obj_ee: FloatArray, R_world_obj: FloatArray) -> None:
+        """At a chunk boundary, after :meth:`_check_stall`: has a guarded descent (a place's) been
+        blocked (:data:`BLOCKED_PROGRESS`) farther than :data:`BLOCKED_ABOVE_M` from its target? Then
+        lift the held object :data:`BLOCKED_RISE_M`, move over the release point without the execution's
+        offset across the table (its part along the world's up is kept), each move confirmed, and come
+        down again (:data:`RESEATS` times)."""
+        if not self._blocked or self._phases is None or self._index >= len(self._phases):
+            return
+        phase = self._phases[self._index]
+        if not phase.guard_blocked or self._reseats >= RESEATS:
+            return
+        if float(np.linalg.norm(self._target_m - T_obj_ee[:3, 3])) <= BLOCKED_ABOVE_M:
+            return
+        self._reseats += 1
+        across_world = R_world_obj @ self._offset_m
+        across_world[2] = 0.0
+        shift = R_world_obj.T @ across_world
+        self._offset_m = self._offset_m - shift
+        up = R_world_obj.T @ np.array([0.0, 0.0, 1.0])
+        rest = [replace(ph, target_m=ph.target_m - shift) for ph in self._phases[self._index :]]
+        rise = T_obj_ee[:3, 3] + up * BLOCKED_RISE_M
+        over = rest[0].target_m + up * float((rise - rest[0].target_m) @ up)
+        R = phase.R_target
+        self._phases = [
+            # Confirmed: an arm pressed on the rim lags centimetres behind its commands, and moving over
+            # before it has risen drags the held object across the rim.
+            Phase("blocked rise", rise, R, phase.gripper, tol_m=0.01, tol_rad=0.1, confirm=True),
+            Phase("blocked over", over, R, phase.gripper, tol_m=0.006, tol_rad=0.06, confirm=True),
+            *rest,
+        ]
+        self._index = 0
+        self._begin(T_obj_ee)
 
     def _check_tip(self, T_obj_ee: FloatArray, R_world_obj: FloatArray, tip_rad: float | None) -> None:
         """At a chunk boundary: in a guarded phase, has the object tipped (``tip_rad``, None when the
@@ -801,7 +869,7 @@ def _place(
     transit[2] = max(T[2, 3], tcp[2] + PREGRASP_DZ_M)
     return [
         Phase("align", transit, R, CLOSE, tol_m=0.01, tol_rad=0.06),
-        Phase("descend", tcp, R, CLOSE, tol_m=0.004, speed_m=0.008, confirm=True),
+        Phase("descend", tcp, R, CLOSE, tol_m=0.004, speed_m=0.008, confirm=True, guard_blocked=True),
         Phase("release", tcp, R, OPEN, hold_steps=8),
         Phase("retreat", _lifted(tcp, RETREAT_DZ_M), R, OPEN, tol_m=0.015, tol_rad=0.1),
     ]

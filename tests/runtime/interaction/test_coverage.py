@@ -938,3 +938,39 @@ def test_a_bowl_put_on_another_bowl_is_picked_again() -> None:
         world.close()
     assert len(failed) >= 4, "too few nested layouts within reach"
     assert wins >= len(failed) - 1, failed
+
+
+@pytest.mark.sim
+def test_a_can_let_down_onto_the_baskets_rim_is_set_in_it_not_pressed_through(tmp_path: Path) -> None:
+    # A noisy release point 3.5 cm off put a can's bottom on the basket's rim; the descent kept pressing,
+    # slid the basket 13 cm, tipped the can out of the hand and it rolled off the table. A descent
+    # blocked above its release point now lifts the can and sets it down at the planned point.
+    from runtime.interaction.scripted import ScriptedPolicy
+    from runtime.interaction.trials import run_trial
+    from runtime.sim import SimWorld
+
+    class OnTheRim(ScriptedPolicy):
+        """The clean policy, but every place's release point is over the middle of a long wall."""
+
+        def reset(self, instruction: str) -> None:
+            super().reset(instruction)
+            if instruction.startswith("put"):
+                self._offset_m = np.array([0.0, 0.104, 0.0])  # inner half width 10 cm + half the wall
+
+    resolved = resolve(Cell("place", "alphabet_soup", "basket", "in"), category_kinds(), tmp_path)
+    assert not isinstance(resolved, str), resolved
+    path, case = resolved
+    world = SimWorld.from_manifest(path)
+    wins, failed = 0, []
+    try:
+        for seed in range(620, 624):
+            world.reset(seed)
+            basket_xy = world.object_pose("basket_1")[:2, 3].copy()
+            outcome = run_trial(world, case, OnTheRim(), seed=seed)
+            moved_m = float(np.linalg.norm(world.object_pose("basket_1")[:2, 3] - basket_xy))
+            ok = outcome.success and moved_m < 0.02
+            wins += ok
+            failed.append(None if ok else f"{outcome.failed}; the basket moved {moved_m * 100:.1f} cm")
+    finally:
+        world.close()
+    assert wins >= 3, failed
