@@ -396,3 +396,47 @@ def test_a_rim_grasp_closes_on_the_side_and_at_the_height_it_is_told(yaw_world: 
     hand_yaw = float(np.arctan2(R_world_ee[1, 0], R_world_ee[0, 0]))
     assert abs(float(np.angle(np.exp(2j * (hand_yaw - yaw_world))))) < 0.1
     assert abs(float(np.angle(np.exp(1j * (hand_yaw - 0.7))))) < np.pi / 2.0 + 0.05
+
+
+class _OffsetPlace(ScriptedPolicy):
+    """The clean policy with one fixed release offset (3,, in the target's frame) for every execution."""
+
+    def __init__(self, offset_m: tuple[float, float, float]) -> None:
+        super().__init__()
+        self.fixed_offset_m = np.array(offset_m)
+
+    def reset(self, instruction: str) -> None:
+        super().reset(instruction)
+        self._offset_m = self.fixed_offset_m.copy()
+
+
+class _RimRobot(KinematicRobot):
+    """A kinematic end effector that cannot go below ``rim_z_m`` (world) within ``radius_m`` of ``rim_xy``:
+    the held object's bottom resting on a container's rim."""
+
+    def __init__(self, T_world_ee: np.ndarray, rim_xy: np.ndarray, radius_m: float, rim_z_m: float) -> None:
+        super().__init__(T_world_ee)
+        self.rim_xy, self.radius_m, self.rim_z_m = rim_xy, radius_m, rim_z_m
+
+    def apply(self, a: np.ndarray) -> None:
+        super().apply(a)
+        if float(np.linalg.norm(self.T[:2, 3] - self.rim_xy)) < self.radius_m:
+            self.T[2, 3] = max(self.T[2, 3], self.rim_z_m)
+
+
+@pytest.mark.parametrize("blocked", [True, False])
+def test_a_place_blocked_above_its_release_point_sets_the_object_down_again_at_the_planned_point(
+    blocked: bool,
+) -> None:
+    T_obj = make_pose(rot_z(0.6), (0.5, 0.1, 0.0))
+    offset = (0.0, 0.104, 0.002)  # over the basket's long wall; 2 mm up
+    extras = {EXTRA_RELATION: "in", EXTRA_HELD: "alphabet_soup"}
+    point = np.asarray(RELEASES[("basket", "in")].point_m)
+    over_rim = (T_obj @ np.append(point + np.array(offset), 1.0))[:2]
+    robot = _RimRobot(_start(T_obj, (0.0, 0.0, 0.25)), over_rim, 0.03 if blocked else 0.0, 0.14)
+    path = _run(_OffsetPlace(offset), robot, T_obj, "place", "basket", **extras)
+    opened = robot.gripper.index(-1.0, robot.gripper.index(1.0))
+    held_origin = path[opened] @ np.append(GRASPS["alphabet_soup"].center_ee_m, 1.0)
+    # Blocked: let go at the planned point, only the offset's height kept; free: where the offset put it.
+    expected = point + (np.array([0.0, 0.0, offset[2]]) if blocked else np.array(offset))
+    assert np.allclose(held_origin[:3], expected, atol=0.005)
