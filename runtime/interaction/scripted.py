@@ -159,6 +159,10 @@ made 64% in the chunk it landed (tipping 13 degrees in the hand) and 10% in the 
 BLOCKED_RISE_M = 0.04
 """How far a blocked place lifts the held object (straight up in the world) before it comes down again:
 clear of the rim it stood on (a basket's rim is 1 cm wide; an upright can tips off it with 2 cm more)."""
+RESEAT_MIN_SHIFT_M = 0.005
+"""A blocked place whose offset across the table is smaller than this has nothing to correct: it would
+come down again where it was blocked, so it goes on pressing as before (the clean policy, offset 0,
+never reseats: a moka pot picked lying met the table 2 cm above its planned release point)."""
 RESEATS = 1
 """How many times a blocked place lifts and comes down again at its planned release point, without its
 execution's offset across the table. A place offset 3.5 cm onto a basket's rim that kept pressing slid
@@ -427,7 +431,7 @@ class ScriptedPolicy:
         blocked (:data:`BLOCKED_PROGRESS`) farther than :data:`BLOCKED_ABOVE_M` from its target? Then
         lift the held object :data:`BLOCKED_RISE_M`, move over the release point without the execution's
         offset across the table (its part along the world's up is kept), each move confirmed, and come
-        down again (:data:`RESEATS` times)."""
+        down again (:data:`RESEATS` times; not for an offset under :data:`RESEAT_MIN_SHIFT_M`)."""
         if not self._blocked or self._phases is None or self._index >= len(self._phases):
             return
         phase = self._phases[self._index]
@@ -435,9 +439,11 @@ class ScriptedPolicy:
             return
         if float(np.linalg.norm(self._target_m - T_obj_ee[:3, 3])) <= BLOCKED_ABOVE_M:
             return
-        self._reseats += 1
         across_world = R_world_obj @ self._offset_m
         across_world[2] = 0.0
+        if float(np.linalg.norm(across_world)) < RESEAT_MIN_SHIFT_M:
+            return
+        self._reseats += 1
         shift = R_world_obj.T @ across_world
         self._offset_m = self._offset_m - shift
         up = R_world_obj.T @ np.array([0.0, 0.0, 1.0])
