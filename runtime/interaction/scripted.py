@@ -156,6 +156,11 @@ BLOCKED_PROGRESS = 2.0 / 3.0
 """A place's descent is blocked when a chunk brought it less than this share of what it commanded
 nearer its target: a free descent makes 90% and more; a can whose bottom came down on a basket's rim
 made 64% in the chunk it landed (tipping 13 degrees in the hand) and 10% in the next (30 degrees)."""
+BLOCKED_NOISE_SIGMAS = 3.0
+"""A noisy policy's own step noise makes a chunk's progress short by chance: the blocked test allows
+this many standard deviations of its random walk over a chunk (``step_m`` times the root of
+:data:`~runtime.interaction.policy.CHUNK`) besides :data:`BLOCKED_PROGRESS`. A place at a level whose
+steps wander 1.2 cm each was taken for blocked 17 cm above a basket and lifted for nothing."""
 BLOCKED_RISE_M = 0.04
 """How far a blocked place lifts the held object (straight up in the world) before it comes down again:
 clear of the rim it stood on (a basket's rim is 1 cm wide; an upright can tips off it with 2 cm more)."""
@@ -417,10 +422,11 @@ class ScriptedPolicy:
             self._stalled = True
         # Only over a whole chunk from an observed pose: the first one starts from the in-chunk
         # prediction of where the phase began, which an arm still catching up has not reached.
+        wander_m = BLOCKED_NOISE_SIGMAS * self.noise.step_m * float(np.sqrt(CHUNK))
         self._blocked = (
             self._push_observed
             and self._push_commanded_m > 0.004
-            and moved < self._push_commanded_m * BLOCKED_PROGRESS
+            and moved < self._push_commanded_m * BLOCKED_PROGRESS - wander_m
         )
         self._push_start_m = T_obj_ee[:3, 3].copy()
         self._push_observed = True
