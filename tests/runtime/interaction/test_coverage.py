@@ -541,9 +541,11 @@ def test_an_upright_can_against_the_baskets_outer_wall_is_picked(side: float) ->
 def test_a_noisy_pick_of_a_can_that_tips_under_a_finger_comes_down_again_and_lifts_it() -> None:
     # The open fingers clear a tomato sauce can by 4 mm a side: a noisy grasp point put a finger on its
     # rim, the can tipped, and the pick gave up on every retry (3 of 10 seeds lifted it before). It now
-    # backs off, lets the can settle and comes down again shifted toward the side it tipped to.
+    # backs off, lets the can settle and comes down again shifted toward the side it tipped to. The
+    # noise is the level noisy-80 gave this pick when the test was written (0.487): since the refit of
+    # 94347b2 the profile's level is heavier, and this test is about the re-descent, not the profile.
     from lilo_dsl.worlds import shipped_scene
-    from runtime.interaction.embedded import embedded_policy
+    from runtime.interaction.scripted import Noise, ScriptedPolicy
     from runtime.interaction.trials import approach_of, check, execute, teleport_to
     from runtime.sim import SimWorld
 
@@ -556,7 +558,8 @@ def test_a_noisy_pick_of_a_can_that_tips_under_a_finger_comes_down_again_and_lif
             world.reset(seed)
             world.mark("tomato_sauce_1")
             assert teleport_to(world, approach_of(world, step))
-            execute(world, step, embedded_policy("embedded:noisy-80", seed=seed))
+            policy = ScriptedPolicy(Noise.at_level(0.487), rng=np.random.default_rng(seed))
+            execute(world, step, policy)
             why = check(world, step)
             wins += why is None
             failed.append(why)
