@@ -25,10 +25,10 @@ from .release_spots import (
     SPOT_GRID_M,
     SPOT_PREFER_WORLD_XY_M,
     SPOT_WALL_M,
-    ReleaseSpots,
     aligned_half_extents,
     free_release_spot,
 )
+from .releases import ReleaseSpots
 from .timings import Timings
 
 __all__ = [

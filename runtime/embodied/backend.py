@@ -14,7 +14,7 @@ from .adapter import SimWorldAdapter
 from .executor import PolicyExecutor
 from .policies import make_policy
 from .reachers import PlannedReacher, StayReacher
-from .release_spots import ReleaseSpots
+from .releases import ReleaseSpots
 from .timings import Timings
 
 if TYPE_CHECKING:

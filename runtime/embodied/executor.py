@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 from lilo_dsl.plan import PlanStep
 from runtime.interpreter.protocols import FailureKind, Outcome, World, WorldError
 
-from .release_spots import ReleaseSpots
+from .releases import ReleaseSpots
 from .timings import Timings
 
 if TYPE_CHECKING:

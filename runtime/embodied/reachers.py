@@ -10,7 +10,7 @@ import numpy as np
 from lilo_dsl.plan import PlanStep
 from runtime.interpreter.protocols import FailureKind, FloatArray, Outcome, World
 
-from .release_spots import ReleaseSpots
+from .releases import ReleaseSpots
 from .retreat import Retreat
 from .timings import Timings
 

@@ -1,4 +1,5 @@
-"""Release-spot geometry: where in a container a ``place ... in`` lets its object go."""
+"""Release-spot geometry: where in a container, or beside a target, a place can let its object go, from
+footprints and obstacles given as arrays (:mod:`runtime.embodied.releases` reads them from the world)."""
 
 from __future__ import annotations
 
@@ -9,27 +10,17 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from lilo_dsl.plan import PlanStep
 from runtime.interaction.grasps import (
-    DEFAULT_GRASP,
     FINGER_HALF_WIDTH_M,
     FINGER_OUT_M,
     FINGER_TOP_ABOVE_TCP_M,
     FINGERTIP_BELOW_TCP_M,
-    GRASPS,
     HAND_HALF_M,
-    SIDE_RELATIONS,
-    beside_point,
-    held_half_along,
-    pick_finger_room_m,
-    release_rotation,
-    upright,
 )
 from runtime.interpreter.protocols import FloatArray
 
 if TYPE_CHECKING:
     from runtime.sim.models import ObjectModel
-    from runtime.sim.world import SimWorld
 
 SPOT_GRID_M = 0.01
 """Spacing of the candidate release spots in a container's inner box."""
@@ -529,244 +520,3 @@ def free_side_spots(
                 if ranked:
                     break
     return spread(ranked, limit)
-
-
-class ReleaseSpots:
-    """Chooses where a place lets go: a free spot in a container (from the oracle poses of what it
-    holds), a free spot beside a target, and, for a reach that cannot get to the first choice, the
-    next ones (:meth:`candidates`).
-
-    The reacher asks first (it shifts the approach pose over the spot) and :meth:`keep` records the
-    one it went to; the executor then takes that spot for the step and hands it to the policy as
-    ``extras["release_offset_m"]``.
-    """
-
-    def __init__(self, sim: SimWorld) -> None:
-        self.sim = sim
-        self._last: tuple[int, FloatArray | None] | None = None
-
-    def plan(self, step: PlanStep, R_world_ee_at_release: FloatArray | None = None) -> FloatArray | None:
-        """The release spot (3,) for ``step`` in its reference's frame (the first of :meth:`candidates`);
-        None where none applies (the nominal release).
-
-        Args:
-            step: the plan step (a ``place`` into a container, or beside a target, gets a spot).
-            R_world_ee_at_release: (3, 3) the gripper orientation the release will have, to turn the held
-                object's footprint; None takes the gripper as it is now.
-        """
-        spot = self.candidates(step, R_world_ee_at_release, 1)[0]
-        self.keep(step, spot)
-        return spot
-
-    def candidates(
-        self, step: PlanStep, R_world_ee_at_release: FloatArray | None = None, limit: int = SPOT_TRIES
-    ) -> list[FloatArray | None]:
-        """The release spots (3,) for ``step`` in its reference's frame, best first (None: the nominal
-        release), at most ``limit``, :data:`SPOT_APART_M` apart; the first is :meth:`plan`'s. Each is a
-        release the step's check accepts: ``in``, the free spots in the container in
-        :func:`free_release_spots`' order; ``right_of``/``left_of``, the free ones in the band where a
-        later pick reaches them, nearest the nominal first (:func:`free_side_spots`); ``on``, the
-        nominal, then spots :data:`ON_SPOT_SHARE` of the target's ``on_tolerance_m`` around it
-        (:meth:`_on`). Anything else: the nominal release alone."""
-        container, held = step.reference, self.sim.holding()
-        relation = step.params.get("relation", "on" if step.skill == "stack" else None)
-        if step.skill not in ("place", "stack") or container is None or held is None:
-            return [None]
-        if relation in SIDE_RELATIONS:
-            return self._beside(container, held, str(relation), R_world_ee_at_release, limit)
-        if relation == "on":
-            return self._on(container, limit)
-        if relation != "in":
-            return [None]
-        found = self._in(container, held, R_world_ee_at_release, limit)
-        return [None] if found is None else list(found)
-
-    def keep(self, step: PlanStep, spot: FloatArray | None) -> None:
-        """Record ``spot`` as the one ``step``'s release goes to (the one its reach went over)."""
-        self._last = (step.index, spot)
-
-    def take(self, step: PlanStep) -> FloatArray | None:
-        """The spot kept for ``step`` by the reach before it, else one planned now."""
-        if self._last is not None and self._last[0] == step.index:
-            return self._last[1]
-        return self.plan(step)
-
-    def _on(self, target: str, limit: int) -> list[FloatArray | None]:
-        """``on``: the nominal release, then up to ``limit - 1`` spots (target frame) around it,
-        :data:`ON_SPOT_SHARE` of the target's ``on_tolerance_m`` away (the check's reach for the
-        object's middle), those nearest :data:`SPOT_PREFER_WORLD_XY_M` (the arm's comfortable reach)
-        first."""
-        sim = self.sim
-        radius = ON_SPOT_SHARE * sim.entity(target).model.on_tolerance_m
-        T_world_b = sim.object_pose(target)
-        turns = 2.0 * np.pi * np.arange(ON_SPOT_TURNS) / ON_SPOT_TURNS
-        around = [radius * np.array([np.cos(a), np.sin(a), 0.0]) for a in turns]
-        world = [(T_world_b[:3, :3] @ v + T_world_b[:3, 3])[:2] for v in around]
-        order = np.argsort([np.linalg.norm(w - SPOT_PREFER_WORLD_XY_M) for w in world], kind="stable")
-        zero = np.zeros(3)
-        # The ring is closer than SPOT_APART_M around a small target: its spots keep its radius apart.
-        ranked = spread([zero, *(around[k] for k in order)], limit, min(SPOT_APART_M, radius))
-        return [None if spot is zero else spot for spot in ranked]
-
-    def _in(
-        self, container: str, held: str, R_world_ee_at_release: FloatArray | None, limit: int
-    ) -> list[FloatArray] | None:
-        """``in``: the free spots in the container (:func:`free_release_spots`); None for a target that
-        is no container."""
-        sim = self.sim
-        holder = sim.entity(container)
-        box = holder.model.inner_box_m
-        if box is None:
-            return None
-        lo, hi = np.asarray(box[0]), np.asarray(box[1])
-        # A drawer offers only the part pulled out of its cabinet; objects anywhere in it are occupants.
-        sliding = holder.link >= 0
-        spot_box = holder.model.open_inner_box(sim.joint_state(container)) if sliding else box
-        assert spot_box is not None
-        T_c_world: FloatArray = np.asarray(np.linalg.inv(sim.object_pose(container)), dtype=np.float64)
-        T_world_ee = sim.ee_pose()
-        R_ee_held = T_world_ee[:3, :3].T @ sim.object_pose(held)[:3, :3]
-        R_world_ee = T_world_ee[:3, :3] if R_world_ee_at_release is None else R_world_ee_at_release
-        R_c_held = T_c_world[:3, :3] @ R_world_ee @ R_ee_held
-        if upright(sim.object_pose(held)[:3, :3]):
-            held_half = held_footprint_half(R_c_held, sim.entity(held).model)
-        else:  # held lying (picked after it fell over): its footprint is its side's
-            _, held_half, _ = _box_in(sim, held, T_c_world)
-        held_lo, held_hi = sim.object_aabb(held)
-        occupants: list[tuple[FloatArray, FloatArray]] = []
-        tops: list[float] = []
-        nests: list[float | None] = []
-        held_model = sim.entity(held).model
-        for name in sim.object_names():
-            entity = sim.entity(name)
-            if name in (container, held) or entity.link >= 0 or entity.model.mass_kg == 0.0:
-                continue
-            T_c_o = T_c_world @ sim.object_pose(name)
-            p = T_c_o[:3, 3]
-            inside_xy = np.all(p[:2] >= lo[:2] - OCCUPANT_SLACK_M) and np.all(
-                p[:2] <= hi[:2] + OCCUPANT_SLACK_M
-            )
-            if inside_xy and lo[2] - 0.03 <= p[2] <= hi[2] + 0.05:
-                centre, half, top = _box_in(sim, name, T_c_world)
-                if upright(T_c_o[:3, :3]):
-                    centre = p[:2].copy()
-                    half = aligned_half_extents(T_c_o[:3, :3], entity.model.half_footprint_m)
-                occupants.append((centre, half))
-                tops.append(top - float(lo[2]))
-                nest = entity.model.nest_rest_m
-                nestable = nest is not None and entity.category == held_model.category
-                nestable = nestable and upright(T_c_o[:3, :3]) and upright(sim.object_pose(held)[:3, :3])
-                nests.append(float(p[2] - lo[2]) + nest if nestable and nest is not None else None)
-        toward = (0.0, 0.0) if sliding else SPOT_PREFER_WORLD_XY_M
-        prefer = T_c_world @ np.array([*toward, 0.0, 1.0])
-        room, fingertips, hand, hand_bottom = None, 0.0, None, 0.0
-        if upright(sim.object_pose(held)[:3, :3]):
-            # A later upright pick closes the fingers along the line they close on now (a box's y; a
-            # can's pick turns its fingers along a wall it stands against), a quarter turn of the
-            # container's axes (release_rotation).
-            closing = np.abs((T_c_world[:3, :3] @ R_world_ee)[:2, 1])
-            k = int(np.argmax(closing))
-            room = np.zeros(2)
-            room[k] = pick_finger_room_m(held_model.category, float(held_half[k]))
-            grasp = GRASPS.get(held_model.category, DEFAULT_GRASP)
-            fingertips = grasp.center_ee_m[2] - FINGERTIP_BELOW_TCP_M
-            if room[k] > 0.0:  # a grasp centred on the object: so is the hand
-                hand = np.full(2, HAND_HALF_M[0])
-                hand[k] = HAND_HALF_M[1]
-                hand_bottom = grasp.center_ee_m[2] + FINGER_TOP_ABOVE_TCP_M
-        # It stays in when the middle of its body does (``in``'s test, less a centimetre to spare).
-        rest_limit = float(hi[2] - lo[2]) - float(held_hi[2] - held_lo[2]) / 2.0
-        return free_release_spots(
-            np.asarray(spot_box[0]),
-            np.asarray(spot_box[1]),
-            held_half,
-            occupants,
-            prefer[:2].astype(np.float64),
-            tops,
-            rest_limit,
-            nests,
-            limit,
-            room,
-            fingertips,
-            hand,
-            hand_bottom,
-        )
-
-    def _beside(
-        self, target: str, held: str, relation: str, R_world_ee_at_release: FloatArray | None, limit: int
-    ) -> list[FloatArray | None]:
-        """Spots (3,) in the target's frame, relative to the nominal release beside it, in
-        :func:`free_side_spots`' order: None for the nominal release (first where it is free, alone
-        where no spot is), the others where the held object, the fingers or the hand would come down on
-        something there (the target, another object, a cabinet) or a reach cannot get there. The hand
-        is turned as the policy turns it (:func:`~runtime.interaction.grasps.release_rotation`)."""
-        sim = self.sim
-        T_world_b = sim.object_pose(target)
-        R_world_b = T_world_b[:3, :3]
-        T_world_ee = sim.ee_pose()
-        R_arrive = T_world_ee[:3, :3] if R_world_ee_at_release is None else R_world_ee_at_release
-        held_upright = upright(sim.object_pose(held)[:3, :3])
-        R_b_ee = release_rotation(relation, R_world_b.T @ R_arrive, R_world_b, held_upright)
-        R_world_ee = R_world_b @ R_b_ee
-        # The policy's nominal point (release_tcp's): from the held category's footprint and grasp.
-        side_b = R_world_b.T @ np.array([0.0, SIDE_RELATIONS[relation], 0.0])
-        side_b[2] = 0.0
-        side_b /= max(float(np.linalg.norm(side_b)), 1e-9)
-        held_half_side = held_half_along(sim.category(held), R_b_ee, side_b)
-        nominal_b = beside_point(sim.category(target), relation, R_world_b, held_half_side)
-        nominal = R_world_b @ nominal_b + T_world_b[:3, 3]
-        bottom_z, nominal_xy = float(nominal[2]), nominal[:2]
-        turn = R_world_ee @ T_world_ee[:3, :3].T  # the hand's turn from now to the release
-        T_world_held = sim.object_pose(held)
-        R_world_held = turn @ T_world_held[:3, :3]
-        h_lo, h_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(held))
-        if upright(T_world_held[:3, :3]):
-            held_half = held_footprint_half(R_world_held, sim.entity(held).model)
-        else:
-            held_half = np.abs(turn[:2, :2]) @ ((h_hi[:2] - h_lo[:2]) / 2.0)
-        centre_now = (h_lo + h_hi) / 2.0
-        origin_now = T_world_held[:3, 3] - centre_now
-        origin_now[2] = 0.0
-        origin_from_centre = (turn @ origin_now)[:2]
-        tcp_now = T_world_ee[:3, 3] - centre_now
-        tcp_now[2] = 0.0
-        parts = release_parts(
-            held_half,
-            (turn @ tcp_now)[:2],
-            float(T_world_ee[2, 3] - h_lo[2]),
-            sim.gripper_width_m(),
-            R_world_ee[:2, 1],
-        )
-        b_lo, b_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(target))
-        obstacles: list[Obstacle] = []
-        for name in sim.object_names():
-            if name == held:
-                continue
-            o_lo, o_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(name))
-            obstacles.append((o_lo[:2], o_hi[:2], float(o_hi[2])))
-        from runtime.sim.bodies import TABLE_CENTRE_M, TABLE_HALF_M
-
-        table_lo = np.array(TABLE_CENTRE_M) - np.array(TABLE_HALF_M[:2])
-        table_hi = np.array(TABLE_CENTRE_M) + np.array(TABLE_HALF_M[:2])
-        side = SIDE_RELATIONS[relation]
-        args = (nominal_xy, b_lo[:2], b_hi[:2], side, held_half, obstacles, table_lo, table_hi)
-        found = free_side_spots(*args, origin_from_centre, limit, parts, bottom_z)
-        out: list[FloatArray | None] = []
-        for xy in found:
-            if np.allclose(xy, nominal_xy):
-                out.append(None)
-                continue
-            # A world move along the table, in b's frame (with a z of its own where b is tilted).
-            spot: FloatArray = R_world_b.T @ np.array([xy[0] - nominal_xy[0], xy[1] - nominal_xy[1], 0.0])
-            out.append(spot)
-        return out or [None]
-
-
-def _box_in(sim: SimWorld, name: str, T_c_world: FloatArray) -> tuple[FloatArray, FloatArray, float]:
-    """The world bounding box of ``name`` seen in a container's frame: its centre (2,) and half extents
-    (2,) in the container's xy, and its top's height (container frame)."""
-    lo, hi = sim.object_aabb(name)
-    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-    c = corners @ T_c_world[:3, :3].T + T_c_world[:3, 3]
-    c_lo, c_hi = c.min(axis=0), c.max(axis=0)
-    return (c_lo[:2] + c_hi[:2]) / 2.0, (c_hi[:2] - c_lo[:2]) / 2.0, float(c_hi[2])

@@ -516,7 +516,8 @@ class _OnStub:
 
 def test_the_on_spots_a_reach_tries_keep_the_object_within_the_targets_on_tolerance() -> None:
     from lilo_dsl.check import check_text
-    from runtime.embodied.release_spots import ON_SPOT_SHARE, SPOT_PREFER_WORLD_XY_M, ReleaseSpots
+    from runtime.embodied.release_spots import ON_SPOT_SHARE, SPOT_PREFER_WORLD_XY_M
+    from runtime.embodied.releases import ReleaseSpots
 
     program = "scene table_org\npick(alphabet_soup_1) -> place(alphabet_soup_1, plate_1)\n"
     checked = check_text(program, base_dir=TASKS)
