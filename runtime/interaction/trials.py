@@ -40,9 +40,7 @@ from .grasps import (
     open_hand_boxes,
     upright,
 )
-from .policy import SkillPolicy
-from .runner import SkillResult, run_skill
-from .scripted import (
+from .phases import (
     EXTRA_CROWDED,
     EXTRA_CROWDED_ALL,
     EXTRA_HELD,
@@ -52,8 +50,10 @@ from .scripted import (
     EXTRA_RELATION,
     EXTRA_RIM,
     PREGRASP_DZ_M,
-    ScriptedPolicy,
 )
+from .policy import SkillPolicy
+from .runner import SkillResult, run_skill
+from .scripted import ScriptedPolicy
 from .servo import face_down
 
 if TYPE_CHECKING:
@@ -356,7 +356,7 @@ def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str,
 def rim_grasp(world: SimWorld, name: str) -> tuple[float, float] | None:
     """For a pick of an object grasped by its rim (a bowl: :attr:`~runtime.interaction.grasps.Grasp.
     world_yaw_rad`), the world yaw of the hand and how much higher than nominal it closes
-    (:data:`~runtime.interaction.scripted.EXTRA_RIM`): of :data:`RIM_SIDES` sides around it, at the
+    (:data:`~runtime.interaction.phases.EXTRA_RIM`): of :data:`RIM_SIDES` sides around it, at the
     lowest of :data:`RIM_RAISES_M` where one keeps :data:`RIM_ROOM_M` (:func:`rim_room`), the one
     nearest the nominal side; where none keeps that room at any height, the roomiest of all. The
     nominal side (toward the robot) came down on a drawer's front or a basket's wall the same way

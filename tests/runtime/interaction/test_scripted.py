@@ -13,8 +13,9 @@ import pytest
 
 from runtime.geometry import exp_so3, inverse, make_pose, rot_z
 from runtime.interaction.grasps import GRASPS, KNOBS, RELEASES
+from runtime.interaction.phases import EXTRA_HELD, EXTRA_KNOB, EXTRA_RELATION
 from runtime.interaction.policy import CHUNK, Observation, SkillPolicy
-from runtime.interaction.scripted import EXTRA_HELD, EXTRA_KNOB, EXTRA_RELATION, Noise, ScriptedPolicy
+from runtime.interaction.scripted import Noise, ScriptedPolicy
 from runtime.interaction.servo import face_down
 
 
@@ -214,7 +215,7 @@ def test_unknown_skill_or_category_is_an_error() -> None:
 
 @pytest.mark.parametrize("category", ["alphabet_soup", "cream_cheese", "moka_pot"])
 def test_a_lying_object_is_grasped_from_above_across_its_body(category: str) -> None:
-    from runtime.interaction.scripted import _pick_turned
+    from runtime.interaction.phases import _pick_turned
 
     # The object lies on its side: its z (the can's axis, the box's height) along the world's (1, 1, 0).
     R_world_obj = rot_z(np.pi / 4) @ np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
@@ -236,7 +237,7 @@ def test_a_lying_object_is_grasped_from_above_across_its_body(category: str) -> 
 
 
 def test_a_mug_lying_is_grasped_across_its_body_above_its_axis() -> None:
-    from runtime.interaction.scripted import plan
+    from runtime.interaction.phases import plan
 
     grasp = GRASPS["red_mug"]
     # On its side, its axis along the world's (1, 1, 0) at its radius above the table, the handle up.
@@ -262,7 +263,7 @@ def test_a_mug_lying_is_grasped_across_its_body_above_its_axis() -> None:
     "category", ["cream_cheese", "butter", "chocolate_pudding", "alphabet_soup", "tomato_sauce"]
 )
 def test_a_box_or_can_upside_down_is_grasped_as_high_above_the_table_as_upright(category: str) -> None:
-    from runtime.interaction.scripted import plan
+    from runtime.interaction.phases import plan
 
     grasp = GRASPS[category]
     assert grasp.height_m is not None
@@ -326,7 +327,7 @@ def test_an_unguarded_pick_ignores_the_tip_and_a_missing_tip_is_no_tip() -> None
 
 def test_a_can_lying_against_a_wall_is_rolled_away_then_grasped_where_it_lies_now() -> None:
     from runtime.interaction.observation import EXTRA_REFERENCE_NOW
-    from runtime.interaction.scripted import EXTRA_CROWDED, plan
+    from runtime.interaction.phases import EXTRA_CROWDED, plan
 
     # The can lies along world x; the wall is at its -y side, where a finger would have to go.
     R_world_obj = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
@@ -352,7 +353,7 @@ def test_a_can_lying_against_a_wall_is_rolled_away_then_grasped_where_it_lies_no
 
 
 def test_a_lying_can_is_nudged_from_the_nearest_neighbour_on_a_fingers_side_not_the_nearest_of_all() -> None:
-    from runtime.interaction.scripted import EXTRA_CROWDED, EXTRA_CROWDED_ALL, plan
+    from runtime.interaction.phases import EXTRA_CROWDED, EXTRA_CROWDED_ALL, plan
 
     # The can lies along world x; the nearest neighbour is off its end (+x), off the fingers' line; the
     # next one, a wall, is at its -y side, where a finger would have to go.
