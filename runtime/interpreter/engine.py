@@ -468,7 +468,7 @@ def _changes(step: PlanStep, objects: tuple[str, ...]) -> bool:
     held = {o for o in (step.hand_before, step.hand_after) if o is not None}
     if held:
         return bool(held & set(objects))
-    return bool(objects) and objects[0] in step.objects
+    return _works(step, list(objects[:1]))
 
 
 def _works(step: PlanStep, objects: list[str]) -> bool:
