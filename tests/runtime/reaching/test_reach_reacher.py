@@ -12,7 +12,7 @@ import pybullet as p
 import pytest
 from reach_scene import Scene
 
-from runtime.geometry import make_T, rot_z, rotation_angle
+from runtime.geometry import FloatArray, make_T, rot_z, rotation_angle
 from runtime.reaching import PandaKinematics, Reacher, ReacherConfig, ReachFailure, ReachResult
 from runtime.reaching.approach import approach_pose, face_down, yaw_twins
 from runtime.reaching.kinematics import Q_HOME_RAD, JointLimits
@@ -117,6 +117,12 @@ def test_a_start_touching_the_scene_asked_to_escape_is_left_first(reacher: Reach
     assert reacher.checker.explain(q_start) is not None
     assert reacher.checker.self_contact(q_start) is None
     result = reacher.reach(q_start, face_down(np.array([0.4, 0.0, 0.3]), 0.0), escape_contact=True)
+    _assert_left_first(reacher, result, q_start)
+
+
+def _assert_left_first(reacher: Reacher, result: ReachResult, q_start: FloatArray) -> None:
+    """The reach left a start in collision first: it arrives, begins at ``q_start`` and is free from its
+    second point on."""
     assert result.ok and result.trajectory is not None, result.message
     assert "out of a collision" in result.message
     q = result.trajectory.q_rad
@@ -134,12 +140,7 @@ def test_a_start_folded_onto_itself_is_left_first(reacher: Reacher) -> None:
     trajectory begins at the start and is free from its second point on."""
     assert reacher.checker.self_contact(FOLDED_Q_RAD) is not None
     result = reacher.reach(FOLDED_Q_RAD, face_down(np.array([0.4, 0.0, 0.3]), 0.0))
-    assert result.ok and result.trajectory is not None, result.message
-    assert "out of a collision" in result.message
-    q = result.trajectory.q_rad
-    np.testing.assert_allclose(q[0], FOLDED_Q_RAD, atol=1e-6)
-    left = int(np.argmax(reacher.checker.are_free(q)))
-    assert left > 0 and reacher.checker.all_free(q[left:])
+    _assert_left_first(reacher, result, FOLDED_Q_RAD)
 
 
 def test_a_folded_start_with_no_way_out_is_no_path(reacher: Reacher) -> None:
