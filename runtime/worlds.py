@@ -61,7 +61,12 @@ def _sim(request: WorldRequest) -> Backend:
     from runtime.embodied import sim_backend
 
     backend, _timings, sim = sim_backend(
-        request.scene, seed=request.seed, policy=request.policy, gui=request.gui, ablation=request.ablation
+        request.scene,
+        seed=request.seed,
+        policy=request.policy,
+        gui=request.gui,
+        ablation=request.ablation,
+        plan=request.plan,
     )
     if request.attach is not None:
         request.attach(sim)

@@ -48,7 +48,7 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
             seed=spec.seed
         )
     else:
-        backend, timing, sim = _sim_backend(checked, spec)
+        backend, timing, sim = _sim_backend(checked, spec, plan)
         try:
             trace = Interpreter(plan, backend, world_name=spec.world, repair=repairs(spec.ablation)).run(
                 seed=spec.seed
@@ -89,8 +89,8 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
     }
 
 
-def _sim_backend(checked: CheckResult, spec: EpisodeSpec) -> tuple[Any, Any, Any]:
-    """A fresh world, reacher and policy for the episode, all seeded with its seed.
+def _sim_backend(checked: CheckResult, spec: EpisodeSpec, plan: Plan) -> tuple[Any, Any, Any]:
+    """A fresh world, reacher and policy for the episode running ``plan``, all seeded with its seed.
 
     Nothing carries over from the episode before, so an episode runs exactly as ``lilo run --seed``
     runs it in a fresh process. A reused pybullet world would not: its contact manifolds are kept in
@@ -100,4 +100,4 @@ def _sim_backend(checked: CheckResult, spec: EpisodeSpec) -> tuple[Any, Any, Any
     from runtime.embodied import sim_backend
 
     assert checked.scene is not None
-    return sim_backend(checked.scene, seed=spec.seed, policy=spec.policy, ablation=spec.ablation)
+    return sim_backend(checked.scene, seed=spec.seed, policy=spec.policy, ablation=spec.ablation, plan=plan)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from lilo_dsl.plan import Plan
 from lilo_dsl.scene import Scene
 from runtime.ablations import refusal
 from runtime.errors import WorldUnavailable
@@ -28,8 +29,10 @@ def sim_backend(
     policy: str = "embedded",
     gui: bool = False,
     ablation: str | None = None,
+    plan: Plan | None = None,
 ) -> tuple[Backend, Timings, SimWorld]:
-    """Build the embodied backend for a scene manifest: world, reacher, policy executor.
+    """Build the embodied backend for a scene manifest: world, reacher, policy executor. ``plan``: the
+    program it runs, which the release spots read ahead in (whether a drawer is closed later).
 
     Raises:
         WorldUnavailable: the policy name is unknown, or ``ablation`` cannot change the policy
@@ -48,7 +51,7 @@ def sim_backend(
         else SimWorld(scene, seed=seed, gui=gui)
     )
     timings = Timings()
-    spots = ReleaseSpots(sim)
+    spots = ReleaseSpots(sim, plan)
     reacher = (
         StayReacher()
         if ablation == "no-reaching"

@@ -23,6 +23,10 @@ SETTLE_AFTER_RELEASE_S = 1.5
 to rest before the step is verified (a bowl rocks on a drawer floor for about a second)."""
 RELEASE_OFFSET_EXTRA = "release_offset_m"
 """The policy extra naming the release spot (the scripted policy's ``EXTRA_RELEASE_OFFSET``)."""
+RELEASE_PUSH_EXTRA = "release_push_m"
+"""The policy extra naming where the closed fingers push an object over after letting it go in a drawer it
+stands too tall for (:meth:`~runtime.embodied.releases.ReleaseSpots.push`; the scripted policy's
+``EXTRA_RELEASE_PUSH``)."""
 
 
 @dataclass
@@ -55,9 +59,13 @@ class PolicyExecutor:
             return Outcome.fail(FailureKind.SKILL_FAILED, "the skill names no reference object", "interact")
         held = self.sim.holding()
         extras: dict[str, Any] = {"offset_m": step.approach_offset_m, **skill_extras(self.sim, step, held)}
-        spot = (self.spots or ReleaseSpots(self.sim)).take(step)
+        spots = self.spots or ReleaseSpots(self.sim)
+        spot = spots.take(step)
         if spot is not None:
             extras[RELEASE_OFFSET_EXTRA] = tuple(float(v) for v in spot)
+        push = spots.push(step, spot)
+        if push is not None:
+            extras[RELEASE_PUSH_EXTRA] = tuple(float(v) for v in push)
         budget = self.max_steps
         if step.timeout_s is not None:
             budget = min(budget, max(1, int(step.timeout_s * 20)))

@@ -76,6 +76,24 @@ edge, where the elbow folds and a missed release drops the object off the table.
 the end nearest the base instead: its other end lies under the cabinet."""
 
 
+HEADROOM_SPARE_M = 0.003
+"""An object let go standing in a drawer is pushed over (:func:`lying_lane_spots`, :func:`push_over`) when
+its top comes within this of the drawer's headroom (:attr:`~runtime.sim.models.ObjectModel.headroom_m`):
+an alphabet soup can standing 2 mm taller than it blocked the drawer's close."""
+LANE_SPARE_M = 0.01
+"""Room kept beyond the far end of an object pushed over in a drawer, lying across it, to its far wall."""
+PUSH_GAP_M = 0.005
+"""Gap between the pushing fingers and the side of the object they push over, where they come down."""
+PUSH_BELOW_TOP_M = 0.02
+"""The tool-centre point pushes this far below the top of the object it pushes over (the hand's
+underside, :data:`~runtime.interaction.grasps.FINGER_TOP_ABOVE_TCP_M` above it, stays over the top)."""
+PUSH_OVER_WALL_M = 0.005
+"""The pushing fingertips keep this far above the drawer's walls as they come down beside the object."""
+PUSH_PAST_M = 0.03
+"""How far the pushing fingers go past where the object's far side stood: well past the tipping point
+(the top of a 17 cm carton 6.4 cm wide tips over once it has moved about 6 cm)."""
+
+
 def aligned_half_extents(R_c_o: FloatArray, half_footprint_m: Sequence[float]) -> FloatArray:
     """Half extents (2,) along a container's x and y of a footprint turned by ``R_c_o`` (3, 3)."""
     out: FloatArray = np.abs(R_c_o[:2, :2]) @ np.asarray(half_footprint_m, dtype=np.float64)
@@ -263,6 +281,103 @@ def free_release_spots(
             return [np.array([spots[best, 0], spots[best, 1], float(rest[best])])]
     best = int(np.argmax(clearance))
     return [np.array([spots[best, 0], spots[best, 1], 0.0])]
+
+
+def lying_lane_spots(
+    inner_lo_m: FloatArray,
+    inner_hi_m: FloatArray,
+    held_half_m: FloatArray,
+    height_m: float,
+    occupants: Sequence[tuple[FloatArray, FloatArray]],
+    prefer_xy_m: FloatArray | None = None,
+    limit: int = SPOT_TRIES,
+) -> list[FloatArray]:
+    """Release spots (3,, container frame, z 0) for an object too tall to stand in a drawer as it closes
+    (:data:`HEADROOM_SPARE_M`), from which :func:`push_over` tips it over across the drawer: its footprint
+    :data:`SPOT_WALL_M` from one side wall (the container's y), and the lane it falls into, from its
+    footprint to ``height_m`` beyond its side facing the other wall and :data:`LANE_SPARE_M` more,
+    inside the inner box and :data:`SPOT_GAP_M` from every occupant (centre (2,), half extents (2,)).
+    Along x the spots lie on a grid (:data:`SPOT_GRID_M`, symmetric about the middle), those nearest the
+    middle first; of the two walls, the one whose spots lie nearer ``prefer_xy_m`` first (the arm then
+    pushes away from its base, where it reaches). At most ``limit``, :func:`spread` apart; empty when
+    no lane is free or the drawer is too narrow for the object to lie across it.
+
+    Args:
+        inner_lo_m: (3,) the reachable part of the inner box's lower corner (container frame).
+        inner_hi_m: (3,) its upper corner.
+        held_half_m: (2,) the held object's half extents along the container's x and y.
+        height_m: the held object's height, standing.
+        occupants: (centre (2,), half extents (2,)) of every object already inside, container frame.
+        prefer_xy_m: (2,) a point in the container frame that orders the walls (None: the middle).
+        limit: the most spots returned.
+    """
+    lo, hi = np.asarray(inner_lo_m, dtype=np.float64)[:2], np.asarray(inner_hi_m, dtype=np.float64)[:2]
+    half = np.asarray(held_half_m, dtype=np.float64)
+    a, b = lo + half + SPOT_WALL_M, hi - half - SPOT_WALL_M
+    if a[0] > b[0]:
+        return []
+    mid = (a[0] + b[0]) / 2.0
+    n = int(((b[0] - a[0]) / 2.0) // SPOT_GRID_M)
+    xs = np.unique(np.r_[mid + SPOT_GRID_M * np.arange(-n, n + 1), a[0], b[0]])
+    xs = xs[np.argsort(np.abs(xs - mid), kind="stable")]
+    toward = (lo + hi) / 2.0 if prefer_xy_m is None else np.asarray(prefer_xy_m, dtype=np.float64)
+    walls = []
+    for y in (float(a[1]), float(b[1])):
+        spots = [np.array([x, y, 0.0]) for x in xs]
+        walls.append([p for p in spots if lane_free(p, inner_lo_m, inner_hi_m, half, height_m, occupants)])
+    walls.sort(key=lambda spots: float(np.linalg.norm(spots[0][:2] - toward)) if spots else np.inf)
+    return spread([spot for spots in walls for spot in spots], limit)
+
+
+def lane_free(
+    spot_m: FloatArray,
+    inner_lo_m: FloatArray,
+    inner_hi_m: FloatArray,
+    held_half_m: FloatArray,
+    height_m: float,
+    occupants: Sequence[tuple[FloatArray, FloatArray]],
+) -> bool:
+    """Whether an object standing at ``spot_m`` (3,, container frame; half extents ``held_half_m`` (2,)),
+    pushed over toward the farther side wall (the container's y, :func:`push_over`), ends inside the inner
+    box with :data:`LANE_SPARE_M` to spare, its lane (its footprint, out to ``height_m`` beyond its side
+    facing that wall) :data:`SPOT_GAP_M` from every occupant (centre (2,), half extents (2,))."""
+    lo, hi = np.asarray(inner_lo_m, dtype=np.float64)[:2], np.asarray(inner_hi_m, dtype=np.float64)[:2]
+    spot, half = np.asarray(spot_m, dtype=np.float64)[:2], np.asarray(held_half_m, dtype=np.float64)
+    s = 1.0 if spot[1] <= (lo[1] + hi[1]) / 2.0 else -1.0
+    near = spot[1] - s * half[1]
+    far = spot[1] + s * (half[1] + height_m + LANE_SPARE_M)
+    if not lo[1] - 1e-9 <= far <= hi[1] + 1e-9:
+        return False
+    lane_c = np.array([spot[0], (near + far) / 2.0])
+    lane_h = np.array([half[0], abs(far - near) / 2.0])
+    return all(float(np.max(np.abs(lane_c - c) - (lane_h + h))) >= SPOT_GAP_M for c, h in occupants)
+
+
+def push_over(
+    spot_m: FloatArray,
+    inner_lo_m: FloatArray,
+    inner_hi_m: FloatArray,
+    held_half_m: FloatArray,
+    height_m: float,
+    finger_out_m: float,
+    fingertip_below_m: float,
+) -> FloatArray:
+    """For an object let go standing at ``spot_m`` (3,) (one of :func:`lying_lane_spots`, container
+    frame): where the closed fingers push it over across the drawer, as (6,) the tool-centre point's start
+    and end in the container frame. They come down beside its side facing the nearer side wall,
+    :data:`PUSH_GAP_M` off it (``finger_out_m``: how far the fingers reach from the tool-centre point
+    toward it), :data:`PUSH_BELOW_TOP_M` below its top but with the fingertips (``fingertip_below_m``
+    under the tool-centre point) :data:`PUSH_OVER_WALL_M` over the walls, and move across to
+    :data:`PUSH_PAST_M` past where its other side stood."""
+    lo, hi = np.asarray(inner_lo_m, dtype=np.float64), np.asarray(inner_hi_m, dtype=np.float64)
+    spot = np.asarray(spot_m, dtype=np.float64)
+    half_y = float(np.asarray(held_half_m)[1])
+    s = 1.0 if spot[1] <= (lo[1] + hi[1]) / 2.0 else -1.0  # toward the farther wall
+    z = max(float(lo[2]) + height_m - PUSH_BELOW_TOP_M, float(hi[2]) + fingertip_below_m + PUSH_OVER_WALL_M)
+    start = np.array([spot[0], spot[1] - s * (half_y + PUSH_GAP_M + finger_out_m), z])
+    end = start + np.array([0.0, s * (PUSH_GAP_M + 2.0 * half_y + PUSH_PAST_M), 0.0])
+    out: FloatArray = np.r_[start, end]
+    return out
 
 
 def pick_room_clear(

@@ -7,9 +7,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from lilo_dsl.plan import PlanStep
+from lilo_dsl import ast
+from lilo_dsl.plan import Plan, PlanStep
 from runtime.interaction.grasps import (
     DEFAULT_GRASP,
+    FINGER_OUT_M,
     FINGER_TOP_ABOVE_TCP_M,
     FINGERTIP_BELOW_TCP_M,
     GRASPS,
@@ -24,6 +26,7 @@ from runtime.interaction.grasps import (
 from runtime.interpreter.protocols import FloatArray
 
 from .release_spots import (
+    HEADROOM_SPARE_M,
     OCCUPANT_SLACK_M,
     ON_SPOT_SHARE,
     ON_SPOT_TURNS,
@@ -35,6 +38,9 @@ from .release_spots import (
     free_release_spots,
     free_side_spots,
     held_footprint_half,
+    lane_free,
+    lying_lane_spots,
+    push_over,
     release_parts,
     spread,
 )
@@ -50,11 +56,13 @@ class ReleaseSpots:
 
     The reacher asks first (it shifts the approach pose over the spot) and :meth:`keep` records the
     one it went to; the executor then takes that spot for the step and hands it to the policy as
-    ``extras["release_offset_m"]``.
+    ``extras["release_offset_m"]``, and the push over of an object too tall to stand in a drawer the
+    ``program`` (its plan) closes (:meth:`push`) as ``extras["release_push_m"]``.
     """
 
-    def __init__(self, sim: SimWorld) -> None:
+    def __init__(self, sim: SimWorld, program: Plan | None = None) -> None:
         self.sim = sim
+        self.program = program
         self._last: tuple[int, FloatArray | None] | None = None
 
     def plan(self, step: PlanStep, R_world_ee_at_release: FloatArray | None = None) -> FloatArray | None:
@@ -90,7 +98,7 @@ class ReleaseSpots:
             return self._on(container, limit)
         if relation != "in":
             return [None]
-        found = self._in(container, held, R_world_ee_at_release, limit)
+        found = self._in(step, held, R_world_ee_at_release, limit)
         return [None] if found is None else list(found)
 
     def keep(self, step: PlanStep, spot: FloatArray | None) -> None:
@@ -102,6 +110,43 @@ class ReleaseSpots:
         if self._last is not None and self._last[0] == step.index:
             return self._last[1]
         return self.plan(step)
+
+    def push(self, step: PlanStep, spot: FloatArray | None) -> FloatArray | None:
+        """For a place ``in`` a drawer of an object too tall to stand in it as it closes, let go at
+        ``spot`` (the step's, :meth:`take`): where the closed fingers then push it over across the drawer
+        (:func:`push_over`: the tool-centre point's start and end (6,), the drawer's frame); None where
+        the object stands low enough, or its lane across the drawer from ``spot`` is not free
+        (:func:`lane_free`)."""
+        container, held = step.reference, self.sim.holding()
+        if spot is None or step.skill != "place" or step.params.get("relation") != "in":
+            return None
+        if container is None or held is None:
+            return None
+        tall = self._tall(step, held)
+        inside = self._inside(container, held, None)
+        if tall is None or inside is None:
+            return None
+        _, spot_box, held_half, occupants, _, _, _ = inside
+        if not lane_free(spot, *spot_box, held_half, tall, occupants):
+            return None
+        return push_over(spot, *spot_box, held_half, tall, FINGER_OUT_M, FINGERTIP_BELOW_TCP_M)
+
+    def _tall(self, step: PlanStep, held: str) -> float | None:
+        """The height of ``held``, upright, where its top comes within :data:`HEADROOM_SPARE_M` of the
+        headroom of the drawer ``step`` puts it in (:attr:`~runtime.sim.models.ObjectModel.headroom_m`)
+        and the program closes that drawer after ``step`` (:func:`closes_after`); None where it stays below
+        it, lies, the step's target is no drawer, or nothing closes it (a later pick takes it again,
+        standing, more surely than lying)."""
+        sim = self.sim
+        container = step.reference
+        program = self.program
+        if container is None or program is None or not closes_after(program, step.index, container):
+            return None
+        headroom = sim.entity(container).model.headroom_m
+        if sim.entity(container).link < 0 or headroom is None or not upright(sim.object_pose(held)[:3, :3]):
+            return None
+        height = sim.entity(held).model.height_m
+        return height if height > headroom - HEADROOM_SPARE_M else None
 
     def _on(self, target: str, limit: int) -> list[FloatArray | None]:
         """``on``: the nominal release, then up to ``limit - 1`` spots (target frame) around it,
@@ -121,16 +166,88 @@ class ReleaseSpots:
         return [None if spot is zero else spot for spot in ranked]
 
     def _in(
-        self, container: str, held: str, R_world_ee_at_release: FloatArray | None, limit: int
+        self, step: PlanStep, held: str, R_world_ee_at_release: FloatArray | None, limit: int
     ) -> list[FloatArray] | None:
-        """``in``: the free spots in the container (:func:`free_release_spots`); None for a target that
-        is no container."""
+        """``in``: the free spots in the container (:func:`free_release_spots`); for an object too tall
+        to stand in a drawer as it closes (:meth:`_tall`), those from which it is pushed over across it
+        (:func:`lying_lane_spots`) where there are any; None for a target that is no container."""
+        container = step.reference
+        assert container is not None
+        inside = self._inside(container, held, R_world_ee_at_release)
+        if inside is None:
+            return None
+        sim = self.sim
+        box, spot_box, held_half, occupants, tops, nests, prefer = inside
+        lo, hi = box
+        tall = self._tall(step, held)
+        if tall is not None:
+            lane = lying_lane_spots(*spot_box, held_half, tall, occupants, prefer, limit)
+            if lane:
+                return lane
+        held_model = sim.entity(held).model
+        held_lo, held_hi = sim.object_aabb(held)
+        T_world_ee = sim.ee_pose()
+        R_world_ee = T_world_ee[:3, :3] if R_world_ee_at_release is None else R_world_ee_at_release
+        T_c_world: FloatArray = np.asarray(np.linalg.inv(sim.object_pose(container)), dtype=np.float64)
+        room, fingertips, hand, hand_bottom = None, 0.0, None, 0.0
+        if upright(sim.object_pose(held)[:3, :3]):
+            # A later upright pick closes the fingers along the line they close on now (a box's y; a
+            # can's pick turns its fingers along a wall it stands against), a quarter turn of the
+            # container's axes (release_rotation).
+            closing = np.abs((T_c_world[:3, :3] @ R_world_ee)[:2, 1])
+            k = int(np.argmax(closing))
+            room = np.zeros(2)
+            room[k] = pick_finger_room_m(held_model.category, float(held_half[k]))
+            grasp = GRASPS.get(held_model.category, DEFAULT_GRASP)
+            fingertips = grasp.center_ee_m[2] - FINGERTIP_BELOW_TCP_M
+            if room[k] > 0.0:  # a grasp centred on the object: so is the hand
+                hand = np.full(2, HAND_HALF_M[0])
+                hand[k] = HAND_HALF_M[1]
+                hand_bottom = grasp.center_ee_m[2] + FINGER_TOP_ABOVE_TCP_M
+        # It stays in when the middle of its body does (``in``'s test, less a centimetre to spare).
+        rest_limit = float(hi[2] - lo[2]) - float(held_hi[2] - held_lo[2]) / 2.0
+        return free_release_spots(
+            *spot_box,
+            held_half,
+            occupants,
+            prefer,
+            tops,
+            rest_limit,
+            nests,
+            limit,
+            room,
+            fingertips,
+            hand,
+            hand_bottom,
+        )
+
+    def _inside(
+        self, container: str, held: str, R_world_ee_at_release: FloatArray | None
+    ) -> (
+        tuple[
+            tuple[FloatArray, FloatArray],
+            tuple[FloatArray, FloatArray],
+            FloatArray,
+            list[tuple[FloatArray, FloatArray]],
+            list[float],
+            list[float | None],
+            FloatArray,
+        ]
+        | None
+    ):
+        """What :meth:`_in` lays its spots out from, in the container's frame: its inner box (lower and
+        upper corners (3,)), the part of it a release reaches (a drawer's: the part pulled out of its
+        cabinet), the held footprint's half extents (2,) as it will be turned at the release, each
+        occupant's footprint (centre (2,), half extents (2,)), its top's height over the inner floor and
+        the height a held object of its category nests in it at (None: it does not), and the point (2,)
+        that breaks ties (:data:`SPOT_PREFER_WORLD_XY_M`; a drawer's: the robot's base). None for a
+        target that is no container."""
         sim = self.sim
         holder = sim.entity(container)
         box = holder.model.inner_box_m
         if box is None:
             return None
-        lo, hi = np.asarray(box[0]), np.asarray(box[1])
+        lo, hi = np.asarray(box[0], dtype=np.float64), np.asarray(box[1], dtype=np.float64)
         # A drawer offers only the part pulled out of its cabinet; objects anywhere in it are occupants.
         sliding = holder.link >= 0
         spot_box = holder.model.open_inner_box(sim.joint_state(container)) if sliding else box
@@ -144,7 +261,6 @@ class ReleaseSpots:
             held_half = held_footprint_half(R_c_held, sim.entity(held).model)
         else:  # held lying (picked after it fell over): its footprint is its side's
             _, held_half, _ = _box_in(sim, held, T_c_world)
-        held_lo, held_hi = sim.object_aabb(held)
         occupants: list[tuple[FloatArray, FloatArray]] = []
         tops: list[float] = []
         nests: list[float | None] = []
@@ -170,39 +286,9 @@ class ReleaseSpots:
                 nestable = nestable and upright(T_c_o[:3, :3]) and upright(sim.object_pose(held)[:3, :3])
                 nests.append(float(p[2] - lo[2]) + nest if nestable and nest is not None else None)
         toward = (0.0, 0.0) if sliding else SPOT_PREFER_WORLD_XY_M
-        prefer = T_c_world @ np.array([*toward, 0.0, 1.0])
-        room, fingertips, hand, hand_bottom = None, 0.0, None, 0.0
-        if upright(sim.object_pose(held)[:3, :3]):
-            # A later upright pick closes the fingers along the line they close on now (a box's y; a
-            # can's pick turns its fingers along a wall it stands against), a quarter turn of the
-            # container's axes (release_rotation).
-            closing = np.abs((T_c_world[:3, :3] @ R_world_ee)[:2, 1])
-            k = int(np.argmax(closing))
-            room = np.zeros(2)
-            room[k] = pick_finger_room_m(held_model.category, float(held_half[k]))
-            grasp = GRASPS.get(held_model.category, DEFAULT_GRASP)
-            fingertips = grasp.center_ee_m[2] - FINGERTIP_BELOW_TCP_M
-            if room[k] > 0.0:  # a grasp centred on the object: so is the hand
-                hand = np.full(2, HAND_HALF_M[0])
-                hand[k] = HAND_HALF_M[1]
-                hand_bottom = grasp.center_ee_m[2] + FINGER_TOP_ABOVE_TCP_M
-        # It stays in when the middle of its body does (``in``'s test, less a centimetre to spare).
-        rest_limit = float(hi[2] - lo[2]) - float(held_hi[2] - held_lo[2]) / 2.0
-        return free_release_spots(
-            np.asarray(spot_box[0]),
-            np.asarray(spot_box[1]),
-            held_half,
-            occupants,
-            prefer[:2].astype(np.float64),
-            tops,
-            rest_limit,
-            nests,
-            limit,
-            room,
-            fingertips,
-            hand,
-            hand_bottom,
-        )
+        prefer = (T_c_world @ np.array([*toward, 0.0, 1.0]))[:2].astype(np.float64)
+        reach = (np.asarray(spot_box[0], dtype=np.float64), np.asarray(spot_box[1], dtype=np.float64))
+        return (lo, hi), reach, held_half, occupants, tops, nests, prefer
 
     def _beside(
         self, target: str, held: str, relation: str, R_world_ee_at_release: FloatArray | None, limit: int
@@ -272,6 +358,22 @@ class ReleaseSpots:
             spot: FloatArray = R_world_b.T @ np.array([xy[0] - nominal_xy[0], xy[1] - nominal_xy[1], 0.0])
             out.append(spot)
         return out or [None]
+
+
+def closes_after(plan: Plan, index: int, drawer: str) -> bool:
+    """Whether ``plan`` closes ``drawer`` after its step ``index``: a later step's ``close`` of it, or a
+    ``closed(drawer)`` atom of the goal that no ``not`` negates."""
+    if any(s.index > index and s.skill == "close" and s.reference == drawer for s in plan.steps):
+        return True
+
+    def wants_closed(cond: ast.Cond) -> bool:
+        if isinstance(cond, ast.Atom):
+            return cond.predicate.name == "closed" and [a.name for a in cond.args] == [drawer]
+        if isinstance(cond, ast.Not):
+            return False
+        return any(wants_closed(c) for c in cond.operands)
+
+    return plan.goal is not None and wants_closed(plan.goal)
 
 
 def _box_in(sim: SimWorld, name: str, T_c_world: FloatArray) -> tuple[FloatArray, FloatArray, float]:

@@ -70,6 +70,10 @@ the bar where it stands: a ``turn_on`` that stopped short (at 0.73 rad, the wris
 left it there, and a ``turn_off`` planned for the full on angle came down 35° across the bar with the
 hand's length over a moka pot standing beside the stove, and knocked it over."""
 EXTRA_RELEASE_OFFSET = "release_offset_m"
+EXTRA_RELEASE_PUSH = "release_push_m"
+"""Observation extra of a place: (6,) where, after letting go, the closed fingers' tool-centre point
+starts and ends a push that tips the object over (the reference's frame: a drawer it stands too tall
+for as it closes); absent: no push."""
 """Observation extra: (3,) where to let go relative to the target's usual release point, in the target's
 frame, metres (a free spot in a container that already holds something)."""
 
@@ -163,7 +167,11 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
         bottom = observation.extras.get(EXTRA_HELD_BOTTOM)
         bottom_m = None if bottom is None else np.asarray(bottom, dtype=np.float64).reshape(3)
         held_upright = bool(observation.extras.get(EXTRA_HELD_UPRIGHT, True))
-        return _place(category, relation, held, T, R_world_obj, offset_m, spot_m, bottom_m, held_upright)
+        phases = _place(category, relation, held, T, R_world_obj, offset_m, spot_m, bottom_m, held_upright)
+        push = observation.extras.get(EXTRA_RELEASE_PUSH)
+        if push is not None:
+            phases += _push_over(np.asarray(push, dtype=np.float64).reshape(2, 3) + offset_m, phases[-1])
+        return phases
     if skill in ("turn_on", "turn_off"):
         knob = KNOBS.get(category)
         if knob is None:
@@ -489,6 +497,27 @@ def _place(
         Phase("descend", tcp, R, CLOSE, tol_m=0.004, speed_m=0.008, confirm=True, guard_blocked=True),
         Phase("release", tcp, R, OPEN, hold_steps=8),
         Phase("retreat", _lifted(tcp, RETREAT_DZ_M), R, OPEN, tol_m=0.015, tol_rad=0.1),
+    ]
+
+
+PUSH_ABOVE_M = 0.05
+"""The closed fingers line up this far above a push's start (:data:`EXTRA_RELEASE_PUSH`) before they come
+down to it: over the object's top (the push starts 2 cm below it)."""
+
+
+def _push_over(push: FloatArray, retreat: Phase) -> list[Phase]:
+    """After a place's ``retreat``: close the fingers, line up over the push's start (``push`` (2, 3): its
+    start and end, reference frame), come down to it, push across to its end, rise, and open the fingers
+    again (the place's check needs the gripper open)."""
+    start, end = push
+    R = retreat.R_target
+    return [
+        Phase("push_close", retreat.target_m, R, CLOSE, hold_steps=6),
+        Phase("push_above", _lifted(start, PUSH_ABOVE_M), R, CLOSE, tol_m=0.008),
+        Phase("push_down", start, R, CLOSE, tol_m=0.006, speed_m=0.008),
+        Phase("push", end, R, CLOSE, tol_m=0.008, speed_m=0.008),
+        Phase("push_retreat", _lifted(end, RETREAT_DZ_M), R, CLOSE, tol_m=0.015, tol_rad=0.1),
+        Phase("push_open", _lifted(end, RETREAT_DZ_M), R, OPEN, hold_steps=6),
     ]
 
 

@@ -78,6 +78,9 @@ class ObjectModel:
         nest_rest_m: For a category whose objects nest (bowls), the height above one's bottom at which
             another of its category, let go centred over it, comes to rest inside it; None when they
             do not nest.
+        headroom_m: For a fixture whose container slides into it (a cabinet's drawer), the height above
+            the container's inner floor that the fixture's front leaves for what stands in it as it
+            closes; None where nothing limits it.
     """
 
     category: str
@@ -96,6 +99,7 @@ class ObjectModel:
     round_footprint: bool = False
     friction_anchor: bool = False
     nest_rest_m: float | None = None
+    headroom_m: float | None = None
 
     def open_inner_box(self, q: float) -> tuple[Vec3, Vec3] | None:
         """The part of the inner box (joint link frame) out of the fixture's body with the joint at ``q``:
@@ -333,13 +337,14 @@ def _cabinet() -> ObjectModel:
     front: Rgba = (0.85, 0.82, 0.76, 1.0)
     handle: Rgba = (0.30, 0.30, 0.32, 1.0)
     hx, hy, h, t = CABINET_FRONT_X_M, 0.16, 0.26, 0.012
+    rail_z, rail_half_z = 0.130, 0.006  # the front rail above the drawer's opening
     parts = (
         _box((hx, hy, t / 2.0), (0.0, 0.0, t / 2.0), wood),
         _box((hx, hy, t / 2.0), (0.0, 0.0, h - t / 2.0), wood),
         _box((hx, t / 2.0, h / 2.0), (0.0, hy - t / 2.0, h / 2.0), wood),
         _box((hx, t / 2.0, h / 2.0), (0.0, -hy + t / 2.0, h / 2.0), wood),
         _box((t / 2.0, hy, h / 2.0), (-hx + t / 2.0, 0.0, h / 2.0), wood),
-        _box((t / 2.0, hy - t, 0.006), (hx - t / 2.0, 0.0, 0.130), wood),
+        _box((t / 2.0, hy - t, rail_half_z), (hx - t / 2.0, 0.0, rail_z), wood),
         _box((t / 2.0, hy - t, 0.058), (hx - t / 2.0, 0.0, 0.190), front),
         _box((0.010, 0.040, 0.006), (hx + 0.010, 0.0, 0.195), handle),
     )
@@ -375,6 +380,7 @@ def _cabinet() -> ObjectModel:
         inner_box_m=((-ix, -iy, 0.0), (ix, iy, iz)),
         joint=drawer,
         joint_name="drawer",
+        headroom_m=rail_z - rail_half_z - (floor_z + w),  # the rail's underside over the drawer's floor
     )
 
 
