@@ -70,12 +70,12 @@ the bar where it stands: a ``turn_on`` that stopped short (at 0.73 rad, the wris
 left it there, and a ``turn_off`` planned for the full on angle came down 35° across the bar with the
 hand's length over a moka pot standing beside the stove, and knocked it over."""
 EXTRA_RELEASE_OFFSET = "release_offset_m"
+"""Observation extra: (3,) where to let go relative to the target's usual release point, in the target's
+frame, metres (a free spot in a container that already holds something)."""
 EXTRA_RELEASE_PUSH = "release_push_m"
 """Observation extra of a place: (6,) where, after letting go, the closed fingers' tool-centre point
 starts and ends a push that tips the object over (the reference's frame: a drawer it stands too tall
 for as it closes); absent: no push."""
-"""Observation extra: (3,) where to let go relative to the target's usual release point, in the target's
-frame, metres (a free spot in a container that already holds something)."""
 
 PREGRASP_DZ_M = 0.06
 LIFT_DZ_M = 0.10
@@ -502,7 +502,7 @@ def _place(
 
 PUSH_ABOVE_M = 0.05
 """The closed fingers line up this far above a push's start (:data:`EXTRA_RELEASE_PUSH`) before they come
-down to it: over the object's top (the push starts 2 cm below it)."""
+down to it: over the object's top (the push starts at most 2 cm below it)."""
 
 
 def _push_over(push: FloatArray, retreat: Phase) -> list[Phase]:

@@ -24,7 +24,9 @@ from the simulator:
   pose and bounding box: how it really hangs in the hand, slipped or tilted), ``held_upright`` (whether
   the held object stands upright, from its true pose) and ``release_offset_m`` (a free spot in a
   container, computed from the container's inner box, a drawer's joint opening, the true poses and
-  footprints of the objects already inside and the held object's true orientation in the hand);
+  footprints of the objects already inside and the held object's true orientation in the hand) and
+  ``release_push_m`` (for an object too tall to stand in a drawer the program closes later, where the
+  closed fingers push it over once let go, from the same and the drawer's headroom);
   ``relation`` and ``offset_m`` come from the plan and the skill library;
 * built in: per-category grasp, release, push and knob tables (:mod:`runtime.interaction.grasps`)
   written from the simulator's object models (sizes, grasp heights, the stove knob's position).
