@@ -170,7 +170,9 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
         phases = _place(category, relation, held, T, R_world_obj, offset_m, spot_m, bottom_m, held_upright)
         push = observation.extras.get(EXTRA_RELEASE_PUSH)
         if push is not None:
-            phases += _push_over(np.asarray(push, dtype=np.float64).reshape(2, 3) + offset_m, phases[-1])
+            # The execution's offset across, not up: 2 cm too high, the fingers pass over a carton's top.
+            across = np.array([offset_m[0], offset_m[1], 0.0])
+            phases += _push_over(np.asarray(push, dtype=np.float64).reshape(2, 3) + across, phases[-1])
         return phases
     if skill in ("turn_on", "turn_off"):
         knob = KNOBS.get(category)
