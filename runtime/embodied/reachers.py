@@ -42,6 +42,12 @@ the quarter turn, the hand's length along either horizontal axis): the first spo
 already showed what turning does, and each variant that fails costs a full IK search (about half a
 second), so a hopeless reach over :data:`~runtime.embodied.release_spots.SPOT_TRIES` spots stays at a
 few seconds."""
+LOWERED_GAIN_M = 0.03
+"""A place whose every approach over its first release spot lay out of the arm's reach tries its spots
+again from a lower approach (:meth:`PlannedReacher._lowered_z`) only when that lowers the grasp frame at
+least this much: face down, the Panda's reach shrinks with height above about 0.2 m (0.806 m at 15 cm,
+0.800 m at 22 cm, 0.784 m at 30 cm, its IK with 400 seeds finding no more than with 31), and a place's
+approach 25 cm over a bowl's origin put the hand at 30 cm."""
 
 
 def geometric(message: str) -> bool:
@@ -75,8 +81,10 @@ class PlannedReacher:
         :data:`~runtime.embodied.release_spots.SPOT_TRIES` in all), each with the first
         :data:`OTHER_SPOT_VARIANTS` approaches; where the first spot lay out of the arm's reach
         (:data:`OUT_OF_REACH` for every approach), only the spots :data:`REACH_GAIN_M` nearer the robot's
-        base; for a pick whose every approach over its object lay out of the arm's reach, the approach
-        pitched toward the object (:func:`~runtime.reaching.approach.pitched_variants`,
+        base; for a place or stack whose every approach over its first spot lay out of the arm's reach,
+        each spot again from a lower approach (:meth:`_lowered_z`, the first :data:`OTHER_SPOT_VARIANTS`
+        approaches each); for a pick whose every approach over its object lay out of the arm's reach, the
+        approach pitched toward the object (:func:`~runtime.reaching.approach.pitched_variants`,
         :meth:`_may_pitch`). The spot the reach went over is the one the release uses
         (:meth:`ReleaseSpots.keep`). A success that needed a variant or another spot says which in its
         ``note`` (the trace keeps it); a failure says what each variant over the first spot hit, and
@@ -103,9 +111,7 @@ class PlannedReacher:
         missed: list[str] = []  # what the canonical approach hit over each later spot
         first_radius = 0.0
         for spot in spots:
-            T_world_target = T_world_nominal
-            if spot is not None:
-                T_world_target = approach_pose(T_world_obj, tuple(np.asarray(offset_m) + spot))
+            T_world_target = self._over(T_world_obj, offset_m, spot)
             radius = float(np.hypot(T_world_target[0, 3], T_world_target[1, 3]))
             variants = approach_variants(T_world_target)
             if spot is spots[0]:
@@ -126,6 +132,33 @@ class PlannedReacher:
                 break
             if spot is not spots[0]:
                 missed.append(f"{self._moved_cm(spots[0], spot):.1f} cm: {tried[0]}")
+        lowered = None
+        low_missed: list[str] = []  # what the lowered canonical approach hit over each spot
+        if (
+            not result.ok
+            and geometric(result.message)
+            and first
+            and all(OUT_OF_REACH in why for why in first)
+        ):
+            lowered = self._lowered_z(step, float(T_world_nominal[2, 3]))
+        low_z = lowered
+        if lowered is not None:
+            for spot in spots:
+                T_world_target = self._over(T_world_obj, offset_m, spot)
+                T_world_target[2, 3] = lowered
+                tried = []
+                for turn, T_variant in approach_variants(T_world_target)[:OTHER_SPOT_VARIANTS]:
+                    result = self._plan(T_variant)
+                    if result.ok or not geometric(result.message):
+                        break
+                    tried.append(
+                        f"turned {np.degrees(turn):+.0f}°: {result.message}" if turn else result.message
+                    )
+                if result.ok or not geometric(result.message):
+                    break
+                low_missed.append(f"{self._moved_cm(spots[0], spot):.1f} cm: {tried[0]}")
+            if not result.ok:
+                lowered = None
         pitch = 0.0
         if not result.ok and self._may_pitch(step, first):
             for pitch, T_variant in pitched_variants(T_world_nominal):
@@ -144,6 +177,11 @@ class PlannedReacher:
                 message = "every approach variant failed: " + "; ".join(first)
             if missed:
                 message += f"; over {len(missed)} other release spot(s) too, moved " + "; ".join(missed)
+            if low_missed:
+                message += (
+                    f"; lowered to {(low_z or 0.0) * 100:.0f} cm over {len(low_missed)} spot(s), moved "
+                    + "; ".join(low_missed)
+                )
             if self._retreats:
                 message += "; retreats: " + "; ".join(self._retreats)
             return Outcome.fail(kind, message, "reach")
@@ -162,7 +200,12 @@ class PlannedReacher:
                 why = f"the arm stopped {error * 100:.1f} cm short of the approach pose"
             return Outcome.fail(FailureKind.NO_PATH, why, "reach")
         notes = []
-        if spot is not spots[0]:
+        if lowered is not None:
+            notes.append(
+                f"reach: approach lowered to {lowered * 100:.0f} cm, release spot moved "
+                f"{self._moved_cm(spots[0], spot):.1f} cm (the first one: {first[0]})"
+            )
+        elif spot is not spots[0]:
             also = f"; {len(missed)} more missed" if missed else ""
             notes.append(
                 f"reach: release spot moved {self._moved_cm(spots[0], spot):.1f} cm "
@@ -177,6 +220,34 @@ class PlannedReacher:
         if notes:
             return Outcome.success("reach", result.message, "; ".join(notes))
         return Outcome.success("reach", result.message)
+
+    @staticmethod
+    def _over(
+        T_world_obj: FloatArray, offset_m: tuple[float, float, float], spot: FloatArray | None
+    ) -> FloatArray:
+        """The approach pose ``(4, 4)`` (a new array) over a release spot (None: the nominal release)."""
+        from runtime.reaching.approach import approach_pose
+
+        shift = np.zeros(3) if spot is None else np.asarray(spot, dtype=np.float64)
+        return approach_pose(T_world_obj, tuple(np.asarray(offset_m) + shift))
+
+    def _lowered_z(self, step: PlanStep, approach_z_m: float) -> float | None:
+        """The lower approach height (world z of the grasp frame) a place or stack holding an object
+        tries once every approach over its first spot lay out of the arm's reach: the held object's
+        bottom :data:`~runtime.interaction.phases.PREGRASP_DZ_M` over the target's top, where the scripted
+        place's descent starts anyway (its transit is the higher of the arrival and the release point
+        plus that); the reach checks the held object against the target on the way. None for another
+        skill, an empty hand, or where that lowers the approach less than :data:`LOWERED_GAIN_M`."""
+        from runtime.interaction.phases import PREGRASP_DZ_M
+
+        held = self.sim.holding()
+        if step.skill not in ("place", "stack") or held is None or step.reference is None:
+            return None
+        _, target_hi = self.sim.object_aabb(step.reference)
+        held_lo, _ = self.sim.object_aabb(held)
+        drop = float(self.sim.ee_pose()[2, 3] - held_lo[2])  # the grasp frame over the held bottom
+        z = float(target_hi[2]) + PREGRASP_DZ_M + drop
+        return z if z <= approach_z_m - LOWERED_GAIN_M else None
 
     def _may_pitch(self, step: PlanStep, first: list[str]) -> bool:
         """Whether a reach whose face-down approaches failed as ``first`` says tries them pitched

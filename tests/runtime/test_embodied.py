@@ -1070,3 +1070,42 @@ def test_left_of_a_bowl_on_a_stove_the_bowl_comes_down_upright() -> None:
         finally:
             sim.close()
     assert placed >= len(seeds) - 1, failed
+
+
+@pytest.mark.sim
+def test_a_stack_on_a_bowl_at_the_edge_of_reach_comes_down_from_a_lower_approach() -> None:
+    # 80 cm from the base the stack's approach, 24 cm over the bowl's origin, lies beyond the face-down
+    # reach at every yaw, and its on spots (1.5 cm around the bowl's middle) no nearer the base than
+    # that: a place on a bowl knocked that far out failed "every approach variant failed: ... no IK
+    # solution within the joint limits" on every retry (G17_table_org). The reach now comes down to
+    # where the place's descent starts, which the arm reaches.
+    from lilo_dsl.check import check_text
+    from runtime.interpreter import Backend, Interpreter
+
+    program = (
+        "scene kitchen_org\npick(black_bowl_1) [retries=0] -> stack(black_bowl_1, black_bowl_2) [retries=0]\n"
+    )
+    checked = check_text(program, base_dir=TASKS)
+    assert checked.plan is not None, checked.diagnostics
+    stacked, lowered, failed = 0, 0, []
+    for seed, heading_deg in zip(range(730, 733), [-25.0, -15.0, -8.0], strict=True):
+        backend, _timings, sim = sim_backend(TASKS / "scenes" / "kitchen_org.yaml", seed=seed)
+        try:
+            a = float(np.radians(heading_deg))
+            sim.set_object_pose("black_bowl_2", yaw_matrix(0.80 * np.cos(a), 0.80 * np.sin(a), 0.002, 0.0))
+            sim.set_object_pose("black_bowl_1", yaw_matrix(0.44, -0.17, 0.002, 0.0))
+            sim.set_object_pose("black_bowl_3", yaw_matrix(0.95, 0.40, 0.002, 0.0))  # out of the way
+            assert sim.settle(2.0), seed
+            trace = Interpreter(
+                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
+            ).run(seed=seed)
+            events = [(e.step, e.phase, e.message[-200:]) for e in trace.events]
+            assert all(e.phase != "reach" for e in trace.events), events
+            lowered += any("approach lowered" in e.message for e in trace.events if e.step == 2)
+            done = sim.evaluate("on", ["black_bowl_1", "black_bowl_2"])
+            stacked += done
+            failed.append(None if done else events)
+        finally:
+            sim.close()
+    assert lowered >= 2, "the stack's own approach was out of reach"
+    assert stacked >= 2, failed

@@ -77,3 +77,23 @@ def test_past_the_face_down_reach_a_pitched_approach_reaches(
         assert np.isclose(float(np.arccos(-T_p[2, 2])), pitch)
         assert float(T_p[:2, 2] @ radial) > 0.0 and abs(T_p[2, 1]) < 1e-9
     assert reached(pitched[0][1])
+
+
+@pytest.mark.parametrize("heading_deg", [-40.0, -5.0, 30.0])
+def test_at_the_edge_of_the_face_down_reach_a_lower_approach_reaches(
+    kinematics: PandaKinematics, heading_deg: float
+) -> None:
+    # 79.5 cm from the base the face-down hand reaches at 16 cm up (a can's descent over a bowl) but at
+    # no yaw 30 cm up (a place's approach 25 cm over the bowl): the reach shrinks with height, which is
+    # what a place's lowered approach (runtime.embodied.reachers.LOWERED_GAIN_M) relies on.
+    a = np.radians(heading_deg)
+
+    def reached(z: float) -> bool:
+        T = face_down(np.array([0.795 * np.cos(a), 0.795 * np.sin(a), z]), a)
+        return any(
+            len(kinematics.ik_grasp(T_v, Q_HOME_RAD[None], THOROUGH_IK).q_rad) > 0
+            for _, T_v in approach_variants(T)
+        )
+
+    assert not reached(0.30)
+    assert reached(0.16)
