@@ -74,6 +74,13 @@ middle of the arm's comfortable reach in front of its base. A near basket then f
 and a far one from its near end; the end nearest the base would put a release over the table's near
 edge, where the elbow folds and a missed release drops the object off the table. A drawer fills from
 the end nearest the base instead: its other end lies under the cabinet."""
+HAND_WALL_SHORT_M = 0.015
+"""The walls count for a later pick's hand (:func:`free_release_spots`) where they stand more than this
+above its underside at the grasp: resting on them, it stops that much short of the grasp. A basket's
+walls (7 cm) stop a box's hand 1.3 cm short, its fingers still 1.2 cm down the box's side, and it comes
+up; a drawer's (8 cm) stop it 2.3 cm short, 2 mm of finger on the box: a cream cheese box let go toward
+a side wall of a drawer, its 21 cm hand's line across the drawer, was picked out again in 0 of 6 layouts
+(6 of 6 let go where the hand fits between the walls)."""
 
 
 HEADROOM_SPARE_M = 0.003
@@ -184,7 +191,8 @@ def free_release_spots(
     the far end of its hand's line over a ketchup carton standing 2 cm from it was never picked again
     (the hand came down on the carton's top, 10 cm above the box, on every retry). The walls are not
     counted for the hand: a basket is narrower than the hand is long, and the hand pressing on its rim
-    stops a centimetre short with the fingers still on the box.
+    stops a centimetre short with the fingers still on the box. Walls higher than that above the hand's
+    underside (a drawer's: :data:`HAND_WALL_SHORT_M`) count for it: the hand must fit between them.
 
     That spot comes first in the list; after it, while there are free spots, the next free ones in
     score order (at most ``limit`` in all, :func:`spread` apart): where a reach that cannot get over
@@ -222,12 +230,20 @@ def free_release_spots(
         room_walls = np.zeros(2)  # the fingertips stay above the walls
     else:
         room_walls = fingers
-    # The grid's points nearest the walls where the fingers have room, so that the best of those is exact.
+    # The grid's points nearest the walls where the fingers (and the hand, where the walls count for
+    # it) have room, so that the best of those is exact.
     a_room, b_room = lo + held_half_m + room_walls, hi - held_half_m - room_walls
+    height = float(np.asarray(inner_hi_m)[2] - np.asarray(inner_lo_m)[2])
+    hand_walls = None
+    if hand_half_m is not None and height - hand_bottom_m > HAND_WALL_SHORT_M:
+        hand_walls = (lo, hi)
     axes = []
     for k in (0, 1):
         n = int((b[k] - mid[k]) // SPOT_GRID_M)
         extra = [v for v in (a_room[k], b_room[k]) if a[k] < v < b[k]] if fingers[k] > 0.0 else []
+        if hand_walls is not None and hand_half_m is not None:
+            hand_k = float(hand_half_m[k])
+            extra += [v for v in (lo[k] + hand_k, hi[k] - hand_k) if a[k] < v < b[k]]
         axes.append(np.unique(np.r_[mid[k] + SPOT_GRID_M * np.arange(-n, n + 1), a[k], b[k], extra]))
     xx, yy = np.meshgrid(axes[0], axes[1], indexing="ij")
     spots = np.stack([xx.ravel(), yy.ravel()], axis=1)
@@ -262,7 +278,8 @@ def free_release_spots(
         if hand_half_m is not None:
             tops = list(tops_m) if tops_m is not None else [np.inf] * len(occupants)
             tall = [o for o, top in zip(occupants, tops, strict=True) if top > hand_bottom_m]
-            score = score + np.where(hand_room_clear(spots, hand_half_m, tall), 1e3, 0.0)
+            clear = hand_room_clear(spots, hand_half_m, tall, hand_walls)
+            score = score + np.where(clear, 1e3, 0.0)
         ranked = np.flatnonzero(free)[np.argsort(-score[free], kind="stable")]
         return spread([np.array([spots[k, 0], spots[k, 1], 0.0]) for k in ranked], limit)
     if tops_m is not None and rest_limit_m is not None and len(occupants):
@@ -404,13 +421,21 @@ def pick_room_clear(
 
 
 def hand_room_clear(
-    spots_m: FloatArray, hand_half_m: FloatArray, occupants: Sequence[tuple[FloatArray, FloatArray]]
+    spots_m: FloatArray,
+    hand_half_m: FloatArray,
+    occupants: Sequence[tuple[FloatArray, FloatArray]],
+    walls_m: tuple[FloatArray, FloatArray] | None = None,
 ) -> NDArray[np.bool_]:
     """For spots (N, 2) of a held footprint's centre in a container frame: whether a later pick's hand,
     of half extents ``hand_half_m`` (2,) around that centre, keeps off every occupant's footprint
-    (centre (2,), half extents (2,))."""
+    (centre (2,), half extents (2,)) and inside the walls (``walls_m``: the inner box's lower and upper
+    xy corners; None: the hand passes over them)."""
     spots = np.asarray(spots_m, dtype=np.float64)
     ok = np.ones(len(spots), dtype=bool)
+    if walls_m is not None:
+        half = np.asarray(hand_half_m, dtype=np.float64)
+        ok &= np.all(spots - half >= np.asarray(walls_m[0])[:2] - 1e-9, axis=1)
+        ok &= np.all(spots + half <= np.asarray(walls_m[1])[:2] + 1e-9, axis=1)
     for centre, half in occupants:
         ok &= (np.abs(spots - centre) - (np.asarray(hand_half_m) + half)).max(axis=1) >= 0.0
     return ok

@@ -95,6 +95,42 @@ def test_a_box_goes_where_a_later_picks_hand_keeps_off_a_tall_occupant() -> None
     assert np.allclose(first(0.036, hand), before)
 
 
+def test_a_box_goes_into_a_drawer_where_a_later_picks_hand_fits_between_its_walls() -> None:
+    # The open part of a drawer (19 x 27 cm inside, 8 cm deep) and a cream cheese box whose fingers close
+    # along its y: its hand, 21 cm long along that line, stood on a side wall where the box went toward
+    # a corner, 2.3 cm short of the grasp, and no pick of it lifted it again. A basket's walls (7 cm) stop
+    # the hand short by less than HAND_WALL_SHORT_M: there they do not count for it.
+    from runtime.embodied.release_spots import HAND_WALL_SHORT_M, free_release_spots, hand_room_clear
+    from runtime.interaction.grasps import (
+        FINGER_TOP_ABOVE_TCP_M,
+        FINGERTIP_BELOW_TCP_M,
+        GRASPS,
+        HAND_HALF_M,
+        pick_finger_room_m,
+    )
+
+    lo, hi = np.array([-0.078, -0.135, 0.0]), np.array([0.11, 0.135, 0.08])
+    room = np.array([0.0, pick_finger_room_m("cream_cheese", float(BOX[1]))])
+    grasp_z = GRASPS["cream_cheese"].center_ee_m[2]
+    tips, bottom = grasp_z - FINGERTIP_BELOW_TCP_M, grasp_z + FINGER_TOP_ABOVE_TCP_M
+    hand = np.array([HAND_HALF_M[0], HAND_HALF_M[1]])
+    assert hi[2] - lo[2] - bottom > HAND_WALL_SHORT_M > BASKET_HI[2] - BASKET_LO[2] - bottom
+
+    def spots(box_lo: np.ndarray, box_hi: np.ndarray, hand_half: np.ndarray | None) -> list[np.ndarray]:
+        return free_release_spots(
+            box_lo, box_hi, BOX, [], pick_room_m=room, fingertips_m=tips, hand_half_m=hand_half,
+            hand_bottom_m=bottom,
+        )  # fmt: skip
+
+    first = spots(lo, hi, hand)[0]
+    assert hand_room_clear(np.array([first[:2]]), hand, [], (lo[:2], hi[:2]))[0]
+    assert abs(first[0]) + BOX[0] + SPOT_WALL_M > 0.05, "still toward an end along x, where it fits"
+    corner = spots(lo, hi, None)[0]  # without the hand: toward a side wall, where the hand is on it
+    assert not hand_room_clear(np.array([corner[:2]]), hand, [], (lo[:2], hi[:2]))[0]
+    # In a basket the hand's room from the walls changes nothing.
+    assert np.allclose(spots(BASKET_LO, BASKET_HI, hand)[0], spots(BASKET_LO, BASKET_HI, None)[0])
+
+
 def test_a_box_with_no_room_for_the_fingers_still_gets_a_free_spot() -> None:
     from runtime.embodied.release_spots import free_release_spots
 
@@ -434,6 +470,23 @@ def test_beside_a_target_a_taken_spot_moves_to_the_nearest_free_one_in_the_band(
     assert SIDE_MARGIN_M - 1e-9 <= beyond <= SIDE_BAND_M - SIDE_MARGIN_M + 1e-9, "still right of the plate"
     wall = (np.array([0.40, 0.11]), np.array([0.80, 0.60]))  # a cabinet along the whole side
     assert free_side_spot(nominal, plate_lo, plate_hi, 1.0, CAN, [wall], table_lo, table_hi) is None
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize("scene", ["kitchen_org", "table_org"])
+def test_a_box_put_in_the_drawer_is_picked_out_of_it_again_at_the_first_try(scene: str) -> None:
+    # Let go toward a corner of the drawer, the box lay with its pick's 21 cm hand over a side wall 8 cm
+    # tall: the hand came down on the wall and the fingers closed above the box (0 of 6 layouts).
+    program = (
+        "goal in(cream_cheese_1, basket_1)\n"
+        "pick(cream_cheese_1) -> place(cream_cheese_1, bottom_drawer)"
+        " -> pick(cream_cheese_1) [retries=0] -> place(cream_cheese_1, basket_1)"
+    )
+    done = 0
+    for seed in LAYOUTS:
+        contract, _poses = _episode(program, scene, seed)
+        done += bool(contract["goal"])
+    assert done >= 2, f"the box came out of the drawer into the basket in {done} of {len(LAYOUTS)} layouts"
 
 
 @pytest.mark.sim
