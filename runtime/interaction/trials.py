@@ -253,18 +253,23 @@ def _pose_error(T_a: FloatArray, T_b: FloatArray) -> tuple[float, float]:
     )
 
 
-def crowded_from(world: SimWorld, name: str, gap_m: float = CROWD_GAP_M) -> FloatArray | None:
+def crowded_from(
+    world: SimWorld, name: str, gap_m: float = CROWD_GAP_M, above_m: float = 0.0
+) -> FloatArray | None:
     """The world direction (2,) from ``name`` to its nearest neighbour beside it
     (:func:`crowded_neighbours`); None when nothing comes within ``gap_m``."""
-    near = crowded_neighbours(world, name, gap_m)
+    near = crowded_neighbours(world, name, gap_m, above_m)
     return near[0] if near else None
 
 
-def crowded_neighbours(world: SimWorld, name: str, gap_m: float = CROWD_GAP_M) -> list[FloatArray]:
+def crowded_neighbours(
+    world: SimWorld, name: str, gap_m: float = CROWD_GAP_M, above_m: float = 0.0
+) -> list[FloatArray]:
     """The world directions (2,) from ``name`` to every neighbour beside it, nearest first: each whose
-    bounding box comes within ``gap_m`` of its own at the same height (a wall it lies against), and,
-    when it lies in a container, that container's nearest inner wall where it comes that near
-    (:func:`_inner_wall_near`). A container around it is not a neighbour beside it; its inner walls are."""
+    bounding box comes within ``gap_m`` of its own at the same height (a wall it lies against), its top
+    more than ``above_m`` above ``name``'s bottom, and, when it lies in a container, that container's
+    nearest inner wall where it comes that near (:func:`_inner_wall_near`). A container around it is
+    not a neighbour beside it; its inner walls are."""
     lo, hi = world.object_aabb(name)
     centre = (lo[:2] + hi[:2]) / 2.0
     found: list[tuple[float, FloatArray]] = []
@@ -272,7 +277,7 @@ def crowded_neighbours(world: SimWorld, name: str, gap_m: float = CROWD_GAP_M) -
         if other == name or other == world.holding():
             continue
         o_lo, o_hi = world.object_aabb(other)
-        if o_lo[2] >= hi[2] or o_hi[2] <= lo[2]:
+        if o_lo[2] >= hi[2] or o_hi[2] <= lo[2] + above_m:
             continue
         if np.all((o_lo[:2] <= centre) & (centre <= o_hi[:2])):
             wall = _inner_wall_near(world, name, other, gap_m)
@@ -321,8 +326,9 @@ def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str,
     category of the object in the hand and where its lowest point hangs in the end-effector frame
     (:func:`held_bottom_in_ee`); for a turn of a knob, the knob's angle now; for a pick of an object
     lying on its side, or of an upright can or box (:func:`~runtime.interaction.grasps.is_box`),
-    the direction of a neighbour it stands against (:func:`crowded_from`), and for one lying, where more
-    than one is that near, the directions of all of them, nearest first (:func:`crowded_neighbours`)."""
+    the direction of a neighbour it stands against (:func:`crowded_from`; for an upright box, one whose
+    top stands above the grasp's tool-centre point), and for one lying, where more than one is that
+    near, the directions of all of them, nearest first (:func:`crowded_neighbours`)."""
     extras: dict[str, object] = {}
     if step.skill == "pick" and step.reference is not None:
         R = world.object_pose(step.reference)[:3, :3]
@@ -335,7 +341,12 @@ def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str,
             if len(near) > 1:
                 extras[EXTRA_CROWDED_ALL] = tuple((float(d[0]), float(d[1])) for d in near)
         elif upright(R) and grasp.world_yaw_rad is None and (grasp.axisymmetric or is_box(category)):
-            crowd = crowded_from(world, step.reference, UPRIGHT_CROWD_GAP_M)
+            # A box's neighbour no higher than its grasp's tool-centre point (a plate's rim) is none: a
+            # finger stopped on it still closes on the box's side, where the nudge away from it
+            # (:func:`~runtime.interaction.phases._nudge_upright_first`) tipped a cream cheese box onto
+            # its side in 5 of 6 layouts 2.5 cm from a plate; picked without it, 6 of 6 came up upright.
+            low = grasp.center_ee_m[2] if is_box(category) else 0.0
+            crowd = crowded_from(world, step.reference, UPRIGHT_CROWD_GAP_M, low)
         if crowd is not None:
             extras[EXTRA_CROWDED] = (float(crowd[0]), float(crowd[1]))
         rim = rim_grasp(world, step.reference)

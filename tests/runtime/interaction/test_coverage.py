@@ -662,12 +662,21 @@ def test_a_can_put_beside_a_bowl_is_picked_again(tmp_path: Path) -> None:
 
 
 def _staged_pick(
-    scene: str, obj: str, neighbour: str, seeds: range, *, lying: bool, gap_m: float
+    scene: str,
+    obj: str,
+    neighbour: str,
+    seeds: range,
+    *,
+    lying: bool,
+    gap_m: float,
+    standing: list[bool] | None = None,
 ) -> tuple[int, list[str | None]]:
     """Over ``seeds``: ``obj`` put ``gap_m`` beside ``neighbour`` on its side toward the table's middle
-    (lying with its axis along it, or standing with its long side along it), then picked."""
+    (lying with its axis along it, or standing with its long side along it), then picked; with
+    ``standing``, whether it stood upright after each pick is appended to it."""
     from lilo_dsl.worlds import shipped_scene
     from runtime.geometry import yaw_matrix
+    from runtime.interaction.grasps import upright
     from runtime.interaction.scripted import ScriptedPolicy
     from runtime.interaction.trials import approach_of, check, execute, teleport_to
     from runtime.sim import SimWorld
@@ -705,9 +714,27 @@ def _staged_pick(
             why = check(world, step)
             wins += why is None
             failed.append(why)
+            if standing is not None:
+                standing.append(upright(world.object_pose(obj)[:3, :3]))
     finally:
         world.close()
     return wins, failed
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize("gap_m", [0.01, 0.025])
+def test_a_box_standing_beside_a_plate_is_picked_standing(gap_m: float) -> None:
+    # The plate's rim (2 cm) is lower than the box's grasp: a finger stopped on it still closes on the
+    # box's side. Taken for a neighbour, it had the closed fingers slide the box away first, and that
+    # tipped it onto its side in 5 of 6 layouts (a box held lying lands lying, where a drawer's walls
+    # leave its hand no room to pick it again).
+    standing: list[bool] = []
+    wins, failed = _staged_pick(
+        "kitchen_org", "cream_cheese_1", "plate_1", range(640, 644), lying=False, gap_m=gap_m,
+        standing=standing,
+    )  # fmt: skip
+    assert wins >= 3, failed
+    assert sum(standing) >= 3, standing
 
 
 @pytest.mark.sim
