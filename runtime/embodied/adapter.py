@@ -15,6 +15,13 @@ if TYPE_CHECKING:
 GOAL_SETTLE_S = 3.0
 """At the end of a run, the world is given up to this long (simulated) to come to rest before the goal
 is evaluated."""
+PERCEIVE_SETTLE_S = 2.0
+"""A step perceives its reference object only once it is at rest, waiting at most this long (simulated):
+an object let go by a backtrack's release, or pushed over by the failed attempt before a retry, is still
+falling or rocking when the retry starts (a moka pot dropped from the hand rocked 17 degrees back to
+upright after its pick began, its tip guard took that for a push and gave up), and a plan from its
+pose in mid-motion grasps where it no longer is. Two seconds bring a dropped pot or a toppled carton to
+rest; an object that rolls longer is perceived where it is then."""
 
 
 class SimWorldAdapter:
@@ -28,7 +35,10 @@ class SimWorldAdapter:
         self.sim.reset(seed)
 
     def perceive(self, name: str) -> FloatArray | Outcome:
-        """The ground-truth pose of ``name``; an object that fell off the table is not perceived."""
+        """The ground-truth pose of ``name`` once it is at rest (the robot holds still up to
+        :data:`PERCEIVE_SETTLE_S` while it moves); an object that fell off the table is not perceived."""
+        if not self.sim.at_rest(name):
+            self.sim.settle(PERCEIVE_SETTLE_S, (name,))
         T = self.sim.object_pose(name)
         if not np.all(np.isfinite(T)) or T[2, 3] < -0.5:
             return Outcome.fail(FailureKind.NOT_PERCEIVED, f"`{name}` is not in view (it left the table)")

@@ -584,9 +584,14 @@ class SimWorld:
             self.apply_action([0.0, 0.0, dz_m / steps, 0.0, 0.0, 0.0, closed])
         self.step(SUBSTEPS)
 
-    def settle(self, max_s: float) -> bool:
-        """Step with the robot holding still until every free body is at rest; whether it came to rest."""
-        movers = [n for n, e in self._entities.items() if e.model.mass_kg > 0.0 or e.link >= 0]
+    def settle(self, max_s: float, names: Sequence[str] | None = None) -> bool:
+        """Step with the robot holding still until every free body (or each of ``names``) is at rest, for
+        at most ``max_s`` (simulated); whether it came to rest."""
+        movers = (
+            [n for n, e in self._entities.items() if e.model.mass_kg > 0.0 or e.link >= 0]
+            if names is None
+            else list(names)
+        )
         for _ in range(max(1, int(max_s * CONTROL_HZ))):
             self.step(SUBSTEPS)
             if all(self.at_rest(n) for n in movers):

@@ -370,6 +370,43 @@ def test_a_bowl_left_in_the_open_part_of_the_drawer_is_reached_again() -> None:
             sim.close()
 
 
+@pytest.mark.sim
+def test_an_object_a_backtrack_let_go_is_perceived_at_rest_and_picked_again() -> None:
+    # A backtrack empties the hand where it is: the moka pot its pick lifted 10 cm drops to the table and
+    # rocks. The retried pick perceived it mid-rock and planned from that pose; its tip guard took the
+    # rock back to upright for a push and gave up, and so did the next retries, each letting it rock
+    # again. Staged: a pick, the backtrack's release, the pick again; the second perception must find
+    # the pot at rest, and the second pick must lift it as the first did.
+    from lilo_dsl.check import check_text
+    from runtime.interpreter import Backend, Interpreter
+    from runtime.interpreter.protocols import Outcome
+
+    checked = check_text("scene stove_moka\npick(moka_pot_1) [retries=0]\n", base_dir=TASKS)
+    assert checked.plan is not None, checked.diagnostics
+    picked, moving, again, problems = 0, 0, 0, []
+    for seed in range(4):
+        backend, _timings, sim = sim_backend(TASKS / "scenes" / "stove_moka.yaml", seed=seed)
+        try:
+            world = _AsBuilt(sim)
+            run = Backend(world, backend.reacher, backend.executor)
+            if not Interpreter(checked.plan, run, world_name="sim").run(seed=seed).task_success:
+                continue
+            picked += 1
+            world.release()
+            moving += not sim.at_rest("moka_pot_1")
+            assert not isinstance(world.perceive("moka_pot_1"), Outcome), seed
+            assert sim.at_rest("moka_pot_1"), seed
+            trace = Interpreter(checked.plan, run, world_name="sim").run(seed=seed)
+            again += trace.task_success
+            if not trace.task_success:
+                problems.append((seed, [(e.phase, e.message) for e in trace.events]))
+        finally:
+            sim.close()
+    assert picked >= 3, "the clean pick lifts the pot"
+    assert moving >= picked - 1, "the release lets the pot drop and it is still moving"
+    assert again >= picked - 1, problems
+
+
 class _Frames:
     """What a Recorder reads of a world: the simulated time and the two cameras' images."""
 
