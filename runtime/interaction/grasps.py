@@ -36,7 +36,8 @@ class Grasp:
             it standing, not rolled away or lying where a place could not stand it up again.
         round_body: lying on its side, its body is round across its axis (a can, the moka pot, a mug):
             the fingers close square to the axis.
-        height_m: for a body that is the same turned over (a carton, a can), its height: upside down
+        height_m: for a body that is the same turned over (a carton, a can), its height (a tall carton's
+            body's, without its cap): upside down
             it is grasped ``center_ee_m[2]`` above the face it now stands on, as upright. None: not
             picked upside down.
         lying_along_m: for a category picked lying (:data:`LYING_PICKS`), how far from its bottom along
@@ -91,10 +92,14 @@ GRASPS: dict[str, Grasp] = {
     # A tall carton is grasped high enough that the palm clears its cap (the hand's underside lies 3.5 cm
     # above the tool-centre point): lower, the descending palm pushes the carton over by 15-30 degrees,
     # and a carton held tilted falls off the plate or bowl it is stacked on. Lying, it is grasped nearer
-    # its middle, where the fingers close across its body rather than past its end.
-    "ketchup": Grasp((0.0, 0.0, 0.12), lying_along_m=0.10),
-    "milk": Grasp((0.0, 0.0, 0.135), lying_along_m=0.11),
-    "orange_juice": Grasp((0.0, 0.0, 0.135), lying_along_m=0.11),
+    # its middle, where the fingers close across its body rather than past its end. Upside down (a failed
+    # place lets it fall in the basket, where it leans on its cap), it is grasped as far below its bottom,
+    # now on top, as upright below its body's top: ``height_m`` is the body's height without the cap.
+    # Without one, its upright grasp was planned in its own turned-over frame, the fingers pointing up,
+    # and knocked it over on every retry.
+    "ketchup": Grasp((0.0, 0.0, 0.12), lying_along_m=0.10, height_m=0.136),
+    "milk": Grasp((0.0, 0.0, 0.135), lying_along_m=0.11, height_m=0.150),
+    "orange_juice": Grasp((0.0, 0.0, 0.135), lying_along_m=0.11, height_m=0.150),
     "black_bowl": Grasp((0.0, 0.061, 0.040), axisymmetric=True, world_yaw_rad=float(np.pi / 2.0)),
     # Lying (FALLEN_PICKS), across its base (7.2 cm) near the centre of mass, the fingertips passing
     # just above the axis: the upper body is narrower, but the handle stands out beside it.

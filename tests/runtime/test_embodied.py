@@ -407,6 +407,41 @@ def test_an_object_a_backtrack_let_go_is_perceived_at_rest_and_picked_again() ->
     assert again >= picked - 1, problems
 
 
+@pytest.mark.sim
+@pytest.mark.parametrize("carton", ["orange_juice_1", "milk_1"])
+def test_a_tall_carton_standing_on_its_cap_is_picked(carton: str) -> None:
+    # What a failed place into a crowded basket can leave: a tall carton turned over, standing (or
+    # leaning) on its cap. Its upright grasp, planned in its turned-over frame, pointed the fingers up
+    # and knocked it over on every retry. Staged by standing it on its cap where it stood.
+    from lilo_dsl.check import check_text
+    from runtime.interpreter import Backend, Interpreter
+
+    checked = check_text(f"scene cheese_butter\npick({carton}) [retries=0]\n", base_dir=TASKS)
+    assert checked.plan is not None, checked.diagnostics
+    staged, picked, problems = 0, 0, []
+    for seed in range(3):
+        backend, _timings, sim = sim_backend(TASKS / "scenes" / "cheese_butter.yaml", seed=seed)
+        try:
+            T = sim.object_pose(carton).copy()
+            T[:3, :3] = T[:3, :3] @ np.diag([1.0, -1.0, -1.0])  # turned over about its x
+            T[2, 3] += model(sim.category(carton)).height_m + 0.003
+            sim.set_object_pose(carton, T)
+            sim.settle(3.0)
+            if sim.object_pose(carton)[2, 2] > -np.cos(np.radians(45.0)):
+                continue  # it toppled: not upside down
+            staged += 1
+            trace = Interpreter(
+                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
+            ).run(seed=seed)
+            picked += trace.task_success
+            if not trace.task_success:
+                problems.append((seed, [(e.phase, e.message) for e in trace.events]))
+        finally:
+            sim.close()
+    assert staged >= 2, "a carton set down on its cap stands there"
+    assert picked >= staged - 1, problems
+
+
 class _Frames:
     """What a Recorder reads of a world: the simulated time and the two cameras' images."""
 

@@ -17,6 +17,7 @@ from runtime.interaction.phases import EXTRA_HELD, EXTRA_KNOB, EXTRA_RELATION
 from runtime.interaction.policy import CHUNK, Observation, SkillPolicy
 from runtime.interaction.scripted import Noise, ScriptedPolicy
 from runtime.interaction.servo import face_down
+from runtime.sim.models import model
 
 
 class KinematicRobot:
@@ -260,7 +261,17 @@ def test_a_mug_lying_is_grasped_across_its_body_above_its_axis() -> None:
 
 
 @pytest.mark.parametrize(
-    "category", ["cream_cheese", "butter", "chocolate_pudding", "alphabet_soup", "tomato_sauce"]
+    "category",
+    [
+        "cream_cheese",
+        "butter",
+        "chocolate_pudding",
+        "alphabet_soup",
+        "tomato_sauce",
+        "ketchup",
+        "milk",
+        "orange_juice",
+    ],
 )
 def test_a_box_or_can_upside_down_is_grasped_as_high_above_the_table_as_upright(category: str) -> None:
     from runtime.interaction.phases import plan
@@ -278,8 +289,10 @@ def test_a_box_or_can_upside_down_is_grasped_as_high_above_the_table_as_upright(
     R_world_ee = R_world_obj @ phases[1].R_target
     assert np.allclose(R_world_ee[:, 2], [0.0, 0.0, -1.0])  # face down
     assert abs(R_world_ee[2, 1]) < 1e-9  # the fingers close horizontally
-    if not grasp.round_body:
-        assert abs(abs(R_world_ee[:, 1] @ R_world_obj[:, 1]) - 1.0) < 1e-9  # across a box's width
+    if not grasp.round_body:  # across a box's narrower side (either of a square one's)
+        hx, hy = model(category).half_footprint_m
+        narrow = [k for k, h in enumerate((hx, hy)) if h <= min(hx, hy)]
+        assert any(abs(abs(R_world_ee[:, 1] @ R_world_obj[:, k]) - 1.0) < 1e-9 for k in narrow)
     assert phases[1].guard_tip is grasp.tip_guard
     lift = R_world_obj @ (phases[3].target_m - phases[2].target_m)
     assert np.allclose(lift, [0.0, 0.0, 0.10])  # straight up in the world
