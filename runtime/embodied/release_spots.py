@@ -33,10 +33,13 @@ SIDE_MARGIN_M = 0.01
 SIDE_REACH_M = (0.30, 0.70)
 """Radial distances from the robot base (m) a moved side spot keeps to: where a later pick reaches it (a
 bowl moved to 0.80 m could not be picked again)."""
-TIGHT_GRID_M = 0.005
+TIGHT_GRID_M = 0.001
 """Spacing along the side of the spots a release beside a target falls back to where no spot keeps
-:data:`SPOT_GAP_M` (:func:`free_side_spots`): a gap a centimetre wider than the held object leaves
-one or two of them, half a centimetre from either side."""
+:data:`SPOT_GAP_M` (:func:`free_side_spots`), and the step their room is ranked in: the roomiest of
+them lies within half a millimetre of the middle of the gap. On a 5 mm grid an alphabet soup can 6.9 cm
+wide between a bowl and an open drawer's wall 8.2 cm apart (6.6 mm each side at the middle) had no
+spot keeping :data:`TIGHT_ROOM_M` (the nearest kept 4.9 mm), was let go at the nominal point 3.5 cm
+over the drawer's wall and fell into the drawer."""
 TIGHT_ROOM_M = 0.005
 """The least gap those fallback spots keep from everything: a box let go with 1 mm to spare between a
 bowl and an open drawer's wall came to rest on one of them every time (0 of 4), where the nominal release
@@ -469,14 +472,22 @@ def side_clearance(
     """The least gap (m; negative: overlap) between any part of a release with the held footprint's centre
     at ``xy_m`` (2,) and any obstacle that reaches above that part's lowest point, the held object's
     bottom at ``bottom_z_m``; infinite when none does."""
-    least = float("inf")
+    return float(side_clearances(np.asarray(xy_m, dtype=np.float64)[None], parts, obstacles, bottom_z_m)[0])
+
+
+def side_clearances(
+    xy_m: FloatArray, parts: Sequence[Part], obstacles: Sequence[Obstacle], bottom_z_m: float
+) -> FloatArray:
+    """:func:`side_clearance` for each of the held footprint's centres ``xy_m`` (N, 2): (N,)."""
+    xy = np.asarray(xy_m, dtype=np.float64)
+    least: FloatArray = np.full(len(xy), np.inf)
     for part in parts:
-        centre = xy_m + part.offset_m
+        centre = xy + part.offset_m
         lo, hi = centre - part.half_m, centre + part.half_m
         for obstacle in obstacles:
             top = obstacle[2] if len(obstacle) == 3 else float("inf")
             if top > bottom_z_m + part.above_bottom_m:
-                least = min(least, float(np.max(np.maximum(obstacle[0] - hi, lo - obstacle[1]))))
+                least = np.minimum(least, np.max(np.maximum(obstacle[0] - hi, lo - obstacle[1]), axis=1))
     return least
 
 
@@ -642,10 +653,12 @@ def free_side_spots(
         ys = centre[1] + side * (half[1] + held_half_m[1] + beyond)
         tight = np.array([[x, y] for x in xs for y in ys]) - offset
         rooms = []
+        to_nominal = np.linalg.norm(tight - nominal, axis=1)
         for what in (every, [held]) if len(every) > 1 else ([held],):
-            room = np.array([side_clearance(c, what, obstacles, bottom_z_m) for c in tight])
+            room = side_clearances(tight, what, obstacles, bottom_z_m)
             rooms.append(room)
-            order = np.argsort(-room, kind="stable")
+            # The most room (in whole TIGHT_GRID_M steps) first; of as much room, the nearest the nominal.
+            order = np.lexsort((to_nominal, -np.floor(room / TIGHT_GRID_M + 1e-6)))
             ranked = [tight[k] for k in order if room[k] >= TIGHT_ROOM_M and placeable(tight[k])]
             if ranked:
                 break
@@ -655,6 +668,7 @@ def free_side_spots(
             out_to = float(np.hypot(*nominal))
             for room in rooms:
                 near = [k for k in range(len(tight)) if room[k] >= TIGHT_ROOM_M and on_table(tight[k])]
+                near = [k for k in near if lands(tight[k])]
                 near = [k for k in near if SIDE_REACH_M[0] <= float(np.hypot(*tight[k])) < out_to]
                 ranked = [tight[k] for k in sorted(near, key=lambda k: float(np.hypot(*tight[k])))]
                 if ranked:
