@@ -582,14 +582,16 @@ def free_side_spots(
     nominal point (a target near the table's far corner), those, nearest the base first: a later pick
     is likelier to reach them than the nominal point. When there are none of those either, the spots
     from b's edge out (every :data:`TIGHT_GRID_M`) that keep :data:`TIGHT_ROOM_M` from everything, with
-    the fingers and the hand or else the held object alone, on the table and within reach, the most room
-    first: a box 9 cm long
+    the fingers and the hand or else the held object alone, on the table, within reach and reaching at
+    most :data:`LOW_OVERLAP_M` over anything lower than the release, the most room (in whole
+    :data:`TIGHT_GRID_M` steps) first, of as much room the nearest the nominal point: a box 9 cm long
     between a bowl and a cabinet 11 cm apart was let go at the nominal point instead, 3.5 cm into the
     cabinet's wall, and came to rest leaning on it, where no pick reached it again. When none of those is
-    within reach either, those of them on the table beyond :data:`SIDE_REACH_M`'s far end but nearer the
-    base than the nominal point, nearest the base first: beside a plate 9 cm from the table's side edge,
-    a moka pot's nominal point lay 81 cm from the base and over the edge, out of the arm's reach, where a
-    spot on the table 72 cm out was reached and picked from again. Empty when no spot is.
+    within reach either, those of them (on the table, as far over anything lower) beyond
+    :data:`SIDE_REACH_M`'s far end but nearer the base than the nominal point, nearest the base first:
+    beside a plate 9 cm from the table's side edge, a moka pot's nominal point lay 81 cm from the base
+    and over the edge, out of the arm's reach, where a spot on the table 72 cm out was reached and
+    picked from again. Empty when no spot is.
     ``origin_from_centre_m`` (2,): where the held object's origin lies from its footprint's centre (a
     moka pot's handle puts them 2 cm apart): the band is the origin's.
 

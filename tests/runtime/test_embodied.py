@@ -1234,3 +1234,47 @@ def test_a_stack_on_a_bowl_at_the_edge_of_reach_comes_down_from_a_lower_approach
             sim.close()
     assert lowered >= 2, "the stack's own approach was out of reach"
     assert stacked >= 2, failed
+
+
+@pytest.mark.sim
+def test_a_can_put_right_of_a_bowl_beside_the_open_drawer_stands_beside_it() -> None:
+    # table_org: the open drawer's wall 8.2 cm beyond a bowl's edge leaves an alphabet soup can (6.9 cm
+    # wide) 6.6 mm each side; no spot of the 5 mm grid kept TIGHT_ROOM_M, the release went to the nominal
+    # point 3.5 cm over the wall and the can fell into the drawer. Over gaps of 8.0 to 8.3 cm and four
+    # places along the drawer it now stands upright right of the bowl.
+    from lilo_dsl.check import check_text
+    from runtime.interaction.grasps import upright
+    from runtime.interpreter import Backend, Interpreter
+
+    program = (
+        "scene table_org\npick(alphabet_soup_2) [retries=0]"
+        " -> place(alphabet_soup_2, black_bowl_1, relation=right_of) [retries=0]\n"
+    )
+    checked = check_text(program, base_dir=TASKS)
+    assert checked.plan is not None, checked.diagnostics
+    placed, failed = 0, []
+    layouts = [(0.34, 0.080), (0.365, 0.081), (0.39, 0.082), (0.35, 0.083)]  # the bowl's x, gap to drawer
+    for seed, (bx, gap_m) in zip(range(720, 724), layouts, strict=True):
+        backend, _timings, sim = sim_backend(TASKS / "scenes" / "table_org.yaml", seed=seed)
+        try:
+            aside = ("tomato_sauce_1", "tomato_sauce_2", "alphabet_soup_1", "cream_cheese_1")
+            aside += ("cream_cheese_2", "black_bowl_2", "plate_1")
+            for k, name in enumerate(aside):  # along the table's far edge
+                sim.set_object_pose(name, yaw_matrix(0.90, -0.50 + 0.16 * k, 0.002, 0.0))
+            drawer_lo, _ = sim.object_aabb("bottom_drawer")
+            sim.set_object_pose("black_bowl_1", yaw_matrix(bx, 0.0, 0.002, 0.0))
+            _, bowl_hi = sim.object_aabb("black_bowl_1")
+            by = float(drawer_lo[1]) - gap_m - float(bowl_hi[1])
+            sim.set_object_pose("black_bowl_1", yaw_matrix(bx, by, 0.002, 0.0))
+            sim.set_object_pose("alphabet_soup_2", yaw_matrix(0.45, -0.08, 0.002, 0.0))
+            assert sim.settle(2.0), seed
+            trace = Interpreter(
+                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
+            ).run(seed=seed)
+            done = sim.evaluate("right_of", ["alphabet_soup_2", "black_bowl_1"])
+            done = done and upright(sim.object_pose("alphabet_soup_2")[:3, :3])
+            placed += done
+            failed.append(None if done else [(e.step, e.phase, e.message[-200:]) for e in trace.events])
+        finally:
+            sim.close()
+    assert placed >= 3, failed
