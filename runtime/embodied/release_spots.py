@@ -584,10 +584,10 @@ def free_side_spots(
     from b's edge out (every :data:`TIGHT_GRID_M`) that keep :data:`TIGHT_ROOM_M` from everything, with
     the fingers and the hand or else the held object alone, on the table, within reach and reaching at
     most :data:`LOW_OVERLAP_M` over anything lower than the release, the most room (in whole
-    :data:`TIGHT_GRID_M` steps) first, of as much room the nearest the nominal point: a box 9 cm long
+    :data:`TIGHT_GRID_M` steps) first, of as much room the nearest the base: a box 9 cm long
     between a bowl and a cabinet 11 cm apart was let go at the nominal point instead, 3.5 cm into the
     cabinet's wall, and came to rest leaning on it, where no pick reached it again. When none of those is
-    within reach either, those of them (on the table, as far over anything lower) beyond
+    within reach either, those of them on the table (over anything lower or not) beyond
     :data:`SIDE_REACH_M`'s far end but nearer the base than the nominal point, nearest the base first:
     beside a plate 9 cm from the table's side edge, a moka pot's nominal point lay 81 cm from the base
     and over the edge, out of the arm's reach, where a spot on the table 72 cm out was reached and
@@ -655,12 +655,12 @@ def free_side_spots(
         ys = centre[1] + side * (half[1] + held_half_m[1] + beyond)
         tight = np.array([[x, y] for x in xs for y in ys]) - offset
         rooms = []
-        to_nominal = np.linalg.norm(tight - nominal, axis=1)
+        to_base = np.linalg.norm(tight, axis=1)
         for what in (every, [held]) if len(every) > 1 else ([held],):
             room = side_clearances(tight, what, obstacles, bottom_z_m)
             rooms.append(room)
-            # The most room (in whole TIGHT_GRID_M steps) first; of as much room, the nearest the nominal.
-            order = np.lexsort((to_nominal, -np.floor(room / TIGHT_GRID_M + 1e-6)))
+            # The most room (in whole TIGHT_GRID_M steps) first; of as much room, the nearest the base.
+            order = np.lexsort((to_base, -np.floor(room / TIGHT_GRID_M + 1e-6)))
             ranked = [tight[k] for k in order if room[k] >= TIGHT_ROOM_M and placeable(tight[k])]
             if ranked:
                 break
@@ -670,7 +670,6 @@ def free_side_spots(
             out_to = float(np.hypot(*nominal))
             for room in rooms:
                 near = [k for k in range(len(tight)) if room[k] >= TIGHT_ROOM_M and on_table(tight[k])]
-                near = [k for k in near if lands(tight[k])]
                 near = [k for k in near if SIDE_REACH_M[0] <= float(np.hypot(*tight[k])) < out_to]
                 ranked = [tight[k] for k in sorted(near, key=lambda k: float(np.hypot(*tight[k])))]
                 if ranked:
