@@ -69,7 +69,9 @@ class ObjectModel:
         joint: The fixture's joint, if any.
         joint_name: What the joint's link is called in scenes (``bottom_drawer``, ``knob``).
         spinning_friction: Torsional friction (m).
-        rolling_friction: Rolling friction (m).
+        rolling_friction: Rolling friction (m): this body's share of the resisting lever on each of its
+            contacts, to which pybullet adds the other body's (``rf_a * friction_b + rf_b * friction_a``).
+            The table and the finger pads have none of their own. Cans: :data:`CAN_ROLLING_FRICTION_M`.
         com_m: Centre of mass in the object frame.
         round_footprint: Whether layouts treat the footprint as a circle of radius ``max(half_footprint_m)``.
         friction_anchor: pybullet's positional friction correction on its contacts: two nested bowls
@@ -158,6 +160,23 @@ def _ring(
 WHITE: Rgba = (0.93, 0.93, 0.91, 1.0)
 
 
+CAN_ROLLING_FRICTION_M = 0.0013
+"""Rolling friction of a can (m), 1.04 mm of lever on the table (friction 0.8; pybullet's combined value
+on a contact is ``rf_a * friction_b + rf_b * friction_a`` and the table has none of its own).
+
+The simulated contact of a round primitive on a flat box pushes a rolling body forward: its contact
+manifold keeps points from the last few ticks, which lie behind the rolling axis and carry part of
+the weight, a torque that grows with speed (measured with no rolling friction: a lying soup can at
+0.15 m/s on the empty, level table gains 0.04 m/s per second, as if its lever were -0.2 mm, and -0.4
+mm at 0.25 m/s; at four substeps a tick it is nearly gone, so it comes from the 240 Hz tick). At the
+models' 0.0002 m (0.16 mm) a lying can set rolling sped up and rolled off the table. 1.04 mm outweighs
+the push up to about 0.5 m/s and leaves 0.6 to 0.9 mm of resistance at the speeds a knocked or dropped
+can rolls (0.1 to 0.3 m/s), a coefficient of about 0.02 (a soft, cloth-covered top): from 0.3 m/s a can
+stops within 30 cm. On the cans, not the table: the table's own rolling friction (1 mm) also held back
+a box lying against a wall that the pick tips away (1 of 4 picked, 3 needed). It adds 1.6 mm on the
+finger pads (friction 1.2): a held can resists turning in the fingers by 1.6 mm times the grip force."""
+
+
 def _can(category: str, radius: float, height: float, body: Rgba, band: Rgba, mass: float) -> ObjectModel:
     parts = (
         _ghost(_cyl(radius, height * 0.45, 0.0, body)),
@@ -174,6 +193,7 @@ def _can(category: str, radius: float, height: float, body: Rgba, band: Rgba, ma
         height,
         com_m=(0.0, 0.0, height / 2.0),
         round_footprint=True,
+        rolling_friction=CAN_ROLLING_FRICTION_M,
     )
 
 

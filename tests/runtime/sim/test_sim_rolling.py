@@ -1,0 +1,73 @@
+"""A lying can set rolling on the level table slows down and stops well before the edge, whatever its
+heading, speed and size: nothing the hand knocks over or lets go lying rolls off the table by itself."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+import pybullet as p
+import pytest
+from scipy.spatial.transform import Rotation
+
+from runtime.sim import SimWorld
+from runtime.sim.bodies import FLOOR_Z_M, TABLE_CENTRE_M, TABLE_HALF_M
+from runtime.sim.world import PHYSICS_HZ
+
+pytestmark = pytest.mark.sim
+Worlds = Callable[[str], SimWorld]
+
+START_XY_M = TABLE_CENTRE_M
+"""The can starts at the table's centre: 45 cm from the front and back edges, 65 cm from the sides."""
+SPEEDS_M_S = (0.1, 0.2, 0.3)
+"""What a can knocked by the hand or let go lying rolls at."""
+
+
+def _clear_table(world: SimWorld, keep: str) -> None:
+    """Every object but ``keep`` down on the floor, out of its way."""
+    for k, name in enumerate(n for n in world.object_names() if n != keep):
+        T = np.eye(4)
+        T[:3, 3] = (-2.0, -2.5 + 0.3 * k, FLOOR_Z_M + 0.01)
+        world.set_object_pose(name, T)
+
+
+def _roll(world: SimWorld, can: str, heading_rad: float, speed_m_s: float) -> tuple[list[float], float]:
+    """Lay ``can`` on its side at the table's centre, axis across ``heading_rad``, rolling along it
+    without slipping at ``speed_m_s``; return its speeds every 0.1 s over 4 s and the distance it went."""
+    e = world.entity(can)
+    radius = e.model.half_footprint_m[0]
+    direction = np.array([math.cos(heading_rad), math.sin(heading_rad), 0.0])
+    R = Rotation.from_euler("xz", [math.pi / 2.0, heading_rad]).as_matrix()  # the can's axis level, across
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = np.array([*START_XY_M, radius]) - R @ np.array(e.model.com_m)
+    world.set_object_pose(can, T)
+    world.step(PHYSICS_HZ // 4)
+    start = world.object_pose(can)[:3, 3] + R @ np.array(e.model.com_m)
+    omega = np.cross([0.0, 0.0, 1.0], direction) * speed_m_s / radius
+    p.resetBaseVelocity(e.body_id, list(direction * speed_m_s), list(omega), physicsClientId=world.client_id)
+    speeds = []
+    for _ in range(40):
+        world.step(PHYSICS_HZ // 10)
+        lin, _ang = p.getBaseVelocity(e.body_id, physicsClientId=world.client_id)
+        speeds.append(float(np.linalg.norm(lin)))
+    centre = world.object_pose(can)[:3, 3] + world.object_pose(can)[:3, :3] @ np.array(e.model.com_m)
+    return speeds, float(np.linalg.norm((centre - start)[:2]))
+
+
+@pytest.mark.parametrize("can", ["alphabet_soup_1", "tomato_sauce_1"])
+@pytest.mark.parametrize("heading_deg", [0.0, 90.0, 180.0, -135.0])
+def test_a_lying_can_rolls_to_a_stop_on_the_table(worlds: Worlds, can: str, heading_deg: float) -> None:
+    world = worlds("soup_tomato")
+    world.reset(3)
+    _clear_table(world, can)
+    edge_m = min(TABLE_HALF_M[0], TABLE_HALF_M[1])
+    for speed in SPEEDS_M_S:
+        speeds, went = _roll(world, can, math.radians(heading_deg), speed)
+        label = f"{can} at {speed} m/s, heading {heading_deg}°"
+        assert max(speeds) < speed, f"{label}: sped up to {max(speeds):.3f} m/s"
+        assert speeds[len(speeds) // 2] < 0.5 * speed, f"{label}: still at {speeds[20]:.3f} m/s after 2 s"
+        assert world.at_rest(can), f"{label}: still rolling after 4 s at {speeds[-1]:.3f} m/s"
+        assert went < edge_m - 0.1, f"{label}: rolled {went * 100:.0f} cm (the edge is {edge_m * 100:.0f} cm)"
+        assert abs(world.object_pose(can)[2, 3]) < 0.05, f"{label}: left the table"
