@@ -3,7 +3,7 @@ what is in or around the step's target and asks :mod:`runtime.embodied.release_s
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -47,6 +47,25 @@ from .release_spots import (
 
 if TYPE_CHECKING:
     from runtime.sim.world import SimWorld
+
+
+class Inside(NamedTuple):
+    """What a release ``in`` a container lays its spots out from, in the container's frame."""
+
+    box: tuple[FloatArray, FloatArray]
+    """The inner box: lower and upper corners (3,)."""
+    reach: tuple[FloatArray, FloatArray]
+    """The part of it a release reaches (a drawer's: the part pulled out of its cabinet)."""
+    held_half: FloatArray
+    """The held footprint's half extents (2,), as it will be turned at the release."""
+    occupants: list[tuple[FloatArray, FloatArray]]
+    """Each occupant's footprint: centre (2,), half extents (2,)."""
+    tops: list[float]
+    """Each occupant's top's height over the inner floor."""
+    nests: list[float | None]
+    """The height a held object of its category nests in each occupant at (None: it does not)."""
+    prefer: FloatArray
+    """The point (2,) that breaks ties (:data:`SPOT_PREFER_WORLD_XY_M`; a drawer's: the robot's base)."""
 
 
 class ReleaseSpots:
@@ -126,10 +145,9 @@ class ReleaseSpots:
         inside = self._inside(container, held, None)
         if tall is None or inside is None:
             return None
-        _, spot_box, held_half, occupants, _, _, _ = inside
-        if not lane_free(spot, *spot_box, held_half, tall, occupants):
+        if not lane_free(spot, *inside.reach, inside.held_half, tall, inside.occupants):
             return None
-        return push_over(spot, *spot_box, held_half, tall, FINGER_OUT_M, FINGERTIP_BELOW_TCP_M)
+        return push_over(spot, *inside.reach, inside.held_half, tall, FINGER_OUT_M, FINGERTIP_BELOW_TCP_M)
 
     def _tall(self, step: PlanStep, held: str) -> float | None:
         """The height of ``held``, upright, where its top comes within :data:`HEADROOM_SPARE_M` of the
@@ -177,8 +195,7 @@ class ReleaseSpots:
         if inside is None:
             return None
         sim = self.sim
-        box, spot_box, held_half, occupants, tops, nests, prefer = inside
-        lo, hi = box
+        (lo, hi), spot_box, held_half, occupants, tops, nests, prefer = inside
         tall = self._tall(step, held)
         if tall is not None:
             lane = lying_lane_spots(*spot_box, held_half, tall, occupants, prefer, limit)
@@ -221,26 +238,8 @@ class ReleaseSpots:
             hand_bottom,
         )
 
-    def _inside(
-        self, container: str, held: str, R_world_ee_at_release: FloatArray | None
-    ) -> (
-        tuple[
-            tuple[FloatArray, FloatArray],
-            tuple[FloatArray, FloatArray],
-            FloatArray,
-            list[tuple[FloatArray, FloatArray]],
-            list[float],
-            list[float | None],
-            FloatArray,
-        ]
-        | None
-    ):
-        """What :meth:`_in` lays its spots out from, in the container's frame: its inner box (lower and
-        upper corners (3,)), the part of it a release reaches (a drawer's: the part pulled out of its
-        cabinet), the held footprint's half extents (2,) as it will be turned at the release, each
-        occupant's footprint (centre (2,), half extents (2,)), its top's height over the inner floor and
-        the height a held object of its category nests in it at (None: it does not), and the point (2,)
-        that breaks ties (:data:`SPOT_PREFER_WORLD_XY_M`; a drawer's: the robot's base). None for a
+    def _inside(self, container: str, held: str, R_world_ee_at_release: FloatArray | None) -> Inside | None:
+        """What :meth:`_in` lays its spots out from (:class:`Inside`, the container's frame); None for a
         target that is no container."""
         sim = self.sim
         holder = sim.entity(container)
@@ -288,7 +287,7 @@ class ReleaseSpots:
         toward = (0.0, 0.0) if sliding else SPOT_PREFER_WORLD_XY_M
         prefer = (T_c_world @ np.array([*toward, 0.0, 1.0]))[:2].astype(np.float64)
         reach = (np.asarray(spot_box[0], dtype=np.float64), np.asarray(spot_box[1], dtype=np.float64))
-        return (lo, hi), reach, held_half, occupants, tops, nests, prefer
+        return Inside((lo, hi), reach, held_half, occupants, tops, nests, prefer)
 
     def _beside(
         self, target: str, held: str, relation: str, R_world_ee_at_release: FloatArray | None, limit: int
