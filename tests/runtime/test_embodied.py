@@ -28,6 +28,16 @@ class _AsBuilt(SimWorldAdapter):
         pass
 
 
+def _run_as_built(plan: Any, backend: Any, sim: Any, seed: int) -> Any:
+    """Run ``plan`` with ``backend``'s reacher and executor in ``sim`` as the test staged it
+    (:class:`_AsBuilt`: the run does not lay the scene out again); its trace."""
+    from runtime.interpreter import Backend, Interpreter
+
+    return Interpreter(plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim").run(
+        seed=seed
+    )
+
+
 def gap(spot: np.ndarray, half: np.ndarray, centre: np.ndarray, other: np.ndarray) -> float:
     """Axis-aligned separation of two footprints (negative when they overlap)."""
     return float(np.max(np.abs(spot[:2] - centre) - (half + other)))
@@ -279,7 +289,6 @@ def _box_put_beside_a_carton_and_picked(box: str, seed: int, corner: tuple[float
     cream cheese box at its other end, then ``box`` picked, put in the basket and picked again; whether
     that last pick succeeded."""
     from lilo_dsl.check import check_text
-    from runtime.interpreter import Backend, Interpreter
 
     program = (
         f"scene cheese_butter\npick({box}) [retries=0] -> place({box}, basket_1) [retries=0]"
@@ -299,9 +308,7 @@ def _box_put_beside_a_carton_and_picked(box: str, seed: int, corner: tuple[float
         cheese = T_b @ yaw_matrix(-corner[0] * 0.093, corner[1] * 0.033, floor, 0.0)
         sim.set_object_pose("cream_cheese_1", cheese)
         assert sim.settle(2.0), seed
-        trace = Interpreter(
-            checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
-        ).run(seed=seed)
+        trace = _run_as_built(checked.plan, backend, sim, seed)
         return any(e.step == 3 and e.outcome == "success" for e in trace.events)
     finally:
         sim.close()
@@ -344,7 +351,6 @@ def test_a_bowl_left_in_the_open_part_of_the_drawer_is_reached_again() -> None:
     # the grasp then lifts the bowl out is not asserted: from the middle of the open part it does not
     # (the fingers meet the drawer's front wall; a known defect of the scripted pick).
     from lilo_dsl.check import check_text
-    from runtime.interpreter import Backend, Interpreter
 
     checked = check_text("scene table_org\npick(black_bowl_1) [retries=0]\n", base_dir=TASKS)
     assert checked.plan is not None, checked.diagnostics
@@ -358,10 +364,7 @@ def test_a_bowl_left_in_the_open_part_of_the_drawer_is_reached_again() -> None:
             T = sim.object_pose("bottom_drawer") @ np.r_[spot[0], 0.0, 0.01, 1.0]
             sim.set_object_pose("black_bowl_1", yaw_matrix(float(T[0]), float(T[1]), float(T[2]), 0.0))
             assert sim.settle(3.0) and sim.evaluate("in", ["black_bowl_1", "bottom_drawer"]), seed
-            world = _AsBuilt(sim)
-            trace = Interpreter(
-                checked.plan, Backend(world, backend.reacher, backend.executor), world_name="sim"
-            ).run(seed=seed)
+            trace = _run_as_built(checked.plan, backend, sim, seed)
             assert trace.events, seed
             assert all(e.phase not in ("perceive", "reach") for e in trace.events), [
                 (e.phase, e.message) for e in trace.events
@@ -414,7 +417,6 @@ def test_a_tall_carton_standing_on_its_cap_is_picked(carton: str) -> None:
     # leaning) on its cap. Its upright grasp, planned in its turned-over frame, pointed the fingers up
     # and knocked it over on every retry. Staged by standing it on its cap where it stood.
     from lilo_dsl.check import check_text
-    from runtime.interpreter import Backend, Interpreter
 
     checked = check_text(f"scene cheese_butter\npick({carton}) [retries=0]\n", base_dir=TASKS)
     assert checked.plan is not None, checked.diagnostics
@@ -430,9 +432,7 @@ def test_a_tall_carton_standing_on_its_cap_is_picked(carton: str) -> None:
             if sim.object_pose(carton)[2, 2] > -np.cos(np.radians(45.0)):
                 continue  # it toppled: not upside down
             staged += 1
-            trace = Interpreter(
-                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
-            ).run(seed=seed)
+            trace = _run_as_built(checked.plan, backend, sim, seed)
             picked += trace.task_success
             if not trace.task_success:
                 problems.append((seed, [(e.phase, e.message) for e in trace.events]))
@@ -669,7 +669,6 @@ def test_a_place_in_a_basket_at_the_edge_of_reach_moves_to_a_spot_the_arm_reache
     # joint limits" on every retry). The reach now goes over the next free spot nearer the base, and
     # the release lets go there.
     from lilo_dsl.check import check_text
-    from runtime.interpreter import Backend, Interpreter
 
     program = (
         "scene table_org\npick(cream_cheese_1) [retries=0] -> place(cream_cheese_1, basket_1) [retries=0]\n"
@@ -691,9 +690,7 @@ def test_a_place_in_a_basket_at_the_edge_of_reach_moves_to_a_spot_the_arm_reache
                 sim.set_object_pose(name, yaw_matrix(bx + inner_lo[0] + r, by + y, inner_lo[2] + 0.002, 0.0))
             sim.set_object_pose("cream_cheese_1", yaw_matrix(0.45, 0.0, 0.002, 0.0))
             assert sim.settle(2.0), seed
-            trace = Interpreter(
-                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
-            ).run(seed=seed)
+            trace = _run_as_built(checked.plan, backend, sim, seed)
             done = sim.evaluate("in", ["cream_cheese_1", "basket_1"])
             placed += done
             moved += any("release spot moved" in e.message for e in trace.events if e.step == 2)
@@ -710,7 +707,6 @@ def test_a_place_beside_a_bowl_near_the_tables_far_corner_lets_go_where_the_arm_
     # nominal one (81 cm out) beyond the place's own: it failed "no IK solution within the joint
     # limits" on every retry. The release now goes to the clear spot of the band nearest the base.
     from lilo_dsl.check import check_text
-    from runtime.interpreter import Backend, Interpreter
     from runtime.sim.predicates import SIDE_BAND_M
 
     program = (
@@ -727,9 +723,7 @@ def test_a_place_beside_a_bowl_near_the_tables_far_corner_lets_go_where_the_arm_
             sim.set_object_pose("black_bowl_1", yaw_matrix(0.45, -0.10, 0.002, 0.0))
             sim.set_object_pose("black_bowl_3", yaw_matrix(0.40, 0.12, 0.002, 0.0))
             assert sim.settle(2.0), seed
-            trace = Interpreter(
-                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
-            ).run(seed=seed)
+            trace = _run_as_built(checked.plan, backend, sim, seed)
             done = sim.evaluate("left_of", ["black_bowl_1", "black_bowl_2"])
             placed += done
             out = float(np.hypot(*sim.object_pose("black_bowl_1")[:2, 3]))
@@ -808,7 +802,6 @@ def test_a_mug_hanging_on_the_open_hand_is_set_down_and_the_next_reach_starts_fr
     # recorded here: the step's own message is its failure's when the pick then fails), and the hung mug
     # must be left on the table.
     from lilo_dsl.check import check_text
-    from runtime.interpreter import Backend, Interpreter
 
     checked = check_text("scene two_mugs\npick(red_mug_1) [retries=0]\n", base_dir=TASKS)
     assert checked.plan is not None, checked.diagnostics
@@ -827,9 +820,7 @@ def test_a_mug_hanging_on_the_open_hand_is_set_down_and_the_next_reach_starts_fr
             hung += 1
             spy = _RetreatSpy(backend.reacher.retreat)
             backend.reacher.retreat = spy  # type: ignore[assignment]
-            trace = Interpreter(
-                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
-            ).run(seed=seed)
+            trace = _run_as_built(checked.plan, backend, sim, seed)
             first = trace.events[0]
             sim.settle(2.0)
             P = sim.object_pose("white_mug_1")
@@ -861,7 +852,6 @@ def test_a_hand_left_under_the_cabinets_front_leaves_it_and_the_next_reach_arriv
     # table: its reach must arrive (the pick after it may still fail; its step's message is then the
     # failure's).
     from lilo_dsl.check import check_text
-    from runtime.interpreter import Backend, Interpreter
 
     checked = check_text("scene kitchen_org\npick(black_bowl_3) [retries=0]\n", base_dir=TASKS)
     assert checked.plan is not None, checked.diagnostics
@@ -877,9 +867,7 @@ def test_a_hand_left_under_the_cabinets_front_leaves_it_and_the_next_reach_arriv
             # The cabinet's body is named as the cabinet, its drawer's link as the drawer.
             assert contact.endswith(("hits cabinet_1", "hits bottom_drawer")), contact
             wedged += 1
-            trace = Interpreter(
-                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
-            ).run(seed=seed)
+            trace = _run_as_built(checked.plan, backend, sim, seed)
             first = trace.events[0]
             if first.phase == "reach":
                 problems.append((seed, first.message[-300:]))
@@ -905,7 +893,6 @@ def test_an_object_beyond_the_face_down_reach_is_picked_with_the_hand_pitched(
     # approach variant failed: ... no IK solution within the joint limits" on every retry. The reach
     # now pitches the approach toward the object, and the pick grasps at that pitch.
     from lilo_dsl.check import check_text
-    from runtime.interpreter import Backend, Interpreter
 
     checked = check_text(f"scene {scene}\npick({obj}) [retries=0]\n", base_dir=TASKS)
     assert checked.plan is not None, checked.diagnostics
@@ -915,9 +902,7 @@ def test_an_object_beyond_the_face_down_reach_is_picked_with_the_hand_pitched(
         try:
             sim.set_object_pose(obj, yaw_matrix(x, y, 0.002, float(np.radians(yaw_deg))))
             assert sim.settle(2.0), seed
-            trace = Interpreter(
-                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
-            ).run(seed=seed)
+            trace = _run_as_built(checked.plan, backend, sim, seed)
             done = sim.holding() == obj and trace.events[-1].outcome == "success"
             picked += done
             failed.append(None if done else [(e.phase, e.message[-200:]) for e in trace.events])
@@ -932,7 +917,6 @@ def test_beside_a_drawer_turned_to_face_the_robot_the_reach_arrives_on_the_side_
     # collided ("all 64 IK solutions collide (first: panda_leftfinger hits bottom_drawer)") on every
     # retry. The offset is along the world side now: the reach arrives and the object stands beside it.
     from lilo_dsl.check import check_text
-    from runtime.interpreter import Backend, Interpreter
 
     placed, failed = 0, []
     for seed, obj in zip(
@@ -946,9 +930,7 @@ def test_beside_a_drawer_turned_to_face_the_robot_the_reach_arrives_on_the_side_
         assert checked.plan is not None, checked.diagnostics
         backend, _timings, sim = sim_backend(TASKS / "scenes" / "table_org.yaml", seed=seed)
         try:
-            trace = Interpreter(
-                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
-            ).run(seed=seed)
+            trace = _run_as_built(checked.plan, backend, sim, seed)
             events = [(e.step, e.phase, e.message[-200:]) for e in trace.events]
             assert all(e.phase != "reach" for e in trace.events), events
             done = sim.evaluate("left_of", [obj, "bottom_drawer"])
@@ -1029,7 +1011,6 @@ def test_right_of_a_bowl_on_the_plate_beside_the_cabinet_the_box_is_let_go_in_th
     # kept a centimetre from both for the cream cheese box, and the nominal release lay 3.5 cm into the
     # cabinet's wall, where the reach failed on every approach (or the box was left leaning on the wall).
     from lilo_dsl.check import check_text
-    from runtime.interpreter import Backend, Interpreter
 
     program = (
         "scene kitchen_org\npick(cream_cheese_1) [retries=0]"
@@ -1045,9 +1026,7 @@ def test_right_of_a_bowl_on_the_plate_beside_the_cabinet_the_box_is_let_go_in_th
             T = sim.object_pose("plate_2")
             sim.set_object_pose("black_bowl_3", yaw_matrix(float(T[0, 3]), float(T[1, 3]), 0.01, 0.0))
             assert sim.settle(2.0), seed
-            trace = Interpreter(
-                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
-            ).run(seed=seed)
+            trace = _run_as_built(checked.plan, backend, sim, seed)
             done = sim.evaluate("right_of", ["cream_cheese_1", "black_bowl_3"])
             placed += done
             failed.append(None if done else [(e.step, e.phase, e.message[-200:]) for e in trace.events])
@@ -1064,7 +1043,6 @@ def test_beside_a_plate_near_the_tables_edge_the_pot_is_let_go_on_the_table_and_
     # within the joint limits" on every retry (G83, seed 3008597732). It now takes the spot on the table
     # nearest the base (72 cm out), and the next pick gets the pot from there.
     from lilo_dsl.check import check_text
-    from runtime.interpreter import Backend, Interpreter
 
     cases = [  # (pot, plate, relation, the plate's y): the plate at either end of its layout region
         ("moka_pot_2", "plate_2", "right_of", 0.462),
@@ -1085,8 +1063,7 @@ def test_beside_a_plate_near_the_tables_edge_the_pot_is_let_go_on_the_table_and_
             T = sim.object_pose(plate)
             sim.set_object_pose(plate, yaw_matrix(float(T[0, 3]), y, float(T[2, 3]), 0.0))
             assert sim.settle(2.0), seed
-            backend_run = Backend(_AsBuilt(sim), backend.reacher, backend.executor)
-            trace = Interpreter(checked.plan, backend_run, world_name="sim").run(seed=seed)
+            trace = _run_as_built(checked.plan, backend, sim, seed)
             events = [(e.step, e.phase, e.message[-200:]) for e in trace.events]
             done = [e.outcome for e in trace.events] == ["success"] * 3 and sim.holding() == pot
             placed += done
@@ -1167,7 +1144,6 @@ def test_left_of_a_bowl_on_a_stove_the_bowl_comes_down_upright() -> None:
     # table, 3.4 cm over the stove's edge (lower than that, so no obstacle): the bowl came to rest 20°
     # tilted on it, and a moka pot stacked on it later fell off every time.
     from lilo_dsl.check import check_text
-    from runtime.interpreter import Backend, Interpreter
 
     program = (
         "scene cooking_prep\npick(black_bowl_2) [retries=0]"
@@ -1184,9 +1160,7 @@ def test_left_of_a_bowl_on_a_stove_the_bowl_comes_down_upright() -> None:
             top = float(sim.object_aabb("stove_2")[1][2])
             sim.set_object_pose("black_bowl_1", yaw_matrix(float(T[0, 3]), float(T[1, 3]), top + 0.002, 0.0))
             assert sim.settle(2.0), seed
-            trace = Interpreter(
-                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
-            ).run(seed=seed)
+            trace = _run_as_built(checked.plan, backend, sim, seed)
             done = sim.evaluate("left_of", ["black_bowl_2", "black_bowl_1"])
             level = float(sim.object_pose("black_bowl_2")[2, 2]) >= np.cos(np.radians(8.0))  # 20° on the edge
             placed += done and level
@@ -1205,7 +1179,6 @@ def test_a_stack_on_a_bowl_at_the_edge_of_reach_comes_down_from_a_lower_approach
     # solution within the joint limits" on every retry (G17_table_org). The reach now comes down to
     # where the place's descent starts, which the arm reaches.
     from lilo_dsl.check import check_text
-    from runtime.interpreter import Backend, Interpreter
 
     program = (
         "scene kitchen_org\npick(black_bowl_1) [retries=0] -> stack(black_bowl_1, black_bowl_2) [retries=0]\n"
@@ -1221,9 +1194,7 @@ def test_a_stack_on_a_bowl_at_the_edge_of_reach_comes_down_from_a_lower_approach
             sim.set_object_pose("black_bowl_1", yaw_matrix(0.44, -0.17, 0.002, 0.0))
             sim.set_object_pose("black_bowl_3", yaw_matrix(0.95, 0.40, 0.002, 0.0))  # out of the way
             assert sim.settle(2.0), seed
-            trace = Interpreter(
-                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
-            ).run(seed=seed)
+            trace = _run_as_built(checked.plan, backend, sim, seed)
             events = [(e.step, e.phase, e.message[-200:]) for e in trace.events]
             assert all(e.phase != "reach" for e in trace.events), events
             lowered += any("approach lowered" in e.message for e in trace.events if e.step == 2)
@@ -1244,7 +1215,6 @@ def test_a_can_put_right_of_a_bowl_beside_the_open_drawer_stands_beside_it() -> 
     # places along the drawer it now stands upright right of the bowl.
     from lilo_dsl.check import check_text
     from runtime.interaction.grasps import upright
-    from runtime.interpreter import Backend, Interpreter
 
     program = (
         "scene table_org\npick(alphabet_soup_2) [retries=0]"
@@ -1268,9 +1238,7 @@ def test_a_can_put_right_of_a_bowl_beside_the_open_drawer_stands_beside_it() -> 
             sim.set_object_pose("black_bowl_1", yaw_matrix(bx, by, 0.002, 0.0))
             sim.set_object_pose("alphabet_soup_2", yaw_matrix(0.45, -0.08, 0.002, 0.0))
             assert sim.settle(2.0), seed
-            trace = Interpreter(
-                checked.plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim"
-            ).run(seed=seed)
+            trace = _run_as_built(checked.plan, backend, sim, seed)
             done = sim.evaluate("right_of", ["alphabet_soup_2", "black_bowl_1"])
             done = done and upright(sim.object_pose("alphabet_soup_2")[:3, :3])
             placed += done
