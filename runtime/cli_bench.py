@@ -114,6 +114,8 @@ def _bench(args: argparse.Namespace) -> int:
         return 2
     wall = time.perf_counter() - started
     name = args.name or (args.policy + (f" {args.ablation}" if args.ablation else ""))
+    if any(tid not in known for tid, _ in chosen):
+        return _programs_summary(args, name, records, [tid for tid, _ in chosen], wall)
     rows = {name: aggregate(records, known)}
     table = markdown(rows)
     args.out.mkdir(parents=True, exist_ok=True)
@@ -130,15 +132,30 @@ def _bench(args: argparse.Namespace) -> int:
     return 0
 
 
-def _progress(record: dict[str, Any], finished: int, total: int) -> None:
-    ok = "success" if record.get("sr") else f"failure ({record.get('reason')})"
-    if record.get("sr") and record.get("goal") is False:
-        ok = "failure (the goal does not hold)"
+def _programs_summary(
+    args: argparse.Namespace, name: str, records: list[dict[str, Any]], tasks: list[str], wall: float
+) -> int:
+    """Program files among the tasks: no Table 1 (its columns are the 21 tasks); task success, SR and AP per
+    program, written to ``programs.md`` and printed."""
+    from .bench.generated import summary
+
+    table = summary(records, {t: t for t in tasks}, by="program")
+    text = f"# Programs: {name}\n\n{args.trials} episode(s) each, base seed {args.seed}.\n\n{table}"
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "programs.md").write_text(text, encoding="utf-8")
+    print()
+    print(table)
     print(
-        f"[{finished}/{total}] {record['task']} trial {record['trial']}: {ok},"
-        f" AP {float(record['ap']):.2f}, {float(record.get('wall_s', 0)):.1f} s",
-        flush=True,
+        f"{len(records)} episodes ({sum('error' in r for r in records)} broken; a rerun retries them), "
+        f"{wall:.0f} s wall; summary in {args.out / 'programs.md'}"
     )
+    return 0
+
+
+def _progress(record: dict[str, Any], finished: int, total: int) -> None:
+    from .bench.progress import episode_line
+
+    print(episode_line(record, finished, total), flush=True)
 
 
 def _generated(args: argparse.Namespace) -> int:

@@ -92,15 +92,21 @@ def _pct(xs: list[float]) -> str:
     return f"{100.0 * sum(xs) / len(xs):.1f}" if xs else "–"
 
 
-def summary(records: Iterable[dict[str, Any]], scene_of: dict[str, str]) -> str:
-    """Markdown: task success, SR and AP over all episodes and per scene, and where failures came from."""
+def summary(records: Iterable[dict[str, Any]], scene_of: dict[str, str], by: str = "scenes") -> str:
+    """Markdown: task success, SR and AP over all episodes and per group, and where failures came from.
+
+    Args:
+        records: the episodes' records.
+        scene_of: each task's group (its scene for generated programs; the program for program files).
+        by: the group column's heading.
+    """
     rows: dict[str, list[dict[str, Any]]] = defaultdict(list)
     every: list[dict[str, Any]] = []
     for r in records:
         rows[scene_of.get(str(r["task"]), "?")].append(r)
         every.append(r)
     lines = [
-        "| scenes | episodes | task success % | SR % | AP % | goal false with SR 1 |",
+        f"| {by} | episodes | task success % | SR % | AP % | goal false with SR 1 |",
         "|---|---|---|---|---|---|",
     ]
 

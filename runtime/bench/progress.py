@@ -14,6 +14,27 @@ from rich.text import Text
 from .results import Record
 
 
+def outcome(record: Record) -> str:
+    """How a finished episode's line names its end: broken, success (every step and the goal), or failure
+    and why (a step's reason, or ``the goal does not hold`` when every step succeeded but the goal is false).
+    """
+    if "error" in record:
+        return f"broken ({record['error']}; left out of SR, rerun on resume)"
+    if record.get("sr") and record.get("goal") is False:
+        return "failure (the goal does not hold)"
+    if record.get("sr"):
+        return "success"
+    return f"failure ({record.get('reason')})"
+
+
+def episode_line(record: Record, finished: int, total: int) -> str:
+    """One finished episode's progress line: its count, task, trial, :func:`outcome`, AP and wall time."""
+    return (
+        f"[{finished}/{total}] {record['task']} trial {record['trial']}: {outcome(record)},"
+        f" AP {float(record['ap']):.2f}, {float(record.get('wall_s', 0)):.1f} s"
+    )
+
+
 class _Live(ProgressColumn):
     """A column read from a callable at each refresh (the backend's running count)."""
 
@@ -67,17 +88,7 @@ class BenchProgress:
         self.finished += 1
         self.new += 1
         self.broken += "error" in record
-        if "error" in record:
-            what = f"broken ({record['error']}; left out of SR, rerun on resume)"
-        elif record.get("sr"):
-            what = "success"
-        else:
-            what = f"failure ({record.get('reason')})"
-        self.console.print(
-            f"[{self.finished}/{self.total}] {record['task']} trial {record['trial']}: {what},"
-            f" AP {float(record['ap']):.2f}, {float(record.get('wall_s', 0)):.1f} s",
-            markup=False,
-        )
+        self.console.print(episode_line(record, self.finished, self.total), markup=False)
         self._bar.update(self._task, completed=self.finished)
 
     def __enter__(self) -> BenchProgress:

@@ -117,3 +117,33 @@ def test_the_summary_counts_the_episodes_that_repaired_their_goal() -> None:
     text = summary(records, {"G1": "a", "G2": "a", "G3": "b"})
     assert "Goal repair (docs/interpreter.md) ran in 2 episode(s); the goal held after it in 1." in text
     assert "repair" not in summary(records[2:], {"G3": "b"})
+
+
+def test_bench_of_program_files_reports_each_program(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Program files get task success per program in ``programs.md``, not a Table 1 of empty cells."""
+    shipped = Path(__file__).resolve().parents[3] / "tasks"
+    mine = tmp_path / "mine.lilo"
+    mine.write_text((shipped / "soup_cheese.lilo").read_text(encoding="utf-8"), encoding="utf-8")
+    out = tmp_path / "o"
+    args = [
+        "bench",
+        str(mine),
+        "T1",
+        "--trials",
+        "2",
+        "--world",
+        "symbolic",
+        "--workers",
+        "1",
+        "--out",
+        str(out),
+    ]
+    assert main(args) == 0
+    text = capsys.readouterr().out
+    assert "| program | episodes | task success % |" in text
+    assert "| mine | 2 | 100.0 | 100.0 | 100.0 | 0 |" in text and "| T1 | 2 | 100.0 |" in text
+    assert "Pi0.5 (paper)" not in text
+    assert (out / "programs.md").read_text(encoding="utf-8").count("| **all** | 4 |") == 1
+    assert not (out / "table1.md").exists()
