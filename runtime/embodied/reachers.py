@@ -84,7 +84,8 @@ class PlannedReacher:
         base; for a place or stack whose every approach over its first spot lay out of the arm's reach,
         each spot again from a lower approach (:meth:`_lowered_z`, the first :data:`OTHER_SPOT_VARIANTS`
         approaches each); for a pick whose every approach over its object lay out of the arm's reach, the
-        approach pitched toward the object (:func:`~runtime.reaching.approach.pitched_variants`,
+        approach pitched toward the object, the hand across the line from the base, then along it
+        (:func:`~runtime.reaching.approach.pitched_variants`,
         :meth:`_may_pitch`). The spot the reach went over is the one the release uses
         (:meth:`ReleaseSpots.keep`). A success that needed a variant or another spot says which in its
         ``note`` (the trace keeps it); a failure says what each variant over the first spot hit, and
@@ -159,13 +160,13 @@ class PlannedReacher:
                 low_missed.append(f"{self._moved_cm(spots[0], spot):.1f} cm: {tried[0]}")
             if not result.ok:
                 lowered = None
-        pitch = 0.0
+        pitch, pitch_turn = 0.0, 0.0
         if not result.ok and self._may_pitch(step, first):
-            for pitch, T_variant in pitched_variants(T_world_nominal):
+            for pitch, pitch_turn, T_variant in pitched_variants(T_world_nominal):
                 result = self._plan(T_variant)
                 if result.ok or not geometric(result.message):
                     break
-                first.append(f"pitched {np.degrees(pitch):.0f}°: {result.message}")
+                first.append(f"{self._pitched_words(pitch, pitch_turn)}: {result.message}")
         self.spots.keep(step, spot if result.ok else spots[0])
         self.timings.reach_plan_s += time.perf_counter() - t0
         self.timings.reaches += 1
@@ -214,7 +215,7 @@ class PlannedReacher:
         if self._retreats:
             notes.append("reach: retreated to a free start (" + "; ".join(self._retreats) + ")")
         if pitch:
-            notes.append(f"reach: approach pitched {np.degrees(pitch):.0f}° (face down: {first[0]})")
+            notes.append(f"reach: approach {self._pitched_words(pitch, pitch_turn)} (face down: {first[0]})")
         elif tried:
             notes.append(f"reach: approach turned {np.degrees(turn):+.0f}° (the canonical one: {tried[0]})")
         if notes:
@@ -260,6 +261,13 @@ class PlannedReacher:
             and bool(first)
             and all(OUT_OF_REACH in why for why in first)
         )
+
+    @staticmethod
+    def _pitched_words(pitch: float, turn: float) -> str:
+        """How a pitched approach is named in notes and messages: ``pitched 20°``, and ``, turned +90°``
+        where the hand was turned about its axis (:data:`~runtime.reaching.approach.PITCH_TURNS_RAD`)."""
+        words = f"pitched {np.degrees(pitch):.0f}°"
+        return f"{words}, turned {np.degrees(turn):+.0f}°" if turn else words
 
     @staticmethod
     def _moved_cm(first: FloatArray | None, spot: FloatArray | None) -> float:

@@ -234,22 +234,23 @@ def _pitched(
     phases: list[Phase], R_world_obj: FloatArray, T_world_obj: FloatArray, pitch: float
 ) -> list[Phase]:
     """A face-down pick's phases pitched as the hand arrived (``pitch`` rad; the reach pitched a far
-    object's approach: :func:`~runtime.reaching.approach.pitched_variants`): each grasp orientation turned
-    about its own y axis (the line the fingers close along stays where it was) so the fingers point away
-    from the robot's base (the world origin) as far as the hand's x axis lies along the line from the base
-    to the object; the fingers close at the same point, coming to it along their own axis from
-    :data:`PREGRASP_DZ_M` back; the lift stays straight up. A nudge first (its rise, its replan) is left
-    face down."""
+    object's approach: :func:`~runtime.reaching.approach.pitched_variants`): each grasp orientation tilted
+    about the world's horizontal line square to the one from the robot's base (the world origin) to the
+    object, so the fingers point down and away from the base (a hand whose fingers close across that
+    line keeps the line they close along horizontal; one whose fingers close along it tilts that line:
+    a box lying 81 cm out, its narrow side along the line, tilted about the fingers' closing line went
+    sideways, no farther out); the fingers close at the same point, coming to it along their own axis
+    from :data:`PREGRASP_DZ_M` back; the lift stays straight up. A nudge first (its rise, its replan) is
+    left face down."""
     if phases[0].name != "pregrasp":
         return phases
-    radial = T_world_obj[:2, 3] / max(float(np.linalg.norm(T_world_obj[:2, 3])), 1e-9)
+    heading = float(np.arctan2(T_world_obj[1, 3], T_world_obj[0, 3]))
+    # About the world's line square to the heading: the fingers' axis (down) gains sin(pitch) outward.
+    R_tilt_obj = R_world_obj.T @ rot_z(heading) @ rot_y(-pitch) @ rot_z(-heading) @ R_world_obj
     out: list[Phase] = []
     tcp = phases[1].target_m
     for ph in phases:
-        x_world = (R_world_obj @ ph.R_target)[:2, 0]
-        sign = 1.0 if float(x_world @ radial) >= 0.0 else -1.0
-        # About the hand's y: its z (down the fingers) gains sin(pitch) of its x.
-        R = ph.R_target @ rot_y(sign * pitch)
+        R = R_tilt_obj @ ph.R_target
         if ph.name == "pregrasp":
             out.append(replace(ph, target_m=tcp - R[:, 2] * PREGRASP_DZ_M, R_target=R))
         else:

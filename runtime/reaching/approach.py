@@ -78,12 +78,27 @@ pot's approach, 28 cm up); pitched 20 degrees, about 0.86 m, and 35 degrees, abo
 heights 5 to 30 cm): a can or moka pot let go, or pushed, past 0.80 m is picked from there."""
 
 
-def pitched_variants(T_world_target: FloatArray) -> list[tuple[float, FloatArray]]:
-    """The approach pose pitched for a target beyond the face-down reach, ``(pitch_rad, T (4, 4))`` in
-    the order of :data:`APPROACH_PITCHES_RAD`: at the same position, the hand's x axis along the
-    horizontal line from the robot's base (the world origin) to the target, turned about its y axis (the
-    line its fingers close along, still horizontal) so the fingers point down and away from the base."""
+PITCH_TURNS_RAD = (0.0, np.pi / 2.0)
+"""The hand's turns about its own (pitched) axis a pitched approach tries, in turn, for each of
+:data:`APPROACH_PITCHES_RAD`: the fingers closing across the line from the base (the hand's 21 cm length
+across it), then along it. A cream cheese box lying 81 cm out beside a cabinet's corner had the hand's
+length reach into the cabinet at both pitches ("all 34 IK solutions collide (first: panda_hand hits
+cabinet_1)"); the grasp the pick closes there, across the box's narrow side, puts the fingers along
+the line from the base, clear of it."""
+
+
+def pitched_variants(T_world_target: FloatArray) -> list[tuple[float, float, FloatArray]]:
+    """The approach pose pitched for a target beyond the face-down reach, ``(pitch_rad, turn_rad,
+    T (4, 4))``: for each turn of :data:`PITCH_TURNS_RAD`, each pitch of :data:`APPROACH_PITCHES_RAD`. At
+    the same position, the face-down hand (its x axis along the horizontal line from the robot's base,
+    the world origin, to the target, then turned ``turn_rad`` about the vertical) tilted ``pitch_rad``
+    about the horizontal line square to that one, so the fingers point down and away from the base. At
+    turn 0 that is a turn about the hand's own y axis (the line its fingers close along stays
+    horizontal); at a quarter turn, about its x axis (the line they close along tilts with the pitch)."""
     p = np.asarray(T_world_target, dtype=np.float64)[:3, 3]
     heading = float(np.arctan2(p[1], p[0]))
-    R_heading = rot_z(heading)
-    return [(pitch, make_T(R_heading @ rot_y(-pitch) @ R_FACE_DOWN, p)) for pitch in APPROACH_PITCHES_RAD]
+    return [
+        (pitch, turn, make_T(rot_z(heading) @ rot_y(-pitch) @ rot_z(turn) @ R_FACE_DOWN, p))
+        for turn in PITCH_TURNS_RAD
+        for pitch in APPROACH_PITCHES_RAD
+    ]

@@ -454,3 +454,37 @@ def test_a_place_blocked_above_its_release_point_sets_the_object_down_again_at_t
     # Blocked: let go at the planned point, only the offset's height kept; free: where the offset put it.
     expected = point + (np.array([0.0, 0.0, offset[2]]) if blocked else np.array(offset))
     assert np.allclose(held_origin[:3], expected, atol=0.005)
+
+
+@pytest.mark.parametrize("object_yaw", [0.0, 0.4, np.pi / 2.0, 2.0, -1.2])
+@pytest.mark.parametrize("heading", [-0.5, 0.3])
+def test_a_pitched_pick_tilts_every_grasp_away_from_the_base_whatever_line_its_fingers_close_on(
+    object_yaw: float, heading: float
+) -> None:
+    # The hand arrives pitched 20 degrees (the reach's far-object approach). Whatever yaw the box's grasp
+    # has (its fingers across the line from the base, along it, or between), every phase points the
+    # fingers down and that far away from the base, and the fingers close where the face-down pick
+    # closes them: tilted about the fingers' closing line, a grasp along the line went sideways instead.
+    from runtime.geometry import rot_y
+    from runtime.interaction import phases as ph
+
+    pitch = float(np.radians(20.0))
+    radial = np.array([np.cos(heading), np.sin(heading), 0.0])
+    T_obj = make_pose(rot_z(object_yaw), tuple(0.82 * radial))
+    R_arrive = rot_z(heading) @ rot_y(-pitch) @ face_down(0.0)
+    T_arrive = make_pose(R_arrive, tuple(0.82 * radial + np.array([0.0, 0.0, 0.15])))
+    level = make_pose(face_down(object_yaw), tuple(0.82 * radial + np.array([0.0, 0.0, 0.15])))
+
+    def observed(T_world_ee: np.ndarray) -> Observation:
+        robot = KinematicRobot(T_world_ee)
+        return _observe(robot, T_obj, "pick", "cream_cheese")
+
+    pitched = ph.plan(observed(T_arrive), np.zeros(3))
+    face_down_plan = ph.plan(observed(level), np.zeros(3))
+    assert [p.name for p in pitched] == [p.name for p in face_down_plan]
+    for p in pitched:
+        fingers = T_obj[:3, :3] @ p.R_target[:, 2]
+        assert np.isclose(float(fingers @ radial), np.sin(pitch), atol=1e-9), p.name
+        assert np.isclose(float(fingers[2]), -np.cos(pitch), atol=1e-9), p.name
+    # Phase 1 comes down to the point the fingers close at (after the pregrasp above it).
+    assert np.allclose(pitched[1].target_m, face_down_plan[1].target_m)

@@ -70,13 +70,36 @@ def test_past_the_face_down_reach_a_pitched_approach_reaches(
 
     assert not any(reached(T_v) for _, T_v in approach_variants(T))
     pitched = pitched_variants(T)
-    assert [pitch for pitch, _ in pitched] == sorted(pitch for pitch, _ in pitched)
+    across = [(pitch, T_p) for pitch, turn, T_p in pitched if turn == 0.0]
+    assert [pitch for pitch, _ in across] == sorted(pitch for pitch, _ in across)
+    assert [turn for _, turn, _ in pitched[: len(across)]] == [0.0] * len(across)  # tried first
     radial = np.array([np.cos(a), np.sin(a)])
-    for pitch, T_p in pitched:
+    for pitch, T_p in across:
         assert np.allclose(T_p[:3, 3], T[:3, 3])
         assert np.isclose(float(np.arccos(-T_p[2, 2])), pitch)
         assert float(T_p[:2, 2] @ radial) > 0.0 and abs(T_p[2, 1]) < 1e-9
-    assert reached(pitched[0][1])
+    assert reached(across[0][1])
+
+
+@pytest.mark.parametrize("heading_deg", [-60.0, -20.0, 25.0, 55.0])
+@pytest.mark.parametrize(("radius_m", "z_m"), [(0.82, 0.06), (0.82, 0.18), (0.85, 0.20)])
+def test_past_the_face_down_reach_the_hand_pitched_along_the_line_from_the_base_reaches_too(
+    kinematics: PandaKinematics, heading_deg: float, radius_m: float, z_m: float
+) -> None:
+    # The pitched hand turned a quarter about its axis: its 21 cm length (the line its fingers close
+    # along) lies along the line from the base, clear of a wall beside the object (a cabinet's corner,
+    # where the hand across that line reached into the cabinet), and the arm still reaches it, the
+    # fingers pointing down and as far away from the base as the pitch says.
+    a = np.radians(heading_deg)
+    radial = np.array([np.cos(a), np.sin(a), 0.0])
+    T = face_down(np.array([radius_m * np.cos(a), radius_m * np.sin(a), z_m]), 0.3)
+    along = [(pitch, T_p) for pitch, turn, T_p in pitched_variants(T) if turn != 0.0]
+    assert along
+    for pitch, T_p in along:
+        assert np.allclose(T_p[:3, 3], T[:3, 3])
+        assert np.isclose(float(T_p[:3, 2] @ radial), np.sin(pitch))
+        assert np.isclose(abs(float(T_p[:3, 1] @ radial)), np.cos(pitch))
+    assert len(kinematics.ik_grasp(along[0][1], Q_HOME_RAD[None], THOROUGH_IK).q_rad) > 0
 
 
 @pytest.mark.parametrize("heading_deg", [-40.0, -5.0, 30.0])
