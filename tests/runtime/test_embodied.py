@@ -911,6 +911,42 @@ def test_an_object_beyond_the_face_down_reach_is_picked_with_the_hand_pitched(
     assert picked >= 2, failed
 
 
+@pytest.mark.sim
+def test_beyond_the_face_down_reach_at_a_cabinets_corner_a_pitched_approach_along_the_line_is_free() -> None:
+    # A cream cheese box 81 to 83 cm out beside the cabinet's front corner (kitchen_org): face down the
+    # arm does not reach its pick's approach 15 cm over it, and pitched with the hand across the line
+    # from the base the hand's 21 cm length reaches into the cabinet ("all 34 IK solutions collide
+    # (first: panda_hand hits cabinet_1)" on every retry). Turned a quarter, the hand along that line,
+    # a pitched approach is reached without a collision, at every spot along the corner.
+    from runtime.reaching.approach import face_down, pitched_variants
+
+    blocked, free, problems = 0, 0, []
+    for seed in range(730, 733):
+        backend, _timings, sim = sim_backend(TASKS / "scenes" / "kitchen_org.yaml", seed=seed)
+        try:
+            lo, hi = (np.asarray(v) for v in sim.object_aabb("cabinet_1"))
+            near_y = float(lo[1]) if abs(lo[1]) < abs(hi[1]) else float(hi[1])
+            for out_m, in_m in [(0.015, 0.05), (0.03, 0.055), (0.045, 0.06)]:
+                x, y = float(hi[0]) + out_m, near_y - np.sign(near_y) * in_m
+                assert np.hypot(x, y) > 0.805, (x, y)
+                heading = float(np.arctan2(y, x))
+                # Its narrow side (the one the fingers close across) along the line from the base.
+                sim.set_object_pose("cream_cheese_1", yaw_matrix(x, y, 0.002, heading - np.pi / 2.0))
+                T = face_down(np.array([x, y, 0.15]), heading)
+                reacher = backend.reacher.reacher
+                q = sim.joint_positions()
+                outcomes = [(turn, reacher.reach(q, T_p).ok) for _, turn, T_p in pitched_variants(T)]
+                blocked += not any(ok for turn, ok in outcomes if turn == 0.0)
+                found = any(ok for turn, ok in outcomes if turn != 0.0)
+                free += found
+                if not found:
+                    problems.append((seed, x, y, outcomes))
+        finally:
+            sim.close()
+    assert blocked >= 6, "the staging leaves the hand across the line clear of the cabinet"
+    assert not problems, problems
+
+
 def test_beside_a_drawer_turned_to_face_the_robot_the_reach_arrives_on_the_side_it_lets_go_at() -> None:
     # The cabinet stands a half turn about (its front toward the robot): the side approach's offset,
     # taken in its frame, put the hand over the cabinet on the other side, and every IK solution
