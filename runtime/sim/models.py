@@ -212,6 +212,14 @@ def _carton(category: str, half: Vec3, body: Rgba, band: Rgba, mass: float, cap:
     return ObjectModel(category, tuple(parts), mass, 0.9, (hx, hy), height, com_m=(0.0, 0.0, hz))
 
 
+MUG_ROLLING_FRICTION_M = CAN_ROLLING_FRICTION_M
+"""Rolling friction of a mug (m), the cans' (:data:`CAN_ROLLING_FRICTION_M`): at the models' 0.2 mm a mug
+tipped by a pick's finger and let go by its tip guard wobbled on its base's rim (7 degrees, 3 rad/s, the
+tilt turning round like a spun coin's) for 6 s, past the 2 s a step waits for its reference to come to
+rest, and the retry planned its grasp from the pose of a mug in motion; set wobbling on the empty table
+(6-12 degrees, 2.3-5 rad/s) a mug came to rest after up to 2.7 s, at 1.3 mm after at most 1.1 s."""
+
+
 def _mug(category: str, lower: Rgba, upper: Rgba) -> ObjectModel:
     r_out, h, t = 0.040, 0.090, 0.005
     parts = [_cyl(r_out - 0.002, 0.008, 0.0, lower)]
@@ -238,6 +246,7 @@ def _mug(category: str, lower: Rgba, upper: Rgba) -> ObjectModel:
         inner_box_m=((-r_out + t, -r_out + t, 0.008), (r_out - t, r_out - t, h)),
         com_m=(0.004, 0.0, 0.040),
         round_footprint=True,
+        rolling_friction=MUG_ROLLING_FRICTION_M,
     )
 
 

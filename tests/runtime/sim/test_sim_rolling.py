@@ -71,3 +71,41 @@ def test_a_lying_can_rolls_to_a_stop_on_the_table(worlds: Worlds, can: str, head
         assert world.at_rest(can), f"{label}: still rolling after 4 s at {speeds[-1]:.3f} m/s"
         assert went < edge_m - 0.1, f"{label}: rolled {went * 100:.0f} cm (the edge is {edge_m * 100:.0f} cm)"
         assert abs(world.object_pose(can)[2, 3]) < 0.05, f"{label}: left the table"
+
+
+WOBBLES = ((8.0, 0.0, 3.0), (10.0, 90.0, 4.0), (6.0, 45.0, 2.5), (12.0, 200.0, 5.0), (8.0, 300.0, 4.7))
+"""(tilt, degrees; heading of the tilt's axis, degrees; angular speed, rad/s) of a mug set wobbling on its
+base's rim, as one a pick's finger tipped and its tip guard let go (7 degrees, 3 rad/s measured)."""
+
+
+def _wobble(world: SimWorld, mug: str, tilt_deg: float, heading_deg: float, spin_rad_s: float) -> None:
+    """Stand ``mug`` at the table's centre tilted ``tilt_deg`` about a level axis at ``heading_deg``, rolling
+    on its base's rim at ``spin_rad_s`` (the angular velocity level, square to that axis)."""
+    e = world.entity(mug)
+    axis = np.array([math.cos(math.radians(heading_deg)), math.sin(math.radians(heading_deg)), 0.0])
+    T = np.eye(4)
+    T[:3, :3] = Rotation.from_rotvec(math.radians(tilt_deg) * axis).as_matrix()
+    T[:3, 3] = (*START_XY_M, 0.006)
+    world.set_object_pose(mug, T)
+    omega = np.cross([0.0, 0.0, 1.0], axis) * spin_rad_s
+    p.resetBaseVelocity(e.body_id, [0.0, 0.0, 0.0], list(omega), physicsClientId=world.client_id)
+
+
+@pytest.mark.parametrize("mug", ["white_mug_1", "yellow_white_mug_1", "red_mug_1"])
+def test_a_wobbling_mug_comes_to_rest_before_a_step_perceives_it(worlds: Worlds, mug: str) -> None:
+    """A mug a failed pick left wobbling is upright and at rest within the time a step waits for its
+    reference (:data:`~runtime.embodied.adapter.PERCEIVE_SETTLE_S`), so the retry plans from where it
+    stands, not from a pose in motion."""
+    from runtime.embodied.adapter import PERCEIVE_SETTLE_S
+
+    world = worlds("two_mugs")
+    world.reset(3)
+    _clear_table(world, mug)
+    for tilt_deg, heading_deg, spin in WOBBLES:
+        label = f"{mug} tilted {tilt_deg}° at {heading_deg}°, {spin} rad/s"
+        _wobble(world, mug, tilt_deg, heading_deg, spin)
+        assert world.settle(PERCEIVE_SETTLE_S, (mug,)), f"{label}: still moving after {PERCEIVE_SETTLE_S} s"
+        world.step(PHYSICS_HZ // 2)
+        up = world.object_pose(mug)[:3, 2]
+        assert world.at_rest(mug), f"{label}: moving again 0.5 s after it seemed at rest"
+        assert math.degrees(math.acos(min(1.0, float(up[2])))) < 2.0, f"{label}: at rest tilted, up={up}"
