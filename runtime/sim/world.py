@@ -131,6 +131,13 @@ class SimWorld:
             if obj.category != "drawer":
                 self._add(name, obj.category, "object", graspable="graspable" in obj.kinds)
         self._spares = self._build_spares()
+        self._knobs = tuple(
+            (e.body_id, e.model.joint.lower, e.model.joint.upper)
+            for e in self._entities.values()
+            if e.link == -1 and e.model.joint is not None and e.model.joint.kind == "revolute"
+        )
+        """(body, lower, upper, rad) of every revolute fixture joint (a stove's knob), held within its limits
+        by :meth:`step` (:meth:`_hold_knob_limits`)."""
         self._marks: dict[str, float] = {}
         self._gripper_closed = False
         self.step_listeners: list[Callable[[SimWorld], None]] = []
@@ -449,9 +456,21 @@ class SimWorld:
         step listeners (a recorder) with the world."""
         for _ in range(n):
             p.stepSimulation(physicsClientId=self.client_id)
+            self._hold_knob_limits()
         self.simulated_time_s += n / PHYSICS_HZ
         for listener in self.step_listeners:
             listener(self)
+
+    def _hold_knob_limits(self) -> None:
+        """Put a knob turned past a limit back at it, at rest. pybullet holds no limit of a revolute joint
+        built by ``createMultiBody`` (``changeDynamics``' limits included: a velocity motor spun the stove's
+        knob, limited to 0..pi/2, on to -3.6 rad); a finger closing beside the bar flicked it to -1.1
+        rad, it spun on to -2.5, and every retry of ``turn_on`` then had to twist it 3.5 rad to reach
+        ``turned_on``'s 0.5, past what the wrist turns. A drawer's prismatic limits hold as they are."""
+        for body, lower, upper in self._knobs:
+            q = p.getJointState(body, 0, physicsClientId=self.client_id)[0]
+            if q < lower or q > upper:
+                p.resetJointState(body, 0, min(max(q, lower), upper), 0.0, physicsClientId=self.client_id)
 
     def set_robot_joints(self, q_rad: Array, gripper_closed: bool = False) -> None:
         """Teleport the arm to ``q_rad`` (7,) at rest and the fingers open/closed; targets follow."""

@@ -6,6 +6,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+import pybullet as p
 import pytest
 from conftest import SCENES
 from scipy.spatial.transform import Rotation
@@ -155,6 +156,30 @@ def test_knob_turns_on_with_a_twist(worlds: Worlds) -> None:
     turn_knob(world, "stove_1")
     assert world.evaluate("turned_on", ["stove_1"]) and world.evaluate("turned_off", ["stove_2"])
     assert world.ee_pose()[2, 3] > world.switch_pose("stove_1")[2, 3] + 0.1, "retreated"
+
+
+@pytest.mark.parametrize("speed_rad_s", [-3.0, -1.0, 1.0, 3.0])
+def test_a_knob_driven_past_a_limit_stops_there(worlds: Worlds, speed_rad_s: float) -> None:
+    """A knob pushed the wrong way (a finger closing beside its bar) or past its full turn stays within
+    its joint's limits, from wherever in its range it starts; left alone there, it stays."""
+    world = worlds("stove_moka")
+    world.reset(0)
+    e = world.entity("stove_1")
+    assert e.model.joint is not None
+    lower, upper = e.model.joint.lower, e.model.joint.upper
+    for start in (0.0, 0.3, 1.0):
+        world.set_joint_state("stove_1", start)
+        # A strong velocity motor stands in for the hand (the knob's own friction motor is 0.05 N m).
+        motor = {"targetVelocity": speed_rad_s, "force": 2.0, "physicsClientId": world.client_id}
+        p.setJointMotorControl2(e.body_id, 0, p.VELOCITY_CONTROL, **motor)
+        world.step(240 * 2)
+        q = world.joint_state("stove_1")
+        motor = {"targetVelocity": 0.0, "force": e.model.joint.friction, "physicsClientId": world.client_id}
+        p.setJointMotorControl2(e.body_id, 0, p.VELOCITY_CONTROL, **motor)
+        assert lower - 1e-6 <= q <= upper + 1e-6, f"from {start} at {speed_rad_s} rad/s: {q:.3f} rad"
+        assert abs(q - (lower if speed_rad_s < 0 else upper)) < 0.01, f"from {start}: stopped at {q:.3f}"
+        world.step(240)
+        assert abs(world.joint_state("stove_1") - q) < 0.01, "moved on once let alone"
 
 
 def test_drawer_closes_when_pushed(worlds: Worlds) -> None:
