@@ -167,6 +167,7 @@ def free_release_spots(
     fingertips_m: float = 0.0,
     hand_half_m: FloatArray | None = None,
     hand_bottom_m: float = 0.0,
+    occupant_picks_m: Sequence[tuple[FloatArray, FloatArray]] = (),
 ) -> list[FloatArray]:
     """Where in a container to let an object go: a spot (3,) in the container frame, z the height
     above the inner floor the object comes to rest at (0 unless it goes on top of others).
@@ -196,6 +197,9 @@ def free_release_spots(
     counted for the hand: a basket is narrower than the hand is long, and the hand pressing on its rim
     stops a centimetre short with the fingers still on the box. Walls higher than that above the hand's
     underside (a drawer's: :data:`HAND_WALL_SHORT_M`) count for it: the hand must fit between them.
+    With ``occupant_picks_m``, so do the free spots whose footprint keeps off every one of those
+    rectangles (where the occupants' later picks come down): a carton let go 2.6 cm from a butter
+    box's side, along the line its fingers close on, left its pick no room.
 
     That spot comes first in the list; after it, while there are free spots, the next free ones in
     score order (at most ``limit`` in all, :func:`spread` apart): where a reach that cannot get over
@@ -223,6 +227,8 @@ def free_release_spots(
             fingers close); None: no preference.
         hand_bottom_m: how high above the held object's bottom the hand's underside comes down to: an
             occupant lower than that passes under it.
+        occupant_picks_m: (centre (2,), half extents (2,)) of each place where an occupant's later
+            pick comes down, container frame (:func:`~runtime.embodied.releases.occupant_pick_zones`).
     """
     lo, hi = np.asarray(inner_lo_m, dtype=np.float64)[:2], np.asarray(inner_hi_m, dtype=np.float64)[:2]
     mid = (lo + hi) / 2.0
@@ -282,6 +288,9 @@ def free_release_spots(
             tops = list(tops_m) if tops_m is not None else [np.inf] * len(occupants)
             tall = [o for o, top in zip(occupants, tops, strict=True) if top > hand_bottom_m]
             clear = hand_room_clear(spots, hand_half_m, tall, hand_walls)
+            score = score + np.where(clear, 1e3, 0.0)
+        if occupant_picks_m:
+            clear = pick_room_clear(spots, held_half_m, np.zeros(2), None, occupant_picks_m)
             score = score + np.where(clear, 1e3, 0.0)
         ranked = np.flatnonzero(free)[np.argsort(-score[free], kind="stable")]
         return spread([np.array([spots[k, 0], spots[k, 1], 0.0]) for k in ranked], limit)

@@ -19,6 +19,7 @@ from runtime.interaction.grasps import (
     SIDE_RELATIONS,
     beside_point,
     held_half_along,
+    is_box,
     pick_finger_room_m,
     release_rotation,
     upright,
@@ -66,6 +67,9 @@ class Inside(NamedTuple):
     """The height a held object of its category nests in each occupant at (None: it does not)."""
     prefer: FloatArray
     """The point (2,) that breaks ties (:data:`SPOT_PREFER_WORLD_XY_M`; a drawer's: the robot's base)."""
+    picks: list[tuple[FloatArray, FloatArray]]
+    """Where the later picks of the occupants the held object stands taller than come down
+    (:func:`occupant_pick_zones`): centre (2,), half extents (2,)."""
 
 
 class ReleaseSpots:
@@ -195,7 +199,7 @@ class ReleaseSpots:
         if inside is None:
             return None
         sim = self.sim
-        (lo, hi), spot_box, held_half, occupants, tops, nests, prefer = inside
+        (lo, hi), spot_box, held_half, occupants, tops, nests, prefer, picks = inside
         tall = self._tall(step, held)
         if tall is not None:
             lane = lying_lane_spots(*spot_box, held_half, tall, occupants, prefer, limit)
@@ -236,6 +240,7 @@ class ReleaseSpots:
             fingertips,
             hand,
             hand_bottom,
+            picks,
         )
 
     def _inside(self, container: str, held: str, R_world_ee_at_release: FloatArray | None) -> Inside | None:
@@ -263,7 +268,10 @@ class ReleaseSpots:
         occupants: list[tuple[FloatArray, FloatArray]] = []
         tops: list[float] = []
         nests: list[float | None] = []
+        picks: list[tuple[FloatArray, FloatArray]] = []
         held_model = sim.entity(held).model
+        held_lo, held_hi = sim.object_aabb(held)
+        held_height = float(held_hi[2] - held_lo[2])
         for name in sim.object_names():
             entity = sim.entity(name)
             if name in (container, held) or entity.link >= 0 or entity.model.mass_kg == 0.0:
@@ -278,6 +286,8 @@ class ReleaseSpots:
                 if upright(T_c_o[:3, :3]):
                     centre = p[:2].copy()
                     half = aligned_half_extents(T_c_o[:3, :3], entity.model.half_footprint_m)
+                    category = entity.model.category
+                    picks += occupant_pick_zones(category, T_c_o[:3, :3], centre, half, held_height)
                 occupants.append((centre, half))
                 tops.append(top - float(lo[2]))
                 nest = entity.model.nest_rest_m
@@ -287,7 +297,7 @@ class ReleaseSpots:
         toward = (0.0, 0.0) if sliding else SPOT_PREFER_WORLD_XY_M
         prefer = (T_c_world @ np.array([*toward, 0.0, 1.0]))[:2].astype(np.float64)
         reach = (np.asarray(spot_box[0], dtype=np.float64), np.asarray(spot_box[1], dtype=np.float64))
-        return Inside((lo, hi), reach, held_half, occupants, tops, nests, prefer)
+        return Inside((lo, hi), reach, held_half, occupants, tops, nests, prefer, picks)
 
     def _beside(
         self, target: str, held: str, relation: str, R_world_ee_at_release: FloatArray | None, limit: int
@@ -383,3 +393,33 @@ def _box_in(sim: SimWorld, name: str, T_c_world: FloatArray) -> tuple[FloatArray
     c = corners @ T_c_world[:3, :3].T + T_c_world[:3, 3]
     c_lo, c_hi = c.min(axis=0), c.max(axis=0)
     return (c_lo[:2] + c_hi[:2]) / 2.0, (c_hi[:2] - c_lo[:2]) / 2.0, float(c_hi[2])
+
+
+def occupant_pick_zones(
+    category: str, R_c_o: FloatArray, centre: FloatArray, half: FloatArray, held_height_m: float
+) -> list[tuple[FloatArray, FloatArray]]:
+    """Where a later upright pick of an occupant box (:func:`~runtime.interaction.grasps.is_box`) of
+    ``category``, turned ``R_c_o`` (3, 3) in the container frame, its footprint ``centre`` (2,) and
+    ``half`` (2,) there, comes down, for a held object ``held_height_m`` tall let go beside it (each
+    centre (2,), half extents (2,)): its open fingers' reach along the line they close on
+    (:func:`~runtime.interaction.grasps.pick_finger_room_m`), where the held object stands taller
+    than their tips, and its open hand (:data:`~runtime.interaction.grasps.HAND_HALF_M`, 21 cm long
+    along that line), where it stands taller than the hand's underside. Empty for another category
+    (a can's or a bowl's pick turns to a side with room). A carton let go in a basket 2.6 cm from a
+    butter box's side, along that line, had every pick of the box come down with the hand on it: the
+    hand shoved the basket along and the box fell over."""
+    if not is_box(category):
+        return []
+    grasp = GRASPS.get(category, DEFAULT_GRASP)
+    closing = R_c_o[:2, :2] @ np.array([np.sin(grasp.yaw_rad), -np.cos(grasp.yaw_rad)])
+    k = int(np.argmax(np.abs(closing)))
+    zones: list[tuple[FloatArray, FloatArray]] = []
+    if held_height_m > grasp.center_ee_m[2] - FINGERTIP_BELOW_TCP_M:
+        fingers = np.asarray(half, dtype=np.float64).copy()
+        fingers[k] += pick_finger_room_m(category, float(half[k]))
+        zones.append((np.asarray(centre, dtype=np.float64), fingers))
+    if held_height_m > grasp.center_ee_m[2] + FINGER_TOP_ABOVE_TCP_M:
+        hand = np.full(2, HAND_HALF_M[0])
+        hand[k] = HAND_HALF_M[1]
+        zones.append((np.asarray(centre, dtype=np.float64), hand))
+    return zones

@@ -105,6 +105,39 @@ def test_a_box_goes_where_a_later_picks_hand_keeps_off_a_tall_occupant() -> None
     assert np.allclose(first(0.036, hand), before)
 
 
+def test_a_tall_carton_goes_where_it_keeps_off_an_occupant_boxs_later_pick() -> None:
+    # A butter box stands in the basket, its fingers closing along the basket's y. An orange juice carton
+    # let go 2.6 cm off its side along that line left its pick no room: every pick of the box came down
+    # with the hand on the carton, shoved the basket along and knocked the box over.
+    from runtime.embodied.release_spots import free_release_spots, pick_room_clear
+    from runtime.embodied.releases import occupant_pick_zones
+    from runtime.interaction.grasps import HAND_HALF_M, pick_finger_room_m
+
+    butter_half = np.array([0.055, 0.026])
+    butter = (np.array([-0.08, -0.03]), butter_half)
+    carton = np.array([0.032, 0.032])
+    zones = occupant_pick_zones("butter", np.eye(3), *butter, held_height_m=0.18)
+    assert len(zones) == 2  # its fingers' reach and its hand: the carton stands taller than both
+    fingers, hand = zones[0][1], zones[1][1]
+    assert np.isclose(fingers[1], butter_half[1] + pick_finger_room_m("butter", float(butter_half[1])))
+    assert np.allclose(hand, [HAND_HALF_M[0], HAND_HALF_M[1]])
+    # Turned a quarter, its fingers close along the basket's x.
+    turned = occupant_pick_zones("butter", np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1.0]]), *butter, 0.18)
+    assert np.allclose(turned[1][1], [HAND_HALF_M[1], HAND_HALF_M[0]])
+    # A box no taller than the fingertips passes under all of it; one as tall as a cream cheese box
+    # (3.6 cm) stands in the fingers' way, not the hand's; a can's or bowl's pick turns to a side with room.
+    assert occupant_pick_zones("butter", np.eye(3), *butter, held_height_m=0.01) == []
+    assert len(occupant_pick_zones("butter", np.eye(3), *butter, held_height_m=0.036)) == 1
+    assert occupant_pick_zones("tomato_sauce", np.eye(3), *butter, held_height_m=0.18) == []
+
+    box = (BASKET_LO, BASKET_HI, carton, [butter])
+    blind = free_release_spots(*box, tops_m=[0.036])[0]
+    kept = free_release_spots(*box, tops_m=[0.036], occupant_picks_m=zones)[0]
+    assert not pick_room_clear(np.array([blind[:2]]), carton, np.zeros(2), None, zones)[0]
+    assert pick_room_clear(np.array([kept[:2]]), carton, np.zeros(2), None, zones)[0]
+    assert gap(kept, carton, *butter) >= SPOT_GAP_M - 1e-9  # still free of the box itself
+
+
 def test_a_box_goes_into_a_drawer_where_a_later_picks_hand_fits_between_its_walls() -> None:
     # The open part of a drawer (19 x 27 cm inside, 8 cm deep) and a cream cheese box whose fingers close
     # along its y: its hand, 21 cm long along that line, stood on a side wall where the box went toward
@@ -559,6 +592,25 @@ def test_a_box_put_in_the_drawer_is_picked_out_of_it_again_at_the_first_try(scen
         contract, _poses = _episode(program, scene, seed)
         done += bool(contract["goal"])
     assert done >= 2, f"the box came out of the drawer into the basket in {done} of {len(LAYOUTS)} layouts"
+
+
+@pytest.mark.sim
+def test_a_box_in_the_basket_is_picked_again_after_a_tall_carton_is_put_beside_it() -> None:
+    # The orange juice carton was let go beside the butter box along the line the box's fingers close on,
+    # 2.6 cm off its side: the box's pick came down with the hand on the carton on every retry (0 of 4
+    # layouts here before); the carton now goes where that pick's fingers and hand keep off it.
+    program = (
+        "goal right_of(butter_1, basket_1) and in(orange_juice_1, basket_1)\n"
+        "pick(butter_1) -> place(butter_1, basket_1)"
+        " -> pick(alphabet_soup_1) -> place(alphabet_soup_1, basket_1)"
+        " -> pick(orange_juice_1) -> place(orange_juice_1, basket_1)"
+        " -> pick(butter_1) [retries=0] -> place(butter_1, basket_1, relation=right_of)"
+    )
+    done = 0
+    for seed in range(4):
+        contract, _poses = _episode(program, "soup_tomato", seed)
+        done += bool(contract["goal"])
+    assert done >= 3, f"the box came out of the basket beside it in {done} of 4 layouts"
 
 
 @pytest.mark.sim
