@@ -303,11 +303,15 @@ def _pick(
     if rim is not None and grasp.world_yaw_rad is not None:
         tcp = tcp + np.array([0.0, 0.0, rim[1]])
     guard = grasp.tip_guard
+    # The lift goes straight up in the world, as :func:`_pick_turned`'s, not along the object's axis: a
+    # bowl nested 12 degrees tilted in another, lifted along its own axis, went 2 cm sideways per 10 cm
+    # up into the lower one's wall, and the lower one came up with it.
+    up = R_world_obj.T @ np.array([0.0, 0.0, 1.0])
     return [
         Phase("pregrasp", _lifted(tcp, PREGRASP_DZ_M), R, OPEN, tol_m=0.008, tol_rad=0.05, guard_tip=guard),
         Phase("descend", tcp, R, OPEN, tol_m=0.003, speed_m=0.008, confirm=True, guard_tip=guard),
         Phase("close", tcp, R, CLOSE, hold_steps=10),
-        Phase("lift", _lifted(tcp, LIFT_DZ_M), R, CLOSE, tol_m=0.01, tol_rad=0.1),
+        Phase("lift", tcp + up * LIFT_DZ_M, R, CLOSE, tol_m=0.01, tol_rad=0.1),
     ]
 
 

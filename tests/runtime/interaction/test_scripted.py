@@ -412,6 +412,20 @@ def test_a_rim_grasp_closes_on_the_side_and_at_the_height_it_is_told(yaw_world: 
     assert abs(float(np.angle(np.exp(1j * (hand_yaw - 0.7))))) < np.pi / 2.0 + 0.05
 
 
+@pytest.mark.parametrize("category", ["black_bowl", "alphabet_soup"])
+def test_an_upright_pick_of_a_tilted_object_lifts_straight_up_in_the_world(category: str) -> None:
+    # A bowl nested in another stands tilted (12 degrees here); a lift along its own axis went 2 cm
+    # sideways per 10 cm up, pressing it into the lower bowl's wall, and the lower one came up with it.
+    tilt = exp_so3(np.array([np.radians(12.0), 0.0, 0.0]))
+    T_obj = make_pose(tilt @ rot_z(0.7), (0.5, 0.1, 0.03))
+    robot = KinematicRobot(_start(T_obj, (0.0, 0.0, 0.15)))
+    path = _run(ScriptedPolicy(), robot, T_obj, "pick", category)
+    first = next(i for i, g in enumerate(robot.gripper) if g > 0)
+    rise = T_obj[:3, :3] @ (path[-1][:3, 3] - path[first][:3, 3])  # in the world
+    assert rise[2] > 0.09  # lifted
+    assert float(np.hypot(rise[0], rise[1])) < 0.005  # and not sideways
+
+
 class _OffsetPlace(ScriptedPolicy):
     """The clean policy with one fixed release offset (3,, in the target's frame) for every execution."""
 
