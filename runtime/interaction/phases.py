@@ -50,6 +50,11 @@ the hand, or was picked lying down, is let go where it was meant to be."""
 EXTRA_HELD_UPRIGHT = "held_upright"
 """Observation extra: whether the held object stands upright in the hand (false: picked lying on its
 side), for a place beside a target (:func:`~runtime.interaction.grasps.release_rotation`)."""
+EXTRA_HELD_AXIS = "held_axis_ee"
+"""Observation extra: (6,) the held object's origin (the middle of its bottom face) and its up axis in the
+end-effector frame (``place``, ``stack``; :func:`~runtime.interaction.trials.held_axis_in_ee`). A bowl
+held by its rim hangs tilted in the hand (up to 23 degrees); a place over another bowl (``on``/``in``)
+turns the hand so that it comes down level (:func:`leveled`)."""
 EXTRA_CROWDED = "reference_crowded_xy"
 """Observation extra: (2,) the world direction from a pick's reference, lying on its side or an upright
 can or box, to a neighbour it lies or stands against (a basket's outer wall, or an inner wall of the
@@ -167,7 +172,11 @@ def plan(observation: Observation, offset_m: FloatArray) -> list[Phase]:
         bottom = observation.extras.get(EXTRA_HELD_BOTTOM)
         bottom_m = None if bottom is None else np.asarray(bottom, dtype=np.float64).reshape(3)
         held_upright = bool(observation.extras.get(EXTRA_HELD_UPRIGHT, True))
-        phases = _place(category, relation, held, T, R_world_obj, offset_m, spot_m, bottom_m, held_upright)
+        axis = observation.extras.get(EXTRA_HELD_AXIS)
+        axis_m = None if axis is None else np.asarray(axis, dtype=np.float64).reshape(2, 3)
+        phases = _place(
+            category, relation, held, T, R_world_obj, offset_m, spot_m, bottom_m, held_upright, axis_m
+        )
         push = observation.extras.get(EXTRA_RELEASE_PUSH)
         if push is not None:
             # The execution's offset across, not up: 2 cm too high, the fingers pass over a carton's top.
@@ -494,8 +503,16 @@ def _place(
     spot_m: FloatArray | None = None,
     held_bottom_ee_m: FloatArray | None = None,
     held_upright: bool = True,
+    held_axis_m: FloatArray | None = None,
 ) -> list[Phase]:
+    """A place's phases: line up over the release point, come down to it, open, retreat. ``held_axis_m``
+    (2, 3): the held object's origin and up axis in the hand (:data:`EXTRA_HELD_AXIS`): a bowl put on or
+    in another bowl comes down level (:func:`leveled`), its origin at the release point."""
     R = release_rotation(relation, T[:3, :3], R_world_obj, held_upright)
+    nests = held == target and relation in ("on", "in") and model(held).nest_rest_m is not None
+    if held_axis_m is not None and nests:
+        R = leveled(R, held_axis_m[1])
+        held_bottom_ee_m = held_axis_m[0]
     tcp = release_tcp(target, relation, held, R, R_world_obj, spot_m, held_bottom_ee_m) + offset_m
     transit = tcp.copy()
     transit[2] = max(T[2, 3], tcp[2] + PREGRASP_DZ_M)
@@ -505,6 +522,27 @@ def _place(
         Phase("release", tcp, R, OPEN, hold_steps=8),
         Phase("retreat", _lifted(tcp, RETREAT_DZ_M), R, OPEN, tol_m=0.015, tol_rad=0.1),
     ]
+
+
+LEVEL_MAX_RAD = float(np.radians(30.0))
+"""The most :func:`leveled` turns the hand from its release orientation: a bowl hangs up to 23 degrees
+tilted from its rim grasp."""
+
+
+def leveled(R_obj_ee: FloatArray, up_ee: FloatArray) -> FloatArray:
+    """The hand orientation (3, 3, the target's frame) nearest ``R_obj_ee`` that holds the object whose up
+    axis lies along ``up_ee`` (3,) in the hand with that axis along the target's z (turned at most
+    :data:`LEVEL_MAX_RAD`). A bowl let go tilted over another nested tilted in it (12 degrees and more:
+    half of those picked again came up with the lower one wedged on them); let go level, it nests
+    level."""
+    u = R_obj_ee @ (np.asarray(up_ee, dtype=np.float64) / max(float(np.linalg.norm(up_ee)), 1e-9))
+    axis = np.cross(u, np.array([0.0, 0.0, 1.0]))
+    sin = float(np.linalg.norm(axis))
+    if sin < 1e-9:
+        return R_obj_ee
+    angle = min(float(np.arctan2(sin, float(u[2]))), LEVEL_MAX_RAD)
+    out: FloatArray = exp_so3(axis / sin * angle) @ R_obj_ee
+    return out
 
 
 PUSH_ABOVE_M = 0.05

@@ -44,6 +44,7 @@ from .phases import (
     EXTRA_CROWDED,
     EXTRA_CROWDED_ALL,
     EXTRA_HELD,
+    EXTRA_HELD_AXIS,
     EXTRA_HELD_BOTTOM,
     EXTRA_HELD_UPRIGHT,
     EXTRA_KNOB,
@@ -361,7 +362,15 @@ def skill_extras(world: SimWorld, step: PlanStep, held: str | None) -> dict[str,
         extras[EXTRA_HELD] = world.category(held)
         extras[EXTRA_HELD_BOTTOM] = tuple(float(v) for v in held_bottom_in_ee(world, held))
         extras[EXTRA_HELD_UPRIGHT] = upright(world.object_pose(held)[:3, :3])
+        extras[EXTRA_HELD_AXIS] = tuple(float(v) for v in held_axis_in_ee(world, held).ravel())
     return extras
+
+
+def held_axis_in_ee(world: SimWorld, held: str) -> FloatArray:
+    """``held``'s origin and up axis in the end-effector frame (2, 3), as it hangs in the hand now."""
+    T = np.linalg.inv(world.ee_pose()) @ world.object_pose(held)
+    out: FloatArray = np.stack([T[:3, 3], T[:3, 2]])
+    return out
 
 
 def rim_grasp(world: SimWorld, name: str) -> tuple[float, float] | None:

@@ -947,7 +947,7 @@ def test_a_bowl_put_on_another_bowl_is_picked_again() -> None:
     world = SimWorld.from_manifest(path)
     wins, failed = 0, []
     try:
-        for seed in range(720, 726):
+        for seed in range(720, 730):
             world.reset(seed)
             if not teleport_to(world, approach_of(world, first)):
                 continue
@@ -970,6 +970,63 @@ def test_a_bowl_put_on_another_bowl_is_picked_again() -> None:
         world.close()
     assert len(failed) >= 4, "too few nested layouts within reach"
     assert wins >= len(failed) - 1, failed
+
+
+@pytest.mark.sim
+def test_a_bowl_put_on_another_bowl_comes_down_level_and_is_picked_alone() -> None:
+    # Held by its rim, a bowl hangs tilted in the hand (up to 23 degrees); let go so over another, it
+    # nested tilted, 12 degrees and more in a third of these layouts, wedged across the lower one's rim,
+    # and half of those came up with the lower one when picked again. The place now turns the hand so
+    # that the bowl comes down level.
+    from lilo_dsl.worlds import shipped_scene
+    from runtime.interaction.scripted import ScriptedPolicy
+    from runtime.interaction.trials import approach_of, carry_to, check, execute, teleport_to
+    from runtime.sim import SimWorld
+
+    path = shipped_scene("cooking_prep")
+    pick = _one_step("pick(black_bowl_1)", path)
+    checked = check_text(
+        "pick(black_bowl_1) -> place(black_bowl_1, black_bowl_2)",
+        "<test>",
+        scene_path=path,
+        skills_path=shipped_library("libero"),
+    )
+    assert checked.plan is not None, checked.diagnostics
+    first, place = checked.plan.steps
+    world = SimWorld.from_manifest(path)
+    tilts: list[float] = []
+    picked, failed = 0, []
+    try:
+        for seed in range(800, 810):
+            world.reset(seed)
+            if not teleport_to(world, approach_of(world, first)):
+                continue
+            execute(world, first, ScriptedPolicy())
+            if check(world, first) is not None:
+                continue
+            carry_to(world, approach_of(world, place))
+            execute(world, place, ScriptedPolicy())
+            world.settle(1.5)
+            if check(world, place) is not None:
+                continue  # not nested: nothing to test in this layout
+            up = world.object_pose("black_bowl_1")[2, 2]
+            tilts.append(round(float(np.degrees(np.arccos(np.clip(up, -1.0, 1.0)))), 1))
+            world.mark("black_bowl_1")
+            world.mark("black_bowl_2")
+            if not teleport_to(world, approach_of(world, pick)):
+                continue
+            execute(world, pick, ScriptedPolicy())
+            why = check(world, pick)
+            if why is None and world.rise_m("black_bowl_2") > 0.01:
+                why = "the lower bowl came up with it"
+            picked += why is None
+            failed.append(why)
+    finally:
+        world.close()
+    assert len(tilts) >= 7, "too few nested layouts"
+    assert sum(t < 9.0 for t in tilts) >= len(tilts) - 1, tilts
+    assert len(failed) >= 5, "too few nested layouts within reach"
+    assert picked >= len(failed) - 1, failed
 
 
 @pytest.mark.sim

@@ -426,6 +426,31 @@ def test_an_upright_pick_of_a_tilted_object_lifts_straight_up_in_the_world(categ
     assert float(np.hypot(rise[0], rise[1])) < 0.005  # and not sideways
 
 
+@pytest.mark.parametrize("tilt_deg", [0.0, 12.0, 23.0, 40.0])
+def test_a_bowl_held_tilted_is_let_go_level_over_another_bowl(tilt_deg: float) -> None:
+    # A bowl hangs tilted in the hand from its rim grasp; over another bowl the hand turns so that the
+    # bowl's axis is upright (at most LEVEL_MAX_RAD), its origin at the release point.
+    from runtime.interaction.phases import EXTRA_HELD_AXIS, LEVEL_MAX_RAD
+
+    tilt = exp_so3(np.array([np.radians(tilt_deg), 0.0, 0.0]))
+    up_ee = face_down(0.0).T @ tilt @ np.array([0.0, 0.0, 1.0])  # the bowl's axis, in the hand
+    origin_ee = np.array([0.0, 0.061, 0.04])
+    T_target = make_pose(rot_z(0.3), (0.5, 0.1, 0.0))
+    robot = KinematicRobot(_start(T_target, (0.0, 0.0, 0.25)))
+    extras = {EXTRA_RELATION: "on", EXTRA_HELD: "black_bowl", EXTRA_HELD_AXIS: (*origin_ee, *up_ee)}
+    path = _run(ScriptedPolicy(), robot, T_target, "stack", "black_bowl", **extras)
+    first = next(i for i, g in enumerate(robot.gripper) if g < 0)
+    T_release = path[first]
+    turned = np.radians(tilt_deg) if np.radians(tilt_deg) <= LEVEL_MAX_RAD else LEVEL_MAX_RAD
+    up = T_release[:3, :3] @ up_ee
+    assert (
+        abs(float(np.degrees(np.arccos(np.clip(up[2], -1.0, 1.0)))) - (tilt_deg - np.degrees(turned))) < 1.0
+    )
+    if tilt_deg <= np.degrees(LEVEL_MAX_RAD):
+        release = np.array(RELEASES[("black_bowl", "on")].point_m)
+        assert np.allclose(T_release[:3, :3] @ origin_ee + T_release[:3, 3], release, atol=0.004)
+
+
 class _OffsetPlace(ScriptedPolicy):
     """The clean policy with one fixed release offset (3,, in the target's frame) for every execution."""
 
