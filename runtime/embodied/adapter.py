@@ -9,6 +9,8 @@ import numpy as np
 
 from runtime.interpreter.protocols import FailureKind, FloatArray, Outcome
 
+from .retreat import Retreat
+
 if TYPE_CHECKING:
     from runtime.sim.world import SimWorld
 
@@ -49,8 +51,11 @@ class SimWorldAdapter:
         return self.sim.holding()
 
     def release(self) -> None:
-        """Open the gripper and retreat."""
-        self.sim.release()
+        """Set down what the closed hand holds (:meth:`Retreat.set_down_closed`: lowered until it rests),
+        then open the gripper and retreat. Opened where the step that failed left it, the hand dropped a
+        bowl with a box in it from 18 cm: the bowl rolled off the table's near edge with the box."""
+        if Retreat(self.sim, lambda: False).set_down_closed() is None:
+            self.sim.release()
 
     def mark(self, name: str) -> None:
         """Remember ``name``'s height before the skill."""

@@ -71,8 +71,13 @@ class PlannedReacher:
     def reach(self, world: World, T_world_obj: FloatArray, step: PlanStep) -> Outcome:
         """Plan from the current configuration to the step's approach pose and track the trajectory.
 
+        A pick that finds the hand closed on something (a failed pick's object, lifted with another it
+        sat in) first sets it down and lets go (:meth:`Retreat.set_down_closed`), and perceives its own
+        object again: opened at the approach pose, the hand dropped it from 15-25 cm.
         A ``place ... in`` a container that already holds something approaches over a free spot in it
-        (beside a target: over a free spot in the side's band). When the approach fails for its
+        (beside a target: over a free spot in the side's band; where there is none and the nominal
+        release lies over the table's edge, the reach fails at once, unreachable, still holding the
+        object). When the approach fails for its
         geometry (no IK solution is free or within the limits, or the start collides), the reach tries
         what can change that before it answers: the approach turned about the vertical
         (:data:`~runtime.reaching.approach.APPROACH_TURNS_RAD`); holding an object whose start
@@ -95,6 +100,16 @@ class PlannedReacher:
         from runtime.reaching.approach import approach_pose, approach_variants, pitched_variants
         from runtime.reaching.reacher import ReachFailure
 
+        self._retreats = []
+        if step.skill == "pick" and step.reference is not None:
+            put = self.retreat.set_down_closed()
+            if put is not None:
+                # The object moved with the hand: where it rests now is where the pick goes.
+                self._retreats.append(f"`{put}` was in the closed hand: set it down and let go")
+                seen = world.perceive(step.reference)
+                if isinstance(seen, Outcome):
+                    return seen
+                T_world_obj = seen
         category = self.sim.category(step.reference) if step.reference is not None else ""
         offset_m = approach_offset_m(
             step.params.get("relation"), category, T_world_obj, step.approach_offset_m
@@ -102,7 +117,11 @@ class PlannedReacher:
         T_world_nominal = approach_pose(T_world_obj, offset_m)
         t0 = time.perf_counter()
         spots = self.spots.candidates(step, T_world_nominal[:3, :3])
-        self._retreats = []
+        if not spots:
+            self.spots.keep(step, None)
+            where = f"{step.params.get('relation')} `{step.reference}`"
+            why = f"no release spot {where} keeps the held object on the table"
+            return Outcome.fail(FailureKind.UNREACHABLE, why, "reach")
         if self.sim.holding() is None and self.sim.finger_contacts():
             # A failed grasp can leave the object against (or wedged between) the open fingers: lift
             # straight off it first (parting it from the hand if it hangs on it), or the reach drags it

@@ -547,6 +547,14 @@ def release_parts(
     ]
 
 
+def footprint_on_table(
+    xy_m: FloatArray, half_m: FloatArray, table_lo_m: FloatArray, table_hi_m: FloatArray
+) -> bool:
+    """Whether a footprint (centre ``xy_m`` (2,), half extents ``half_m`` (2,), world) lies wholly
+    within the table's top (its corners ``table_lo_m``, ``table_hi_m`` (2,))."""
+    return bool(np.all(xy_m - half_m >= table_lo_m) and np.all(xy_m + half_m <= table_hi_m))
+
+
 def free_side_spot(
     nominal_xy_m: FloatArray,
     b_lo_m: FloatArray,
@@ -621,7 +629,7 @@ def free_side_spots(
     every = [held, *(parts or [])[1:]] if parts else [held]
 
     def on_table(xy: FloatArray) -> bool:
-        return bool(np.all(xy - held_half_m >= table_lo_m) and np.all(xy + held_half_m <= table_hi_m))
+        return footprint_on_table(xy, held_half_m, table_lo_m, table_hi_m)
 
     def lands(xy: FloatArray) -> bool:
         # Not over the edge of something lower than the release, where it would come to rest tilted.

@@ -36,6 +36,7 @@ from .release_spots import (
     SPOT_TRIES,
     Obstacle,
     aligned_half_extents,
+    footprint_on_table,
     free_release_spots,
     free_side_spots,
     held_footprint_half,
@@ -90,14 +91,15 @@ class ReleaseSpots:
 
     def plan(self, step: PlanStep, R_world_ee_at_release: FloatArray | None = None) -> FloatArray | None:
         """The release spot (3,) for ``step`` in its reference's frame (the first of :meth:`candidates`);
-        None where none applies (the nominal release).
+        None where none applies (the nominal release), or where none is (:meth:`candidates` empty).
 
         Args:
             step: the plan step (a ``place`` into a container, or beside a target, gets a spot).
             R_world_ee_at_release: (3, 3) the gripper orientation the release will have, to turn the held
                 object's footprint; None takes the gripper as it is now.
         """
-        spot = self.candidates(step, R_world_ee_at_release, 1)[0]
+        found = self.candidates(step, R_world_ee_at_release, 1)
+        spot = found[0] if found else None
         self.keep(step, spot)
         return spot
 
@@ -110,7 +112,9 @@ class ReleaseSpots:
         :func:`free_release_spots`' order; ``right_of``/``left_of``, the free ones in the band where a
         later pick reaches them, nearest the nominal first (:func:`free_side_spots`); ``on``, the
         nominal, then spots :data:`ON_SPOT_SHARE` of the target's ``on_tolerance_m`` around it
-        (:meth:`_on`). Anything else: the nominal release alone."""
+        (:meth:`_on`). Anything else: the nominal release alone. Empty where a side release has no
+        free spot and the nominal one would let the held object go over the table's edge: no release
+        the step may make (the reach fails, still holding it)."""
         container, held = step.reference, self.sim.holding()
         relation = step.params.get("relation", "on" if step.skill == "stack" else None)
         if step.skill not in ("place", "stack") or container is None or held is None:
@@ -304,7 +308,9 @@ class ReleaseSpots:
     ) -> list[FloatArray | None]:
         """Spots (3,) in the target's frame, relative to the nominal release beside it, in
         :func:`free_side_spots`' order: None for the nominal release (first where it is free, alone
-        where no spot is), the others where the held object, the fingers or the hand would come down on
+        where no spot is and the held footprint there lies on the table; none at all where it does not:
+        a moka pot carried lying, 18 cm across, let go right of a plate 10 cm from the table's side
+        edge fell off the table), the others where the held object, the fingers or the hand would come down on
         something there (the target, another object, a cabinet) or a reach cannot get there. The hand
         is turned as the policy turns it (:func:`~runtime.interaction.grasps.release_rotation`)."""
         sim = self.sim
@@ -358,6 +364,8 @@ class ReleaseSpots:
         side = SIDE_RELATIONS[relation]
         args = (nominal_xy, b_lo[:2], b_hi[:2], side, held_half, obstacles, table_lo, table_hi)
         found = free_side_spots(*args, origin_from_centre, limit, parts, bottom_z)
+        if not found and not footprint_on_table(nominal_xy, held_half, table_lo, table_hi):
+            return []  # the nominal release lets go over the table's edge
         out: list[FloatArray | None] = []
         for xy in found:
             if np.allclose(xy, nominal_xy):

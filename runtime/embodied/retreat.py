@@ -113,15 +113,31 @@ class Retreat:
             f"`{name}` hung on the open hand: set down and parted from it {moves} times, still touching",
         )
 
+    def set_down_closed(self) -> str | None:
+        """Lower the closed hand until what its fingers touch rests on something (or the hand is
+        stopped), then open it and back off (:meth:`SimWorld.release`); the object's name, or None (and
+        nothing moves) when the hand is open or its fingers touch nothing.
+
+        A pick that failed its check can leave its object in the closed hand, lifted with another it
+        sat in (a can in a bowl): the next pick carried it to its approach pose and opened the hand
+        there, 15-25 cm over the table, and the can fell and rolled off the table's near edge."""
+        touched = self.sim.finger_contacts()
+        if not self.sim.gripper_closed or not touched:
+            return None
+        self._set_down(touched[0], closed=True)
+        self.sim.release()
+        return touched[0]
+
     def _z(self, name: str) -> float:
         return float(self.sim.object_pose(name)[2, 3])
 
-    def _set_down(self, name: str) -> None:
-        """Lower the open hand until ``name`` (hanging on it) rests on something or the hand is stopped."""
+    def _set_down(self, name: str, closed: bool = False) -> None:
+        """Lower the hand, open (``name`` hanging on it) or ``closed`` (``name`` in it), until ``name``
+        rests on something or the hand is stopped."""
         went = 0.0
         while went < SET_DOWN_MAX_M:
             z_obj, z_hand = self._z(name), float(self.sim.ee_pose()[2, 3])
-            self.sim.apply_action([0.0, 0.0, -SET_DOWN_STEP_M, 0.0, 0.0, 0.0, -1.0])
+            self.sim.apply_action([0.0, 0.0, -SET_DOWN_STEP_M, 0.0, 0.0, 0.0, 1.0 if closed else -1.0])
             went += SET_DOWN_STEP_M
             fell = z_obj - self._z(name)
             lowered = z_hand - float(self.sim.ee_pose()[2, 3])

@@ -1334,3 +1334,78 @@ def test_a_can_put_right_of_a_bowl_beside_the_open_drawer_stands_beside_it() -> 
         finally:
             sim.close()
     assert placed >= 3, failed
+
+
+def test_a_place_beside_a_target_with_no_room_before_the_tables_edge_fails_and_nothing_falls() -> None:
+    # A moka pot carried lying, 18 cm across, was let go right of a plate 10 cm from the table's side
+    # edge: no spot of the band was on the table, the nominal release let go over the edge and the pot
+    # fell to the floor. A bowl (13.5 cm) left of a plate 5-7 cm from the edge has no room either: the
+    # place now fails before it moves, and the bowl stays on the table.
+    from lilo_dsl.check import check_text
+
+    program = (
+        "scene kitchen_org\npick(black_bowl_1) [retries=0]"
+        " -> place(black_bowl_1, plate_1, relation=left_of) [retries=0]\n"
+    )
+    checked = check_text(program, base_dir=TASKS)
+    assert checked.plan is not None, checked.diagnostics
+    layouts = [(0.45, -0.50), (0.52, -0.51), (0.40, -0.49)]
+    for seed, (px, py) in zip(range(730, 733), layouts, strict=True):
+        backend, _timings, sim = sim_backend(TASKS / "scenes" / "kitchen_org.yaml", seed=seed)
+        try:
+            sim.set_object_pose("basket_1", yaw_matrix(0.85, -0.40, 0.002, 0.0))
+            sim.set_object_pose("black_bowl_2", yaw_matrix(0.85, -0.15, 0.002, 0.0))
+            sim.set_object_pose("black_bowl_3", yaw_matrix(0.40, 0.15, 0.002, 0.0))
+            sim.set_object_pose("plate_1", yaw_matrix(px, py, 0.002, 0.0))
+            sim.set_object_pose("black_bowl_1", yaw_matrix(0.45, -0.15, 0.002, 0.0))
+            assert sim.settle(2.0), seed
+            trace = _run_as_built(checked.plan, backend, sim, seed)
+            last = trace.events[-1]
+            assert last.outcome == "failure" and "on the table" in last.message, (seed, last.message)
+            assert float(sim.object_pose("black_bowl_1")[2, 3]) > -0.05, (seed, "the bowl left the table")
+        finally:
+            sim.close()
+
+
+@pytest.mark.sim
+def test_an_object_left_in_the_closed_hand_is_set_down_standing_before_the_hand_opens() -> None:
+    # A failed step can leave its object in the closed hand, 15-25 cm over the table: opened there (a
+    # backtrack's release, or the next pick's reach carrying it to the approach and the pick opening the
+    # hand) it fell, and a bowl or a lying can rolled off the table's edge. Let go by the interpreter's
+    # release, and found by a pick's reach still in the closed hand, a moka pot held 24 cm up (it fell
+    # over in 6 of 6 layouts when let go there) is now lowered until it rests, then let go: it stands
+    # where it was, and the reach goes on from there.
+    from lilo_dsl.check import check_text
+
+    checked = check_text("scene cooking_prep\npick(moka_pot_1) [retries=0]\n", base_dir=TASKS)
+    assert checked.plan is not None, checked.diagnostics
+    step = checked.plan.steps[0]
+    standing, runs, problems = 0, 0, []
+    for seed in range(740, 744):
+        for how in ("release", "reach"):
+            backend, _timings, sim = sim_backend(TASKS / "scenes" / "cooking_prep.yaml", seed=seed)
+            try:
+                _run_as_built(checked.plan, backend, sim, seed)
+                if sim.holding() != "moka_pot_1":
+                    continue
+                sim.lift_holding(0.15)
+                xy = sim.object_pose("moka_pot_1")[:2, 3].copy()
+                world = SimWorldAdapter(sim)
+                if how == "release":
+                    world.release()
+                else:
+                    reached = backend.reacher.reach(world, sim.object_pose("moka_pot_1"), step)
+                    assert reached.ok and "set it down" in reached.note, (seed, reached.message, reached.note)
+                sim.settle(2.0)
+                runs += 1
+                T = sim.object_pose("moka_pot_1")
+                moved = float(np.linalg.norm(T[:2, 3] - xy))
+                if T[2, 2] > 0.95 and moved < 0.03:
+                    standing += 1
+                else:
+                    problems.append((seed, how, round(moved, 3), round(float(T[2, 2]), 2)))
+                assert T[2, 3] > -0.05 and moved < 0.15, (seed, how, "it left where it was let go")
+            finally:
+                sim.close()
+    assert runs >= 6, "the staging picks the pot"
+    assert standing >= runs - 2, problems
