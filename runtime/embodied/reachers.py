@@ -71,8 +71,8 @@ class PlannedReacher:
     def reach(self, world: World, T_world_obj: FloatArray, step: PlanStep) -> Outcome:
         """Plan from the current configuration to the step's approach pose and track the trajectory.
 
-        A pick that finds the hand closed on something (a failed pick's object, lifted with another it
-        sat in) first sets it down and lets go (:meth:`Retreat.set_down_closed`), and perceives its own
+        A pick that finds the closed hand holding something (a failed pick's object, lifted with another
+        it sat in) first sets it down and lets go (:meth:`Retreat.set_down_closed`), and perceives its own
         object again: opened at the approach pose, the hand dropped it from 15-25 cm.
         A ``place ... in`` a container that already holds something approaches over a free spot in it
         (beside a target: over a free spot in the side's band; where there is none and the nominal

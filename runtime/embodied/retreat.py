@@ -114,19 +114,21 @@ class Retreat:
         )
 
     def set_down_closed(self) -> str | None:
-        """Lower the closed hand until what its fingers touch rests on something (or the hand is
-        stopped), then open it and back off (:meth:`SimWorld.release`); the object's name, or None (and
-        nothing moves) when the hand is open or its fingers touch nothing.
+        """Lower the closed hand until the object it holds (:meth:`SimWorld.holding`: between the
+        fingers, lifted off its support) rests on something (or the hand is stopped), then open it and
+        back off (:meth:`SimWorld.release`); the object's name, or None (and nothing moves) when the hand
+        is open or holds nothing: closed fingers merely touching an object that rests are not pressed
+        down onto it.
 
         A pick that failed its check can leave its object in the closed hand, lifted with another it
         sat in (a can in a bowl): the next pick carried it to its approach pose and opened the hand
         there, 15-25 cm over the table, and the can fell and rolled off the table's near edge."""
-        touched = self.sim.finger_contacts()
-        if not self.sim.gripper_closed or not touched:
+        held = self.sim.holding()
+        if not self.sim.gripper_closed or held is None:
             return None
-        self._set_down(touched[0], closed=True)
+        self._set_down(held, closed=True)
         self.sim.release()
-        return touched[0]
+        return held
 
     def _z(self, name: str) -> float:
         return float(self.sim.object_pose(name)[2, 3])
