@@ -843,6 +843,9 @@ class _RetreatSpy:
         self.notes.append(freed.note)
         return freed
 
+    def set_down_closed(self) -> Any:
+        return self.retreat.set_down_closed()
+
 
 @pytest.mark.sim
 def test_a_mug_hanging_on_the_open_hand_is_set_down_and_the_next_reach_starts_free() -> None:
