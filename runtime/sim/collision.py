@@ -21,6 +21,8 @@ from numpy.typing import NDArray
 
 from runtime.geometry import FloatArray, invert_T, make_T, matrix_from_quat_xyzw, quat_xyzw_from_matrix
 
+from . import predicates as pr
+
 BASE_LINK = -1
 LINK7, HAND, LEFT_FINGER, RIGHT_FINGER = 6, 8, 9, 10
 _PROXIMAL = (BASE_LINK, 0, 1)
@@ -44,9 +46,9 @@ class PybulletCollisionChecker:
     """:class:`runtime.reaching.collision.CollisionChecker` over the bodies of a pybullet client.
 
     Every link of every body other than the robot (present when the checker is built) is an obstacle,
-    except a held object, which moves with the grasp frame and is checked against the obstacles and
-    the arm links outside the gripper. A contact counts when the signed distance is below
-    ``-tolerance_m`` (touching is not a collision).
+    except a held object and what rides on it (a bowl nested in the held bowl, a box in it), which move
+    with the grasp frame and are checked against the obstacles and the arm links outside the gripper.
+    A contact counts when the signed distance is below ``-tolerance_m`` (touching is not a collision).
     """
 
     def __init__(
@@ -109,6 +111,7 @@ class PybulletCollisionChecker:
         self._part_aabbs = np.zeros((len(parts), 2, 3))
         self._held: int | None = None
         self._T_ee_held = np.eye(4)
+        self._riders: dict[int, FloatArray] = {}  # body -> its pose in the grasp frame
         self._depth = 0
 
     @property
@@ -133,15 +136,49 @@ class PybulletCollisionChecker:
         return make_T(matrix_from_quat_xyzw(np.asarray(state[5])), np.asarray(state[4]))
 
     def attach(self, name: str) -> None:
-        """Hold object ``name`` at its current pose relative to the grasp frame."""
+        """Hold object ``name`` at its current pose relative to the grasp frame, with what rides on it
+        (:meth:`_riders_of`) at theirs: they move with the hand and are no obstacles to it."""
         if name not in self._bodies:
             raise KeyError(f"cannot attach unknown object {name!r}; known: {sorted(self._bodies)}")
         self._held = self._bodies[name]
-        self._T_ee_held = invert_T(self._ee_pose()) @ self._body_pose(self._held)
+        T_ee_world = invert_T(self._ee_pose())
+        self._T_ee_held = T_ee_world @ self._body_pose(self._held)
+        self._riders = {b: T_ee_world @ self._body_pose(b) for b in self._riders_of(self._held)}
+
+    def _riders_of(self, held: int) -> list[int]:
+        """The named movable bodies (base mass above zero, fixed joints only: a bowl's body and its
+        collision link) resting on ``held``, and on those, and so on: a support contact (within
+        ``CONTACT_M``, the normal on the body below pointing up by at least ``SUPPORT_NORMAL_Z``, the
+        success checks' own test). Lifted with the held object, they stay where they rest in it; as
+        obstacles, a bowl nested in a held bowl touches the hand that grips the pair."""
+        cid = self.client_id
+        movable = [
+            b
+            for b in dict.fromkeys(self._bodies.values())
+            if b not in (held, self.robot_id)
+            and all(
+                p.getJointInfo(b, j, physicsClientId=cid)[2] == p.JOINT_FIXED
+                for j in range(p.getNumJoints(b, physicsClientId=cid))
+            )
+            and p.getDynamicsInfo(b, BASE_LINK, physicsClientId=cid)[0] > 0.0
+        ]
+        out: list[int] = []
+        todo = [held]
+        while todo:
+            below = todo.pop()
+            for b in movable:
+                if b in out:
+                    continue
+                pts = p.getClosestPoints(b, below, pr.CONTACT_M, physicsClientId=cid)
+                if any(pt[7][2] >= pr.SUPPORT_NORMAL_Z for pt in pts):
+                    out.append(b)
+                    todo.append(b)
+        return out
 
     def detach(self) -> None:
-        """Release the held object, if any."""
+        """Release the held object (and what rides on it), if any."""
         self._held = None
+        self._riders = {}
 
     @contextmanager
     def session(self) -> Iterator[None]:
@@ -156,13 +193,15 @@ class PybulletCollisionChecker:
             return
         cid = self.client_id
         saved = [p.getJointState(self.robot_id, j, physicsClientId=cid)[:2] for j in self.arm_joints]
-        held = self._held
-        held_state = None
-        if held is not None:
-            held_state = (
-                p.getBasePositionAndOrientation(held, physicsClientId=cid),
-                p.getBaseVelocity(held, physicsClientId=cid),
+        carried = self._carried()
+        carried_state = [
+            (
+                b,
+                p.getBasePositionAndOrientation(b, physicsClientId=cid),
+                p.getBaseVelocity(b, physicsClientId=cid),
             )
+            for b in carried
+        ]
         for i, (body, link) in enumerate(zip(self._part_body, self._part_link, strict=True)):
             self._part_aabbs[i] = p.getAABB(int(body), int(link), physicsClientId=cid)
         self._depth = 1
@@ -177,21 +216,27 @@ class PybulletCollisionChecker:
                 targetVelocities=[[vel] for _, vel in saved],
                 physicsClientId=cid,
             )
-            if held is not None and held_state is not None:
-                (pos, quat), (lin, ang) = held_state
-                p.resetBasePositionAndOrientation(held, pos, quat, physicsClientId=cid)
-                p.resetBaseVelocity(held, lin, ang, physicsClientId=cid)
+            for b, (pos, quat), (lin, ang) in carried_state:
+                p.resetBasePositionAndOrientation(b, pos, quat, physicsClientId=cid)
+                p.resetBaseVelocity(b, lin, ang, physicsClientId=cid)
+
+    def _carried(self) -> dict[int, FloatArray]:
+        """The bodies that move with the hand (the held object, then its riders): their grasp-frame poses."""
+        if self._held is None:
+            return {}
+        return {self._held: self._T_ee_held} | self._riders
 
     def _set(self, q_rad: FloatArray) -> None:
         cid = self.client_id
         values = [[float(v)] for v in q_rad]
         p.resetJointStatesMultiDof(self.robot_id, self.arm_joints, targetValues=values, physicsClientId=cid)
-        if self._held is not None:
-            T = self._ee_pose() @ self._T_ee_held
-            quat = quat_xyzw_from_matrix(T[:3, :3])
-            p.resetBasePositionAndOrientation(
-                self._held, T[:3, 3].tolist(), quat.tolist(), physicsClientId=cid
-            )
+        carried = self._carried()
+        if carried:
+            T_world_ee = self._ee_pose()
+            for body, T_ee_body in carried.items():
+                T = T_world_ee @ T_ee_body
+                quat = quat_xyzw_from_matrix(T[:3, :3])
+                p.resetBasePositionAndOrientation(body, T[:3, 3].tolist(), quat.tolist(), physicsClientId=cid)
 
     def _hits(self, body_a: int, body_b: int, link_a: int, link_b: int) -> bool:
         points = p.getClosestPoints(
@@ -223,9 +268,10 @@ class PybulletCollisionChecker:
 
     def _first_contact(self) -> str | None:
         """The first contact at the current pose, described, or ``None``."""
-        cid, robot, held = self.client_id, self.robot_id, self._held
+        cid, robot = self.client_id, self.robot_id
         boxes = self._link_boxes()
-        active = self._part_body != (-2 if held is None else held)
+        carried = list(self._carried())
+        active = ~np.isin(self._part_body, carried)
         parts_lo, parts_hi = self._part_aabbs[:, 0], self._part_aabbs[:, 1]
         near = _overlap(boxes[1:, None, 0], boxes[1:, None, 1], parts_lo[None], parts_hi[None]) & active[None]
         for li, pi in zip(*np.nonzero(near), strict=True):
@@ -235,7 +281,7 @@ class PybulletCollisionChecker:
         itself = self._first_self_contact(boxes)
         if itself is not None:
             return itself
-        if held is not None:
+        for held in carried:
             lo, hi = np.array(p.getAABB(held, BASE_LINK, physicsClientId=cid))
             for pi in np.nonzero(_overlap(lo, hi, parts_lo, parts_hi) & active)[0]:
                 body, part = int(self._part_body[pi]), int(self._part_link[pi])

@@ -925,6 +925,62 @@ def test_a_bowl_with_another_nested_in_it_is_picked_with_it() -> None:
 
 
 @pytest.mark.sim
+def test_a_bowl_nested_in_the_held_bowl_moves_with_it_and_is_no_obstacle() -> None:
+    # A person's program stacked a bowl on a bowl, then carried the bottom one to a plate: the reach
+    # checked the nested bowl as an obstacle, and the hand that held its carrier touched it at the start
+    # of every plan ("start configuration collides: panda_hand hits black_bowl_3"); retries failed.
+    from lilo_dsl.worlds import shipped_scene
+    from runtime.geometry import yaw_matrix
+    from runtime.interaction.scripted import ScriptedPolicy
+    from runtime.interaction.trials import approach_of, check, execute, teleport_to
+    from runtime.reaching import Reacher
+    from runtime.sim import SimWorld
+
+    path = shipped_scene("kitchen_org")
+    pick = _one_step("pick(black_bowl_2)", path)
+    checked = check_text(
+        "pick(black_bowl_2) -> place(black_bowl_2, plate_1)",
+        "<test>",
+        scene_path=path,
+        skills_path=shipped_library("libero"),
+    )
+    assert checked.plan is not None, checked.diagnostics
+    place = checked.plan.steps[1]
+    world = SimWorld.from_manifest(path)
+    nest = world.entity("black_bowl_1").model.nest_rest_m
+    assert nest is not None
+    held, reached = 0, 0
+    try:
+        for seed in range(730, 736):
+            world.reset(seed)
+            T = world.object_pose("black_bowl_2")
+            yaw = np.random.default_rng(seed).uniform(-np.pi, np.pi)
+            world.set_object_pose("black_bowl_1", T @ yaw_matrix(0.0, 0.0, nest + 0.001, yaw))
+            world.settle(1.0)
+            world.mark("black_bowl_2")
+            if not teleport_to(world, approach_of(world, pick)):
+                continue
+            execute(world, pick, ScriptedPolicy())
+            if check(world, pick) is not None:
+                continue
+            held += 1
+            reacher = Reacher.from_world(world, seed=seed)
+            q = world.joint_positions()
+            reacher.checker.attach("black_bowl_2")
+            try:
+                contact = reacher.checker.explain(q)
+                assert contact is None or "hits black_bowl_1" not in contact, contact
+            finally:
+                reacher.checker.detach()
+            result = reacher.reach(q, approach_of(world, place), held="black_bowl_2")
+            reached += result.ok
+    finally:
+        world.close()
+    assert held >= 4, "too few layouts where the pair was picked"
+    assert reached >= held - 1
+
+
+@pytest.mark.sim
 def test_a_bowl_put_on_another_bowl_is_picked_again() -> None:
     # Put on another, a bowl nests tilted 4-12 degrees, often 0.7-0.75 m out; the rim grasp's side
     # asked the wrist for up to a half turn from the approach's yaw, it stopped at its joint limit with
