@@ -119,6 +119,8 @@ class PlannedReacher:
         spots = self.spots.candidates(step, T_world_nominal[:3, :3])
         if not spots:
             self.spots.keep(step, None)
+            if self.spots.no_room is not None:  # a surface that carries others: coming down would push them
+                return Outcome.fail(FailureKind.SKILL_FAILED, self.spots.no_room, "reach")
             where = f"{step.params.get('relation')} `{step.reference}`"
             why = f"no release spot {where} keeps the held object on the table"
             return Outcome.fail(FailureKind.UNREACHABLE, why, "reach")

@@ -65,6 +65,16 @@ the check accepts the object's middle anywhere within that tolerance, and half o
 what the object slides or rocks as it comes to rest."""
 ON_SPOT_TURNS = 8
 """Directions (evenly spaced) an ``on`` release's spots lie in around the nominal release point."""
+ON_CROWDED_SHARE = 0.9
+"""An ``on`` release onto a surface that already carries something, or that a later step puts another
+object on (:func:`free_surface_spots`), lets the held object's middle go up to this share of the target's
+``on_tolerance_m`` from its middle (4.5 cm on a plate), the rest left for what it slides as it comes to
+rest: at :data:`ON_SPOT_SHARE` (2.5 cm) a pudding box let go in a plate's middle left a mug no room; at
+0.8 (4 cm) a mug beside a pudding box let go 4 cm out found no spot (3 of 3 seeds), at 0.9 both stayed on
+the plate (3 of 3)."""
+SURFACE_GRID_M = 0.005
+"""Spacing of the candidate spots on a surface's top (:func:`free_surface_spots`): a plate's few
+centimetres of room beside what stands on it are found to within half of this."""
 OCCUPANT_SLACK_M = 0.02
 """An object counts as inside a container when its origin lies in the inner box grown by this (xy)."""
 NEST_TOL_M = 0.01
@@ -121,6 +131,21 @@ def held_footprint_half(R_c_held: FloatArray, m: ObjectModel) -> FloatArray:
     T_c_held[:3, :3] = R_c_held
     _, tilted = body_box(T_c_held, m)
     out: FloatArray = np.maximum(aligned_half_extents(R_c_held, m.half_footprint_m), tilted[:2])
+    return out
+
+
+def turned_footprint_half(R_frame_held: FloatArray, m: ObjectModel) -> FloatArray:
+    """Half extents (2,) along a frame's x and y of an upright held object's model footprint box turned by
+    ``R_frame_held`` (3, 3), grown by what its tilt in the hand adds (:func:`held_footprint_half` less the
+    same for it standing straight): for a round object its box, not the circle of its larger half
+    extent that :func:`held_footprint_half` takes. A mug's circle (10.4 cm across, its handle's reach)
+    left no room on a plate beside a pudding box, where the mug's body (8 cm) with its handle turned
+    along the free side fits."""
+    yaw = float(np.arctan2(R_frame_held[1, 0], R_frame_held[0, 0]))
+    c, s = np.cos(yaw), np.sin(yaw)
+    R_straight = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    grown = np.maximum(held_footprint_half(R_frame_held, m) - held_footprint_half(R_straight, m), 0.0)
+    out: FloatArray = aligned_half_extents(R_frame_held, m.half_footprint_m) + grown
     return out
 
 
@@ -310,6 +335,53 @@ def free_release_spots(
             return [np.array([spots[best, 0], spots[best, 1], float(rest[best])])]
     best = int(np.argmax(clearance))
     return [np.array([spots[best, 0], spots[best, 1], 0.0])]
+
+
+def free_surface_spots(
+    centre_xy_m: FloatArray,
+    radius_m: float,
+    held_half_m: FloatArray,
+    obstacles: Sequence[Obstacle],
+    parts: Sequence[Part],
+    bottom_z_m: float,
+    surface_lo_m: FloatArray,
+    surface_hi_m: FloatArray,
+    toward_xy_m: FloatArray | None = None,
+    origin_from_centre_m: FloatArray | None = None,
+    limit: int = SPOT_TRIES,
+) -> list[FloatArray]:
+    """Where on a surface's top to let an object go beside what already stands there (world xy (2,) of
+    the held footprint's centre), best first: the spots on a :data:`SURFACE_GRID_M` grid whose held
+    origin (the footprint's centre plus ``origin_from_centre_m``) lies within ``radius_m`` of
+    ``centre_xy_m`` (where ``on`` accepts it), whose footprint (half extents ``held_half_m``) stays
+    within the surface's xy box (``surface_lo_m``, ``surface_hi_m``), and where the held footprint and
+    every part of ``parts`` (:class:`Part`: the fingers and the hand) keep :data:`SPOT_GAP_M` from every
+    obstacle that reaches above that part's lowest point (:func:`side_clearance`, the held bottom at
+    ``bottom_z_m``). When no spot is free with the fingers and the hand, those free for the held object
+    alone. Ranked nearest ``toward_xy_m`` (None: ``centre_xy_m``) first, at most ``limit``,
+    :func:`spread` apart (no farther than ``radius_m``); empty when no spot is free: a place there would
+    come down on what stands on the surface and push it off."""
+    centre = np.asarray(centre_xy_m, dtype=np.float64)
+    offset = np.zeros(2) if origin_from_centre_m is None else np.asarray(origin_from_centre_m, float)
+    half = np.asarray(held_half_m, dtype=np.float64)
+    n = int(radius_m // SURFACE_GRID_M)
+    steps = SURFACE_GRID_M * np.arange(-n, n + 1)
+    xx, yy = np.meshgrid(steps, steps, indexing="ij")
+    grid = np.stack([xx.ravel(), yy.ravel()], axis=1)
+    grid = grid[np.hypot(grid[:, 0], grid[:, 1]) <= radius_m + 1e-9]
+    spots = centre + grid - offset  # origins on the grid -> footprint centres
+    lo, hi = np.asarray(surface_lo_m, dtype=np.float64)[:2], np.asarray(surface_hi_m, dtype=np.float64)[:2]
+    on_top = np.all(spots - half >= lo - 1e-9, axis=1) & np.all(spots + half <= hi + 1e-9, axis=1)
+    toward = centre if toward_xy_m is None else np.asarray(toward_xy_m, dtype=np.float64)
+    rank = np.hypot(*(spots + offset - toward).T)
+    held = Part(np.zeros(2), half, 0.0)
+    every = [held, *parts[1:]] if parts else [held]
+    for what in (every, [held]) if len(every) > 1 else ([held],):
+        free = on_top & (side_clearances(spots, what, obstacles, bottom_z_m) >= SPOT_GAP_M)
+        if free.any():
+            order = np.flatnonzero(free)[np.argsort(rank[free], kind="stable")]
+            return spread([spots[k] for k in order], limit, min(SPOT_APART_M, radius_m))
+    return []
 
 
 def lying_lane_spots(

@@ -29,6 +29,7 @@ from runtime.interpreter.protocols import FloatArray
 from .release_spots import (
     HEADROOM_SPARE_M,
     OCCUPANT_SLACK_M,
+    ON_CROWDED_SHARE,
     ON_SPOT_SHARE,
     ON_SPOT_TURNS,
     SPOT_APART_M,
@@ -39,12 +40,14 @@ from .release_spots import (
     footprint_on_table,
     free_release_spots,
     free_side_spots,
+    free_surface_spots,
     held_footprint_half,
     lane_free,
     lying_lane_spots,
     push_over,
     release_parts,
     spread,
+    turned_footprint_half,
 )
 
 if TYPE_CHECKING:
@@ -88,6 +91,8 @@ class ReleaseSpots:
         self.sim = sim
         self.program = program
         self._last: tuple[int, FloatArray | None] | None = None
+        self.no_room: str | None = None
+        """Why the last :meth:`candidates` found no spot (it returned an empty list); None otherwise."""
 
     def plan(self, step: PlanStep, R_world_ee_at_release: FloatArray | None = None) -> FloatArray | None:
         """The release spot (3,) for ``step`` in its reference's frame (the first of :meth:`candidates`);
@@ -112,9 +117,12 @@ class ReleaseSpots:
         :func:`free_release_spots`' order; ``right_of``/``left_of``, the free ones in the band where a
         later pick reaches them, nearest the nominal first (:func:`free_side_spots`); ``on``, the
         nominal, then spots :data:`ON_SPOT_SHARE` of the target's ``on_tolerance_m`` around it
-        (:meth:`_on`). Anything else: the nominal release alone. Empty where a side release has no
-        free spot and the nominal one would let the held object go over the table's edge: no release
-        the step may make (the reach fails, still holding it)."""
+        (:meth:`_on`), or on a surface that already carries something the free spots beside it
+        (:meth:`_crowded`; empty, with :attr:`no_room` saying why, where there are none). Anything else:
+        the nominal release alone. Empty too where a side release has no free spot and the nominal one
+        would let the held object go over the table's edge: no release the step may make (the reach
+        fails, still holding it)."""
+        self.no_room = None
         container, held = step.reference, self.sim.holding()
         relation = step.params.get("relation", "on" if step.skill == "stack" else None)
         if step.skill not in ("place", "stack") or container is None or held is None:
@@ -122,6 +130,9 @@ class ReleaseSpots:
         if relation in SIDE_RELATIONS:
             return self._beside(container, held, str(relation), R_world_ee_at_release, limit)
         if relation == "on":
+            on_it = self._carried(container, held)
+            if on_it or self._shared(step, container):
+                return self._crowded(step, container, held, on_it, R_world_ee_at_release, limit)
             return self._on(container, limit)
         if relation != "in":
             return [None]
@@ -190,6 +201,112 @@ class ReleaseSpots:
         # The ring is closer than SPOT_APART_M around a small target: its spots keep its radius apart.
         ranked = spread([zero, *(around[k] for k in order)], limit, min(SPOT_APART_M, radius))
         return [None if spot is zero else spot for spot in ranked]
+
+    def _carried(self, target: str, held: str) -> list[str]:
+        """The objects ``target`` carries (directly or under others), ``held`` left out."""
+        from runtime.sim.checks import carried_by  # here: importing runtime.sim loads pybullet
+
+        sim = self.sim
+        out = []
+        for name in sim.object_names():
+            entity = sim.entity(name)
+            if name in (target, held) or entity.link >= 0 or entity.model.mass_kg == 0.0:
+                continue
+            if target in carried_by(sim, entity):
+                out.append(name)
+        return out
+
+    def _shared(self, step: PlanStep, target: str) -> bool:
+        """Whether the program places or stacks another object ``on`` ``target`` after ``step``."""
+        program = self.program
+        if program is None:
+            return False
+        for later in program.steps[step.index :]:  # index is 1-based: the steps after this one
+            relation = later.params.get("relation", "on" if later.skill == "stack" else None)
+            placed = later.skill in ("place", "stack") and later.reference == target and relation == "on"
+            if placed and later.needs_held != step.needs_held:
+                return True
+        return False
+
+    def _crowded(
+        self,
+        step: PlanStep,
+        target: str,
+        held: str,
+        on_it: list[str],
+        R_world_ee_at_release: FloatArray | None,
+        limit: int,
+    ) -> list[FloatArray | None]:
+        """``on`` a surface that carries ``on_it`` already, or that a later step puts another object on
+        (:meth:`_shared`): spots (3,, the target's frame, from the nominal release) where the held
+        object's middle lies within :data:`ON_CROWDED_SHARE` of the target's ``on_tolerance_m`` of the
+        target's middle and it, the fingers and the hand (turned as the policy turns them,
+        :func:`~runtime.interaction.grasps.release_rotation`) keep clear of everything standing there
+        (:func:`free_surface_spots`). Nearest the middle first where something stands there; where the
+        surface is still empty, nearest that radius out along world y, away from the robot's middle line
+        (``y = 0``), so that the next object has the other side (no spot free there: :meth:`_on`'s; a moka
+        pot on a bowl had none). Empty, with :attr:`no_room` saying why, where something stands there and
+        no spot is free."""
+        sim = self.sim
+        T_world_b = sim.object_pose(target)
+        R_world_b = T_world_b[:3, :3]
+        T_world_ee = sim.ee_pose()
+        R_arrive = T_world_ee[:3, :3] if R_world_ee_at_release is None else R_world_ee_at_release
+        held_upright = upright(sim.object_pose(held)[:3, :3])
+        R_world_ee = R_world_b @ release_rotation("on", R_world_b.T @ R_arrive, R_world_b, held_upright)
+        turn = R_world_ee @ T_world_ee[:3, :3].T  # the hand's turn from now to the release
+        T_world_held = sim.object_pose(held)
+        h_lo, h_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(held))
+        if held_upright:
+            held_half = turned_footprint_half(turn @ T_world_held[:3, :3], sim.entity(held).model)
+        else:
+            held_half = np.abs(turn[:2, :2]) @ ((h_hi[:2] - h_lo[:2]) / 2.0)
+        centre_now = (h_lo + h_hi) / 2.0
+        origin_now = T_world_held[:3, 3] - centre_now
+        origin_now[2] = 0.0
+        origin_from_centre = (turn @ origin_now)[:2]
+        tcp_now = T_world_ee[:3, 3] - centre_now
+        tcp_now[2] = 0.0
+        parts = release_parts(
+            held_half,
+            (turn @ tcp_now)[:2],
+            float(T_world_ee[2, 3] - h_lo[2]),
+            sim.gripper_width_m(),
+            R_world_ee[:2, 1],
+        )
+        b_lo, b_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(target))
+        obstacles: list[Obstacle] = []
+        for name in sim.object_names():
+            if name in (held, target):
+                continue
+            o_lo, o_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(name))
+            obstacles.append((o_lo[:2], o_hi[:2], float(o_hi[2])))
+        tolerance = sim.entity(target).model.on_tolerance_m
+        radius = ON_CROWDED_SHARE * tolerance
+        centre = T_world_b[:2, 3]
+        toward = None
+        if not on_it:
+            away = 1.0 if centre[1] >= 0.0 else -1.0
+            toward = centre + np.array([0.0, away * radius])
+        found = free_surface_spots(
+            centre, radius, held_half, obstacles, parts, float(b_hi[2]), b_lo[:2], b_hi[:2],
+            toward, origin_from_centre, limit,
+        )  # fmt: skip
+        if not found and not on_it:
+            return self._on(target, limit)  # nothing stands there yet: the nominal release and its ring
+        if not found:
+            self.no_room = (
+                f"no free spot on {target} for {held}: {', '.join(on_it)} already on it leave(s) no room "
+                f"for its {2 * held_half[0] * 100:.1f} x {2 * held_half[1] * 100:.1f} cm footprint (and the "
+                f"fingers) with its middle within {radius * 100:.1f} cm of {target}'s"
+            )
+            return []
+        out: list[FloatArray | None] = []
+        for xy in found:
+            # The held origin's move from the target's middle (the nominal release), in b's frame.
+            move = xy + origin_from_centre - centre
+            out.append(R_world_b.T @ np.array([move[0], move[1], 0.0]))
+        return out
 
     def _in(
         self, step: PlanStep, held: str, R_world_ee_at_release: FloatArray | None, limit: int

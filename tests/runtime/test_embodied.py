@@ -684,6 +684,9 @@ class _OnStub:
     def holding(self) -> str:
         return "alphabet_soup_1"
 
+    def object_names(self) -> tuple[str, ...]:
+        return ()  # nothing stands on the plate
+
     def entity(self, name: str) -> Any:
         return type("E", (), {"model": model("plate")})()
 
