@@ -357,8 +357,9 @@ def free_surface_spots(
     within the surface's xy box (``surface_lo_m``, ``surface_hi_m``), and where the held footprint and
     every part of ``parts`` (:class:`Part`: the fingers and the hand) keep :data:`SPOT_GAP_M` from every
     obstacle that reaches above that part's lowest point (:func:`side_clearance`, the held bottom at
-    ``bottom_z_m``). When no spot is free with the fingers and the hand, those free for the held object
-    alone. Ranked nearest ``toward_xy_m`` (None: ``centre_xy_m``) first, at most ``limit``,
+    ``bottom_z_m``), the fingers and the hand too: a cream cheese box let go 7 mm from a soup can
+    standing on a plate, free for the box alone, its fingers closing toward the can, knocked the can
+    over. Ranked nearest ``toward_xy_m`` (None: ``centre_xy_m``) first, at most ``limit``,
     :func:`spread` apart (no farther than ``radius_m``); empty when no spot is free: a place there would
     come down on what stands on the surface and push it off."""
     centre = np.asarray(centre_xy_m, dtype=np.float64)
@@ -374,14 +375,10 @@ def free_surface_spots(
     on_top = np.all(spots - half >= lo - 1e-9, axis=1) & np.all(spots + half <= hi + 1e-9, axis=1)
     toward = centre if toward_xy_m is None else np.asarray(toward_xy_m, dtype=np.float64)
     rank = np.hypot(*(spots + offset - toward).T)
-    held = Part(np.zeros(2), half, 0.0)
-    every = [held, *parts[1:]] if parts else [held]
-    for what in (every, [held]) if len(every) > 1 else ([held],):
-        free = on_top & (side_clearances(spots, what, obstacles, bottom_z_m) >= SPOT_GAP_M)
-        if free.any():
-            order = np.flatnonzero(free)[np.argsort(rank[free], kind="stable")]
-            return spread([spots[k] for k in order], limit, min(SPOT_APART_M, radius_m))
-    return []
+    every = [Part(np.zeros(2), half, 0.0), *parts[1:]]
+    free = on_top & (side_clearances(spots, every, obstacles, bottom_z_m) >= SPOT_GAP_M)
+    order = np.flatnonzero(free)[np.argsort(rank[free], kind="stable")]
+    return spread([spots[k] for k in order], limit, min(SPOT_APART_M, radius_m))
 
 
 def lying_lane_spots(
