@@ -58,13 +58,13 @@ def test_a_spot_beside_what_stands_on_a_plate_keeps_off_it_in_the_on_radius(held
                 assert float(np.hypot(*(spot - centre))) <= RADIUS + 1e-9, "within the on radius"
                 assert np.all(spot - half >= centre - PLATE_HALF - 1e-9), "on the plate's top"
                 assert np.all(spot + half <= centre + PLATE_HALF + 1e-9), "on the plate's top"
-                room = side_clearance(spot, parts[:1], obstacles, 0.02)
-                assert room >= SPOT_GAP_M - 1e-9, "off the occupant"
+                room = side_clearance(spot, parts, obstacles, 0.02)
+                assert room >= SPOT_GAP_M - 1e-9, "the object, fingers and hand off the occupant"
             d = [float(np.hypot(*(s - centre))) for s in spots]
             assert d == sorted(d), "nearest the plate's middle first"
-            # Where the occupant stands at the radius along an axis, the far side leaves room for a box
-            # beside a box.
-            if r == RADIUS and held == "box" and occupant == "box" and np.isclose(np.sin(2.0 * turn), 0.0):
+            # Where the occupant stands at the radius across the fingers' line (world y), the far side
+            # leaves room for a box beside a box.
+            if r == RADIUS and held == "box" and occupant == "box" and np.isclose(np.cos(turn), 0.0):
                 assert spots, (turn, "a box beside a box at the plate's edge")
 
 
