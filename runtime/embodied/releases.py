@@ -217,11 +217,14 @@ class ReleaseSpots:
         return out
 
     def _shared(self, step: PlanStep, target: str) -> bool:
-        """Whether the program places or stacks another object ``on`` ``target`` after ``step``."""
+        """Whether the program places or stacks another object ``on`` ``target`` after ``step`` while the
+        object ``step`` places there still stands there (no step picks it up again before)."""
         program = self.program
         if program is None:
             return False
         for later in program.steps[step.index :]:  # index is 1-based: the steps after this one
+            if later.hand_after == step.needs_held and later.hand_before != step.needs_held:
+                return False  # picked off again first: the later object has the surface to itself
             relation = later.params.get("relation", "on" if later.skill == "stack" else None)
             placed = later.skill in ("place", "stack") and later.reference == target and relation == "on"
             if placed and later.needs_held != step.needs_held:
