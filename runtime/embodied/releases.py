@@ -33,9 +33,11 @@ from .release_spots import (
     ON_SPOT_SHARE,
     ON_SPOT_TURNS,
     SPOT_APART_M,
+    SPOT_GAP_M,
     SPOT_PREFER_WORLD_XY_M,
     SPOT_TRIES,
     Obstacle,
+    Part,
     aligned_half_extents,
     footprint_on_table,
     free_release_spots,
@@ -46,6 +48,7 @@ from .release_spots import (
     lying_lane_spots,
     push_over,
     release_parts,
+    side_clearance,
     spread,
     turned_footprint_half,
 )
@@ -248,8 +251,9 @@ class ReleaseSpots:
         (:func:`free_surface_spots`). Nearest the middle first where something stands there; where the
         surface is still empty, nearest that radius out along world y, away from the robot's middle line
         (``y = 0``), so that the next object has the other side (no spot free there: :meth:`_on`'s; a moka
-        pot on a bowl had none). Empty, with :attr:`no_room` saying why, where something stands there and
-        no spot is free."""
+        pot on a bowl had none). Where something stands there and no spot is free, the nominal release
+        where it keeps the held object itself :data:`SPOT_GAP_M` off them; else empty, with
+        :attr:`no_room` saying why."""
         sim = self.sim
         T_world_b = sim.object_pose(target)
         R_world_b = T_world_b[:3, :3]
@@ -297,6 +301,15 @@ class ReleaseSpots:
         )  # fmt: skip
         if not found and not on_it:
             return self._on(target, limit)  # nothing stands there yet: the nominal release and its ring
+        held_alone = [Part(np.zeros(2), np.asarray(held_half, dtype=np.float64), 0.0)]
+        if (
+            not found
+            and side_clearance(centre - origin_from_centre, held_alone, obstacles, float(b_hi[2]))
+            >= SPOT_GAP_M
+        ):
+            # The nominal release keeps the held object off what stands there (a bowl on a stove beside
+            # a moka pot, its hand over the pot's top): as before, let go there.
+            return [None]
         if not found:
             self.no_room = (
                 f"no free spot on {target} for {held}: {', '.join(on_it)} already on it leave(s) no room "
