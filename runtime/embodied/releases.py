@@ -29,28 +29,30 @@ from runtime.interpreter.protocols import FloatArray
 from .release_spots import (
     HEADROOM_SPARE_M,
     OCCUPANT_SLACK_M,
-    ON_CROWDED_SHARE,
     ON_SPOT_SHARE,
     ON_SPOT_TURNS,
     SPOT_APART_M,
     SPOT_GAP_M,
     SPOT_PREFER_WORLD_XY_M,
     SPOT_TRIES,
-    Obstacle,
-    Part,
     aligned_half_extents,
-    footprint_on_table,
     free_release_spots,
-    free_side_spots,
-    free_surface_spots,
     held_footprint_half,
     lane_free,
     lying_lane_spots,
     push_over,
-    release_parts,
-    side_clearance,
     spread,
     turned_footprint_half,
+)
+from .side_spots import (
+    ON_CROWDED_SHARE,
+    Obstacle,
+    Part,
+    footprint_on_table,
+    free_side_spots,
+    free_surface_spots,
+    release_parts,
+    side_clearance,
 )
 
 if TYPE_CHECKING:

@@ -560,7 +560,7 @@ def test_a_place_puts_the_measured_bottom_of_what_it_holds_at_the_release_point(
 
 
 def test_beside_a_target_a_taken_spot_moves_to_the_nearest_free_one_in_the_band() -> None:
-    from runtime.embodied.release_spots import SIDE_MARGIN_M, free_side_spot
+    from runtime.embodied.side_spots import SIDE_MARGIN_M, free_side_spot
     from runtime.sim.predicates import SIDE_BAND_M
 
     plate_lo, plate_hi = np.array([0.50, -0.10]), np.array([0.70, 0.10])
@@ -632,7 +632,8 @@ def test_a_second_bowl_into_the_drawer_nests_in_the_first_and_the_drawer_closes_
 
 
 def test_the_side_spots_a_reach_tries_are_free_in_the_band_nearest_the_nominal_first_and_apart() -> None:
-    from runtime.embodied.release_spots import SIDE_REACH_M, SPOT_APART_M, SPOT_TRIES, free_side_spots
+    from runtime.embodied.release_spots import SPOT_APART_M, SPOT_TRIES
+    from runtime.embodied.side_spots import SIDE_REACH_M, free_side_spots
     from runtime.sim.predicates import side_of
 
     plate_lo, plate_hi = np.array([0.50, -0.10]), np.array([0.70, 0.10])
@@ -795,7 +796,7 @@ def test_beside_a_basket_the_fingers_and_the_hand_clear_its_wall() -> None:
     # finger on that side landed on the wall. With the fingers closing toward the basket the spot moves
     # out until the finger and the hand (lower than the wall's top) clear it; with them closing along
     # the wall (the release's turn), only until the box does.
-    from runtime.embodied.release_spots import free_side_spot, release_parts, side_clearance
+    from runtime.embodied.side_spots import free_side_spot, release_parts, side_clearance
     from runtime.interaction.grasps import FINGER_OUT_M, HAND_HALF_M
 
     basket = (np.array([0.40, 0.18]), np.array([0.70, 0.39]), 0.08)
@@ -1054,7 +1055,7 @@ def test_where_no_side_spot_keeps_the_gap_the_release_takes_the_roomiest_with_ro
     # kitchen_org: a bowl on the plate beside the cabinet leaves 11 cm between the two; the cream cheese
     # box, held as a side release turns it, is 9 cm long across the gap. No spot kept SPOT_GAP_M from
     # both, and the nominal release, 3.5 cm into the cabinet's wall, left the box leaning on it.
-    from runtime.embodied.release_spots import TIGHT_ROOM_M, free_side_spots, release_parts, side_clearance
+    from runtime.embodied.side_spots import TIGHT_ROOM_M, free_side_spots, release_parts, side_clearance
     from runtime.sim.predicates import side_of
 
     bowl = (np.array([0.585, 0.036]), np.array([0.733, 0.184]), 0.06)
@@ -1084,7 +1085,7 @@ def test_beside_a_plate_near_the_tables_edge_the_spot_stays_on_the_table_nearest
     # (3.6 cm half wide) SPOT_GAP_M off the plate, on the table and within SIDE_REACH_M; the nominal
     # point lies 81 cm from the base with the pot 2 cm over the edge. The spots now stay on the table,
     # nearer the base than that, nearest first, and right_of holds at each.
-    from runtime.embodied.release_spots import SIDE_REACH_M, free_side_spots
+    from runtime.embodied.side_spots import SIDE_REACH_M, free_side_spots
     from runtime.sim.predicates import side_of
 
     plate = (np.array([0.414, 0.371]), np.array([0.600, 0.557]), 0.02)
@@ -1215,7 +1216,7 @@ def test_beside_a_target_the_release_keeps_off_the_edge_of_what_is_lower_than_it
     # Left of a bowl on a stove the release comes down over the stove's top: let go 3.4 cm over its
     # edge, the bowl came to rest tilted 20° on it. A spot may reach a few millimetres over a low
     # obstacle (a box let go 6 mm over a plate's rim slid off it), no more.
-    from runtime.embodied.release_spots import LOW_OVERLAP_M, free_side_spots, low_overlap
+    from runtime.embodied.side_spots import LOW_OVERLAP_M, free_side_spots, low_overlap
     from runtime.sim.predicates import SIDE_BAND_M
 
     bowl = np.array([0.072, 0.072])

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from runtime.embodied import SimWorldAdapter, sim_backend
-from runtime.embodied.release_spots import (
+from runtime.embodied.release_spots import SPOT_GAP_M
+from runtime.embodied.side_spots import (
     ON_CROWDED_SHARE,
-    SPOT_GAP_M,
     Obstacle,
     free_surface_spots,
     release_parts,
