@@ -146,8 +146,8 @@ def _programs_summary(
     print()
     print(table)
     print(
-        f"{len(records)} episodes ({sum('error' in r for r in records)} broken; a rerun retries them), "
-        f"{wall:.0f} s wall; summary in {args.out / 'programs.md'}"
+        f"{len(records)} episodes ({sum('error' in r for r in records)} broken, left out of SR; a rerun "
+        f"retries them), {wall:.0f} s wall; summary in {args.out / 'programs.md'}"
     )
     return 0
 

@@ -408,11 +408,13 @@ def test_a_bowl_left_in_the_open_part_of_the_drawer_is_reached_again() -> None:
 
 @pytest.mark.sim
 def test_an_object_a_backtrack_let_go_is_perceived_at_rest_and_picked_again() -> None:
-    # A backtrack empties the hand where it is: the moka pot its pick lifted 10 cm drops to the table and
-    # rocks. The retried pick perceived it mid-rock and planned from that pose; its tip guard took the
-    # rock back to upright for a push and gave up, and so did the next retries, each letting it rock
-    # again. Staged: a pick, the backtrack's release, the pick again; the second perception must find
-    # the pot at rest, and the second pick must lift it as the first did.
+    # A hand opened where it is drops the moka pot its pick lifted 10 cm to the table, and the pot rocks
+    # (a backtrack's release did that until it set the held object down first; a pot can still be
+    # dropped or knocked). The retried pick perceived it mid-rock and planned from that pose; its tip
+    # guard took the rock back to upright for a push and gave up, and so did the next retries, each
+    # letting it rock again. Staged: a pick, the hand opened where it is (SimWorld.release), the pick
+    # again; the second perception must find the pot at rest, and the second pick must lift it as the
+    # first did.
     from lilo_dsl.check import check_text
     from runtime.interpreter import Backend, Interpreter
     from runtime.interpreter.protocols import Outcome
@@ -428,7 +430,7 @@ def test_an_object_a_backtrack_let_go_is_perceived_at_rest_and_picked_again() ->
             if not Interpreter(checked.plan, run, world_name="sim").run(seed=seed).task_success:
                 continue
             picked += 1
-            world.release()
+            sim.release()
             moving += not sim.at_rest("moka_pot_1")
             assert not isinstance(world.perceive("moka_pot_1"), Outcome), seed
             assert sim.at_rest("moka_pot_1"), seed
