@@ -3,6 +3,7 @@ what is in or around the step's target and asks :mod:`runtime.embodied.release_s
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
@@ -56,6 +57,7 @@ from .side_spots import (
 )
 
 if TYPE_CHECKING:
+    from runtime.sim.models import ObjectModel
     from runtime.sim.world import SimWorld
 
 
@@ -79,6 +81,19 @@ class Inside(NamedTuple):
     picks: list[tuple[FloatArray, FloatArray]]
     """Where the later picks of the occupants the held object stands taller than come down
     (:func:`occupant_pick_zones`): centre (2,), half extents (2,)."""
+
+
+class ComingDown(NamedTuple):
+    """What comes down at a release beside or on a target, in world xy (:meth:`ReleaseSpots._coming_down`)."""
+
+    held_half: FloatArray
+    """The held footprint's half extents (2,), as it will be turned at the release."""
+    origin_from_centre: FloatArray
+    """The held object's origin (2,) from its footprint's centre, as it will be turned at the release."""
+    parts: list[Part]
+    """The held object, the fingers around it and the hand above them (:func:`release_parts`)."""
+    obstacles: list[Obstacle]
+    """Every object's box and top but the held object's (and the target's, where it is left out)."""
 
 
 class ReleaseSpots:
@@ -263,33 +278,10 @@ class ReleaseSpots:
         R_arrive = T_world_ee[:3, :3] if R_world_ee_at_release is None else R_world_ee_at_release
         held_upright = upright(sim.object_pose(held)[:3, :3])
         R_world_ee = R_world_b @ release_rotation("on", R_world_b.T @ R_arrive, R_world_b, held_upright)
-        turn = R_world_ee @ T_world_ee[:3, :3].T  # the hand's turn from now to the release
-        T_world_held = sim.object_pose(held)
-        h_lo, h_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(held))
-        if held_upright:
-            held_half = turned_footprint_half(turn @ T_world_held[:3, :3], sim.entity(held).model)
-        else:
-            held_half = np.abs(turn[:2, :2]) @ ((h_hi[:2] - h_lo[:2]) / 2.0)
-        centre_now = (h_lo + h_hi) / 2.0
-        origin_now = T_world_held[:3, 3] - centre_now
-        origin_now[2] = 0.0
-        origin_from_centre = (turn @ origin_now)[:2]
-        tcp_now = T_world_ee[:3, 3] - centre_now
-        tcp_now[2] = 0.0
-        parts = release_parts(
-            held_half,
-            (turn @ tcp_now)[:2],
-            float(T_world_ee[2, 3] - h_lo[2]),
-            sim.gripper_width_m(),
-            R_world_ee[:2, 1],
+        held_half, origin_from_centre, parts, obstacles = self._coming_down(
+            held, T_world_ee, R_world_ee, turned_footprint_half, (held, target)
         )
         b_lo, b_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(target))
-        obstacles: list[Obstacle] = []
-        for name in sim.object_names():
-            if name in (held, target):
-                continue
-            o_lo, o_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(name))
-            obstacles.append((o_lo[:2], o_hi[:2], float(o_hi[2])))
         tolerance = sim.entity(target).model.on_tolerance_m
         radius = ON_CROWDED_SHARE * tolerance
         centre = T_world_b[:2, 3]
@@ -325,6 +317,47 @@ class ReleaseSpots:
             move = xy + origin_from_centre - centre
             out.append(R_world_b.T @ np.array([move[0], move[1], 0.0]))
         return out
+
+    def _coming_down(
+        self,
+        held: str,
+        T_world_ee: FloatArray,
+        R_world_ee: FloatArray,
+        footprint_half: Callable[[FloatArray, ObjectModel], FloatArray],
+        skip: tuple[str, ...],
+    ) -> ComingDown:
+        """What comes down at a release beside or on a target once the hand, at ``T_world_ee`` (4, 4) now,
+        is turned to ``R_world_ee`` (3, 3): the held footprint's half extents (2,, world xy), from
+        ``footprint_half`` of the turned held object where it is upright and its bounding box turned
+        otherwise; the held object's origin (2,) from its footprint's centre; the held object, fingers and
+        hand (:func:`release_parts`); and every object but those in ``skip`` as an obstacle."""
+        sim = self.sim
+        turn = R_world_ee @ T_world_ee[:3, :3].T  # the hand's turn from now to the release
+        T_world_held = sim.object_pose(held)
+        h_lo, h_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(held))
+        if upright(T_world_held[:3, :3]):
+            held_half = footprint_half(turn @ T_world_held[:3, :3], sim.entity(held).model)
+        else:
+            held_half = np.abs(turn[:2, :2]) @ ((h_hi[:2] - h_lo[:2]) / 2.0)
+        centre_now = (h_lo + h_hi) / 2.0
+        origin_now = T_world_held[:3, 3] - centre_now
+        origin_now[2] = 0.0
+        tcp_now = T_world_ee[:3, 3] - centre_now
+        tcp_now[2] = 0.0
+        parts = release_parts(
+            held_half,
+            (turn @ tcp_now)[:2],
+            float(T_world_ee[2, 3] - h_lo[2]),
+            sim.gripper_width_m(),
+            R_world_ee[:2, 1],
+        )
+        obstacles: list[Obstacle] = []
+        for name in sim.object_names():
+            if name in skip:
+                continue
+            o_lo, o_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(name))
+            obstacles.append((o_lo[:2], o_hi[:2], float(o_hi[2])))
+        return ComingDown(held_half, (turn @ origin_now)[:2], parts, obstacles)
 
     def _in(
         self, step: PlanStep, held: str, R_world_ee_at_release: FloatArray | None, limit: int
@@ -464,34 +497,10 @@ class ReleaseSpots:
         nominal_b = beside_point(sim.category(target), relation, R_world_b, held_half_side)
         nominal = R_world_b @ nominal_b + T_world_b[:3, 3]
         bottom_z, nominal_xy = float(nominal[2]), nominal[:2]
-        turn = R_world_ee @ T_world_ee[:3, :3].T  # the hand's turn from now to the release
-        T_world_held = sim.object_pose(held)
-        R_world_held = turn @ T_world_held[:3, :3]
-        h_lo, h_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(held))
-        if upright(T_world_held[:3, :3]):
-            held_half = held_footprint_half(R_world_held, sim.entity(held).model)
-        else:
-            held_half = np.abs(turn[:2, :2]) @ ((h_hi[:2] - h_lo[:2]) / 2.0)
-        centre_now = (h_lo + h_hi) / 2.0
-        origin_now = T_world_held[:3, 3] - centre_now
-        origin_now[2] = 0.0
-        origin_from_centre = (turn @ origin_now)[:2]
-        tcp_now = T_world_ee[:3, 3] - centre_now
-        tcp_now[2] = 0.0
-        parts = release_parts(
-            held_half,
-            (turn @ tcp_now)[:2],
-            float(T_world_ee[2, 3] - h_lo[2]),
-            sim.gripper_width_m(),
-            R_world_ee[:2, 1],
+        held_half, origin_from_centre, parts, obstacles = self._coming_down(
+            held, T_world_ee, R_world_ee, held_footprint_half, (held,)
         )
         b_lo, b_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(target))
-        obstacles: list[Obstacle] = []
-        for name in sim.object_names():
-            if name == held:
-                continue
-            o_lo, o_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(name))
-            obstacles.append((o_lo[:2], o_hi[:2], float(o_hi[2])))
         from runtime.sim.bodies import TABLE_CENTRE_M, TABLE_HALF_M
 
         table_lo = np.array(TABLE_CENTRE_M) - np.array(TABLE_HALF_M[:2])
