@@ -4,10 +4,11 @@ Only this package imports pybullet. Entry point: :class:`SimWorld` (``SimWorld.f
 """
 
 from .camera import CAMERAS, CameraConfig, RenderedView
+from .entities import Entity
 from .layout import Layout, parse_layout, sample_placements
 from .models import MODELS, ObjectModel, model
 from .predicates import PREDICATES
-from .world import CONTROL_HZ, PHYSICS_HZ, Entity, SimWorld
+from .world import CONTROL_HZ, PHYSICS_HZ, SimWorld
 
 __all__ = [
     "CAMERAS",

@@ -18,7 +18,8 @@ import pybullet as p
 from . import predicates as pr
 
 if TYPE_CHECKING:
-    from .world import Entity, SimWorld
+    from .entities import Entity
+    from .world import SimWorld
 
 FIXED_SUPPORTS = ("table", "floor")
 """The world's nameless fixed bodies that can carry an object (every named one is an entity)."""

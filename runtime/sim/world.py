@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -29,10 +28,11 @@ from runtime.geometry import (
     yaw_matrix,
 )
 
-from . import arm, bodies, checks, predicates
+from . import arm, bodies, checks, entities, predicates
 from .camera import CameraConfig, RenderedView, camera_pose, render
+from .entities import DROP_M, Entity
 from .layout import Layout, LayoutError, parse_layout, sample_placements
-from .models import ObjectModel, model
+from .models import model
 
 PHYSICS_HZ = 240
 CONTROL_HZ = 20
@@ -45,28 +45,10 @@ SOLVER_ITERATIONS = 20
 """Constraint solver iterations per tick: 20 holds grasps and stacks and costs a fifth of pybullet's 50+."""
 DRAWER_OPEN_INIT_M = 0.20
 KNOB_ON_INIT_RAD = 1.0
-_DROP_M = 0.002
 _ARM_LINKS_BEHIND_WRIST = (-1, 0, 1, 2, 3, 4, 5, 6, 7)
 _RESYNC_M = 0.03
 """An action starts from the hand's actual pose, not the last target, once the two are this far apart
 (the hand was stopped by a contact): a blocked arm does not wind its target up."""
-
-
-@dataclass(frozen=True)
-class Entity:
-    """A named thing of the world: which body and link carry it, and its model.
-
-    ``role`` is ``object`` (in the manifest), ``fixture`` (layout only, e.g. ``cabinet_1``) or ``distractor``.
-    """
-
-    name: str
-    category: str
-    body_id: int
-    link: int
-    model: ObjectModel
-    T_obj_com: Array
-    role: str
-    graspable: bool
 
 
 class SimWorld:
@@ -118,19 +100,11 @@ class SimWorld:
         self.ee_link_index: int = bodies.EE_LINK
         self.table_id: int = table
         self.fixed_body_ids: dict[str, int] = {"table": table, "floor": floor}
-        self._entities: dict[str, Entity] = {}
-        self._parked = yaw_matrix(0.0, 0.0, -10.0, 0.0)
-        for name, fixture in self.layout.fixtures.items():
-            self._add(name, fixture.category, "fixture", graspable=False)
-            if fixture.drawer is not None:
-                cab = self._entities[name]
-                self._entities[fixture.drawer] = Entity(
-                    fixture.drawer, "drawer", cab.body_id, 0, cab.model, np.eye(4), "object", False
-                )
-        for name, obj in scene.objects.items():
-            if obj.category != "drawer":
-                self._add(name, obj.category, "object", graspable="graspable" in obj.kinds)
-        self._spares = self._build_spares()
+        self._entities: dict[str, Entity] = entities.build_entities(self._shapes, scene, self.layout, cid)
+        self.fixed_body_ids |= {
+            n: e.body_id for n, e in self._entities.items() if e.link < 0 and e.model.mass_kg == 0.0
+        }
+        self._spares = entities.build_spares(self._shapes, self.layout, cid)
         self._knobs = tuple(
             (e.body_id, e.model.joint.lower, e.model.joint.upper)
             for e in self._entities.values()
@@ -157,34 +131,6 @@ class SimWorld:
         doc = read_yaml(path)
         return cls(scene_from(doc), file=str(path), doc=doc, **kw)
 
-    def _build(self, name: str, category: str, role: str, *, graspable: bool) -> Entity:
-        m = model(category)
-        built = bodies.build_object(self._shapes, m, self._parked, self.client_id)
-        return Entity(name, category, built.body_id, -1, m, built.T_obj_com, role, graspable)
-
-    def _add(self, name: str, category: str, role: str, *, graspable: bool) -> None:
-        self._entities[name] = e = self._build(name, category, role, graspable=graspable)
-        if e.model.mass_kg == 0.0:
-            self.fixed_body_ids[name] = e.body_id
-
-    def _build_spares(self) -> list[Entity]:
-        """Every body a distractor may need, built once, so that the set of bodies never changes (a
-        collision checker built on the world stays valid across resets)."""
-        d = self.layout.distractors
-        return [
-            self._build(f"spare_{cat}_{i}", cat, "distractor", graspable=True)
-            for cat in d.categories
-            for i in range(d.count[1])
-        ]
-
-    def _park(self, k: int, e: Entity) -> None:
-        """Put an unused spare on the floor under the table: out of the robot's reach and out of view."""
-        x, y = 0.30 + 0.18 * (k % 4), -0.45 + 0.18 * (k // 4)
-        T = yaw_matrix(x, y, bodies.FLOOR_Z_M + _DROP_M, 0.0) @ e.T_obj_com
-        pos, orn = matrix_to_pose(T)
-        p.resetBasePositionAndOrientation(e.body_id, pos, orn, physicsClientId=self.client_id)
-        p.resetBaseVelocity(e.body_id, [0.0] * 3, [0.0] * 3, physicsClientId=self.client_id)
-
     @property
     def body_ids(self) -> dict[str, int]:
         """Object name → pybullet body id (a drawer maps to its cabinet's body; its link is 0)."""
@@ -208,20 +154,10 @@ class SimWorld:
         """Lay the scene out anew (by ``seed``; None keeps the current one), settle it, robot at home."""
         if seed is not None:
             self.seed = seed
-        for name in self.distractor_names():
-            del self._entities[name]
         placements = sample_placements(self.scene, self.layout, self.seed)
-        free = list(self._spares)
+        entities.cast_distractors(self._entities, self._spares, placements, self.client_id)
         for pl in placements:
-            if pl.name.startswith("distractor_"):
-                spare = next(e for e in free if e.category == pl.category)
-                free.remove(spare)
-                self._entities[pl.name] = replace(spare, name=pl.name)
-        for k, spare in enumerate(self._spares):
-            if spare in free:
-                self._park(k, spare)
-        for pl in placements:
-            z = bodies.TABLE_TOP_Z_M + (0.0 if model(pl.category).mass_kg == 0.0 else _DROP_M)
+            z = bodies.TABLE_TOP_Z_M + (0.0 if model(pl.category).mass_kg == 0.0 else DROP_M)
             self.set_object_pose(pl.name, yaw_matrix(pl.x_m, pl.y_m, z, pl.yaw_rad))
         facts = {(f.predicate, f.args) for f in self.scene.initial}
         for name, e in self._entities.items():
