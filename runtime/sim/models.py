@@ -312,6 +312,16 @@ def _basket() -> ObjectModel:
     )
 
 
+MOKA_POT_ROLLING_FRICTION_M = 0.002
+"""Rolling friction of a moka pot (m): at the models' 0.2 mm a pot let go beside a bowl stacked on another
+(its bottom 5 cm over the table) wobbled on its base's rim (3 to 6 degrees, the tilt turning round like a
+spun coin's) for more than 2 s after the release, and every retry of the place failed its check, the pot
+beside the bowl but not settled. Set wobbling on the empty table as the mugs are (6-12 degrees, 2.5-5
+rad/s), it was still moving after the 2 s a step waits at 0.2 mm and, for the 12 degrees at 5 rad/s, at
+the cans' and mugs' 1.3 mm (:data:`CAN_ROLLING_FRICTION_M`; the pot is taller and heavier); at 2 mm it
+came to rest within them every time."""
+
+
 def _moka_pot() -> ObjectModel:
     steel: Rgba = (0.62, 0.63, 0.66, 1.0)
     dark: Rgba = (0.12, 0.12, 0.12, 1.0)
@@ -325,7 +335,15 @@ def _moka_pot() -> ObjectModel:
         _box((0.008, 0.004, 0.008), (-0.034, 0.0, 0.119), steel),
     )
     return ObjectModel(
-        "moka_pot", parts, 0.45, 1.0, (0.036, 0.036), 0.139, com_m=(0.0, 0.0, 0.055), round_footprint=True
+        "moka_pot",
+        parts,
+        0.45,
+        1.0,
+        (0.036, 0.036),
+        0.139,
+        com_m=(0.0, 0.0, 0.055),
+        round_footprint=True,
+        rolling_friction=MOKA_POT_ROLLING_FRICTION_M,
     )
 
 

@@ -91,14 +91,25 @@ def _wobble(world: SimWorld, mug: str, tilt_deg: float, heading_deg: float, spin
     p.resetBaseVelocity(e.body_id, [0.0, 0.0, 0.0], list(omega), physicsClientId=world.client_id)
 
 
-@pytest.mark.parametrize("mug", ["white_mug_1", "yellow_white_mug_1", "red_mug_1"])
-def test_a_wobbling_mug_comes_to_rest_before_a_step_perceives_it(worlds: Worlds, mug: str) -> None:
-    """A mug a failed pick left wobbling is upright and at rest within the time a step waits for its
-    reference (:data:`~runtime.embodied.adapter.PERCEIVE_SETTLE_S`), so the retry plans from where it
-    stands, not from a pose in motion."""
+@pytest.mark.parametrize(
+    ("scene", "mug"),
+    [
+        ("two_mugs", "white_mug_1"),
+        ("two_mugs", "yellow_white_mug_1"),
+        ("two_mugs", "red_mug_1"),
+        ("stove_moka", "moka_pot_1"),
+    ],
+)
+def test_a_wobbling_mug_comes_to_rest_before_a_step_perceives_it(
+    worlds: Worlds, scene: str, mug: str
+) -> None:
+    """A mug a failed pick left wobbling (or a moka pot let go tipped beside a target) is upright and at
+    rest within the time a step waits for its reference (:data:`~runtime.embodied.adapter.PERCEIVE_SETTLE_S`),
+    so the retry plans from where it stands, not from a pose in motion, and a place's check finds it
+    settled."""
     from runtime.embodied.adapter import PERCEIVE_SETTLE_S
 
-    world = worlds("two_mugs")
+    world = worlds(scene)
     world.reset(3)
     _clear_table(world, mug)
     for tilt_deg, heading_deg, spin in WOBBLES:
