@@ -22,6 +22,12 @@ SPOT_GAP_M = 0.01
 """Least gap between a released object's footprint and an occupant's, or between spots worth packing."""
 SPOT_WALL_M = 0.008
 """Least gap between a released object's footprint and the container's inner walls."""
+GATHER_ROOM_M = 0.04
+"""Along an axis where the object leaves room at least this wide (past :data:`SPOT_GAP_M`) when let go
+at one end, it goes to that end, not the middle: room split on both sides of it holds less. The
+narrowest object the scenes stand up is a ketchup carton, 4 cm across. A bowl let go in the middle of
+a basket left 6 cm at either end, too little for a 7.2 cm can, and the can was let go on the bowl's
+rim and fell out on every retry; at the basket's far end it leaves 11 cm."""
 SPOT_TRIES = 4
 """At most this many release spots (the first one included) a reach tries before it fails for its
 geometry: over each after the first it makes up to two plans (:data:`~runtime.embodied.reachers.
@@ -163,10 +169,11 @@ def free_release_spots(
     Candidates are a grid (symmetric about the middle, reaching the bounds) over the part of the
     inner box where the held footprint keeps :data:`SPOT_WALL_M` from the walls. A candidate is free
     when its footprint keeps :data:`SPOT_GAP_M` from every occupant's (axis-aligned rectangles in the
-    container frame). Of the free ones, the spot nearest the walls along every axis with room for
-    another object of this size, and nearest the middle along the others, is taken: a container fills
-    from its ends and a lone large object goes in the middle (ties: the spot nearest
-    ``prefer_xy_m``). When none is free and the occupants' heights are given, the spot where the
+    container frame). Of the free ones, the spot nearest the walls along every axis where it leaves
+    room for another object of this size or :data:`GATHER_ROOM_M` at the other end, and nearest the
+    middle along the others, is taken: a container fills from its ends, and a large object goes to an
+    end where what it leaves there holds a smaller one (ties: the spot nearest ``prefer_xy_m``). When
+    none is free and the occupants' heights are given, the spot where the
     object rests lowest on the occupants it overlaps, if that keeps it in the container (its resting
     height within ``rest_limit_m``; ties: the spot farthest from the occupants): a seventh object
     goes on the boxes, not on the cans. An occupant the object nests in (``nests_m``) offers its middle
@@ -258,7 +265,7 @@ def free_release_spots(
     for centre, half in occupants:
         apart = np.abs(spots - centre) - (held_half_m + half)
         clearance = np.minimum(clearance, apart.max(axis=1))
-    room = (b - a) >= 2.0 * held_half_m + SPOT_GAP_M
+    room = (b - a) - SPOT_GAP_M >= np.minimum(2.0 * held_half_m, GATHER_ROOM_M)
     span = np.maximum((b - a) / 2.0, 1e-9)
     toward_walls = np.abs(spots - mid) / span
     score = np.where(room, toward_walls, -toward_walls).sum(axis=1)

@@ -189,10 +189,27 @@ def test_of_equal_corners_the_one_nearest_the_preferred_point_is_taken() -> None
     assert np.allclose(far[:2], limit, atol=1e-9) and np.allclose(near[:2], -limit, atol=1e-9)
 
 
-def test_a_lone_object_too_big_to_share_goes_in_the_middle() -> None:
+def test_a_lone_object_too_big_to_share_stays_in_the_middle_where_the_room_left_holds_nothing() -> None:
     bowl = np.array([0.071, 0.071])
-    spot = free_release_spot(np.array([-0.11, -0.135, 0.0]), np.array([0.11, 0.135, 0.08]), bowl, [])
+    hi = np.array([0.071 + SPOT_WALL_M + 0.015, 0.071 + SPOT_WALL_M + 0.015, 0.08])  # 3 cm spare each way
+    spot = free_release_spot(-hi, hi, bowl, [])
     assert np.allclose(spot, 0.0, atol=1e-9)
+
+
+@pytest.mark.parametrize("prefer", [(0.5, 0.3), (-0.5, 0.3), (0.5, -0.3), (-0.5, -0.3), (0.0, 0.0)])
+def test_a_bowl_in_a_basket_goes_to_an_end_and_leaves_room_for_a_can_and_a_box(prefer: tuple) -> None:
+    # A bowl let go in the middle of a basket left 6 cm at either end: a can (7.2 cm) had no free spot,
+    # was let go on the bowl's rim and fell out of the basket on every retry.
+    bowl = np.array([0.071, 0.071])
+    placed: list[tuple[np.ndarray, np.ndarray]] = []
+    for half in (bowl, CAN, BOX):
+        spot = free_release_spot(BASKET_LO, BASKET_HI, half, placed, prefer_xy_m=np.array(prefer))
+        assert np.all(np.abs(spot[:2]) <= BASKET_HI[:2] - half - SPOT_WALL_M + 1e-9)
+        for centre, other in placed:
+            assert gap(spot, half, centre, other) >= SPOT_GAP_M - 1e-9
+        placed.append((spot[:2].copy(), half))
+    # Across the basket the bowl leaves 4 cm, too little to gather: it stays on the middle line.
+    assert placed[0][0][1] == pytest.approx(0.0, abs=1e-9)
 
 
 def test_six_items_fill_the_basket_without_overlapping() -> None:
@@ -274,6 +291,20 @@ def test_a_second_object_in_the_basket_lands_beside_the_first() -> None:
             apart = np.linalg.norm(poses["alphabet_soup_1"][:2, 3] - poses["cream_cheese_1"][:2, 3])
             assert apart > 0.07, (seed, apart)
     assert both_in >= 2, f"both objects ended in the basket in {both_in} of {len(LAYOUTS)} layouts"
+
+
+@pytest.mark.sim
+def test_a_bowl_then_a_can_and_a_box_all_go_into_the_basket() -> None:
+    # The bowl let go in the basket's middle left no free spot for the can: let go on the bowl's rim,
+    # it tipped off over the wall on every retry.
+    program = (
+        "goal in(black_bowl_2, basket_1) and in(tomato_sauce_2, basket_1) and in(cream_cheese_1, basket_1)\n"
+        "pick(black_bowl_2) -> place(black_bowl_2, basket_1)"
+        " -> pick(cream_cheese_1) -> place(cream_cheese_1, basket_1)"
+        " -> pick(tomato_sauce_2) -> place(tomato_sauce_2, basket_1)"
+    )
+    all_in = sum(bool(_episode(program, "table_org", seed)[0]["goal"]) for seed in LAYOUTS)
+    assert all_in >= 2, f"all three ended in the basket in {all_in} of {len(LAYOUTS)} layouts"
 
 
 @pytest.mark.sim
