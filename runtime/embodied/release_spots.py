@@ -162,6 +162,7 @@ def free_release_spots(
     hand_half_m: FloatArray | None = None,
     hand_bottom_m: float = 0.0,
     occupant_picks_m: Sequence[tuple[FloatArray, FloatArray]] = (),
+    gather_m: float = GATHER_ROOM_M,
 ) -> list[FloatArray]:
     """Where in a container to let an object go: a spot (3,) in the container frame, z the height
     above the inner floor the object comes to rest at (0 unless it goes on top of others).
@@ -170,7 +171,7 @@ def free_release_spots(
     inner box where the held footprint keeps :data:`SPOT_WALL_M` from the walls. A candidate is free
     when its footprint keeps :data:`SPOT_GAP_M` from every occupant's (axis-aligned rectangles in the
     container frame). Of the free ones, the spot nearest the walls along every axis where it leaves
-    room for another object of this size or :data:`GATHER_ROOM_M` at the other end, and nearest the
+    room for another object of this size or ``gather_m`` at the other end, and nearest the
     middle along the others, is taken: a container fills from its ends, and a large object goes to an
     end where what it leaves there holds a smaller one (ties: the spot nearest ``prefer_xy_m``). When
     none is free and the occupants' heights are given, the spot where the
@@ -224,6 +225,9 @@ def free_release_spots(
             occupant lower than that passes under it.
         occupant_picks_m: (centre (2,), half extents (2,)) of each place where an occupant's later
             pick comes down, container frame (:func:`~runtime.embodied.releases.occupant_pick_zones`).
+        gather_m: the least room an object let go at one end must leave there for it to go to that
+            end when another of its size does not fit (:data:`GATHER_ROOM_M`); ``inf``: only where
+            another of its size fits.
     """
     lo, hi = np.asarray(inner_lo_m, dtype=np.float64)[:2], np.asarray(inner_hi_m, dtype=np.float64)[:2]
     mid = (lo + hi) / 2.0
@@ -265,7 +269,7 @@ def free_release_spots(
     for centre, half in occupants:
         apart = np.abs(spots - centre) - (held_half_m + half)
         clearance = np.minimum(clearance, apart.max(axis=1))
-    room = (b - a) - SPOT_GAP_M >= np.minimum(2.0 * held_half_m, GATHER_ROOM_M)
+    room = (b - a) - SPOT_GAP_M >= np.minimum(2.0 * held_half_m, gather_m)
     span = np.maximum((b - a) / 2.0, 1e-9)
     toward_walls = np.abs(spots - mid) / span
     score = np.where(room, toward_walls, -toward_walls).sum(axis=1)

@@ -28,6 +28,7 @@ from runtime.interaction.grasps import (
 from runtime.interpreter.protocols import FloatArray
 
 from .release_spots import (
+    GATHER_ROOM_M,
     HEADROOM_SPARE_M,
     OCCUPANT_SLACK_M,
     ON_SPOT_SHARE,
@@ -413,6 +414,9 @@ class ReleaseSpots:
             hand,
             hand_bottom,
             picks,
+            # A drawer's open part ends at the cabinet's front, no wall: a bowl gathered to that end
+            # came to rest tilted against it, out of the drawer.
+            np.inf if sim.entity(container).link >= 0 else GATHER_ROOM_M,
         )
 
     def _inside(self, container: str, held: str, R_world_ee_at_release: FloatArray | None) -> Inside | None:

@@ -190,10 +190,16 @@ def test_of_equal_corners_the_one_nearest_the_preferred_point_is_taken() -> None
 
 
 def test_a_lone_object_too_big_to_share_stays_in_the_middle_where_the_room_left_holds_nothing() -> None:
+    from runtime.embodied.release_spots import free_release_spots
+
     bowl = np.array([0.071, 0.071])
     hi = np.array([0.071 + SPOT_WALL_M + 0.015, 0.071 + SPOT_WALL_M + 0.015, 0.08])  # 3 cm spare each way
     spot = free_release_spot(-hi, hi, bowl, [])
     assert np.allclose(spot, 0.0, atol=1e-9)
+    # In a drawer's open part (22 x 27 cm) it gathers nowhere: one end of that part is the cabinet.
+    drawer_lo, drawer_hi = np.array([-0.11, -0.135, 0.0]), np.array([0.11, 0.135, 0.08])
+    assert np.allclose(free_release_spots(drawer_lo, drawer_hi, bowl, [], gather_m=np.inf)[0], 0.0)
+    assert not np.allclose(free_release_spots(drawer_lo, drawer_hi, bowl, [])[0], 0.0)
 
 
 @pytest.mark.parametrize("prefer", [(0.5, 0.3), (-0.5, 0.3), (0.5, -0.3), (-0.5, -0.3), (0.0, 0.0)])
