@@ -115,6 +115,8 @@ class PlannedReacher:
             step.params.get("relation"), category, T_world_obj, step.approach_offset_m
         )
         T_world_nominal = approach_pose(T_world_obj, offset_m)
+        R_arrive = self._arrival(step, T_world_obj, T_world_nominal[:3, :3])
+        T_world_nominal[:3, :3] = R_arrive
         t0 = time.perf_counter()
         spots = self.spots.candidates(step, T_world_nominal[:3, :3])
         if not spots:
@@ -133,7 +135,7 @@ class PlannedReacher:
         missed: list[str] = []  # what the canonical approach hit over each later spot
         first_radius = 0.0
         for spot in spots:
-            T_world_target = self._over(T_world_obj, offset_m, spot)
+            T_world_target = self._over(T_world_obj, offset_m, spot, R_arrive)
             radius = float(np.hypot(T_world_target[0, 3], T_world_target[1, 3]))
             variants = approach_variants(T_world_target)
             if spot is spots[0]:
@@ -166,7 +168,7 @@ class PlannedReacher:
         low_z = lowered
         if lowered is not None:
             for spot in spots:
-                T_world_target = self._over(T_world_obj, offset_m, spot)
+                T_world_target = self._over(T_world_obj, offset_m, spot, R_arrive)
                 T_world_target[2, 3] = lowered
                 tried = []
                 for turn, T_variant in approach_variants(T_world_target)[:OTHER_SPOT_VARIANTS]:
@@ -243,15 +245,34 @@ class PlannedReacher:
             return Outcome.success("reach", result.message, "; ".join(notes))
         return Outcome.success("reach", result.message)
 
+    def _arrival(self, step: PlanStep, T_world_obj: FloatArray, R_world_approach: FloatArray) -> FloatArray:
+        """The orientation (3, 3) the approach arrives at: for a place, turned as its release turns the
+        hand (:func:`~runtime.interaction.grasps.approach_rotation`, from how the held object stands in
+        the hand); else the face-down ``R_world_approach``."""
+        from runtime.interaction.grasps import approach_rotation, upright
+
+        held = self.sim.holding()
+        if step.skill != "place" or held is None:
+            return R_world_approach
+        held_upright = upright(self.sim.object_pose(held)[:3, :3])
+        relation = step.params.get("relation")
+        return approach_rotation(relation, R_world_approach, T_world_obj[:3, :3], held_upright)
+
     @staticmethod
     def _over(
-        T_world_obj: FloatArray, offset_m: tuple[float, float, float], spot: FloatArray | None
+        T_world_obj: FloatArray,
+        offset_m: tuple[float, float, float],
+        spot: FloatArray | None,
+        R_world_ee: FloatArray,
     ) -> FloatArray:
-        """The approach pose ``(4, 4)`` (a new array) over a release spot (None: the nominal release)."""
+        """The approach pose ``(4, 4)`` (a new array) over a release spot (None: the nominal release),
+        the hand at ``R_world_ee`` (3, 3)."""
         from runtime.reaching.approach import approach_pose
 
         shift = np.zeros(3) if spot is None else np.asarray(spot, dtype=np.float64)
-        return approach_pose(T_world_obj, tuple(np.asarray(offset_m) + shift))
+        out = approach_pose(T_world_obj, tuple(np.asarray(offset_m) + shift))
+        out[:3, :3] = R_world_ee
+        return out
 
     def _lowered_z(self, step: PlanStep, approach_z_m: float) -> float | None:
         """The lower approach height (world z of the grasp frame) a place or stack holding an object

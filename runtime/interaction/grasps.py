@@ -390,6 +390,25 @@ def release_rotation(
     return nearest_symmetric(R_obj_ee, face_down(quarter))
 
 
+def approach_rotation(
+    relation: object, R_world_approach: FloatArray, R_world_obj: FloatArray, held_upright: bool = True
+) -> FloatArray:
+    """The orientation (3, 3, world) a place's approach arrives at, given its face-down one at the
+    target's yaw (``R_world_approach``) over a target of orientation ``R_world_obj`` (3, 3): beside a
+    target (``right_of``/``left_of``) with the object held upright, the release's yaw
+    (:func:`release_rotation`: the fingers along world x), face down in the world, so that the place
+    does not turn the held object in its grasp on the way down. Turned there by a quarter turn at
+    1.6 rad/s, a bowl held by its rim came to hang on the inner finger once let go, rose with the
+    retreat and was set down nowhere (8 of 30 trials beside a bowl; arriving turned, 0 of 30).
+    Otherwise ``R_world_approach`` (``on``/``in`` turn to the quarter turn of the target's axes nearest
+    it, which the face-down approach at the target's yaw already is)."""
+    if not isinstance(relation, str) or relation not in SIDE_RELATIONS or not held_upright:
+        return np.asarray(R_world_approach, dtype=np.float64)
+    R_yaw = rot_z(float(np.arctan2(R_world_obj[1, 0], R_world_obj[0, 0])))
+    out: FloatArray = R_yaw @ release_rotation(relation, R_yaw.T @ R_world_approach, R_yaw, held_upright)
+    return out
+
+
 BESIDE_GAP_M = 0.015
 """The least gap a release beside a target leaves between the held object's footprint and the target's
 (their models' footprints, the held one turned as the hand holds it): a basket's half width (10.8 cm)

@@ -35,6 +35,7 @@ from .grasps import (
     RIM_ROOM_M,
     RIM_SIDES,
     approach_offset_m,
+    approach_rotation,
     is_box,
     lies_on_its_side,
     open_hand_boxes,
@@ -192,14 +193,18 @@ def _reference(step: PlanStep) -> str:
 
 
 def approach_of(world: SimWorld, step: PlanStep) -> FloatArray:
-    """The canonical approach pose (4, 4) of a step, of the yaw twins the one nearer the robot's heading."""
+    """The canonical approach pose (4, 4) of a step, of the yaw twins the one nearer the robot's heading;
+    a place's turned as its release turns the hand (:func:`~runtime.interaction.grasps.approach_rotation`)."""
     T_world_obj = world.object_pose(_reference(step))
+    relation = step.params.get("relation")
     T = approach_pose(
         T_world_obj,
-        approach_offset_m(
-            step.params.get("relation"), world.category(_reference(step)), T_world_obj, step.approach_offset_m
-        ),
+        approach_offset_m(relation, world.category(_reference(step)), T_world_obj, step.approach_offset_m),
     )
+    held = step.hand_before
+    if step.skill == "place" and held is not None:
+        held_upright = upright(world.object_pose(held)[:3, :3])
+        T[:3, :3] = approach_rotation(relation, T[:3, :3], T_world_obj[:3, :3], held_upright)
     T_ee = world.ee_pose()
     heading = np.arctan2(T_ee[1, 0], T_ee[0, 0])  # a face-down frame's heading is its x axis's
     twins = yaw_twins(T)

@@ -874,6 +874,25 @@ def test_a_release_beside_a_target_closes_the_fingers_along_world_x() -> None:
     assert np.allclose(release_rotation("in", face_down(0.1), np.eye(3)), face_down(0.0))
 
 
+def test_a_place_beside_a_target_arrives_turned_as_its_release() -> None:
+    # Turned a quarter turn at the release, a bowl held by its rim hung on a finger once let go.
+    from runtime.geometry import log_so3, rot_z
+    from runtime.interaction.grasps import approach_rotation, release_rotation
+    from runtime.interaction.servo import face_down
+
+    for yaw_b in (0.0, 0.4, -1.2, np.pi):
+        R_world_b = rot_z(yaw_b)
+        R_approach = rot_z(yaw_b) @ face_down(0.0)
+        for relation in ("right_of", "left_of"):
+            R_arrive = approach_rotation(relation, R_approach, R_world_b)
+            R_release = R_world_b @ release_rotation(relation, R_world_b.T @ R_arrive, R_world_b)
+            assert np.linalg.norm(log_so3(R_release @ R_arrive.T)) < 1e-6, (yaw_b, relation)
+            assert R_arrive[2, 2] == pytest.approx(-1.0)
+        # Held lying, or on/in a target, the approach keeps its face-down yaw.
+        assert np.allclose(approach_rotation("right_of", R_approach, R_world_b, False), R_approach)
+        assert np.allclose(approach_rotation("on", R_approach, R_world_b), R_approach)
+
+
 class _RetreatSpy:
     """A reacher's :class:`~runtime.embodied.retreat.Retreat` that keeps what each retreat said."""
 

@@ -186,6 +186,16 @@ def test_a_place_left_of_the_drawer_holds_in_most_trials(tmp_path: Path) -> None
 
 
 @pytest.mark.sim
+@pytest.mark.parametrize(("relation", "start"), [("left_of", "after_failure"), ("right_of", "perturbed")])
+def test_a_bowl_put_beside_a_bowl_is_let_go_there(relation: str, start: str, tmp_path: Path) -> None:
+    # Held by its rim and turned a quarter turn at the release, the bowl hung on the inner finger once
+    # let go and rose with the retreat (8 of 30 trials beside a bowl); the approach arrives turned.
+    cell = Cell("place", "black_bowl", "black_bowl", relation)
+    wins, failed = _wins(cell, tmp_path, range(15330, 15336), start)
+    assert wins >= 5, failed
+
+
+@pytest.mark.sim
 def test_a_tall_carton_stacked_on_a_bowl_stays_on_it(tmp_path: Path) -> None:
     # Before the carton grasp cleared its cap, the palm pushed it over in the hand and 1 in 10 stayed on.
     wins, failed = _wins(Cell("stack", "milk", "black_bowl"), tmp_path, range(510, 515), "perturbed")
