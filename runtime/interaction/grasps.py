@@ -287,6 +287,16 @@ taken at a height, the nominal side first: the point is planned a few millimetre
 policy's is off by 8 mm. More room counts the same."""
 
 
+RIM_FROM_BASE_M = 0.28
+"""How far from the robot's base (the world origin, horizontally) a rim grasp's tool-centre point must
+close for its side to be taken while another side with the same room closes at least that far: nearer,
+the low, face-down hand folds the elbow to its joint limit (the Panda's fourth joint within 0.1 rad of it
+at 25 cm), where a noisy policy's steps are not followed and its descent does not converge. Over 16
+noisy-80 trials of a lone bowl, its nominal side (toward the robot) closing 22, 26 and 30 cm out was
+picked 4, 9 and 13 times, its far side 12 times at either of the first two; a failed pick that hooked
+the rim dragged the bowl toward the robot, so every retry came down nearer still."""
+
+
 def pick_finger_room_m(category: str, half_along_closing_m: float) -> float:
     """How far beyond ``category``'s face, along the line its upright pick closes the fingers on, the
     open fingers come down: the open hand's half gap less the object's half extent along that line

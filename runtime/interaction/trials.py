@@ -31,6 +31,7 @@ from .grasps import (
     GRASPS,
     GRIPPER_OPEN_M,
     KNOBS,
+    RIM_FROM_BASE_M,
     RIM_RAISES_M,
     RIM_ROOM_M,
     RIM_SIDES,
@@ -383,9 +384,11 @@ def rim_grasp(world: SimWorld, name: str) -> tuple[float, float] | None:
     world_yaw_rad`), the world yaw of the hand and how much higher than nominal it closes
     (:data:`~runtime.interaction.phases.EXTRA_RIM`): of :data:`RIM_SIDES` sides around it, at the
     lowest of :data:`RIM_RAISES_M` where one keeps :data:`RIM_ROOM_M` (:func:`rim_room`), the one
-    nearest the nominal side; where none keeps that room at any height, the roomiest of all. The
-    nominal side (toward the robot) came down on a drawer's front or a basket's wall the same way
-    on every retry. What the object carries (a bowl nested in it) comes up with it: it is no
+    nearest the nominal side of those whose grasp point closes at least :data:`RIM_FROM_BASE_M` from
+    the robot's base (:func:`rim_from_base_m`), of all where none does; where none keeps that room at
+    any height, the roomiest of all. The nominal side (toward the robot) came down on a drawer's front
+    or a basket's wall the same way on every retry, and, for a bowl near the base, folded the arm to
+    its joint limit. What the object carries (a bowl nested in it) comes up with it: it is no
     obstacle. None for another grasp."""
     grasp = GRASPS.get(world.category(name), DEFAULT_GRASP)
     if grasp.world_yaw_rad is None or not grasp.axisymmetric:
@@ -400,18 +403,39 @@ def rim_grasp(world: SimWorld, name: str) -> tuple[float, float] | None:
     )
     best: tuple[float, float, float] | None = None  # (room, yaw, raise)
     for raise_m in RIM_RAISES_M:
-        sides: list[tuple[float, float, float]] = []  # (room, -|turn|, yaw)
+        sides: list[tuple[float, bool, float, float]] = []  # (room, far enough from the base, -|turn|, yaw)
         for k in range(RIM_SIDES):
             turn = float(np.angle(np.exp(2j * np.pi * k / RIM_SIDES)))
             yaw = float(np.angle(np.exp(1j * (grasp.world_yaw_rad + turn))))
-            sides.append((round(rim_room(world, name, yaw, raise_m, load), 4), -abs(turn), yaw))
-        room, _, yaw = max(sides)
+            room = round(rim_room(world, name, yaw, raise_m, load), 4)
+            far = rim_from_base_m(world, name, yaw, raise_m) >= RIM_FROM_BASE_M
+            sides.append((room, far, -abs(turn), yaw))
+        room, _, _, yaw = max(sides)
         if room >= RIM_ROOM_M:
             return yaw, raise_m
         if best is None or room > best[0]:
             best = (room, yaw, raise_m)
     assert best is not None
     return best[1], best[2]
+
+
+def _rim_tcp_in_object(world: SimWorld, name: str, yaw_world_rad: float, raise_m: float) -> FloatArray:
+    """The pose (4, 4) in ``name``'s frame of the hand closing a rim grasp at the hand's world yaw
+    ``yaw_world_rad``, ``raise_m`` above its nominal height."""
+    grasp = GRASPS.get(world.category(name), DEFAULT_GRASP)
+    T_world_obj = world.object_pose(name)
+    T_obj_ee = np.eye(4)
+    T_obj_ee[:3, :3] = face_down(yaw_world_rad - float(np.arctan2(T_world_obj[1, 0], T_world_obj[0, 0])))
+    T_obj_ee[:3, 3] = grasp.tcp_in_object(T_obj_ee[:3, :3]) + np.array([0.0, 0.0, raise_m])
+    return T_obj_ee
+
+
+def rim_from_base_m(world: SimWorld, name: str, yaw_world_rad: float, raise_m: float) -> float:
+    """How far from the robot's base (the world origin), horizontally, the tool-centre point of a rim
+    grasp of ``name`` at the hand's world yaw ``yaw_world_rad``, ``raise_m`` above its nominal height,
+    closes (metres)."""
+    T_world_ee = world.object_pose(name) @ _rim_tcp_in_object(world, name, yaw_world_rad, raise_m)
+    return float(np.hypot(T_world_ee[0, 3], T_world_ee[1, 3]))
 
 
 def rim_room(
@@ -422,11 +446,8 @@ def rim_room(
     carries (``load``) and the robot, where a rim grasp at the hand's world yaw ``yaw_world_rad``,
     ``raise_m`` above its nominal height, closes on ``name`` and on their way down to there from the
     pregrasp pose."""
-    grasp = GRASPS.get(world.category(name), DEFAULT_GRASP)
     T_world_obj = world.object_pose(name)
-    T_obj_ee = np.eye(4)
-    T_obj_ee[:3, :3] = face_down(yaw_world_rad - float(np.arctan2(T_world_obj[1, 0], T_world_obj[0, 0])))
-    T_obj_ee[:3, 3] = grasp.tcp_in_object(T_obj_ee[:3, :3]) + np.array([0.0, 0.0, raise_m])
+    T_obj_ee = _rim_tcp_in_object(world, name, yaw_world_rad, raise_m)
     boxes = []
     for dz in (0.0, PREGRASP_DZ_M / 2.0, PREGRASP_DZ_M):
         T_world_ee = T_world_obj @ T_obj_ee

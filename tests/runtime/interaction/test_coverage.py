@@ -861,6 +861,78 @@ def test_a_rim_grasp_takes_a_side_with_room_where_the_nominal_side_has_none() ->
         world.close()
 
 
+def _bowl_near_the_base(world: SimWorld, seed: int) -> None:
+    """Stage ``black_bowl_1`` upright on the open table 27-30 cm from the robot's base, as a noisy pick
+    whose inner finger hooked its rim leaves it (dragged toward the robot), turned by ``seed``."""
+    from runtime.geometry import yaw_matrix
+
+    r = np.random.default_rng(seed)
+    T = yaw_matrix(r.uniform(0.27, 0.30), r.uniform(-0.13, -0.07), 0.002, r.uniform(-np.pi, np.pi))
+    world.set_object_pose("black_bowl_1", T)
+    world.settle(1.0)
+
+
+@pytest.mark.sim
+def test_a_rim_grasp_of_a_bowl_near_the_base_closes_out_of_the_folded_arms_reach() -> None:
+    # Its nominal side (toward the robot) closed 21-24 cm from the base, where the low hand folds the
+    # elbow to its joint limit; a side with as much room that closes farther out is taken instead.
+    from lilo_dsl.worlds import shipped_scene
+    from runtime.interaction.grasps import GRASPS, RIM_FROM_BASE_M, RIM_ROOM_M
+    from runtime.interaction.trials import rim_from_base_m, rim_grasp, rim_room
+    from runtime.sim import SimWorld
+
+    nominal = GRASPS["black_bowl"].world_yaw_rad
+    assert nominal is not None
+    world = SimWorld.from_manifest(shipped_scene("cooking_prep"))
+    try:
+        for seed in range(760, 766):
+            world.reset(seed)
+            _bowl_near_the_base(world, seed)
+            assert rim_from_base_m(world, "black_bowl_1", nominal, 0.0) < RIM_FROM_BASE_M
+            rim = rim_grasp(world, "black_bowl_1")
+            assert rim is not None
+            assert rim_from_base_m(world, "black_bowl_1", *rim) >= RIM_FROM_BASE_M
+            assert rim_room(world, "black_bowl_1", *rim) >= RIM_ROOM_M
+    finally:
+        world.close()
+
+
+@pytest.mark.sim
+def test_a_bowl_a_noisy_pick_dragged_toward_the_robot_is_picked_within_three_attempts() -> None:
+    # The nominal side there was picked in 4 of 16 noisy-80 attempts (every retry came down at the
+    # folded arm's joint limit again, and a failed one dragged the bowl nearer still); a side closing
+    # farther out in 12 of 16.
+    from lilo_dsl.worlds import shipped_scene
+    from runtime.interaction.embedded import embedded_policy
+    from runtime.interaction.trials import approach_of, check, execute, teleport_to
+    from runtime.sim import SimWorld
+
+    path = shipped_scene("cooking_prep")
+    step = _one_step("pick(black_bowl_1)", path)
+    world = SimWorld.from_manifest(path)
+    wins, failed = 0, []
+    try:
+        for seed in range(770, 778):
+            world.reset(seed)
+            _bowl_near_the_base(world, seed)
+            policy = embedded_policy("embedded:noisy-80", seed=seed)
+            why: str | None = "not tried"
+            for _ in range(3):  # a step's first execution and two of its retries
+                world.mark("black_bowl_1")
+                if not teleport_to(world, approach_of(world, step)):
+                    why = "approach unreachable"
+                    continue
+                execute(world, step, policy)
+                why = check(world, step)
+                if why is None:
+                    break
+            wins += why is None
+            failed.append(why)
+    finally:
+        world.close()
+    assert wins >= 7, failed
+
+
 @pytest.mark.sim
 def test_a_moka_pot_lying_on_the_table_is_picked() -> None:
     # A noisy place let it go tilted against a bowl; it fell over, and its upright pick failed every retry.
