@@ -18,7 +18,6 @@ from .grasps import (
     DEFAULT_GRASP,
     FINGERTIP_BELOW_TCP_M,
     GRASPS,
-    GRIPPER_OPEN_M,
     KNOBS,
     OPENS,
     PICKED_LYING,
@@ -29,6 +28,7 @@ from .grasps import (
     release_tcp,
     upside_down,
 )
+from .pick_geometry import CROWD_ACROSS_COS, across_world, body_m, lying_top_m, toward, turned_grasp_fits
 from .policy import Observation
 from .servo import (
     face_down,
@@ -100,8 +100,6 @@ PITCHED_FROM_M = 0.75
 origin, horizontally): nearer, face-down approaches reach (0.78 m and more, at every approach height), so
 a hand arriving tilted there comes from another skill's pose (a drawer's slide, 34 degrees, with the
 ``no-reaching`` ablation), and the pick turns it face down as before."""
-CROWD_ACROSS_COS = 0.5
-"""A neighbour within 60 degrees of the fingers' closing direction leaves a finger no room: nudge first."""
 
 
 @dataclass(frozen=True)
@@ -278,17 +276,18 @@ def _pick(
     """An upright pick. ``crowd_xy``: the world direction to a neighbour the object stands against (a
     basket's outer wall): the fingers then close along that neighbour's side, so that neither has to go
     between them (one did, and pushed a can over onto its side); for a box, only where its other side
-    fits between the open fingers (:func:`_turned_grasp_fits`; a box too long for that is nudged away
-    first: :func:`_nudge_upright_first`). ``rim``: for a grasp by the rim, the world yaw of the hand
+    fits between the open fingers
+    (:func:`~runtime.interaction.pick_geometry.turned_grasp_fits`; a box too long for that is nudged
+    away first: :func:`_nudge_upright_first`). ``rim``: for a grasp by the rim, the world yaw of the hand
     and how much higher it closes (:data:`EXTRA_RIM`), instead of the grasp's own. A rim grasp closes
     on the side of the rim that yaw names, the hand at that yaw or its half turn, whichever is nearer
     the yaw it arrives with (:func:`~runtime.interaction.servo.nearest_symmetric`)."""
     grasp = GRASPS.get(category, DEFAULT_GRASP)
     yaw_rad = grasp.yaw_rad
     R_side: FloatArray | None = None
-    if is_box(category) and crowd_xy is not None and _turned_grasp_fits(category, grasp.yaw_rad):
+    if is_box(category) and crowd_xy is not None and turned_grasp_fits(category, grasp.yaw_rad):
         closing = R_world_obj @ np.array([np.sin(grasp.yaw_rad), -np.cos(grasp.yaw_rad), 0.0])
-        if _toward(closing, crowd_xy):
+        if toward(closing, crowd_xy):
             yaw_rad = grasp.yaw_rad + float(np.pi / 2.0)
     if grasp.axisymmetric and grasp.world_yaw_rad is None and crowd_xy is not None:
         # The hand's x along the neighbour's direction: its fingers close along y, square to it.
@@ -324,28 +323,6 @@ def _pick(
     ]
 
 
-TURNED_GRASP_ROOM_M = 0.012
-"""How much wider than a box's side the open fingers must be to grasp it across that side instead of
-its usual one: 6 mm each side for a grasp planned a few millimetres off."""
-
-
-def _turned_grasp_fits(category: str, yaw_rad: float) -> bool:
-    """Whether the box ``category`` fits between the open fingers across the side a quarter turn from
-    its grasp's (``yaw_rad``: 0 closes along its y, so the turned grasp closes along its x)."""
-    body = _body_m(category)
-    side = body[0] if abs(np.cos(yaw_rad)) >= abs(np.sin(yaw_rad)) else body[1]
-    return bool(side <= GRIPPER_OPEN_M - TURNED_GRASP_ROOM_M)
-
-
-def _toward(closing_world: FloatArray, crowd_xy: FloatArray) -> bool:
-    """Whether a neighbour in the world direction ``crowd_xy`` (2,) lies within 60 degrees of the line the
-    fingers close along (``closing_world`` (3,)): a finger would go down between them."""
-    c = np.array([closing_world[0], closing_world[1]])
-    c = c / max(float(np.linalg.norm(c)), 1e-9)
-    d = crowd_xy / max(float(np.linalg.norm(crowd_xy)), 1e-9)
-    return bool(abs(float(c @ d)) >= CROWD_ACROSS_COS)
-
-
 def _pick_turned(
     category: str,
     T: FloatArray,
@@ -362,7 +339,7 @@ def _pick_turned(
     the object frame. ``guard``: give up when the object tips before the fingers close (as an upright
     pick of a tall object)."""
     up = R_world_obj.T @ np.array([0.0, 0.0, 1.0])
-    across = _across_world(category, T, R_world_obj)
+    across = across_world(category, T, R_world_obj)
     # face_down(yaw) closes its fingers along (sin yaw, -cos yaw, 0) in the frame it is given in.
     R_world_ee = face_down(float(np.arctan2(across[0], -across[1])))
     R = nearest_symmetric(T[:3, :3], R_world_obj.T @ R_world_ee)
@@ -375,42 +352,6 @@ def _pick_turned(
     ]
 
 
-def _across_world(category: str, T: FloatArray, R_world_obj: FloatArray) -> FloatArray:
-    """The horizontal world direction (3,) the fingers close along to pick ``category`` lying (or on its
-    top): square to a round body's axis; for a box, along its narrowest horizontal side (a carton lying
-    is grasped across its width, not along its length)."""
-    grasp = GRASPS.get(category, DEFAULT_GRASP)
-    if grasp.round_body:
-        across = np.cross([0.0, 0.0, 1.0], R_world_obj[:, 2])
-        if np.linalg.norm(across) < 1e-3:  # standing (on its top): any yaw; keep the hand's
-            across = (R_world_obj @ T[:3, :3])[:, 1].copy()
-            across[2] = 0.0
-    else:
-        extents = _body_m(category)
-        level = [k for k in range(3) if abs(float(R_world_obj[2, k])) < np.cos(np.pi / 4.0)]
-        k = min(level or [1], key=lambda i: extents[i])
-        across = R_world_obj[:, k].copy()
-        across[2] = 0.0
-    out: FloatArray = across / max(float(np.linalg.norm(across)), 1e-9)
-    return out
-
-
-def _body_m(category: str) -> FloatArray:
-    """The full extents (3,) of ``category``'s body along its own axes (its model's footprint and height)."""
-    m = model(category)
-    hx, hy = m.half_footprint_m
-    return np.array([2.0 * hx, 2.0 * hy, m.height_m])
-
-
-def _lying_top_m(category: str, R_world_obj: FloatArray) -> float:
-    """How far the top of ``category``'s body, lying on its side, lies above its axis (metres): a round
-    body's radius (the smaller half footprint: a mug's larger one reaches out to its handle's end)."""
-    if GRASPS.get(category, DEFAULT_GRASP).round_body:
-        return float(min(model(category).half_footprint_m))
-    half = _body_m(category) / 2.0
-    return float(abs(R_world_obj[2, 0]) * half[0] + abs(R_world_obj[2, 1]) * half[1])
-
-
 def _nudge_first(
     category: str, T: FloatArray, R_world_obj: FloatArray, offset_m: FloatArray, crowd_xy: FloatArray
 ) -> list[Phase] | None:
@@ -418,9 +359,9 @@ def _nudge_first(
     fingertips on its top, over its side toward the neighbour, move them :data:`NUDGE_M` away from it
     (a can rolls, a carton tips over or slides), rise, and plan the pick again from where it lies then.
     None when the neighbour leaves the fingers room."""
-    across = _across_world(category, T, R_world_obj)
+    across = across_world(category, T, R_world_obj)
     axis_point = np.array([0.0, 0.0, GRASPS.get(category, DEFAULT_GRASP).along_lying_m]) + offset_m
-    return _nudge(T, R_world_obj, crowd_xy, across, axis_point, _lying_top_m(category, R_world_obj))
+    return _nudge(T, R_world_obj, crowd_xy, across, axis_point, lying_top_m(category, R_world_obj))
 
 
 def _nudge_upright_first(
@@ -432,12 +373,12 @@ def _nudge_upright_first(
     (as :func:`_nudge_first`), then plan the pick again. None when the fingers have room, or the grasp
     turns instead (:func:`_pick`)."""
     grasp = GRASPS.get(category, DEFAULT_GRASP)
-    if _turned_grasp_fits(category, grasp.yaw_rad):
+    if turned_grasp_fits(category, grasp.yaw_rad):
         return None
     closing = R_world_obj @ np.array([np.sin(grasp.yaw_rad), -np.cos(grasp.yaw_rad), 0.0])
     closing[2] = 0.0
     across = closing / max(float(np.linalg.norm(closing)), 1e-9)
-    return _nudge(T, R_world_obj, crowd_xy, across, offset_m.copy(), float(_body_m(category)[2]))
+    return _nudge(T, R_world_obj, crowd_xy, across, offset_m.copy(), float(body_m(category)[2]))
 
 
 def _nudge(
