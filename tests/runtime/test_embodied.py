@@ -4,8 +4,10 @@ properties over several layouts or of a situation built directly."""
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pytest
@@ -13,6 +15,10 @@ import pytest
 from runtime.embodied import SPOT_GAP_M, SPOT_WALL_M, SimWorldAdapter, free_release_spot, sim_backend
 from runtime.geometry import yaw_matrix
 from runtime.sim.models import model
+
+if TYPE_CHECKING:
+    from runtime.interpreter.protocols import Backend
+    from runtime.sim import SimWorld
 
 BASKET_LO = np.array([-0.14, -0.10, 0.01])
 BASKET_HI = np.array([0.14, 0.10, 0.08])
@@ -36,6 +42,17 @@ def _run_as_built(plan: Any, backend: Any, sim: Any, seed: int) -> Any:
     return Interpreter(plan, Backend(_AsBuilt(sim), backend.reacher, backend.executor), world_name="sim").run(
         seed=seed
     )
+
+
+@contextmanager
+def _staged(scene: str, seed: int) -> Iterator[tuple[Backend, SimWorld]]:
+    """The embodied backend of ``tasks/scenes/<scene>.yaml`` (the clean policy) and its world laid out by
+    ``seed``, for a test to stage a state in and run; the world is closed when the block ends."""
+    backend, _timings, sim = sim_backend(TASKS / "scenes" / f"{scene}.yaml", seed=seed)
+    try:
+        yield backend, sim
+    finally:
+        sim.close()
 
 
 def gap(spot: np.ndarray, half: np.ndarray, centre: np.ndarray, other: np.ndarray) -> float:
@@ -274,12 +291,9 @@ def _episode(program: str, scene: str, seed: int) -> tuple[dict[str, Any], dict[
 
     checked = check_text(f"scene {scene}\n{program}\n", base_dir=TASKS)
     assert checked.plan is not None, checked.diagnostics
-    backend, _timings, sim = sim_backend(TASKS / "scenes" / f"{scene}.yaml", seed=seed)
-    try:
+    with _staged(scene, seed) as (backend, sim):
         contract = Interpreter(checked.plan, backend, world_name="sim").run(seed=seed).contract()
         return contract, {n: sim.object_pose(n) for n in sim.object_names()}
-    finally:
-        sim.close()
 
 
 @pytest.mark.sim
@@ -368,8 +382,7 @@ def _box_put_beside_a_carton_and_picked(box: str, seed: int, corner: tuple[float
     assert checked.plan is not None, checked.diagnostics
     inner_lo, inner_hi = (np.asarray(v) for v in model("basket").inner_box_m)  # type: ignore[union-attr]
     half = np.asarray(model("ketchup").half_footprint_m) + SPOT_WALL_M
-    backend, _timings, sim = sim_backend(TASKS / "scenes" / "cheese_butter.yaml", seed=seed)
-    try:
+    with _staged("cheese_butter", seed) as (backend, sim):
         T_b = sim.object_pose("basket_1")
         x, y = (c * (inner_hi[k] - half[k]) for k, c in enumerate(corner))
         floor = float(inner_lo[2]) + 0.002
@@ -380,8 +393,6 @@ def _box_put_beside_a_carton_and_picked(box: str, seed: int, corner: tuple[float
         assert sim.settle(2.0), seed
         trace = _run_as_built(checked.plan, backend, sim, seed)
         return any(e.step == 3 and e.outcome == "success" for e in trace.events)
-    finally:
-        sim.close()
 
 
 @pytest.mark.sim
@@ -425,8 +436,7 @@ def test_a_bowl_left_in_the_open_part_of_the_drawer_is_reached_again() -> None:
     checked = check_text("scene table_org\npick(black_bowl_1) [retries=0]\n", base_dir=TASKS)
     assert checked.plan is not None, checked.diagnostics
     for seed in LAYOUTS:
-        backend, _timings, sim = sim_backend(TASKS / "scenes" / "table_org.yaml", seed=seed)
-        try:
+        with _staged("table_org", seed) as (backend, sim):
             drawer = sim.entity("bottom_drawer").model
             box = drawer.open_inner_box(sim.joint_state("bottom_drawer"))
             assert box is not None
@@ -439,8 +449,6 @@ def test_a_bowl_left_in_the_open_part_of_the_drawer_is_reached_again() -> None:
             assert all(e.phase not in ("perceive", "reach") for e in trace.events), [
                 (e.phase, e.message) for e in trace.events
             ]
-        finally:
-            sim.close()
 
 
 @pytest.mark.sim
@@ -460,8 +468,7 @@ def test_an_object_a_backtrack_let_go_is_perceived_at_rest_and_picked_again() ->
     assert checked.plan is not None, checked.diagnostics
     picked, moving, again, problems = 0, 0, 0, []
     for seed in range(4):
-        backend, _timings, sim = sim_backend(TASKS / "scenes" / "stove_moka.yaml", seed=seed)
-        try:
+        with _staged("stove_moka", seed) as (backend, sim):
             world = _AsBuilt(sim)
             run = Backend(world, backend.reacher, backend.executor)
             if not Interpreter(checked.plan, run, world_name="sim").run(seed=seed).task_success:
@@ -475,8 +482,6 @@ def test_an_object_a_backtrack_let_go_is_perceived_at_rest_and_picked_again() ->
             again += trace.task_success
             if not trace.task_success:
                 problems.append((seed, [(e.phase, e.message) for e in trace.events]))
-        finally:
-            sim.close()
     assert picked >= 3, "the clean pick lifts the pot"
     assert moving >= picked - 1, "the release lets the pot drop and it is still moving"
     assert again >= picked - 1, problems
@@ -494,8 +499,7 @@ def test_a_tall_carton_standing_on_its_cap_is_picked(carton: str) -> None:
     assert checked.plan is not None, checked.diagnostics
     staged, picked, problems = 0, 0, []
     for seed in range(3):
-        backend, _timings, sim = sim_backend(TASKS / "scenes" / "cheese_butter.yaml", seed=seed)
-        try:
+        with _staged("cheese_butter", seed) as (backend, sim):
             T = sim.object_pose(carton).copy()
             T[:3, :3] = T[:3, :3] @ np.diag([1.0, -1.0, -1.0])  # turned over about its x
             T[2, 3] += model(sim.category(carton)).height_m + 0.003
@@ -508,8 +512,6 @@ def test_a_tall_carton_standing_on_its_cap_is_picked(carton: str) -> None:
             picked += trace.task_success
             if not trace.task_success:
                 problems.append((seed, [(e.phase, e.message) for e in trace.events]))
-        finally:
-            sim.close()
     assert staged >= 2, "a carton set down on its cap stands there"
     assert picked >= staged - 1, problems
 
@@ -775,8 +777,7 @@ def test_a_place_in_a_basket_at_the_edge_of_reach_moves_to_a_spot_the_arm_reache
     r = max(model("alphabet_soup").half_footprint_m) + SPOT_WALL_M
     placed, moved, failed = 0, 0, []
     for seed, (bx, by) in zip(range(700, 703), [(0.70, -0.26), (0.72, -0.20), (0.71, -0.23)], strict=True):
-        backend, _timings, sim = sim_backend(TASKS / "scenes" / "table_org.yaml", seed=seed)
-        try:
+        with _staged("table_org", seed) as (backend, sim):
             sim.set_object_pose("basket_1", yaw_matrix(bx, by, 0.0, 0.0))
             aside = ("tomato_sauce_2", "alphabet_soup_2", "cream_cheese_2", "black_bowl_2", "black_bowl_1")
             for k, name in enumerate(aside):  # out of the way, along the table's far edge
@@ -790,8 +791,6 @@ def test_a_place_in_a_basket_at_the_edge_of_reach_moves_to_a_spot_the_arm_reache
             placed += done
             moved += any("release spot moved" in e.message for e in trace.events if e.step == 2)
             failed.append(None if done else [(e.step, e.phase, e.message[-200:]) for e in trace.events])
-        finally:
-            sim.close()
     assert placed >= 2, failed
     assert moved >= placed, "each place got there over another spot"
 
@@ -812,8 +811,7 @@ def test_a_place_beside_a_bowl_near_the_tables_far_corner_lets_go_where_the_arm_
     assert checked.plan is not None, checked.diagnostics
     placed, failed = 0, []
     for seed, (bx, by) in zip(range(710, 713), [(0.69, -0.28), (0.70, -0.27), (0.68, -0.29)], strict=True):
-        backend, _timings, sim = sim_backend(TASKS / "scenes" / "kitchen_org.yaml", seed=seed)
-        try:
+        with _staged("kitchen_org", seed) as (backend, sim):
             sim.set_object_pose("black_bowl_2", yaw_matrix(bx, by, 0.002, 0.0))
             sim.set_object_pose("black_bowl_1", yaw_matrix(0.45, -0.10, 0.002, 0.0))
             sim.set_object_pose("black_bowl_3", yaw_matrix(0.40, 0.12, 0.002, 0.0))
@@ -825,8 +823,6 @@ def test_a_place_beside_a_bowl_near_the_tables_far_corner_lets_go_where_the_arm_
             nominal = float(np.hypot(bx, by - SIDE_BAND_M))
             assert not done or out < nominal - 0.03, (seed, out, nominal)
             failed.append(None if done else [(e.step, e.phase, e.message[-200:]) for e in trace.events])
-        finally:
-            sim.close()
     assert placed >= 2, failed
 
 
@@ -924,8 +920,7 @@ def test_a_mug_hanging_on_the_open_hand_is_set_down_and_the_next_reach_starts_fr
     assert checked.plan is not None, checked.diagnostics
     hung, reached, left_on_table, problems = 0, 0, 0, []
     for seed in range(4):
-        backend, _timings, sim = sim_backend(TASKS / "scenes" / "two_mugs.yaml", seed=seed)
-        try:
+        with _staged("two_mugs", seed) as (backend, sim):
             P = sim.object_pose("white_mug_1")
             T = np.eye(4)
             T[:3, :3] = np.diag([1.0, -1.0, -1.0])  # face down, the fingers closing along world y
@@ -948,8 +943,6 @@ def test_a_mug_hanging_on_the_open_hand_is_set_down_and_the_next_reach_starts_fr
                 left_on_table += bool(on_table)
             else:
                 problems.append((seed, first.phase, first.message[-200:], spy.notes))
-        finally:
-            sim.close()
     assert hung >= 3, "the staging puts the open hand around the mug"
     assert reached >= hung - 1, problems
     assert left_on_table == reached
@@ -974,8 +967,7 @@ def test_a_hand_left_under_the_cabinets_front_leaves_it_and_the_next_reach_arriv
     assert checked.plan is not None, checked.diagnostics
     wedged, problems = 0, []
     for seed in range(6):
-        backend, _timings, sim = sim_backend(TASKS / "scenes" / "kitchen_org.yaml", seed=seed)
-        try:
+        with _staged("kitchen_org", seed) as (backend, sim):
             sim.set_robot_joints(WEDGED_Q_RAD, gripper_closed=False)
             sim.settle(0.5)
             contact = backend.reacher.reacher.checker.explain(sim.joint_positions())
@@ -988,8 +980,6 @@ def test_a_hand_left_under_the_cabinets_front_leaves_it_and_the_next_reach_arriv
             first = trace.events[0]
             if first.phase == "reach":
                 problems.append((seed, first.message[-300:]))
-        finally:
-            sim.close()
     assert wedged >= 2, "the staging leaves the hand touching the cabinet"
     assert not problems, problems
 
@@ -1015,16 +1005,13 @@ def test_an_object_beyond_the_face_down_reach_is_picked_with_the_hand_pitched(
     assert checked.plan is not None, checked.diagnostics
     picked, failed = 0, []
     for seed, (x, y, yaw_deg) in zip(range(720, 723), spots, strict=True):
-        backend, _timings, sim = sim_backend(TASKS / "scenes" / f"{scene}.yaml", seed=seed)
-        try:
+        with _staged(scene, seed) as (backend, sim):
             sim.set_object_pose(obj, yaw_matrix(x, y, 0.002, float(np.radians(yaw_deg))))
             assert sim.settle(2.0), seed
             trace = _run_as_built(checked.plan, backend, sim, seed)
             done = sim.holding() == obj and trace.events[-1].outcome == "success"
             picked += done
             failed.append(None if done else [(e.phase, e.message[-200:]) for e in trace.events])
-        finally:
-            sim.close()
     assert picked >= 2, failed
 
 
@@ -1039,8 +1026,7 @@ def test_beyond_the_face_down_reach_at_a_cabinets_corner_a_pitched_approach_alon
 
     blocked, free, problems = 0, 0, []
     for seed in range(730, 733):
-        backend, _timings, sim = sim_backend(TASKS / "scenes" / "kitchen_org.yaml", seed=seed)
-        try:
+        with _staged("kitchen_org", seed) as (backend, sim):
             lo, hi = (np.asarray(v) for v in sim.object_aabb("cabinet_1"))
             near_y = float(lo[1]) if abs(lo[1]) < abs(hi[1]) else float(hi[1])
             for out_m, in_m in [(0.015, 0.05), (0.03, 0.055), (0.045, 0.06)]:
@@ -1058,8 +1044,6 @@ def test_beyond_the_face_down_reach_at_a_cabinets_corner_a_pitched_approach_alon
                 free += found
                 if not found:
                     problems.append((seed, x, y, outcomes))
-        finally:
-            sim.close()
     assert blocked >= 6, "the staging leaves the hand across the line clear of the cabinet"
     assert not problems, problems
 
@@ -1081,16 +1065,13 @@ def test_beside_a_drawer_turned_to_face_the_robot_the_reach_arrives_on_the_side_
         )
         checked = check_text(program, base_dir=TASKS)
         assert checked.plan is not None, checked.diagnostics
-        backend, _timings, sim = sim_backend(TASKS / "scenes" / "table_org.yaml", seed=seed)
-        try:
+        with _staged("table_org", seed) as (backend, sim):
             trace = _run_as_built(checked.plan, backend, sim, seed)
             events = [(e.step, e.phase, e.message[-200:]) for e in trace.events]
             assert all(e.phase != "reach" for e in trace.events), events
             done = sim.evaluate("left_of", [obj, "bottom_drawer"])
             placed += done
             failed.append(None if done else events)
-        finally:
-            sim.close()
     assert placed >= 2, failed
 
 
@@ -1174,8 +1155,7 @@ def test_right_of_a_bowl_on_the_plate_beside_the_cabinet_the_box_is_let_go_in_th
     placed, failed = 0, []
     seeds = range(730, 736)
     for seed in seeds:
-        backend, _timings, sim = sim_backend(TASKS / "scenes" / "kitchen_org.yaml", seed=seed)
-        try:
+        with _staged("kitchen_org", seed) as (backend, sim):
             T = sim.object_pose("plate_2")
             sim.set_object_pose("black_bowl_3", yaw_matrix(float(T[0, 3]), float(T[1, 3]), 0.01, 0.0))
             assert sim.settle(2.0), seed
@@ -1183,8 +1163,6 @@ def test_right_of_a_bowl_on_the_plate_beside_the_cabinet_the_box_is_let_go_in_th
             done = sim.evaluate("right_of", ["cream_cheese_1", "black_bowl_3"])
             placed += done
             failed.append(None if done else [(e.step, e.phase, e.message[-200:]) for e in trace.events])
-        finally:
-            sim.close()
     assert placed >= len(seeds) - 1, failed
 
 
@@ -1211,8 +1189,7 @@ def test_beside_a_plate_near_the_tables_edge_the_pot_is_let_go_on_the_table_and_
         )
         checked = check_text(program, base_dir=TASKS)
         assert checked.plan is not None, checked.diagnostics
-        backend, _timings, sim = sim_backend(TASKS / "scenes" / "cooking_prep.yaml", seed=seed)
-        try:
+        with _staged("cooking_prep", seed) as (backend, sim):
             T = sim.object_pose(plate)
             sim.set_object_pose(plate, yaw_matrix(float(T[0, 3]), y, float(T[2, 3]), 0.0))
             assert sim.settle(2.0), seed
@@ -1221,8 +1198,6 @@ def test_beside_a_plate_near_the_tables_edge_the_pot_is_let_go_on_the_table_and_
             done = [e.outcome for e in trace.events] == ["success"] * 3 and sim.holding() == pot
             placed += done
             failed.append(None if done else events)
-        finally:
-            sim.close()
     assert placed >= 3, failed
 
 
@@ -1238,15 +1213,12 @@ def test_a_held_object_lifted_clear_is_no_contact_at_the_start_of_the_next_reach
     assert checked.plan is not None, checked.diagnostics
     clear = 0
     for seed in LAYOUTS:
-        backend, _timings, sim = sim_backend(TASKS / "scenes" / "soup_cheese.yaml", seed=seed)
-        try:
+        with _staged("soup_cheese", seed) as (backend, sim):
             trace = Interpreter(checked.plan, backend, world_name="sim").run(seed=seed)
             reacher = backend.reacher
             assert isinstance(reacher, PlannedReacher)
             if trace.result == "success" and sim.holding() == "alphabet_soup_1":
                 clear += not reacher._in_contact()
-        finally:
-            sim.close()
     assert clear >= 2, f"the held can counted as clear in {clear} of {len(LAYOUTS)} layouts"
 
 
@@ -1307,8 +1279,7 @@ def test_left_of_a_bowl_on_a_stove_the_bowl_comes_down_upright() -> None:
     placed, failed = 0, []
     seeds = range(740, 744)
     for seed in seeds:
-        backend, _timings, sim = sim_backend(TASKS / "scenes" / "cooking_prep.yaml", seed=seed)
-        try:
+        with _staged("cooking_prep", seed) as (backend, sim):
             T = sim.object_pose("stove_2")
             top = float(sim.object_aabb("stove_2")[1][2])
             sim.set_object_pose("black_bowl_1", yaw_matrix(float(T[0, 3]), float(T[1, 3]), top + 0.002, 0.0))
@@ -1319,8 +1290,6 @@ def test_left_of_a_bowl_on_a_stove_the_bowl_comes_down_upright() -> None:
             placed += done and level
             why = [(e.step, e.phase, e.message[-200:]) for e in trace.events]
             failed.append(None if done and level else (seed, level, why))
-        finally:
-            sim.close()
     assert placed >= len(seeds) - 1, failed
 
 
@@ -1340,8 +1309,7 @@ def test_a_stack_on_a_bowl_at_the_edge_of_reach_comes_down_from_a_lower_approach
     assert checked.plan is not None, checked.diagnostics
     stacked, lowered, failed = 0, 0, []
     for seed, heading_deg in zip(range(730, 733), [-25.0, -15.0, -8.0], strict=True):
-        backend, _timings, sim = sim_backend(TASKS / "scenes" / "kitchen_org.yaml", seed=seed)
-        try:
+        with _staged("kitchen_org", seed) as (backend, sim):
             a = float(np.radians(heading_deg))
             sim.set_object_pose("black_bowl_2", yaw_matrix(0.80 * np.cos(a), 0.80 * np.sin(a), 0.002, 0.0))
             sim.set_object_pose("black_bowl_1", yaw_matrix(0.44, -0.17, 0.002, 0.0))
@@ -1354,8 +1322,6 @@ def test_a_stack_on_a_bowl_at_the_edge_of_reach_comes_down_from_a_lower_approach
             done = sim.evaluate("on", ["black_bowl_1", "black_bowl_2"])
             stacked += done
             failed.append(None if done else events)
-        finally:
-            sim.close()
     assert lowered >= 2, "the stack's own approach was out of reach"
     assert stacked >= 2, failed
 
@@ -1378,8 +1344,7 @@ def test_a_can_put_right_of_a_bowl_beside_the_open_drawer_stands_beside_it() -> 
     placed, failed = 0, []
     layouts = [(0.34, 0.080), (0.365, 0.081), (0.39, 0.082), (0.35, 0.083)]  # the bowl's x, gap to drawer
     for seed, (bx, gap_m) in zip(range(720, 724), layouts, strict=True):
-        backend, _timings, sim = sim_backend(TASKS / "scenes" / "table_org.yaml", seed=seed)
-        try:
+        with _staged("table_org", seed) as (backend, sim):
             aside = ("tomato_sauce_1", "tomato_sauce_2", "alphabet_soup_1", "cream_cheese_1")
             aside += ("cream_cheese_2", "black_bowl_2", "plate_1")
             for k, name in enumerate(aside):  # along the table's far edge
@@ -1396,8 +1361,6 @@ def test_a_can_put_right_of_a_bowl_beside_the_open_drawer_stands_beside_it() -> 
             done = done and upright(sim.object_pose("alphabet_soup_2")[:3, :3])
             placed += done
             failed.append(None if done else [(e.step, e.phase, e.message[-200:]) for e in trace.events])
-        finally:
-            sim.close()
     assert placed >= 3, failed
 
 
@@ -1416,8 +1379,7 @@ def test_a_place_beside_a_target_with_no_room_before_the_tables_edge_fails_and_n
     assert checked.plan is not None, checked.diagnostics
     layouts = [(0.45, -0.50), (0.52, -0.51), (0.40, -0.49)]
     for seed, (px, py) in zip(range(730, 733), layouts, strict=True):
-        backend, _timings, sim = sim_backend(TASKS / "scenes" / "kitchen_org.yaml", seed=seed)
-        try:
+        with _staged("kitchen_org", seed) as (backend, sim):
             sim.set_object_pose("basket_1", yaw_matrix(0.85, -0.40, 0.002, 0.0))
             sim.set_object_pose("black_bowl_2", yaw_matrix(0.85, -0.15, 0.002, 0.0))
             sim.set_object_pose("black_bowl_3", yaw_matrix(0.40, 0.15, 0.002, 0.0))
@@ -1428,8 +1390,6 @@ def test_a_place_beside_a_target_with_no_room_before_the_tables_edge_fails_and_n
             last = trace.events[-1]
             assert last.outcome == "failure" and "on the table" in last.message, (seed, last.message)
             assert float(sim.object_pose("black_bowl_1")[2, 3]) > -0.05, (seed, "the bowl left the table")
-        finally:
-            sim.close()
 
 
 @pytest.mark.sim
@@ -1448,8 +1408,7 @@ def test_an_object_left_in_the_closed_hand_is_set_down_standing_before_the_hand_
     standing, runs, problems = 0, 0, []
     for seed in range(740, 744):
         for how in ("release", "reach"):
-            backend, _timings, sim = sim_backend(TASKS / "scenes" / "cooking_prep.yaml", seed=seed)
-            try:
+            with _staged("cooking_prep", seed) as (backend, sim):
                 _run_as_built(checked.plan, backend, sim, seed)
                 if sim.holding() != "moka_pot_1":
                     continue
@@ -1470,7 +1429,5 @@ def test_an_object_left_in_the_closed_hand_is_set_down_standing_before_the_hand_
                 else:
                     problems.append((seed, how, round(moved, 3), round(float(T[2, 2]), 2)))
                 assert T[2, 3] > -0.05 and moved < 0.15, (seed, how, "it left where it was let go")
-            finally:
-                sim.close()
     assert runs >= 6, "the staging picks the pot"
     assert standing >= runs - 2, problems

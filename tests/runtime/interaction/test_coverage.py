@@ -26,6 +26,7 @@ from runtime.interaction.coverage import (
 )
 
 if TYPE_CHECKING:
+    from runtime.interaction.policy import SkillPolicy
     from runtime.sim import SimWorld
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -134,6 +135,16 @@ def _one_step(call: str, scene: Path) -> PlanStep:
     return step
 
 
+def _run_from_approach(world: SimWorld, step: PlanStep, policy: SkillPolicy) -> str | None:
+    """``step`` run by ``policy`` from its approach pose, the arm teleported there (the pose must be
+    reachable): what its success check says failed, None where it succeeded."""
+    from runtime.interaction.trials import approach_of, check, execute, teleport_to
+
+    assert teleport_to(world, approach_of(world, step))
+    execute(world, step, policy)
+    return check(world, step)
+
+
 def _wins(
     cell: Cell,
     directory: Path,
@@ -161,8 +172,7 @@ def _wins(
             staged(world, names[0])
             world.settle(1.0)
 
-    world = SimWorld.from_manifest(path)
-    try:
+    with SimWorld.from_manifest(path) as world:
         outcomes = [
             run_trial(
                 world,
@@ -174,8 +184,6 @@ def _wins(
             )
             for s in seeds
         ]
-    finally:
-        world.close()
     return sum(o.success for o in outcomes), [o.failed for o in outcomes]
 
 
@@ -221,15 +229,14 @@ def _picked_lying_against_wall_beside(obj: str, beside: str, seeds: range) -> tu
     from runtime.interaction.coverage import against_wall
     from runtime.interaction.grasps import is_box
     from runtime.interaction.scripted import ScriptedPolicy
-    from runtime.interaction.trials import approach_of, check, crowded_neighbours, execute, teleport_to
+    from runtime.interaction.trials import crowded_neighbours
     from runtime.sim import SimWorld
     from runtime.sim.models import model
 
     path = shipped_scene("table_org")
     step = _one_step(f"pick({obj})", path)
-    world = SimWorld.from_manifest(path)
     wins, failed = 0, []
-    try:
+    with SimWorld.from_manifest(path) as world:
         for seed in seeds:
             world.reset(seed)
             against_wall(world, obj, "basket_1", lying=True)
@@ -260,13 +267,9 @@ def _picked_lying_against_wall_beside(obj: str, beside: str, seeds: range) -> tu
             world.settle(1.0)
             assert len(crowded_neighbours(world, obj)) >= 2  # the staged state: both are that near
             world.mark(obj)
-            assert teleport_to(world, approach_of(world, step))
-            execute(world, step, ScriptedPolicy())
-            why = check(world, step)
+            why = _run_from_approach(world, step, ScriptedPolicy())
             wins += why is None
             failed.append(why)
-    finally:
-        world.close()
     return wins, failed
 
 
@@ -333,29 +336,24 @@ def test_closing_the_drawer_leaves_it_closed(tmp_path: Path) -> None:
 @pytest.mark.sim
 def test_the_moka_pot_is_picked_again_from_the_stove_it_was_put_on(tmp_path: Path) -> None:
     from runtime.interaction.embedded import embedded_policy
-    from runtime.interaction.trials import approach_of, check, execute, run_trial, teleport_to
+    from runtime.interaction.trials import run_trial
     from runtime.sim import SimWorld
 
     resolved = resolve(Cell("place", "moka_pot", "stove", "on"), category_kinds(), tmp_path)
     assert not isinstance(resolved, str), resolved
     path, case = resolved
     pick = _one_step("pick(moka_pot_1)", path)
-    world = SimWorld.from_manifest(path)
     wins, failed = 0, []
-    try:
+    with SimWorld.from_manifest(path) as world:
         for seed in range(540, 545):
             placed = run_trial(world, case, embedded_policy("embedded", seed=seed), seed=seed)
             if not placed.success:
                 failed.append(f"place: {placed.failed}")
                 continue
             world.mark("moka_pot_1")
-            assert teleport_to(world, approach_of(world, pick))
-            execute(world, pick, embedded_policy("embedded", seed=seed))
-            why = check(world, pick)
+            why = _run_from_approach(world, pick, embedded_policy("embedded", seed=seed))
             wins += why is None
             failed.append(why)
-    finally:
-        world.close()
     assert wins >= 4, failed
 
 
@@ -393,9 +391,8 @@ def test_turning_on_the_stove_never_touches_the_pot_on_it() -> None:
 
     scene = shipped_scene("stove_moka")
     step = _one_step("turn_on(stove_1)", scene)
-    world = SimWorld.from_manifest(scene)
     touched: list[float] = []
-    try:
+    with SimWorld.from_manifest(scene) as world:
         for seed in range(560, 563):
             world.reset(seed)
             T_pot = world.object_pose("stove_1").copy()
@@ -417,8 +414,6 @@ def test_turning_on_the_stove_never_touches_the_pot_on_it() -> None:
                 world.step_listeners.remove(watch)
             assert check(world, step) is None
             assert world.evaluate("on", ["moka_pot_1", "stove_1"])
-    finally:
-        world.close()
     assert not touched, f"the hand touched the pot at {len(touched)} physics steps"
 
 
@@ -429,16 +424,14 @@ def test_turning_the_stove_on_and_off_keeps_off_the_pot_standing_beside_it() -> 
     # or more (a layout or two may still come within the 4 mm `touching` counts).
     from lilo_dsl.worlds import shipped_scene
     from runtime.interaction.embedded import embedded_policy
-    from runtime.interaction.trials import approach_of, check, execute, teleport_to
     from runtime.sim import SimWorld
 
     scene = shipped_scene("cooking_prep")
     steps = [_one_step(call, scene) for call in ("turn_on(stove_1)", "turn_off(stove_1)")]
-    world = SimWorld.from_manifest(scene)
     touched: set[int] = set()
     failed: list[str] = []
     seeds = range(580, 586)
-    try:
+    with SimWorld.from_manifest(scene) as world:
         for seed in seeds:
             world.reset(seed)
             T_pot = world.object_pose("moka_pot_1")
@@ -450,9 +443,7 @@ def test_turning_the_stove_on_and_off_keeps_off_the_pot_standing_beside_it() -> 
             world.step_listeners.append(watch)
             try:
                 for step in steps:
-                    assert teleport_to(world, approach_of(world, step))
-                    execute(world, step, embedded_policy("embedded", seed=seed))
-                    why = check(world, step)
+                    why = _run_from_approach(world, step, embedded_policy("embedded", seed=seed))
                     if why is not None:
                         failed.append(f"seed {seed}: `{step.text}` failed {why}")
             finally:
@@ -460,8 +451,6 @@ def test_turning_the_stove_on_and_off_keeps_off_the_pot_standing_beside_it() -> 
             moved = float(np.linalg.norm(world.object_pose("moka_pot_1")[:3, 3] - T_pot[:3, 3]))
             if moved > 0.005:
                 failed.append(f"seed {seed}: the pot moved {moved:.3f} m")
-    finally:
-        world.close()
     assert not failed, failed
     assert len(touched) <= 1, f"the hand touched the pot in layouts {sorted(touched)}"
 
@@ -481,15 +470,15 @@ def test_turning_off_a_knob_left_short_of_full_grips_it_where_it_stands(knob_rad
 
     scene = shipped_scene("cooking_prep")
     step = _one_step("turn_off(stove_1)", scene)
-    world = SimWorld.from_manifest(scene)
     failed: list[str] = []
     touched: list[float] = []
 
-    def watch(w: object) -> None:
-        if world.touching("moka_pot_1", world.robot_id):
-            touched.append(world.simulated_time_s)
+    with SimWorld.from_manifest(scene) as world:
 
-    try:
+        def watch(w: object) -> None:
+            if world.touching("moka_pot_1", world.robot_id):
+                touched.append(world.simulated_time_s)
+
         for seed in range(570, 574):
             world.reset(seed)
             world.set_joint_state("stove_1", knob_rad)
@@ -504,8 +493,6 @@ def test_turning_off_a_knob_left_short_of_full_grips_it_where_it_stands(knob_rad
             why = check(world, step)
             if why is not None or touched:
                 failed.append(f"seed {seed}: {why}, the hand touched the pot at {len(touched)} physics steps")
-    finally:
-        world.close()
     assert not failed, failed
 
 
@@ -517,14 +504,12 @@ def test_an_upright_can_against_the_baskets_outer_wall_is_picked(side: float) ->
     from lilo_dsl.worlds import shipped_scene
     from runtime.geometry import yaw_matrix
     from runtime.interaction.scripted import ScriptedPolicy
-    from runtime.interaction.trials import approach_of, check, execute, teleport_to
     from runtime.sim import SimWorld
 
     scene = shipped_scene("soup_cheese")
     step = _one_step("pick(alphabet_soup_1)", scene)
-    world = SimWorld.from_manifest(scene)
     wins, failed = 0, []
-    try:
+    with SimWorld.from_manifest(scene) as world:
         for seed in range(570, 574):
             world.reset(seed)
             lo, hi = world.object_aabb("basket_1")
@@ -539,13 +524,9 @@ def test_an_upright_can_against_the_baskets_outer_wall_is_picked(side: float) ->
                         world.set_object_pose(other, yaw_matrix(0.9, -0.5 + 0.2 * (seed % 5), 0.002, 0.0))
             world.settle(1.0)
             world.mark("alphabet_soup_1")
-            assert teleport_to(world, approach_of(world, step))
-            execute(world, step, ScriptedPolicy())
-            why = check(world, step)
+            why = _run_from_approach(world, step, ScriptedPolicy())
             wins += why is None
             failed.append(why)
-    finally:
-        world.close()
     assert wins >= 3, failed
 
 
@@ -558,25 +539,19 @@ def test_a_noisy_pick_of_a_can_that_tips_under_a_finger_comes_down_again_and_lif
     # 94347b2 the profile's level is heavier, and this test is about the re-descent, not the profile.
     from lilo_dsl.worlds import shipped_scene
     from runtime.interaction.scripted import Noise, ScriptedPolicy
-    from runtime.interaction.trials import approach_of, check, execute, teleport_to
     from runtime.sim import SimWorld
 
     scene = shipped_scene("table_org")
     step = _one_step("pick(tomato_sauce_1)", scene)
-    world = SimWorld.from_manifest(scene)
     wins, failed = 0, []
-    try:
+    with SimWorld.from_manifest(scene) as world:
         for seed in range(100, 110):
             world.reset(seed)
             world.mark("tomato_sauce_1")
-            assert teleport_to(world, approach_of(world, step))
             policy = ScriptedPolicy(Noise.at_level(0.487), rng=np.random.default_rng(seed))
-            execute(world, step, policy)
-            why = check(world, step)
+            why = _run_from_approach(world, step, policy)
             wins += why is None
             failed.append(why)
-    finally:
-        world.close()
     assert wins >= 6, failed
 
 
@@ -587,15 +562,13 @@ def test_a_mug_lying_on_its_side_is_picked_wherever_its_handle_points() -> None:
     from lilo_dsl.worlds import shipped_scene
     from runtime.geometry import yaw_matrix
     from runtime.interaction.scripted import ScriptedPolicy
-    from runtime.interaction.trials import approach_of, check, execute, teleport_to
     from runtime.sim import SimWorld
 
     scene = shipped_scene("two_mugs")
     step = _one_step("pick(red_mug_1)", scene)
-    world = SimWorld.from_manifest(scene)
     lie = np.array([[0.0, 0, 1, 0], [0, 1, 0, 0], [-1, 0, 0, 0], [0, 0, 0, 1]])  # its axis along x
     wins, failed = 0, []
-    try:
+    with SimWorld.from_manifest(scene) as world:
         for seed in range(580, 583):
             for roll_deg in (0.0, 90.0, 180.0):  # its handle down, to a side (it rolls onto it), up
                 world.reset(seed)
@@ -605,13 +578,9 @@ def test_a_mug_lying_on_its_side_is_picked_wherever_its_handle_points() -> None:
                 world.set_object_pose("red_mug_1", T @ yaw_matrix(0.0, 0.0, 0.0, np.radians(roll_deg)))
                 world.settle(1.5)
                 world.mark("red_mug_1")
-                assert teleport_to(world, approach_of(world, step))
-                execute(world, step, ScriptedPolicy())
-                why = check(world, step)
+                why = _run_from_approach(world, step, ScriptedPolicy())
                 wins += why is None
                 failed.append(why)
-    finally:
-        world.close()
     assert wins >= 8, failed
 
 
@@ -621,7 +590,7 @@ def _placed_then_picked(cell: Cell, directory: Path, seeds: range) -> tuple[int,
     and what failed in each."""
     from runtime.interaction.embedded import embedded_policy
     from runtime.interaction.grasps import upright
-    from runtime.interaction.trials import approach_of, check, execute, run_trial, teleport_to
+    from runtime.interaction.trials import run_trial
     from runtime.sim import SimWorld
 
     resolved = resolve(cell, category_kinds(), directory)
@@ -629,9 +598,8 @@ def _placed_then_picked(cell: Cell, directory: Path, seeds: range) -> tuple[int,
     path, case = resolved
     obj, target = case.step.objects[0], case.step.objects[1]
     pick = _one_step(f"pick({obj})", path)
-    world = SimWorld.from_manifest(path)
     wins, failed = 0, []
-    try:
+    with SimWorld.from_manifest(path) as world:
         for seed in seeds:
             placed = run_trial(world, case, embedded_policy("embedded", seed=seed), seed=seed)
             if not placed.success:
@@ -641,13 +609,9 @@ def _placed_then_picked(cell: Cell, directory: Path, seeds: range) -> tuple[int,
                 failed.append("place: let go leaning or against the target")
                 continue
             world.mark(obj)
-            assert teleport_to(world, approach_of(world, pick))
-            execute(world, pick, embedded_policy("embedded", seed=seed))
-            why = check(world, pick)
+            why = _run_from_approach(world, pick, embedded_policy("embedded", seed=seed))
             wins += why is None
             failed.append(why)
-    finally:
-        world.close()
     return wins, failed
 
 
@@ -690,14 +654,12 @@ def _staged_pick(
     from runtime.geometry import yaw_matrix
     from runtime.interaction.grasps import upright
     from runtime.interaction.scripted import ScriptedPolicy
-    from runtime.interaction.trials import approach_of, check, execute, teleport_to
     from runtime.sim import SimWorld
 
     path = shipped_scene(scene)
     step = _one_step(f"pick({obj})", path)
-    world = SimWorld.from_manifest(path)
     wins, failed = 0, []
-    try:
+    with SimWorld.from_manifest(path) as world:
         for seed in seeds:
             world.reset(seed)
             T_n = world.object_pose(neighbour)
@@ -721,15 +683,11 @@ def _staged_pick(
                         world.set_object_pose(other, yaw_matrix(0.9, -0.5 + 0.25 * (seed % 5), 0.002, 0.0))
             world.settle(1.0)
             world.mark(obj)
-            assert teleport_to(world, approach_of(world, step))
-            execute(world, step, ScriptedPolicy())
-            why = check(world, step)
+            why = _run_from_approach(world, step, ScriptedPolicy())
             wins += why is None
             failed.append(why)
             if standing is not None:
                 standing.append(upright(world.object_pose(obj)[:3, :3]))
-    finally:
-        world.close()
     return wins, failed
 
 
@@ -805,9 +763,8 @@ def _bowl_picked_from(scene: str, container: str, seeds: range) -> tuple[int, li
 
     path = shipped_scene(scene)
     step = _one_step("pick(black_bowl_1)", path)
-    world = SimWorld.from_manifest(path)
     wins, failed = 0, []
-    try:
+    with SimWorld.from_manifest(path) as world:
         for seed in seeds:
             world.reset(seed)
             world.mark(_bowl_in(world, container, seed))
@@ -817,8 +774,6 @@ def _bowl_picked_from(scene: str, container: str, seeds: range) -> tuple[int, li
             why = check(world, step)
             wins += why is None
             failed.append(why)
-    finally:
-        world.close()
     return wins, failed
 
 
@@ -843,8 +798,7 @@ def test_a_rim_grasp_takes_a_side_with_room_where_the_nominal_side_has_none() ->
 
     nominal = GRASPS["black_bowl"].world_yaw_rad
     assert nominal is not None
-    world = SimWorld.from_manifest(shipped_scene("kitchen_org"))
-    try:
+    with SimWorld.from_manifest(shipped_scene("kitchen_org")) as world:
         for seed in range(700, 704):
             world.reset(seed)
             rim = rim_grasp(world, "black_bowl_1")  # on the open table: the nominal side where it has room
@@ -857,8 +811,6 @@ def test_a_rim_grasp_takes_a_side_with_room_where_the_nominal_side_has_none() ->
             assert rim_room(world, bowl, nominal, 0.0) < 0.0  # a finger on the drawer's front
             assert rim_room(world, bowl, *rim) > 0.0
             assert rim_room(world, bowl, *rim) > rim_room(world, bowl, nominal, rim[1]) + RIM_ROOM_M / 4.0
-    finally:
-        world.close()
 
 
 def _bowl_near_the_base(world: SimWorld, seed: int) -> None:
@@ -946,9 +898,8 @@ def test_a_moka_pot_lying_on_the_table_is_picked() -> None:
     path = shipped_scene("cooking_prep")
     step = _one_step("pick(moka_pot_1)", path)
     on_side = np.array([[1.0, 0, 0, 0], [0, 0, -1.0, 0], [0, 1.0, 0, 0], [0, 0, 0, 1.0]])  # axis level
-    world = SimWorld.from_manifest(path)
     wins, failed = 0, []
-    try:
+    with SimWorld.from_manifest(path) as world:
         for seed in range(706, 714):
             world.reset(seed)
             r = np.random.default_rng(seed)
@@ -964,8 +915,6 @@ def test_a_moka_pot_lying_on_the_table_is_picked() -> None:
             why = check(world, step)
             wins += why is None
             failed.append(why)
-    finally:
-        world.close()
     assert len(failed) >= 5, "too few layouts within reach"
     assert wins >= len(failed) - 2, failed
 
@@ -982,11 +931,10 @@ def test_a_bowl_with_another_nested_in_it_is_picked_with_it() -> None:
 
     path = shipped_scene("kitchen_org")
     step = _one_step("pick(black_bowl_2)", path)
-    world = SimWorld.from_manifest(path)
-    nest = world.entity("black_bowl_1").model.nest_rest_m
-    assert nest is not None
-    wins, failed = 0, []
-    try:
+    with SimWorld.from_manifest(path) as world:
+        nest = world.entity("black_bowl_1").model.nest_rest_m
+        assert nest is not None
+        wins, failed = 0, []
         for seed in range(710, 716):
             world.reset(seed)
             T = world.object_pose("black_bowl_2")
@@ -1000,8 +948,6 @@ def test_a_bowl_with_another_nested_in_it_is_picked_with_it() -> None:
             why = check(world, step)
             wins += why is None
             failed.append(why)
-    finally:
-        world.close()
     assert len(failed) >= 4, "too few layouts within reach"
     assert wins >= len(failed) - 1, failed
 
@@ -1028,11 +974,10 @@ def test_a_bowl_nested_in_the_held_bowl_moves_with_it_and_is_no_obstacle() -> No
     )
     assert checked.plan is not None, checked.diagnostics
     place = checked.plan.steps[1]
-    world = SimWorld.from_manifest(path)
-    nest = world.entity("black_bowl_1").model.nest_rest_m
-    assert nest is not None
-    held, reached = 0, 0
-    try:
+    with SimWorld.from_manifest(path) as world:
+        nest = world.entity("black_bowl_1").model.nest_rest_m
+        assert nest is not None
+        held, reached = 0, 0
         for seed in range(730, 736):
             world.reset(seed)
             T = world.object_pose("black_bowl_2")
@@ -1056,8 +1001,6 @@ def test_a_bowl_nested_in_the_held_bowl_moves_with_it_and_is_no_obstacle() -> No
                 reacher.checker.detach()
             result = reacher.reach(q, approach_of(world, place), held="black_bowl_2")
             reached += result.ok
-    finally:
-        world.close()
     assert held >= 4, "too few layouts where the pair was picked"
     assert reached >= held - 1
 
@@ -1082,9 +1025,8 @@ def test_a_bowl_put_on_another_bowl_is_picked_again() -> None:
     )
     assert checked.plan is not None, checked.diagnostics
     first, place = checked.plan.steps
-    world = SimWorld.from_manifest(path)
     wins, failed = 0, []
-    try:
+    with SimWorld.from_manifest(path) as world:
         for seed in range(720, 730):
             world.reset(seed)
             if not teleport_to(world, approach_of(world, first)):
@@ -1104,8 +1046,6 @@ def test_a_bowl_put_on_another_bowl_is_picked_again() -> None:
             why = check(world, pick)
             wins += why is None
             failed.append(why)
-    finally:
-        world.close()
     assert len(failed) >= 4, "too few nested layouts within reach"
     assert wins >= len(failed) - 1, failed
 
@@ -1131,10 +1071,9 @@ def test_a_bowl_put_on_another_bowl_comes_down_level_and_is_picked_alone() -> No
     )
     assert checked.plan is not None, checked.diagnostics
     first, place = checked.plan.steps
-    world = SimWorld.from_manifest(path)
     tilts: list[float] = []
     picked, failed = 0, []
-    try:
+    with SimWorld.from_manifest(path) as world:
         for seed in range(800, 810):
             world.reset(seed)
             if not teleport_to(world, approach_of(world, first)):
@@ -1159,8 +1098,6 @@ def test_a_bowl_put_on_another_bowl_comes_down_level_and_is_picked_alone() -> No
                 why = "the lower bowl came up with it"
             picked += why is None
             failed.append(why)
-    finally:
-        world.close()
     assert len(tilts) >= 7, "too few nested layouts"
     assert sum(t < 9.0 for t in tilts) >= len(tilts) - 1, tilts
     assert len(failed) >= 5, "too few nested layouts within reach"
@@ -1187,9 +1124,8 @@ def test_a_can_let_down_onto_the_baskets_rim_is_set_in_it_not_pressed_through(tm
     resolved = resolve(Cell("place", "alphabet_soup", "basket", "in"), category_kinds(), tmp_path)
     assert not isinstance(resolved, str), resolved
     path, case = resolved
-    world = SimWorld.from_manifest(path)
     wins, failed = 0, []
-    try:
+    with SimWorld.from_manifest(path) as world:
         for seed in range(620, 624):
             world.reset(seed)
             basket_xy = world.object_pose("basket_1")[:2, 3].copy()
@@ -1198,6 +1134,4 @@ def test_a_can_let_down_onto_the_baskets_rim_is_set_in_it_not_pressed_through(tm
             ok = outcome.success and moved_m < 0.02
             wins += ok
             failed.append(None if ok else f"{outcome.failed}; the basket moved {moved_m * 100:.1f} cm")
-    finally:
-        world.close()
     assert wins >= 3, failed
