@@ -835,8 +835,7 @@ def test_a_rim_grasp_of_a_bowl_near_the_base_closes_out_of_the_folded_arms_reach
 
     nominal = GRASPS["black_bowl"].world_yaw_rad
     assert nominal is not None
-    world = SimWorld.from_manifest(shipped_scene("cooking_prep"))
-    try:
+    with SimWorld.from_manifest(shipped_scene("cooking_prep")) as world:
         for seed in range(760, 766):
             world.reset(seed)
             _bowl_near_the_base(world, seed)
@@ -845,8 +844,6 @@ def test_a_rim_grasp_of_a_bowl_near_the_base_closes_out_of_the_folded_arms_reach
             assert rim is not None
             assert rim_from_base_m(world, "black_bowl_1", *rim) >= RIM_FROM_BASE_M
             assert rim_room(world, "black_bowl_1", *rim) >= RIM_ROOM_M
-    finally:
-        world.close()
 
 
 @pytest.mark.sim
@@ -861,9 +858,8 @@ def test_a_bowl_a_noisy_pick_dragged_toward_the_robot_is_picked_within_three_att
 
     path = shipped_scene("cooking_prep")
     step = _one_step("pick(black_bowl_1)", path)
-    world = SimWorld.from_manifest(path)
     wins, failed = 0, []
-    try:
+    with SimWorld.from_manifest(path) as world:
         for seed in range(770, 778):
             world.reset(seed)
             _bowl_near_the_base(world, seed)
@@ -880,8 +876,6 @@ def test_a_bowl_a_noisy_pick_dragged_toward_the_robot_is_picked_within_three_att
                     break
             wins += why is None
             failed.append(why)
-    finally:
-        world.close()
     assert wins >= 7, failed
 
 
