@@ -200,28 +200,6 @@ def footprint_on_table(
     return bool(np.all(xy_m - half_m >= table_lo_m) and np.all(xy_m + half_m <= table_hi_m))
 
 
-def free_side_spot(
-    nominal_xy_m: FloatArray,
-    b_lo_m: FloatArray,
-    b_hi_m: FloatArray,
-    side: float,
-    held_half_m: FloatArray,
-    obstacles: Sequence[Obstacle],
-    table_lo_m: FloatArray,
-    table_hi_m: FloatArray,
-    origin_from_centre_m: FloatArray | None = None,
-    parts: Sequence[Part] | None = None,
-    bottom_z_m: float = 0.0,
-) -> FloatArray | None:
-    """Where beside b to let go (world xy (2,) of the held footprint's centre) when the nominal point
-    is taken: the first of :func:`free_side_spots`; None when the nominal point is free, or no spot is."""
-    args = (nominal_xy_m, b_lo_m, b_hi_m, side, held_half_m, obstacles, table_lo_m, table_hi_m)
-    spots = free_side_spots(*args, origin_from_centre_m, 1, parts, bottom_z_m)
-    if not spots or np.allclose(spots[0], nominal_xy_m):
-        return None
-    return spots[0]
-
-
 def free_side_spots(
     nominal_xy_m: FloatArray,
     b_lo_m: FloatArray,

@@ -601,21 +601,23 @@ def test_a_place_puts_the_measured_bottom_of_what_it_holds_at_the_release_point(
 
 
 def test_beside_a_target_a_taken_spot_moves_to_the_nearest_free_one_in_the_band() -> None:
-    from runtime.embodied.side_spots import SIDE_MARGIN_M, free_side_spot
+    from runtime.embodied.side_spots import SIDE_MARGIN_M, free_side_spots
     from runtime.sim.predicates import SIDE_BAND_M
 
     plate_lo, plate_hi = np.array([0.50, -0.10]), np.array([0.70, 0.10])
     table_lo, table_hi = np.array([0.15, -0.65]), np.array([1.05, 0.65])
     nominal = np.array([0.60, 0.17])  # right of the plate (+y)
-    assert free_side_spot(nominal, plate_lo, plate_hi, 1.0, CAN, [], table_lo, table_hi) is None, "free"
+    free = free_side_spots(nominal, plate_lo, plate_hi, 1.0, CAN, [], table_lo, table_hi)
+    assert free and np.allclose(free[0], nominal), "free: the nominal point comes first"
     bowl = (np.array([0.53, 0.12]), np.array([0.67, 0.26]))  # a bowl stands on the nominal spot
-    spot = free_side_spot(nominal, plate_lo, plate_hi, 1.0, CAN, [bowl], table_lo, table_hi)
-    assert spot is not None
+    spots = free_side_spots(nominal, plate_lo, plate_hi, 1.0, CAN, [bowl], table_lo, table_hi)
+    assert spots and not np.allclose(spots[0], nominal)
+    spot = spots[0]
     assert gap(spot, CAN, (bowl[0] + bowl[1]) / 2.0, (bowl[1] - bowl[0]) / 2.0) >= SPOT_GAP_M - 1e-9
     beyond = spot[1] - plate_hi[1] - CAN[1]
     assert SIDE_MARGIN_M - 1e-9 <= beyond <= SIDE_BAND_M - SIDE_MARGIN_M + 1e-9, "still right of the plate"
     wall = (np.array([0.40, 0.11]), np.array([0.80, 0.60]))  # a cabinet along the whole side
-    assert free_side_spot(nominal, plate_lo, plate_hi, 1.0, CAN, [wall], table_lo, table_hi) is None
+    assert free_side_spots(nominal, plate_lo, plate_hi, 1.0, CAN, [wall], table_lo, table_hi) == []
 
 
 @pytest.mark.sim
@@ -831,7 +833,7 @@ def test_beside_a_basket_the_fingers_and_the_hand_clear_its_wall() -> None:
     # finger on that side landed on the wall. With the fingers closing toward the basket the spot moves
     # out until the finger and the hand (lower than the wall's top) clear it; with them closing along
     # the wall (the release's turn), only until the box does.
-    from runtime.embodied.side_spots import free_side_spot, release_parts, side_clearance
+    from runtime.embodied.side_spots import free_side_spots, release_parts, side_clearance
     from runtime.interaction.grasps import FINGER_OUT_M, HAND_HALF_M
 
     basket = (np.array([0.40, 0.18]), np.array([0.70, 0.39]), 0.08)
@@ -844,13 +846,17 @@ def test_beside_a_basket_the_fingers_and_the_hand_clear_its_wall() -> None:
     assert toward[2].half_m[1] == pytest.approx(HAND_HALF_M[1])
     assert side_clearance(nominal, toward, [basket], bottom) < 0.0, "the finger lands on the wall"
     lo, hi = basket[0], basket[1]
-    spot = free_side_spot(nominal, lo, hi, 1.0, box, [basket], table_lo, table_hi, None, toward, bottom)
-    assert spot is not None and side_clearance(spot, toward, [basket], bottom) >= SPOT_GAP_M - 1e-9
+    args = (nominal, lo, hi, 1.0)
+    spots = free_side_spots(*args, box, [basket], table_lo, table_hi, parts=toward, bottom_z_m=bottom)
+    assert spots and not np.allclose(spots[0], nominal)
+    spot = spots[0]
+    assert side_clearance(spot, toward, [basket], bottom) >= SPOT_GAP_M - 1e-9
     along = release_parts(box[::-1], np.zeros(2), 0.022, 0.056, np.array([1.0, 0.0]))
-    spot_along = free_side_spot(
-        nominal, lo, hi, 1.0, box[::-1], [basket], table_lo, table_hi, None, along, bottom
+    spots_along = free_side_spots(
+        *args, box[::-1], [basket], table_lo, table_hi, parts=along, bottom_z_m=bottom
     )
-    assert spot_along is not None
+    assert spots_along and not np.allclose(spots_along[0], nominal)
+    spot_along = spots_along[0]
     assert side_clearance(spot_along, along, [basket], bottom) >= SPOT_GAP_M - 1e-9
     assert spot_along[1] < spot[1], "closing along the wall, the box goes nearer it"
 
