@@ -30,6 +30,7 @@ CODES: dict[str, str] = {
     "W301": "the program ends holding an object",
     "E001": "cannot read a file",
     "E002": "invalid scene manifest",
+    "W002": "the scene's layout places fewer distractors than asked for",
     "E003": "invalid skill library",
 }
 

@@ -37,8 +37,12 @@ SPACING_M = 0.012
 """The least gap between two placed footprints."""
 TRIES = 200
 """Draws per task object or fixture before its region counts as full."""
+DISTRACTOR_TRIES = TRIES // 4
+"""Draws per distractor before it is left out: a quarter of an object's :data:`TRIES`, since a distractor
+left out only thins the clutter where an object left out breaks the layout."""
 PROBE_SEEDS = 10
-"""The scene loader samples the layouts of seeds 0..PROBE_SEEDS-1; one that cannot be placed is an error."""
+"""The scene loader samples the layouts of seeds 0..PROBE_SEEDS-1; one that cannot be placed is an error,
+one that places fewer distractors than ``count``'s low end a warning (:func:`short_distractors`)."""
 
 
 class _Strict(BaseModel):
@@ -174,7 +178,7 @@ def sample_placements(
 
     The same (objects, layout, seed) always gives the same list. A task object or fixture that finds no
     free spot in :data:`TRIES` draws is a broken layout (:class:`PlacementError`); a distractor that finds
-    none is left out.
+    none in :data:`DISTRACTOR_TRIES` is left out (:func:`short_distractors` warns of it).
     """
     rng = np.random.default_rng(seed)
     placed: list[Placement] = []
@@ -199,7 +203,7 @@ def sample_placements(
     count = int(rng.integers(d.count[0], d.count[1] + 1)) if d.count[1] > 0 else 0
     for i in range(count):
         category = str(rng.choice(list(d.categories)))
-        for _ in range(TRIES // 4):
+        for _ in range(DISTRACTOR_TRIES):
             p = _sample(rng, layout, str(rng.choice(list(d.regions))), f"distractor_{i + 1}", category)
             if not any(overlaps(p, q) for q in placed):
                 placed.append(p)
@@ -232,6 +236,43 @@ def check_layout(scene_name: str, objects: Mapping[str, SceneObjectLike], layout
         except PlacementError as e:
             return [(placement_key(layout, e.name), str(e).removeprefix(f"scene `{scene_name}`: "))]
     return []
+
+
+def short_distractors(
+    scene_name: str, objects: Mapping[str, SceneObjectLike], layout: Layout
+) -> list[Problem]:
+    """The layout's distractors falling short, as a located warning (none: they do not): with each seed
+    of 0..:data:`PROBE_SEEDS`-1, :func:`sample_placements` (what the simulator builds with that seed) is
+    counted, and where it places fewer distractors than ``count``'s low end with any of them (a distractor
+    that finds no free spot in its draws is left out), one problem at ``layout.distractors.count`` names
+    those seeds and the fewest placed. It is sound for those seeds: their runs show that few. Seeds past
+    them are not sampled, so a layout that falls short only with later seeds has no warning. Call it on
+    a layout :func:`check_layout` passes (it places every object and fixture with these seeds)."""
+    lo = layout.distractors.count[0]
+    if lo == 0:
+        return []
+    others = len(layout.fixtures) + len(layout.place)
+    placed = {
+        seed: len(sample_placements(scene_name, objects, layout, seed)) - others
+        for seed in range(PROBE_SEEDS)
+    }
+    short = [seed for seed, n in placed.items() if n < lo]
+    if not short:
+        return []
+    fewest = min(placed[seed] for seed in short)
+    which = (
+        f"every one of seeds 0-{PROBE_SEEDS - 1} (the fewest placed: {fewest})"
+        if len(short) == PROBE_SEEDS
+        else f"{len(short)} of seeds 0-{PROBE_SEEDS - 1} ({', '.join(map(str, short))}; the fewest placed:"
+        f" {fewest})"
+    )
+    return [
+        (
+            ("layout", "distractors", "count"),
+            f"the layout places fewer distractors than `count`'s low end {lo} with {which}: a distractor"
+            f" that finds no free spot in {DISTRACTOR_TRIES} draws is left out",
+        )
+    ]
 
 
 def _objects(objects: Mapping[str, SceneObjectLike], layout: Layout) -> list[Problem]:

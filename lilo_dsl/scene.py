@@ -9,7 +9,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator
 
 from .kinds import KINDS, Kind
-from .layout import Layout, check_layout
+from .layout import Layout, check_layout, short_distractors
 from .yamlio import ConfigError, Located, read_yaml, validate
 
 __all__ = ["KINDS", "Fact", "Kind", "Scene", "SceneObject", "load_scene", "scene_from"]
@@ -58,6 +58,7 @@ class Scene(BaseModel):
     initial: tuple[Fact, ...] = ()
     layout: Layout | None = Field(default=None, description="Where the simulator puts everything.")
     _source: Located | None = PrivateAttr(default=None)
+    _warnings: tuple[tuple[int, int, str], ...] = PrivateAttr(default=())
 
     @field_validator("objects")
     @classmethod
@@ -101,6 +102,13 @@ class Scene(BaseModel):
         """The located YAML document the scene was loaded from (file and key positions), if any."""
         return self._source
 
+    @property
+    def warnings(self) -> tuple[tuple[int, int, str], ...]:
+        """What the loader found that does not stop the scene from loading, as (line, column, message)
+        of its YAML key: a layout that places fewer distractors than ``count``'s low end
+        (:func:`lilo_dsl.layout.short_distractors`)."""
+        return self._warnings
+
     def where(self, loc: tuple[str | int, ...]) -> tuple[str, int, int]:
         """(file, line, column) of the manifest key at ``loc`` (``("layout", "place", "plate_1")``)."""
         if self._source is None:
@@ -129,4 +137,7 @@ def scene_from(doc: Located) -> Scene:
     if problems:
         raise ConfigError(doc.file, sorted(problems))
     scene._source = doc
+    if scene.layout is not None:
+        short = short_distractors(scene.scene, scene.objects, scene.layout)
+        scene._warnings = tuple(sorted((*doc.where(loc), message) for loc, message in short))
     return scene

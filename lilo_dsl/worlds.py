@@ -46,7 +46,7 @@ class Worlds:
             return None, []
         known = self._found.get(("scene", path, name, base))
         if known is not None:
-            return self._load(self._scenes, known, scene_from, "E002")
+            return _with_warnings(self._load(self._scenes, known, scene_from, "E002"))
         candidates = (
             [path] if path is not None else [base / "scenes" / f"{name}.yaml", shipped_scene(name or "")]
         )
@@ -55,7 +55,7 @@ class Worlds:
         if found is None:
             return None, missing
         self._found[("scene", path, name, base)] = found
-        return self._load(self._scenes, found, scene_from, "E002")
+        return _with_warnings(self._load(self._scenes, found, scene_from, "E002"))
 
     def library(
         self, path: Path | None, name: str | None, base: Path, file: str, where: Span | None
@@ -120,6 +120,31 @@ def config_diagnostics(error: ConfigError, code: str = "E002") -> list[Diagnosti
             end_column=col + 1,
         )
         for line, col, msg in error.problems
+    ]
+
+
+def _with_warnings(loaded: tuple[Scene | None, list[Diagnostic]]) -> tuple[Scene | None, list[Diagnostic]]:
+    """A loaded scene with its :attr:`Scene.warnings` added to the diagnostics, as ``W002`` at their
+    lines of the manifest."""
+    scene, diagnostics = loaded
+    if scene is None:
+        return loaded
+    file = scene.source.file if scene.source else f"<scene {scene.scene}>"
+    return scene, [
+        *diagnostics,
+        *(
+            Diagnostic(
+                file=file,
+                code="W002",
+                severity="warning",
+                message=message,
+                line=line,
+                column=col,
+                end_line=line,
+                end_column=col + 1,
+            )
+            for line, col, message in scene.warnings
+        ),
     ]
 
 

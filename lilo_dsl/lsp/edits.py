@@ -35,7 +35,7 @@ def to_lsp(d: Diagnostic, pos: Positions) -> types.Diagnostic:
 
 def by_file(doc: Document, codec: PositionCodec) -> dict[str, list[types.Diagnostic]]:
     """The document's diagnostics grouped by the URI they belong to: the program's own, and those of a
-    scene manifest or skill library it loads (E002/E003 point into that file)."""
+    scene manifest or skill library it loads (E002, W002 and E003 point into that file)."""
     out: dict[str, list[types.Diagnostic]] = {doc.uri: []}
     texts: dict[str, Positions] = {doc.file: Positions(doc.text, codec)}
     for d in doc.result.diagnostics:

@@ -1,7 +1,8 @@
 """Scenes from users: what the simulator cannot build is refused by the scene loader, at the YAML key.
 
 Each case writes a small manifest with one thing wrong and checks that ``lilo check --scene`` reports an
-E002 at the line of the offending key (exit 1). The shipped scenes load clean.
+E002 at the line of the offending key (exit 1). The shipped scenes load clean. Distractors that seeds
+0..PROBE_SEEDS-1 cannot all place are a W002 warning at ``distractors.count``.
 """
 
 from __future__ import annotations
@@ -172,3 +173,74 @@ def test_config_error_lists_every_problem(tmp_path: Path) -> None:
     with pytest.raises(ConfigError) as e:
         load_scene(path)
     assert len(e.value.problems) == 2
+
+
+DISTRACTORS = "distractors: {count: [0, 1], categories: [milk], regions: [free]}"
+FREE = "free: {centre_m: [0.15, 0.0]}"
+
+
+def _distractor_scene(count: str, half_m: float) -> str:
+    """BASE with ``count`` milk cartons asked for in the region ``free``, ``half_m`` each way."""
+    assert DISTRACTORS in BASE and FREE in BASE
+    text = BASE.replace(DISTRACTORS, f"distractors: {{count: {count}, categories: [milk], regions: [free]}}")
+    return text.replace(FREE, f"free: {{centre_m: [0.15, 0.0], half_m: [{half_m}, {half_m}]}}")
+
+
+def _short_seeds(text: str) -> list[int]:
+    """The seeds of 0..PROBE_SEEDS-1 whose layout places fewer distractors than ``count``'s low end,
+    counted from the placements themselves."""
+    scene = Scene.model_validate(load_yaml(text, "user.yaml").data)
+    assert scene.layout is not None
+    lo = scene.layout.distractors.count[0]
+    return [
+        seed
+        for seed in range(PROBE_SEEDS)
+        if sum(
+            p.name.startswith("distractor_")
+            for p in sample_placements("user", scene.objects, scene.layout, seed)
+        )
+        < lo
+    ]
+
+
+def _w002(tmp_path: Path, text: str) -> list[tuple[int, str]]:
+    path = tmp_path / "user.yaml"
+    path.write_text(text, encoding="utf-8")
+    result = check_text(PROGRAM, scene_path=path)
+    assert result.ok and result.plan is not None, "a warning: the program still checks"
+    assert all(d.code == "W002" and d.severity == "warning" for d in result.diagnostics)
+    return [(d.line, d.message) for d in result.diagnostics]
+
+
+@pytest.mark.parametrize(
+    ("count", "half_m"),
+    [("[2, 2]", 0.01), ("[2, 3]", 0.0), ("[2, 2]", 0.05), ("[3, 3]", 0.06)],
+    ids=["two where one fits", "two on one point", "two, some seeds", "three, some seeds"],
+)
+def test_distractors_a_layout_cannot_hold_are_a_warning_at_their_count(
+    count: str, half_m: float, tmp_path: Path
+) -> None:
+    text = _distractor_scene(count, half_m)
+    short = _short_seeds(text)
+    assert short, "the layout overfills"
+    ((line, message),) = _w002(tmp_path, text)
+    assert line == _line_of(text, "distractors:")
+    assert f"low end {count.strip('[]').split(',')[0]}" in message
+    if len(short) == PROBE_SEEDS:
+        assert f"every one of seeds 0-{PROBE_SEEDS - 1}" in message
+    else:
+        assert f"{len(short)} of seeds 0-{PROBE_SEEDS - 1} ({', '.join(map(str, short))};" in message
+
+
+@pytest.mark.parametrize(
+    ("count", "half_m"), [("[0, 1]", 0.025), ("[1, 2]", 0.025), ("[2, 2]", 0.08), ("[3, 3]", 0.08)]
+)
+def test_distractors_a_layout_holds_have_no_warning(count: str, half_m: float, tmp_path: Path) -> None:
+    text = _distractor_scene(count, half_m)
+    assert _short_seeds(text) == []
+    assert _w002(tmp_path, text) == []
+
+
+def test_the_shipped_scenes_hold_their_distractors() -> None:
+    for path in sorted((ROOT / "tasks" / "scenes").glob("*.yaml")):
+        assert load_scene(path).warnings == (), path.stem
