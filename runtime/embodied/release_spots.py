@@ -93,13 +93,19 @@ def held_footprint_half(R_c_held: FloatArray, m: ObjectModel) -> FloatArray:
     """Half extents (2,) along a container's x and y of an upright held object's footprint, turned by
     ``R_c_held`` (3, 3) as it will be at the release and grown by any tilt in the hand: a can held 13°
     askew reaches about a centimetre further each way (its bottom caught the basket's rim, which
-    tipped the basket and knocked over what stood inside)."""
+    tipped the basket and knocked over what stood inside). A round object's footprint is the circle of
+    its larger half extent whatever its yaw (turning it as a box took a bowl at 45° as 10 cm each way
+    where it reaches 7.1 cm); any other's is its box turned."""
     from runtime.sim.predicates import body_box  # here: importing runtime.sim loads pybullet
 
     T_c_held = np.eye(4)
     T_c_held[:3, :3] = R_c_held
     _, tilted = body_box(T_c_held, m)
-    out: FloatArray = np.maximum(aligned_half_extents(R_c_held, m.half_footprint_m), tilted[:2])
+    if m.round_footprint:
+        upright = np.full(2, max(m.half_footprint_m))
+    else:
+        upright = aligned_half_extents(R_c_held, m.half_footprint_m)
+    out: FloatArray = np.maximum(upright, tilted[:2])
     return out
 
 

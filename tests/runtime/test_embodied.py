@@ -586,6 +586,32 @@ def test_a_can_tilted_in_the_hand_keeps_its_reach_from_the_walls() -> None:
     assert abs(wide[0]) < abs(tight[0])  # the spot moved in from the wall by the tilt's reach
 
 
+def test_a_turned_round_object_keeps_its_round_footprint_and_a_box_turns() -> None:
+    # A bowl turned 45 degrees was taken as its footprint box turned (10 cm each way) where its circle
+    # reaches 7.1 cm: a round footprint is the same at every yaw, a box's grows turned off its axes.
+    from runtime.embodied.release_spots import held_footprint_half
+    from runtime.geometry import exp_so3, rot_z
+
+    yaws = np.radians([0.0, 20.0, 45.0, 90.0, 135.0, -60.0, 180.0])
+    for name in ("black_bowl", "tomato_sauce", "white_mug", "moka_pot"):
+        m = model(name)
+        assert m.round_footprint, name
+        radius = max(m.half_footprint_m)
+        for yaw in yaws:
+            assert np.allclose(held_footprint_half(rot_z(yaw), m), [radius, radius]), (name, yaw)
+        # A tilt in the hand still grows it, at every yaw.
+        tilt = exp_so3(np.array([0.0, np.radians(13.0), 0.0]))
+        for yaw in yaws:
+            tilted = held_footprint_half(rot_z(yaw) @ tilt, m)
+            assert np.all(tilted >= radius - 1e-9) and np.max(tilted) > radius + 1e-3, (name, yaw)
+    box = model("cream_cheese")
+    assert not box.round_footprint
+    hx, hy = box.half_footprint_m
+    for yaw in yaws:
+        c, s = abs(np.cos(yaw)), abs(np.sin(yaw))
+        assert np.allclose(held_footprint_half(rot_z(yaw), box), [c * hx + s * hy, s * hx + c * hy])
+
+
 def test_a_place_puts_the_measured_bottom_of_what_it_holds_at_the_release_point() -> None:
     # An object slipped 2 cm along the gripper's x is let go 2 cm the other way, so it lands where the
     # release spot was planned; None keeps the category's nominal grasp.
