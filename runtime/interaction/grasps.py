@@ -287,6 +287,14 @@ taken at a height, the nominal side first: the point is planned a few millimetre
 policy's is off by 8 mm. More room counts the same."""
 
 
+RIM_CLOSED_M = 0.013
+"""The gap between the fingers closed on a bowl's rim, centred on the rim grasp's tool-centre point: twice
+the 6.5 mm from it (6.1 cm from the bowl's axis) to the outer face of the rim's band (6.75 cm out). Closed
+there at the nominal height, the outer finger's tip lies 5 mm over the rim of a bowl the grasped one is
+nested in (its band, at the same radius, ends 2.8 cm below the upper one's top), less where the upper one
+nests tilted or pressed in; the open hand's boxes, 4 cm farther out, keep their room there."""
+
+
 RIM_FROM_BASE_M = 0.28
 """How far from the robot's base (the world origin, horizontally) a rim grasp's tool-centre point must
 close for its side to be taken while another side with the same room closes at least that far: nearer,

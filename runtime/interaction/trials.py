@@ -31,6 +31,7 @@ from .grasps import (
     GRASPS,
     GRIPPER_OPEN_M,
     KNOBS,
+    RIM_CLOSED_M,
     RIM_FROM_BASE_M,
     RIM_RAISES_M,
     RIM_ROOM_M,
@@ -445,7 +446,7 @@ def rim_room(
     (:func:`~runtime.interaction.grasps.open_hand_boxes`) keep from every body but ``name``, what it
     carries (``load``) and the robot, where a rim grasp at the hand's world yaw ``yaw_world_rad``,
     ``raise_m`` above its nominal height, closes on ``name`` and on their way down to there from the
-    pregrasp pose."""
+    pregrasp pose, and that the fingers keep once closed on the rim (:data:`RIM_CLOSED_M` apart)."""
     T_world_obj = world.object_pose(name)
     T_obj_ee = _rim_tcp_in_object(world, name, yaw_world_rad, raise_m)
     boxes = []
@@ -453,6 +454,10 @@ def rim_room(
         T_world_ee = T_world_obj @ T_obj_ee
         T_world_ee[2, 3] += dz
         boxes += [(T_world_ee @ T_ee_box, half) for T_ee_box, half in open_hand_boxes(GRIPPER_OPEN_M)]
+    # The fingers closed on the rim: the outer one ends over whatever lies just below the rim's band
+    # (the rim of a bowl the grasped one is nested in), where the open hand's boxes do not reach.
+    T_world_ee = T_world_obj @ T_obj_ee
+    boxes += [(T_world_ee @ T_ee_box, half) for T_ee_box, half in open_hand_boxes(RIM_CLOSED_M)]
     return world.boxes_clearance(boxes, ignore=(name, *load), limit_m=RIM_ROOM_M)
 
 

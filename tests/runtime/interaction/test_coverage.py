@@ -1099,6 +1099,78 @@ def test_a_bowl_put_on_another_bowl_comes_down_level_and_is_picked_alone() -> No
 
 
 @pytest.mark.sim
+def test_a_bowl_set_down_into_another_is_picked_alone() -> None:
+    # A place that found no release spot backtracked to the pick of a bowl nested in another: the hand
+    # set it down closed (the re-pick of what it held) and picked it again, the fingers closed on its
+    # rim 5 mm over the lower one's, and the pair came up on every retry (`holding` failed: generated
+    # G56 cooking_prep). The rim grasp now keeps room from what the closed fingers lie over, and closes
+    # higher there.
+    from lilo_dsl.worlds import shipped_scene
+    from runtime.embodied.retreat import Retreat
+    from runtime.interaction.grasps import GRASPS, RIM_CLOSED_M, RIM_ROOM_M, open_hand_boxes
+    from runtime.interaction.scripted import ScriptedPolicy
+    from runtime.interaction.servo import face_down
+    from runtime.interaction.trials import (
+        approach_of,
+        carry_to,
+        check,
+        execute,
+        rim_grasp,
+        rim_room,
+        teleport_to,
+    )
+    from runtime.sim import SimWorld
+
+    path = shipped_scene("cooking_prep")
+    checked = check_text(
+        "pick(black_bowl_1) -> place(black_bowl_1, black_bowl_2)",
+        "<test>",
+        scene_path=path,
+        skills_path=shipped_library("libero"),
+    )
+    assert checked.plan is not None, checked.diagnostics
+    pick, place = checked.plan.steps
+    picked, failed = 0, []
+    with SimWorld.from_manifest(path) as world:
+        for seed in range(800, 808):
+            world.reset(seed)
+            if not teleport_to(world, approach_of(world, pick)):
+                continue
+            execute(world, pick, ScriptedPolicy())
+            if check(world, pick) is not None:
+                continue
+            carry_to(world, approach_of(world, place))
+            execute(world, place, ScriptedPolicy())
+            world.settle(1.5)
+            if check(world, place) is not None:
+                continue  # not nested: nothing to test in this layout
+            why = _run_from_approach(world, pick, ScriptedPolicy())
+            if why is not None:
+                continue
+            assert Retreat(world, lambda: False).set_down_closed() == "black_bowl_1"
+            world.settle(0.5)
+            rim = rim_grasp(world, "black_bowl_1")
+            assert rim is not None
+            assert rim_room(world, "black_bowl_1", *rim) >= RIM_ROOM_M, rim
+            # Closed on the rim there, the fingers keep that room from the lower bowl's rim.
+            T_bowl = world.object_pose("black_bowl_1")
+            T_ee = np.eye(4)
+            T_ee[:3, :3] = face_down(rim[0] - float(np.arctan2(T_bowl[1, 0], T_bowl[0, 0])))
+            T_ee[:3, 3] = GRASPS["black_bowl"].tcp_in_object(T_ee[:3, :3]) + np.array([0.0, 0.0, rim[1]])
+            closed = [(T_bowl @ T_ee @ T, half) for T, half in open_hand_boxes(RIM_CLOSED_M)]
+            assert world.boxes_clearance(closed, ignore=("black_bowl_1",)) >= RIM_ROOM_M, rim
+            world.mark("black_bowl_1")
+            world.mark("black_bowl_2")
+            why = _run_from_approach(world, pick, ScriptedPolicy())
+            if why is None and world.rise_m("black_bowl_2") > 0.01:
+                why = "the lower bowl came up with it"
+            picked += why is None
+            failed.append(why)
+    assert len(failed) >= 4, "too few nested layouts within reach"
+    assert picked >= len(failed) - 1, failed
+
+
+@pytest.mark.sim
 def test_a_can_let_down_onto_the_baskets_rim_is_set_in_it_not_pressed_through(tmp_path: Path) -> None:
     # A noisy release point 3.5 cm off put a can's bottom on the basket's rim; the descent kept pressing,
     # slid the basket 13 cm, tipped the can out of the hand and it rolled off the table. A descent
