@@ -88,6 +88,10 @@ RETREAT_DZ_M = 0.08
 NUDGE_M = 0.07
 """How far the closed fingers, pressed on top of an object lying against a neighbour, move away from it:
 a can rolls half that far, a carton tips onto its next side or slides; then the pick plans again."""
+NUDGE_SETTLE_MAX_STEPS = 50
+"""The longest a nudge waits (steps, 2.5 s at 20 Hz) for the object it moved to come to rest before the
+pick plans again (:attr:`Phase.until_rest`): a mug set rocking on the table rests within 2.7 s, within
+1.1 s at its rolling friction (:data:`~runtime.sim.models.MUG_ROLLING_FRICTION_M`)."""
 NUDGE_PRESS_M = 0.010
 """How far below the top of the lying object the closed fingertips are commanded while they nudge it: the
 arm's compliance stops them on it, pressing."""
@@ -131,6 +135,10 @@ class Phase:
     guard_tip: bool = False
     replan: bool = False
     """A marker phase: the skill plans its pick again from the reference's live pose (after a nudge)."""
+    until_rest: bool = False
+    """A hold that also lasts until the reference object has come to rest: an observation shows it moved
+    less than :data:`~runtime.interaction.scripted.REST_MOVE_M` and
+    :data:`~runtime.interaction.scripted.REST_TURN_RAD` over the chunk before (at most ``max_steps``)."""
     guard_blocked: bool = False
     """A place's descent: when it is blocked farther than
     :data:`~runtime.interaction.scripted.BLOCKED_ABOVE_M` from its target, the held object is lifted and
@@ -409,7 +417,19 @@ def _nudge(
         # Still pressing, the fingertips stop a rolling can before they let it go.
         Phase("nudge stop", end, R, CLOSE, hold_steps=6),
         Phase("nudge rise", end + up * 0.06, R, CLOSE, tol_m=0.01, tol_rad=0.1, confirm=True),
-        Phase("nudge settle", end + up * 0.06, R, OPEN, hold_steps=10, confirm=True),
+        # The pick is planned again from where the object lies once it is at rest: a mug rolled off a
+        # wall rocks on its handle for a second, and a grasp planned from a pose it then rolled out of
+        # put a finger on its handle or body (it hung 40 degrees tilted, or was knocked over).
+        Phase(
+            "nudge settle",
+            end + up * 0.06,
+            R,
+            OPEN,
+            hold_steps=10,
+            confirm=True,
+            until_rest=True,
+            max_steps=NUDGE_SETTLE_MAX_STEPS,
+        ),
         Phase("replan", np.zeros(3), R, OPEN, replan=True),
     ]
 

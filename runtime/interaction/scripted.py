@@ -79,6 +79,11 @@ off and comes down again, shifted, before it gives up: the open fingers clear a 
 REDESCENT_SHIFT_M = 0.006
 """How far each such new descent moves the grasp point along the line the fingers close on, toward the
 side the can tipped to: a finger on the rim lies up to the can's clearance (4-6 mm) too far in."""
+REST_MOVE_M = 0.004
+"""A reference that moved less than this over a chunk (0.4 s) is at rest for an ``until_rest`` hold: the
+world's at-rest speed (:data:`~runtime.sim.predicates.REST_LIN_M_S`, 1 cm/s) over a chunk."""
+REST_TURN_RAD = 0.06
+"""The same for its turn (:data:`~runtime.sim.predicates.REST_ANG_RAD_S`, 0.15 rad/s, over a chunk)."""
 BLOCKED_ABOVE_M = 0.02
 """A place whose descent stops making progress (:data:`BLOCKED_PROGRESS`) more than this far
 from its release point has set the held object down on something else: a container's rim, an object
@@ -225,6 +230,7 @@ class ScriptedPolicy:
         self._blocked = False
         self._push_observed = False
         self._live: FloatArray | None = None
+        self._at_rest = True
         self._R_world_obj = np.eye(3)
         self._category = ""
         self._redescents = 0
@@ -235,6 +241,7 @@ class ScriptedPolicy:
         the instruction's noise)."""
         self._phases = None
         self._index = 0
+        self._live = None
         self._redescents = 0
         self._reseats = 0
         if self.profile is not None:
@@ -256,7 +263,9 @@ class ScriptedPolicy:
         T = observation.T_obj_ee
         R_world_obj = world_rotation_of_reference(observation.T_world_ee, T)
         live = observation.extras.get(EXTRA_REFERENCE_NOW)
+        before = self._live
         self._live = None if live is None else np.asarray(live, dtype=np.float64).reshape(4, 4)
+        self._at_rest = before is None or self._live is None or _rested(before, self._live)
         self._R_world_obj = R_world_obj
         self._category = observation.category
         if self._phases is None:
@@ -416,9 +425,18 @@ class ScriptedPolicy:
         if phase.stall:
             return self._stalled
         if phase.hold_steps:
-            return self._steps_in_phase >= phase.hold_steps
+            held = self._steps_in_phase >= phase.hold_steps
+            return held and (not phase.until_rest or (observed and self._at_rest))
         dist = float(np.linalg.norm(self._target_m - T_obj_ee[:3, 3]))
         angle = float(np.linalg.norm(log_so3(phase.R_target @ T_obj_ee[:3, :3].T)))
         if phase.confirm and observed:
             return dist <= max(phase.tol_m, CONFIRM_TOL_M) and angle <= max(phase.tol_rad, CONFIRM_TOL_RAD)
         return dist <= phase.tol_m and angle <= phase.tol_rad
+
+
+def _rested(T_before: FloatArray, T_now: FloatArray) -> bool:
+    """Whether a reference's live pose (4, 4) moved less than :data:`REST_MOVE_M` and turned less than
+    :data:`REST_TURN_RAD` from ``T_before`` (one chunk earlier) to ``T_now``."""
+    moved = float(np.linalg.norm(T_now[:3, 3] - T_before[:3, 3]))
+    turned = float(np.linalg.norm(log_so3(T_now[:3, :3] @ T_before[:3, :3].T)))
+    return moved < REST_MOVE_M and turned < REST_TURN_RAD

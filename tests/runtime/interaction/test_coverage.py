@@ -220,6 +220,15 @@ def test_an_object_lying_against_the_baskets_outer_wall_is_picked(category: str,
     assert wins >= 4, failed
 
 
+@pytest.mark.sim
+def test_a_mug_rolled_off_the_baskets_wall_is_held_level_and_stacked_on_the_stove(tmp_path: Path) -> None:
+    # The pick planned its grasp from the mug still rocking after the nudge: a finger came down on it,
+    # it hung 30-43 degrees tilted in the hand, and let go so on the stove it rolled off (4 of 6 here,
+    # 8 of 12 over 12 seeds; 12 of 12 waiting for it to rest).
+    wins, failed = _wins(Cell("stack", "white_mug", "stove"), tmp_path, range(16637, 16643), "after_failure")
+    assert wins >= 5, failed
+
+
 def _picked_lying_against_wall_beside(obj: str, beside: str, seeds: range) -> tuple[int, list[str | None]]:
     """Over ``seeds`` in ``table_org``: ``obj`` put lying against the basket's outer wall (as an
     ``after_failure`` start) with ``beside`` standing 1 mm off one end of it, along its axis (nearer than

@@ -386,6 +386,36 @@ def test_a_lying_can_is_nudged_from_the_nearest_neighbour_on_a_fingers_side_not_
     assert [p.name for p in plan(observation, np.zeros(3))] == ["pregrasp", "descend", "close", "lift"]
 
 
+def test_a_nudged_object_is_grasped_where_it_comes_to_rest_not_where_it_was_let_go() -> None:
+    # A mug rolled off the basket's wall rocked on its handle for a second; planned from its pose when
+    # the fingers rose off it, the grasp put a finger on it, and it hung 40 degrees tilted in the hand.
+    from runtime.interaction.observation import EXTRA_REFERENCE_NOW
+    from runtime.interaction.phases import EXTRA_CROWDED
+
+    R_world_obj = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])  # along world x
+    T_world_obj = make_pose(R_world_obj, (0.5, -0.2, 0.04))
+    robot = KinematicRobot(make_pose(np.diag([1.0, -1.0, -1.0]), (0.5, -0.15, 0.25)))
+    policy = ScriptedPolicy()
+    policy.reset("do it")
+    y_now, rolled, path = -0.17, 0, []
+    for _ in range(120):
+        if policy.phase == "nudge settle" and rolled < 5:  # still rolling away, 1 cm a chunk
+            y_now, rolled = y_now + 0.01, rolled + 1
+        T_now = make_pose(R_world_obj, (0.5, y_now, 0.04))
+        extras = {EXTRA_CROWDED: (0.0, -1.0), EXTRA_REFERENCE_NOW: inverse(T_world_obj) @ T_now}
+        chunk = policy.act(_observe(robot, T_world_obj, "pick", "red_mug", **extras))
+        if chunk.shape[0] == 0:
+            break
+        for a in chunk:
+            robot.apply(a)
+            path.append((robot.T.copy(), rolled))
+    assert rolled == 5 and policy.phase is None
+    closes = next(i for i, g in enumerate(robot.gripper) if i > 0 and g > 0 and robot.gripper[i - 1] < 0)
+    T_close, rolled_then = path[closes]
+    assert rolled_then == 5  # planned once it had stopped
+    assert T_close[1, 3] == pytest.approx(-0.12, abs=0.004)  # over where it rests, not where it was
+
+
 @pytest.mark.parametrize("yaw_world", [float(np.pi / 2.0), 0.3, -2.5, 0.7 + float(np.pi)])
 def test_a_rim_grasp_closes_on_the_side_and_at_the_height_it_is_told(yaw_world: float) -> None:
     # The hand arrives at world yaw 0.7 (the bowl's own): -2.5 and 0.7 + pi lie about a half turn away.
