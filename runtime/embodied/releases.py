@@ -50,6 +50,7 @@ from .side_spots import (
     ON_CROWDED_SHARE,
     Obstacle,
     Part,
+    body_disc,
     footprint_on_table,
     free_side_spots,
     free_surface_spots,
@@ -326,12 +327,15 @@ class ReleaseSpots:
         R_world_ee: FloatArray,
         footprint_half: Callable[[FloatArray, ObjectModel], FloatArray],
         skip: tuple[str, ...],
+        discs: bool = False,
     ) -> ComingDown:
         """What comes down at a release beside or on a target once the hand, at ``T_world_ee`` (4, 4) now,
         is turned to ``R_world_ee`` (3, 3): the held footprint's half extents (2,, world xy), from
         ``footprint_half`` of the turned held object where it is upright and its bounding box turned
         otherwise; the held object's origin (2,) from its footprint's centre; the held object, fingers and
-        hand (:func:`release_parts`); and every object but those in ``skip`` as an obstacle."""
+        hand (:func:`release_parts`); and every object but those in ``skip`` as an obstacle. With
+        ``discs``, a round held object and round obstacles carry the disc that bounds them too
+        (:func:`round_disc`)."""
         sim = self.sim
         turn = R_world_ee @ T_world_ee[:3, :3].T  # the hand's turn from now to the release
         T_world_held = sim.object_pose(held)
@@ -345,19 +349,30 @@ class ReleaseSpots:
         origin_now[2] = 0.0
         tcp_now = T_world_ee[:3, 3] - centre_now
         tcp_now[2] = 0.0
+        held_disc = None
+        if discs:  # around the held origin as it will be at the release, the hand turned
+            T_release = T_world_held.copy()
+            T_release[:3, :3] = turn @ T_world_held[:3, :3]
+            turned = body_disc(sim.entity(held).model, T_release)
+            held_disc = None if turned is None else ((turn @ origin_now)[:2], turned[1])
         parts = release_parts(
             held_half,
             (turn @ tcp_now)[:2],
             float(T_world_ee[2, 3] - h_lo[2]),
             sim.gripper_width_m(),
             R_world_ee[:2, 1],
+            held_disc,
         )
         obstacles: list[Obstacle] = []
         for name in sim.object_names():
             if name in skip:
                 continue
             o_lo, o_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(name))
-            obstacles.append((o_lo[:2], o_hi[:2], float(o_hi[2])))
+            disc = body_disc(sim.entity(name).model, sim.object_pose(name)) if discs else None
+            if disc is None:
+                obstacles.append((o_lo[:2], o_hi[:2], float(o_hi[2])))
+            else:
+                obstacles.append((o_lo[:2], o_hi[:2], float(o_hi[2]), disc))
         return ComingDown(held_half, (turn @ origin_now)[:2], parts, obstacles)
 
     def _in(
@@ -502,7 +517,7 @@ class ReleaseSpots:
         nominal = R_world_b @ nominal_b + T_world_b[:3, 3]
         bottom_z, nominal_xy = float(nominal[2]), nominal[:2]
         held_half, origin_from_centre, parts, obstacles = self._coming_down(
-            held, T_world_ee, R_world_ee, held_footprint_half, (held,)
+            held, T_world_ee, R_world_ee, held_footprint_half, (held,), discs=True
         )
         b_lo, b_hi = (np.asarray(v, dtype=np.float64) for v in sim.object_aabb(target))
         from runtime.sim.bodies import TABLE_CENTRE_M, TABLE_HALF_M

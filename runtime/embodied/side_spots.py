@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -20,6 +21,9 @@ from runtime.interaction.grasps import (
 from runtime.interpreter.protocols import FloatArray
 
 from .release_spots import SPOT_APART_M, SPOT_GAP_M, SPOT_GRID_M, SPOT_TRIES, spread
+
+if TYPE_CHECKING:
+    from runtime.sim.models import ObjectModel
 
 SIDE_MARGIN_M = 0.01
 """A side spot keeps this far inside the ``right_of``/``left_of`` band's limits (and off b's edge)."""
@@ -113,11 +117,62 @@ class Part:
     offset_m: FloatArray
     half_m: FloatArray
     above_bottom_m: float
+    disc_m: Disc | None = None
+    """A disc that bounds the part too (its centre given, as ``offset_m`` is, from the held footprint's
+    centre; the held object's: :func:`body_disc`); None: the rectangle alone bounds it."""
 
 
-Obstacle = tuple[FloatArray, FloatArray] | tuple[FloatArray, FloatArray, float]
-"""An obstacle beside a release: its bounding box's lower and upper corners (2,) in world xy, and its
-top's height (m; left out: it reaches above every part)."""
+Disc = tuple[FloatArray, float]
+"""A disc in world xy: its centre (2,) and radius (m)."""
+
+Obstacle = (
+    tuple[FloatArray, FloatArray]
+    | tuple[FloatArray, FloatArray, float]
+    | tuple[FloatArray, FloatArray, float, Disc]
+)
+"""An obstacle beside a release: its bounding box's lower and upper corners (2,) in world xy, its top's
+height (m; left out: it reaches above every part) and, for a body standing upright, the disc (centre
+(2,), radius; :func:`body_disc`) that bounds it too: the corners of a round body's box are empty, and two
+round bodies whose boxes overlap on a diagonal may keep apart."""
+
+
+def body_disc(m: ObjectModel, T_world_obj: FloatArray) -> Disc | None:
+    """The disc (world xy centre (2,), radius) that holds every colliding part of a model standing at
+    ``T_world_obj`` (4, 4): around its origin, out to the farthest those parts reach from its vertical
+    axis as it stands (:func:`reach_from_axis_m`: a plate's or a bowl's rim, a mug's or a moka pot's
+    handle, what a tilt adds). None for a body lying or tipped past
+    :data:`~runtime.interaction.grasps.LYING_TILT_RAD`'s upright end, or one with a joint (a drawer
+    slides out of its cabinet's box)."""
+    from runtime.interaction.grasps import upright
+
+    if m.joint is not None or not upright(T_world_obj[:3, :3]):
+        return None
+    return np.asarray(T_world_obj[:2, 3], dtype=np.float64).copy(), reach_from_axis_m(m, T_world_obj[:3, :3])
+
+
+def reach_from_axis_m(m: ObjectModel, R_world_obj: FloatArray) -> float:
+    """How far (m) any colliding part of a model turned by ``R_world_obj`` (3, 3) reaches in world xy from
+    its origin: exact for a box (its corners), and for a cylinder (or a sphere) the farthest of its
+    ends' (its centre's) centres plus its radius."""
+    from runtime.geometry import matrix_from_quat_xyzw
+
+    R_obj = np.asarray(R_world_obj, dtype=np.float64)
+    reach = 0.0
+    for part in m.parts:
+        if not part.collide:
+            continue
+        R = R_obj @ matrix_from_quat_xyzw(np.asarray(part.quat_xyzw, dtype=np.float64))
+        pos = R_obj @ np.asarray(part.pos_m, dtype=np.float64)
+        if part.shape == "box":
+            signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], dtype=np.float64)
+            points = pos + (signs * np.asarray(part.size, dtype=np.float64)) @ R.T
+            radius = 0.0
+        else:
+            half_length = part.size[1] / 2.0 if part.shape == "cylinder" else 0.0
+            points = pos + np.array([[0.0, 0.0, -half_length], [0.0, 0.0, half_length]]) @ R.T
+            radius = float(part.size[0])
+        reach = max(reach, float(np.max(np.hypot(points[:, 0], points[:, 1]))) + radius)
+    return reach
 
 
 def side_clearance(
@@ -137,12 +192,35 @@ def side_clearances(
     least: FloatArray = np.full(len(xy), np.inf)
     for part in parts:
         centre = xy + part.offset_m
-        lo, hi = centre - part.half_m, centre + part.half_m
         for obstacle in obstacles:
-            top = obstacle[2] if len(obstacle) == 3 else float("inf")
+            top = obstacle[2] if len(obstacle) >= 3 else float("inf")
             if top > bottom_z_m + part.above_bottom_m:
-                least = np.minimum(least, np.max(np.maximum(obstacle[0] - hi, lo - obstacle[1]), axis=1))
+                least = np.minimum(least, _gap(centre, part, obstacle))
     return least
+
+
+def _gap(centre_m: FloatArray, part: Part, obstacle: Obstacle) -> FloatArray:
+    """The gap (N,; negative: overlap) between a part centred at each of ``centre_m`` (N, 2) and an
+    obstacle: each of the shapes bounding the part (its rectangle, its disc) against each bounding the
+    obstacle (its box, its disc) gives a gap no larger than the bodies' own, and the largest of them is
+    kept."""
+    o_lo, o_hi = np.asarray(obstacle[0], dtype=np.float64), np.asarray(obstacle[1], dtype=np.float64)
+    lo, hi = centre_m - part.half_m, centre_m + part.half_m
+    gap: FloatArray = np.max(np.maximum(o_lo - hi, lo - o_hi), axis=1)
+    disc: Disc | None = obstacle[3] if len(obstacle) == 4 else None
+    own = None
+    if part.disc_m is not None:  # the part's disc against the obstacle's box
+        own = centre_m - part.offset_m + part.disc_m[0]
+        out = np.maximum(np.maximum(o_lo - own, own - o_hi), 0.0)
+        gap = np.maximum(gap, np.hypot(out[:, 0], out[:, 1]) - part.disc_m[1])
+    if disc is not None:
+        d_centre, d_radius = np.asarray(disc[0], dtype=np.float64), float(disc[1])
+        out = np.maximum(np.abs(d_centre - centre_m) - part.half_m, 0.0)  # its disc against the rectangle
+        gap = np.maximum(gap, np.hypot(out[:, 0], out[:, 1]) - d_radius)
+        if own is not None and part.disc_m is not None:
+            apart = np.hypot(*(d_centre - own).T)
+            gap = np.maximum(gap, apart - d_radius - part.disc_m[1])
+    return gap
 
 
 def low_overlap(
@@ -154,7 +232,7 @@ def low_overlap(
     lo, hi = xy_m - held_half_m, xy_m + held_half_m
     deepest = 0.0
     for obstacle in obstacles:
-        top = obstacle[2] if len(obstacle) == 3 else float("inf")
+        top = obstacle[2] if len(obstacle) >= 3 else float("inf")
         if top <= bottom_z_m:
             deepest = max(deepest, -float(np.max(np.maximum(obstacle[0] - hi, lo - obstacle[1]))))
     return deepest
@@ -166,9 +244,11 @@ def release_parts(
     tcp_above_bottom_m: float,
     opening_m: float,
     closing_xy: FloatArray,
+    held_disc_m: Disc | None = None,
 ) -> list[Part]:
     """The parts that come down at a release (:class:`Part`): the held footprint (half extents
-    ``held_half_m`` (2,), world x and y), the fingers (as wide apart as ``opening_m``, each reaching
+    ``held_half_m`` (2,), world x and y; within ``held_disc_m`` too where given, its centre from the
+    footprint's), the fingers (as wide apart as ``opening_m``, each reaching
     :data:`~runtime.interaction.grasps.FINGER_OUT_M` beyond, from their tips up to the hand) and the
     hand, both centred on the tool-centre point (``tcp_from_centre_m`` (2,) from the held footprint's
     centre, ``tcp_above_bottom_m`` above its bottom) and turned so that the fingers close along
@@ -182,7 +262,7 @@ def release_parts(
 
     tcp = np.asarray(tcp_from_centre_m, dtype=np.float64)
     return [
-        Part(np.zeros(2), np.asarray(held_half_m, dtype=np.float64), 0.0),
+        Part(np.zeros(2), np.asarray(held_half_m, dtype=np.float64), 0.0, held_disc_m),
         Part(
             tcp,
             rect(FINGER_HALF_WIDTH_M, opening_m / 2.0 + FINGER_OUT_M),
@@ -246,9 +326,11 @@ def free_side_spots(
     within b's extent and the band's slack: what the checks (:func:`runtime.sim.predicates.side_of`)
     accept.
     """
-    from runtime.sim.predicates import SIDE_ALONG_SLACK_M, SIDE_BAND_M  # importing runtime.sim loads pybullet
+    from runtime.sim.predicates import SIDE_ALONG_SLACK_M  # importing runtime.sim loads pybullet
 
-    held = Part(np.zeros(2), np.asarray(held_half_m, dtype=np.float64), 0.0)
+    held = Part(
+        np.zeros(2), np.asarray(held_half_m, dtype=np.float64), 0.0, parts[0].disc_m if parts else None
+    )
     every = [held, *(parts or [])[1:]] if parts else [held]
 
     def on_table(xy: FloatArray) -> bool:
@@ -271,8 +353,7 @@ def free_side_spots(
 
     nominal = np.asarray(nominal_xy_m, dtype=np.float64)
     centre, half = (b_lo_m + b_hi_m) / 2.0, (b_hi_m - b_lo_m) / 2.0
-    beyond = np.arange(SIDE_MARGIN_M, SIDE_BAND_M - SIDE_MARGIN_M + 1e-9, SPOT_GRID_M)
-    ys = centre[1] + side * (half[1] + held_half_m[1] + beyond)
+    ys = centre[1] + side * (half[1] + held_half_m[1] + _beyond(held_half_m[1], SIDE_MARGIN_M, SPOT_GRID_M))
     reach_x = max(float(half[0] + SIDE_ALONG_SLACK_M - SIDE_MARGIN_M), 0.0)
     xs = centre[0] + np.arange(-reach_x, reach_x + 1e-9, SPOT_GRID_M)
     offset = np.zeros(2) if origin_from_centre_m is None else np.asarray(origin_from_centre_m)
@@ -291,8 +372,7 @@ def free_side_spots(
     if not ranked:
         # No spot keeps SPOT_GAP_M: of those from b's edge out keeping TIGHT_ROOM_M, the most room first
         # (within SIDE_REACH_M).
-        beyond = np.arange(0.0, SIDE_BAND_M - SIDE_MARGIN_M + 1e-9, TIGHT_GRID_M)
-        ys = centre[1] + side * (half[1] + held_half_m[1] + beyond)
+        ys = centre[1] + side * (half[1] + held_half_m[1] + _beyond(held_half_m[1], 0.0, TIGHT_GRID_M))
         tight = np.array([[x, y] for x in xs for y in ys]) - offset
         rooms = []
         to_base = np.linalg.norm(tight, axis=1)
@@ -315,3 +395,20 @@ def free_side_spots(
                 if ranked:
                     break
     return spread(ranked, limit)
+
+
+def _beyond(held_half_y_m: float, start_m: float, step_m: float) -> FloatArray:
+    """How far beyond b's edge (m) the held footprint's near side lies at the side spots' rows, every
+    ``step_m`` from ``start_m`` out to :data:`SIDE_MARGIN_M` short of the band's end, and in from
+    ``start_m`` down to where the held origin lies :data:`SIDE_MARGIN_M` beyond b's edge (the footprint
+    then reaching over b by ``held_half_y_m`` less that): ``right_of``/``left_of`` take the held object's
+    middle anywhere from b's edge out (:func:`runtime.sim.predicates.side_of`), and what stands there
+    (b, where it reaches above the release) the clearance keeps off. A moka pot or a bowl beside a plate
+    near the table's side edge had room only with its footprint reaching over the plate's side (its
+    middle 1 to 4 cm beyond the plate's edge), which rows from its near side out did not reach."""
+    from runtime.sim.predicates import SIDE_BAND_M  # importing runtime.sim loads pybullet
+
+    inner, outer = SIDE_MARGIN_M - float(held_half_y_m), SIDE_BAND_M - SIDE_MARGIN_M
+    first = start_m - step_m * np.floor((start_m - inner) / step_m + 1e-9)
+    out: FloatArray = np.unique(np.r_[inner, np.arange(first, outer + 1e-9, step_m)])
+    return out[out <= outer + 1e-9]
