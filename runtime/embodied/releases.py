@@ -529,6 +529,18 @@ class ReleaseSpots:
         found = free_side_spots(*args, origin_from_centre, limit, parts, bottom_z)
         if not found and not footprint_on_table(nominal_xy, held_half, table_lo, table_hi):
             return []  # the nominal release lets go over the table's edge
+        # What reaches above the fingertips at the nominal point: the held object, the fingers and the
+        # hand come down on it (a plate or a bowl lower than them takes the held object on or beside it,
+        # and the check may still hold).
+        tips_z = bottom_z + parts[1].above_bottom_m
+        standing = [] if found else self._standing_at(nominal_xy, parts[0], tips_z, (held, target))
+        if standing:
+            self.no_room = (
+                f"no free spot {relation} {target} for {held}: {', '.join(standing)} stand(s) where it "
+                f"would be let go, and no spot beside {target} keeps it on the table, off the others and "
+                "within reach"
+            )
+            return []
         out: list[FloatArray | None] = []
         for xy in found:
             if np.allclose(xy, nominal_xy):
@@ -538,6 +550,37 @@ class ReleaseSpots:
             spot: FloatArray = R_world_b.T @ np.array([xy[0] - nominal_xy[0], xy[1] - nominal_xy[1], 0.0])
             out.append(spot)
         return out or [None]
+
+    def _standing_at(
+        self, xy_m: FloatArray, held: Part, top_above_m: float, skip: tuple[str, ...]
+    ) -> list[str]:
+        """The objects (but those in ``skip``) reaching above ``top_above_m`` that the held footprint
+        (``held``, :func:`~runtime.embodied.side_spots.release_parts`' first part, its centre at ``xy_m``
+        (2,)) reaches more than :data:`STANDING_OVERLAP_M` into (its box, or the disc that bounds a
+        body: :func:`~runtime.embodied.side_spots.body_disc`): what a release there would come down on."""
+        out: list[str] = []
+        for name in self.sim.object_names():
+            if name in skip:
+                continue
+            lo, hi = (np.asarray(v, dtype=np.float64) for v in self.sim.object_aabb(name))
+            if float(hi[2]) <= top_above_m:
+                continue
+            disc = body_disc(self.sim.entity(name).model, self.sim.object_pose(name))
+            obstacle: Obstacle = (
+                (lo[:2], hi[:2], float(hi[2])) if disc is None else (lo[:2], hi[:2], float(hi[2]), disc)
+            )
+            if side_clearance(xy_m, [held], [obstacle], top_above_m) < -STANDING_OVERLAP_M:
+                out.append(name)
+        return out
+
+
+STANDING_OVERLAP_M = 0.025
+"""How far another object reaching above the fingertips may reach into the held footprint at a side
+release's nominal point (where no spot is free) before the release counts as coming down on it: a mug let
+go right of a plate where another mug stood came to rest on top of it, and a pudding box let go left of a
+plate where a moka pot stood knocked the pot over (generated teatime G18, G6: the mug's box reached 9.6 cm
+into the held mug's 10.6), where an overlap of a centimetre or two leaves the held object let go against
+its side, standing on the table."""
 
 
 def closes_after(plan: Plan, index: int, drawer: str) -> bool:

@@ -1517,3 +1517,62 @@ def test_beside_a_plate_near_the_tables_edge_the_search_covers_the_whole_band_wh
                         problems.append(("bad spot", xy, room, r, case))
     assert not problems, problems
     assert found_some >= 10 and none_some >= 3, (found_some, none_some)
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize("relation", ["right_of", "left_of"])
+def test_a_side_release_with_no_free_spot_fails_where_something_taller_than_the_fingertips_stands(
+    relation: str,
+) -> None:
+    # With no spot of the band free, the release fell back to the nominal point even where another
+    # object stood there: a mug let go right of a plate came to rest on the mug standing there, a
+    # pudding box let go left of a plate knocked a moka pot over (generated teatime G18, G6). Now that
+    # the search covers the whole band, a release onto something that reaches above the fingertips is
+    # no release the step may make: empty, and no_room names what stands there. Where what stands there
+    # is lower (a plate: the held mug comes down on or beside it, and the check may hold) or nothing
+    # does, the nominal release is kept. Over target positions, yaws and the occupant's offsets (the
+    # band's search stubbed out: none free). The occupants: a mug, or the other plate.
+    import runtime.embodied.releases as releases
+    from lilo_dsl.check import check_text
+
+    program = f"scene two_mugs\npick(white_mug_1) -> place(white_mug_1, plate_1, relation={relation})\n"
+    checked = check_text(program, base_dir=TASKS)
+    assert checked.plan is not None, checked.diagnostics
+    step = checked.plan.steps[1]
+    with _staged("two_mugs", 740) as (backend, sim):
+        spots = backend.reacher.spots  # type: ignore[attr-defined]
+        side = 1.0 if relation == "right_of" else -1.0
+        box_half = np.array(model("plate").half_footprint_m)
+        original = releases.free_side_spots
+        releases.free_side_spots = lambda *a, **k: []  # type: ignore[assignment]
+        sim.holding = lambda: "white_mug_1"  # type: ignore[method-assign]
+        try:
+            for px, py in [(0.74, -0.08), (0.70, 0.05), (0.66, 0.10 * -side)]:
+                for yaw in (0.0, 0.1, -0.1):
+                    for along, out in [(0.0, 0.0), (0.02, 0.01), (-0.03, 0.02)]:
+                        sim.set_object_pose("plate_1", yaw_matrix(px, py, 0.0, yaw))
+                        tcp = sim.ee_pose()[:3, 3]
+                        # Held by its rim, as the mug's grasp holds it: the fingertips 6 cm over its bottom.
+                        sim.set_object_pose("white_mug_1", yaw_matrix(tcp[0], tcp[1], tcp[2] - 0.07, 0.0))
+                        parked = {"red_mug_1": (0.35, -side * 0.30), "plate_2": (0.40, -side * 0.10)}
+                        others = [
+                            n for n in sim.object_names() if n not in (*parked, "white_mug_1", "plate_1")
+                        ]
+                        away = {**parked, **{n: (0.25 + 0.1 * k, -side * 0.45) for k, n in enumerate(others)}}
+                        for name, (x, y) in away.items():
+                            sim.set_object_pose(name, yaw_matrix(x, y, 0.0, 0.0))
+                        found = spots.candidates(step)
+                        assert found == [None], (px, py, yaw, "nothing stands there", found, spots.no_room)
+                        for name in parked:
+                            half = float(model(sim.category(name)).half_footprint_m[1])
+                            far = py + side * (box_half[1] + half + out)
+                            sim.set_object_pose(name, yaw_matrix(px + along, far, 0.0, 0.0))
+                            found = spots.candidates(step)
+                            case = (name, px, py, yaw, along, out, found, spots.no_room)
+                            if name == "red_mug_1":  # 9 cm tall, above the fingertips
+                                assert found == [] and spots.no_room and name in spots.no_room, case
+                            else:  # a plate, 1.8 cm: lower than the fingertips
+                                assert found == [None], case
+                            sim.set_object_pose(name, yaw_matrix(*parked[name], 0.0, 0.0))
+        finally:
+            releases.free_side_spots = original  # type: ignore[assignment]
