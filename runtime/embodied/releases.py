@@ -495,11 +495,13 @@ class ReleaseSpots:
     ) -> list[FloatArray | None]:
         """Spots (3,) in the target's frame, relative to the nominal release beside it, in
         :func:`free_side_spots`' order: None for the nominal release (first where it is free, alone
-        where no spot is and the held footprint there lies on the table; none at all where it does not:
-        a moka pot carried lying, 18 cm across, let go right of a plate 10 cm from the table's side
-        edge fell off the table), the others where the held object, the fingers or the hand would come down on
-        something there (the target, another object, a cabinet) or a reach cannot get there. The hand
-        is turned as the policy turns it (:func:`~runtime.interaction.grasps.release_rotation`)."""
+        where no spot is and the held footprint there lies on the table and on nothing taller than the
+        fingertips (:meth:`_standing_at`); none at all where it does not: a moka pot carried lying, 18
+        cm across, let go right of a plate 10 cm from the table's side edge fell off the table, and
+        :attr:`no_room` names what stands there), the others where the held object, the fingers or the
+        hand would come down on something there (the target, another object, a cabinet) or a reach
+        cannot get there. The hand is turned as the policy turns it
+        (:func:`~runtime.interaction.grasps.release_rotation`)."""
         sim = self.sim
         T_world_b = sim.object_pose(target)
         R_world_b = T_world_b[:3, :3]

@@ -322,9 +322,12 @@ def free_side_spots(
     it counts), the held footprint, its bottom at ``bottom_z_m``, stays on the table and reaches at
     most :data:`LOW_OVERLAP_M` over any obstacle lower than that (:func:`low_overlap`), and it lies
     within :data:`SIDE_REACH_M` of the robot's base (at the world origin). Candidates lie along world
-    y (``side`` +1 right, -1 left) from b's edge out to the band's end, less a margin, and along x
-    within b's extent and the band's slack: what the checks (:func:`runtime.sim.predicates.side_of`)
-    accept.
+    y (``side`` +1 right, -1 left) with the held origin from :data:`SIDE_MARGIN_M` beyond b's edge out to
+    the band's end, less that margin (:func:`_beyond`; the footprint may reach over b, where the
+    clearance keeps it off what reaches above the release), and along x within b's extent and the
+    band's slack: what the checks (:func:`runtime.sim.predicates.side_of`) accept. An obstacle with a
+    disc (:func:`body_disc`) and a held part with one are apart by the most any of their bounding shapes
+    are (:func:`side_clearance`).
     """
     from runtime.sim.predicates import SIDE_ALONG_SLACK_M  # importing runtime.sim loads pybullet
 
