@@ -228,6 +228,8 @@ def _pick_phases(observation: Observation, offset_m: FloatArray, R_world_obj: Fl
     if grasp.height_m is not None and upside_down(R_world_obj):
         along = grasp.height_m - grasp.center_ee_m[2]
         return _pick_turned(category, T, R_world_obj, offset_m, along, guard=grasp.tip_guard)
+    if _tipped_over_first(category, R_world_obj) and observation.T_world_ee is not None:
+        return _tip_over_first(category, T, R_world_obj, observation.T_world_ee @ np.linalg.inv(T))
     beside = observation.extras.get(EXTRA_CROWDED)
     beside_xy = None if beside is None else np.asarray(beside, dtype=np.float64).reshape(2)
     rim = observation.extras.get(EXTRA_RIM)
@@ -372,6 +374,60 @@ def _nudge_first(
     return _nudge(T, R_world_obj, crowd_xy, across, axis_point, lying_top_m(category, R_world_obj))
 
 
+TIP_PRESS_OUT_M = 0.015
+"""How far from its axis, away from the robot, the closed fingertips press on the top of an object
+standing on its top before they drag it over: pressing there adds to its weight on the far rim it
+tips over, so it tips rather than slides (pushed from the side 1.5 cm below its top, a mug slid 7 cm
+on its rim and stood)."""
+TIP_DRAG_M = 0.10
+"""How far the fingertips drag its top away: an upside-down mug (9 cm tall, its centre of mass 5 cm up,
+4 cm round) tips over its far rim once its top has moved 4 cm."""
+
+
+def _tipped_over_first(category: str, R_world_obj: FloatArray) -> bool:
+    """Whether a pick of ``category`` at orientation ``R_world_obj`` (3, 3) tips it onto its side first
+    (:func:`_tip_over_first`): one picked lying that stands on its top and has no upside-down grasp."""
+    grasp = GRASPS.get(category, DEFAULT_GRASP)
+    return category in PICKED_LYING and grasp.height_m is None and upside_down(R_world_obj)
+
+
+def _tip_over_first(
+    category: str, T: FloatArray, R_world_obj: FloatArray, T_world_obj: FloatArray
+) -> list[Phase]:
+    """For an object of :data:`~runtime.interaction.grasps.PICKED_LYING` standing on its top that no
+    grasp holds so (a mug on its rim, its closed bottom up: 8 cm across its flats, what the open hand
+    spans): the closed fingertips press on its top, off its axis away from the robot, and drag it that
+    way (:data:`TIP_DRAG_M`), so it tips over onto its side; then the pick plans again from where it
+    lies (:func:`replanned_pick`) once it is at rest. A nudge off a wall stood a mug on its rim in 3 of
+    20 trials, and no pick lifted it from there."""
+    away = np.array([T_world_obj[0, 3], T_world_obj[1, 3], 0.0])
+    away = away / max(float(np.linalg.norm(away)), 1e-9)
+    up = R_world_obj.T @ np.array([0.0, 0.0, 1.0])
+    away_obj = R_world_obj.T @ away
+    # Its origin (the middle of its bottom face) is its top: the fingertips press NUDGE_PRESS_M into it.
+    press = up * (FINGERTIP_BELOW_TCP_M - NUDGE_PRESS_M) + away_obj * TIP_PRESS_OUT_M
+    end = press + away_obj * TIP_DRAG_M
+    R = nearest_symmetric(T[:3, :3], R_world_obj.T @ face_down(float(np.arctan2(away[1], away[0]))))
+    return [
+        Phase("tip above", press + up * 0.05, R, CLOSE, tol_m=0.008, tol_rad=0.05),
+        Phase("tip press", press, R, CLOSE, tol_m=0.004, speed_m=0.008, max_steps=40),
+        Phase("tip hold", press, R, CLOSE, hold_steps=4),
+        Phase("tip", end, R, CLOSE, tol_m=0.006, speed_m=0.004, max_steps=80),
+        Phase("tip rise", end + up * 0.06, R, CLOSE, tol_m=0.01, tol_rad=0.1, confirm=True),
+        Phase(
+            "tip settle",
+            end + up * 0.06,
+            R,
+            OPEN,
+            hold_steps=10,
+            confirm=True,
+            until_rest=True,
+            max_steps=NUDGE_SETTLE_MAX_STEPS,
+        ),
+        Phase("replan", np.zeros(3), R, OPEN, replan=True),
+    ]
+
+
 def _nudge_upright_first(
     category: str, T: FloatArray, R_world_obj: FloatArray, offset_m: FloatArray, crowd_xy: FloatArray
 ) -> list[Phase] | None:
@@ -435,11 +491,18 @@ def _nudge(
 
 
 def replanned_pick(
-    category: str, T: FloatArray, R_world_obj: FloatArray, live: FloatArray | None, offset_m: FloatArray
+    category: str,
+    T: FloatArray,
+    R_world_obj: FloatArray,
+    live: FloatArray | None,
+    offset_m: FloatArray,
+    T_world_start: FloatArray | None = None,
 ) -> list[Phase]:
     """The pick of ``category`` planned again from its live pose ``live`` (4, 4) in the frame the skill
     began in (:data:`~runtime.interaction.observation.EXTRA_REFERENCE_NOW`; None: where it was), with
-    its phases' targets brought back to that frame."""
+    its phases' targets brought back to that frame. ``T_world_start`` (4, 4): that frame in the world,
+    for an object now standing on its top that is tipped over away from the robot first
+    (:func:`_tip_over_first`); None plans its upright pick."""
     T_start_now = np.eye(4) if live is None else live
     T_now_ee = np.linalg.inv(T_start_now) @ T
     R_world_now = R_world_obj @ T_start_now[:3, :3]
@@ -448,6 +511,8 @@ def replanned_pick(
         phases = _pick_turned(
             category, T_now_ee, R_world_now, offset_m, grasp.along_lying_m, above_m=grasp.lying_above_axis_m
         )
+    elif _tipped_over_first(category, R_world_now) and T_world_start is not None:
+        phases = _tip_over_first(category, T_now_ee, R_world_now, T_world_start @ T_start_now)
     else:
         phases = _pick(category, T_now_ee, R_world_now, offset_m)
     R0, p0 = T_start_now[:3, :3], T_start_now[:3, 3]

@@ -232,6 +232,7 @@ class ScriptedPolicy:
         self._live: FloatArray | None = None
         self._at_rest = True
         self._R_world_obj = np.eye(3)
+        self._T_world_ref: FloatArray | None = None
         self._category = ""
         self._redescents = 0
         self._reseats = 0
@@ -267,6 +268,7 @@ class ScriptedPolicy:
         self._live = None if live is None else np.asarray(live, dtype=np.float64).reshape(4, 4)
         self._at_rest = before is None or self._live is None or _rested(before, self._live)
         self._R_world_obj = R_world_obj
+        self._T_world_ref = observation.T_world_ee @ np.linalg.inv(T)
         self._category = observation.category
         if self._phases is None:
             self._phases = plan(observation, self._offset_m)
@@ -310,7 +312,7 @@ class ScriptedPolicy:
         phase = self._phases[self._index]
         if phase.replan:
             self._phases[self._index :] = replanned_pick(
-                self._category, T_obj_ee, self._R_world_obj, self._live, self._offset_m
+                self._category, T_obj_ee, self._R_world_obj, self._live, self._offset_m, self._T_world_ref
             )
             self._begin(T_obj_ee)
             return

@@ -593,6 +593,36 @@ def test_a_mug_lying_on_its_side_is_picked_wherever_its_handle_points() -> None:
     assert wins >= 8, failed
 
 
+@pytest.mark.sim
+@pytest.mark.parametrize("category", ["red_mug", "yellow_white_mug"])
+def test_a_mug_standing_on_its_rim_is_tipped_onto_its_side_and_picked(category: str) -> None:
+    # A nudge off the basket's wall stood a mug on its rim (3 of 20 pick trials after a failure); no
+    # grasp spans its closed bottom (8 cm across its flats, the open hand's 8 cm), and every pick
+    # failed from there. The closed fingertips now drag its top over, and it is picked lying.
+    from lilo_dsl.worlds import shipped_scene
+    from runtime.geometry import yaw_matrix
+    from runtime.interaction.scripted import ScriptedPolicy
+    from runtime.sim import SimWorld
+
+    scene = shipped_scene("two_mugs")
+    name = f"{category}_1"
+    step = _one_step(f"pick({name})", scene)
+    on_rim = np.array([[1.0, 0, 0, 0], [0, -1, 0, 0], [0, 0, -1, 0.09], [0, 0, 0, 1]])
+    wins, failed = 0, []
+    with SimWorld.from_manifest(scene) as world:
+        for seed in range(600, 604):
+            world.reset(seed)
+            p = world.object_pose(name)[:3, 3]
+            yaw = float(np.random.default_rng(seed).uniform(-np.pi, np.pi))
+            world.set_object_pose(name, yaw_matrix(float(p[0]), float(p[1]), 0.0, yaw) @ on_rim)
+            world.settle(1.0)
+            world.mark(name)
+            why = _run_from_approach(world, step, ScriptedPolicy())
+            wins += why is None
+            failed.append(why)
+    assert wins >= 3, failed
+
+
 def _placed_then_picked(cell: Cell, directory: Path, seeds: range) -> tuple[int, list[str | None]]:
     """Over ``seeds``: the cell's place (its pick first), then a pick of the placed object from where it
     was let go; how many of both succeeded with the placed object left standing clear of the target,

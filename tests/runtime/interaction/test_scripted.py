@@ -416,6 +416,38 @@ def test_a_nudged_object_is_grasped_where_it_comes_to_rest_not_where_it_was_let_
     assert T_close[1, 3] == pytest.approx(-0.12, abs=0.004)  # over where it rests, not where it was
 
 
+def test_a_mug_on_its_rim_is_dragged_over_away_from_the_robot_then_picked_again() -> None:
+    from runtime.interaction.phases import plan
+
+    R_world_obj = np.diag([1.0, -1.0, -1.0])  # on its rim: its z axis down, its bottom 9 cm up
+    T_world_obj = make_pose(R_world_obj, (0.5, 0.1, 0.09))
+    robot = KinematicRobot(make_pose(np.diag([1.0, -1.0, -1.0]), (0.5, 0.1, 0.3)))
+    phases = {p.name: p for p in plan(_observe(robot, T_world_obj, "pick", "red_mug"), np.zeros(3))}
+    assert list(phases)[-1] == "replan" and "pregrasp" not in phases
+    press = R_world_obj @ phases["tip press"].target_m + T_world_obj[:3, 3]
+    end = R_world_obj @ phases["tip"].target_m + T_world_obj[:3, 3]
+    assert press[2] == pytest.approx(0.09, abs=0.005)  # the fingertips on its top
+    away = np.array([0.5, 0.1]) / np.linalg.norm([0.5, 0.1])
+    assert float((press[:2] - T_world_obj[:2, 3]) @ away) > 0.0  # off its axis, away from the robot
+    assert float((end - press)[:2] @ away) > 0.05 and abs(end[2] - press[2]) < 1e-6
+    assert phases["tip settle"].until_rest and phases["tip settle"].gripper < 0
+
+
+def test_a_mug_a_nudge_stood_on_its_rim_is_dragged_over_when_the_pick_plans_again() -> None:
+    from runtime.interaction.phases import replanned_pick
+
+    R_world_obj = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])  # lying along world x
+    T_world_obj = make_pose(R_world_obj, (0.5, -0.2, 0.04))
+    T_world_rim = make_pose(np.diag([1.0, -1.0, -1.0]), (0.52, -0.15, 0.09))  # now on its rim
+    T_ee = inverse(T_world_obj) @ make_pose(np.diag([1.0, -1.0, -1.0]), (0.5, -0.15, 0.2))
+    live = inverse(T_world_obj) @ T_world_rim
+    names = [p.name for p in replanned_pick("red_mug", T_ee, R_world_obj, live, np.zeros(3), T_world_obj)]
+    assert names[0] == "tip above" and names[-1] == "replan"
+    # Without the frame in the world it cannot tell away from the robot: the upright pick, as before.
+    names = [p.name for p in replanned_pick("red_mug", T_ee, R_world_obj, live, np.zeros(3))]
+    assert names[0] == "pregrasp"
+
+
 @pytest.mark.parametrize("yaw_world", [float(np.pi / 2.0), 0.3, -2.5, 0.7 + float(np.pi)])
 def test_a_rim_grasp_closes_on_the_side_and_at_the_height_it_is_told(yaw_world: float) -> None:
     # The hand arrives at world yaw 0.7 (the bowl's own): -2.5 and 0.7 + pi lie about a half turn away.
