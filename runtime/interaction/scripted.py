@@ -92,12 +92,12 @@ millimetres low, the arm's compliance): the descent goes on as before."""
 BLOCKED_PROGRESS = 2.0 / 3.0
 """A place's descent is blocked when a chunk brought it less than this share of what it commanded
 nearer its target: a free descent makes 90% and more; a can whose bottom came down on a basket's rim
-made 64% in the chunk it landed (tipping 13 degrees in the hand) and 10% in the next (30 degrees)."""
-BLOCKED_NOISE_SIGMAS = 3.0
-"""A noisy policy's own step noise makes a chunk's progress short by chance: the blocked test allows
-this many standard deviations of its random walk over a chunk (``step_m`` times the root of
-:data:`~runtime.interaction.policy.CHUNK`) besides :data:`BLOCKED_PROGRESS`. A place at a level whose
-steps wander 1.2 cm each was taken for blocked 17 cm above a basket and lifted for nothing."""
+made 64% in the chunk it landed (tipping 13 degrees in the hand) and 10% in the next (30 degrees).
+What it commanded is what the chunk's actions sent, a noisy policy's step noise included: measured
+against its clean steps, a descent at the levels that put a box or butter in a basket (5.4 and 6.2: steps
+wandering 1.1-1.2 cm per axis) fell short by chance by up to 9 cm a chunk, so no allowance for that
+chance let the test see a block at all, and a box let go over the basket's long wall pressed on it
+until the basket flipped and threw out the cans it held."""
 BLOCKED_RISE_M = 0.04
 """How far a blocked place lifts the held object (straight up in the world) before it comes down again:
 clear of the rim it stood on (a basket's rim is 1 cm wide; an upright can tips off it with 2 cm more)."""
@@ -226,6 +226,7 @@ class ScriptedPolicy:
         self._offset_m = np.zeros(3)
         self._push_start_m: FloatArray | None = None
         self._push_commanded_m = 0.0
+        self._push_sent_m = np.zeros(3)
         self._stalled = False
         self._blocked = False
         self._push_observed = False
@@ -295,6 +296,8 @@ class ScriptedPolicy:
             T = apply_step(T, dp, dr)
             n = self.noise
             dp_noisy = dp + self.rng.normal(0.0, n.step_m, 3) if n.step_m else dp
+            if phase.stall or phase.guard_blocked:
+                self._push_sent_m = self._push_sent_m + dp_noisy
             dr_noisy = dr + self.rng.normal(0.0, n.step_rad, 3) if n.step_rad else dr
             actions.append(to_world(R_world_obj, dp_noisy, dr_noisy, phase.gripper))
             self._steps_in_phase += 1
@@ -320,6 +323,7 @@ class ScriptedPolicy:
         if phase.stall or phase.guard_blocked:
             self._push_start_m = T_obj_ee[:3, 3].copy()
             self._push_commanded_m = 0.0
+            self._push_sent_m = np.zeros(3)
 
     def _check_stall(self, T_obj_ee: FloatArray) -> None:
         """At a chunk boundary: has the last chunk of a push moved under a third of what it commanded
@@ -330,17 +334,15 @@ class ScriptedPolicy:
         moved = to_go - float(np.linalg.norm(self._target_m - T_obj_ee[:3, 3]))
         if self._push_commanded_m > 0.004 and moved < self._push_commanded_m / 3.0:
             self._stalled = True
+        # Blocked: short of the progress the chunk's actions, noise included, sent it toward the target.
         # Only over a whole chunk from an observed pose: the first one starts from the in-chunk
         # prediction of where the phase began, which an arm still catching up has not reached.
-        wander_m = BLOCKED_NOISE_SIGMAS * self.noise.step_m * float(np.sqrt(CHUNK))
-        self._blocked = (
-            self._push_observed
-            and self._push_commanded_m > 0.004
-            and moved < self._push_commanded_m * BLOCKED_PROGRESS - wander_m
-        )
+        sent = to_go - float(np.linalg.norm(self._target_m - (self._push_start_m + self._push_sent_m)))
+        self._blocked = self._push_observed and sent > 0.004 and moved < sent * BLOCKED_PROGRESS
         self._push_start_m = T_obj_ee[:3, 3].copy()
         self._push_observed = True
         self._push_commanded_m = 0.0
+        self._push_sent_m = np.zeros(3)
 
     def _check_blocked(self, T_obj_ee: FloatArray, R_world_obj: FloatArray) -> None:
         """At a chunk boundary, after :meth:`_check_stall`: has a guarded descent (a place's) been

@@ -589,3 +589,38 @@ def test_a_pitched_pick_tilts_every_grasp_away_from_the_base_whatever_line_its_f
         assert np.isclose(float(fingers[2]), -np.cos(pitch), atol=1e-9), p.name
     # Phase 1 comes down to the point the fingers close at (after the pregrasp above it).
     assert np.allclose(pitched[1].target_m, face_down_plan[1].target_m)
+
+
+class _NoisyOffsetPlace(ScriptedPolicy):
+    """A policy with step noise of ``step_m`` per axis and one fixed release offset (3,, the target's
+    frame) for every execution."""
+
+    def __init__(self, offset_m: tuple[float, float, float], step_m: float, seed: int) -> None:
+        super().__init__(Noise(step_m=step_m), rng=np.random.default_rng(seed))
+        self.fixed_offset_m = np.array(offset_m)
+
+    def reset(self, instruction: str) -> None:
+        super().reset(instruction)
+        self._offset_m = self.fixed_offset_m.copy()
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_a_noisy_place_blocked_on_the_rim_is_seen_blocked_and_let_go_at_its_planned_point(seed: int) -> None:
+    # Step noise of 1.1 cm per axis (the level of a box's place in a basket): measured against its clean
+    # steps, a free descent fell short by chance by centimetres, and the test that allowed for that never
+    # saw a block (it let go on the rim in 12 of 12 seeds); a box pressed on the basket's wall until the
+    # basket flipped over. Measured against the steps it sent, the block is seen and the place reseats.
+    T_obj = make_pose(rot_z(0.6), (0.5, 0.1, 0.0))
+    offset = (0.0, 0.104, 0.0)  # over the basket's long wall
+    extras = {EXTRA_RELATION: "in", EXTRA_HELD: "alphabet_soup"}
+    point = np.asarray(RELEASES[("basket", "in")].point_m)
+    over_rim = (T_obj @ np.append(point + np.array(offset), 1.0))[:2]
+    robot = _RimRobot(_start(T_obj, (0.0, 0.0, 0.25)), over_rim, 0.05, 0.14)
+    policy = _NoisyOffsetPlace(offset, 0.011, seed)
+    path = _run(policy, robot, T_obj, "place", "basket", **extras)
+    opened = robot.gripper.index(-1.0, robot.gripper.index(1.0))
+    held_origin = path[opened] @ np.append(GRASPS["alphabet_soup"].center_ee_m, 1.0)
+    assert policy._reseats == 1
+    # Let go inside, off the rim: nearer the planned point than the wall along the offset, and down.
+    assert held_origin[1] - point[1] < offset[1] / 2.0, held_origin[:3] - point
+    assert held_origin[2] < point[2] + 0.03, held_origin[:3] - point
