@@ -110,6 +110,11 @@ RESEATS = 1
 execution's offset across the table. A place offset 3.5 cm onto a basket's rim that kept pressing slid
 the basket 13 cm, tipped the can out of the hand onto the table and let it roll off its edge; a second
 block leaves the place pressing until its phase ends and letting go there, as before."""
+GUARDED_CHUNK = 2
+"""A place's guarded descent answers chunks of at most this many steps (0.1 s at 20 Hz), so that the blocked
+test (:meth:`ScriptedPolicy._check_stall`) looks every tenth of a second: over a whole chunk
+(:data:`~runtime.interaction.policy.CHUNK`, 0.4 s), a box whose noisy descent came down on a basket's wall
+had pushed the basket 3-9 cm aside before the test saw the chunk."""
 
 
 @dataclass(frozen=True)
@@ -290,6 +295,8 @@ class ScriptedPolicy:
             if self._index >= len(self._phases) or (actions and self._finished(self._phases[self._index], T)):
                 break
             phase = self._phases[self._index]
+            if phase.guard_blocked and len(actions) >= GUARDED_CHUNK:
+                break
             dp, dr = servo_step(T, self._target_m, phase.R_target, self.limits, phase.speed_m)
             if phase.stall or phase.guard_blocked:
                 self._push_commanded_m += float(np.linalg.norm(dp))

@@ -1240,3 +1240,40 @@ def test_a_can_let_down_onto_the_baskets_rim_is_set_in_it_not_pressed_through(tm
             wins += ok
             failed.append(None if ok else f"{outcome.failed}; the basket moved {moved_m * 100:.1f} cm")
     assert wins >= 3, failed
+
+
+@pytest.mark.sim
+def test_a_noisy_box_let_down_onto_the_baskets_rim_is_set_in_it_not_pressed_through(tmp_path: Path) -> None:
+    # At the step noise of a box's noisy place in a basket (1.1 cm per axis per step), the blocked test
+    # once allowed for more than a chunk's descent and never fired: a box let go over the basket's wall
+    # pressed on it until the basket flipped and threw out the cans it held. Measured against the steps
+    # it sent, the block is seen and the box is set down again at the planned point.
+    from runtime.interaction.scripted import Noise, ScriptedPolicy
+    from runtime.interaction.trials import run_trial
+    from runtime.sim import SimWorld
+
+    class OnTheRim(ScriptedPolicy):
+        """Step noise of 1.1 cm per axis; every place's release point over the middle of a long wall."""
+
+        def __init__(self, seed: int) -> None:
+            super().__init__(Noise(step_m=0.011), rng=np.random.default_rng(seed))
+
+        def reset(self, instruction: str) -> None:
+            super().reset(instruction)
+            if instruction.startswith("put"):
+                self._offset_m = np.array([0.0, 0.104, 0.0])  # inner half width 10 cm + half the wall
+
+    resolved = resolve(Cell("place", "cream_cheese", "basket", "in"), category_kinds(), tmp_path)
+    assert not isinstance(resolved, str), resolved
+    path, case = resolved
+    wins, failed = 0, []
+    with SimWorld.from_manifest(path) as world:
+        for seed in range(630, 634):
+            world.reset(seed)
+            basket_xy = world.object_pose("basket_1")[:2, 3].copy()
+            outcome = run_trial(world, case, OnTheRim(seed), seed=seed)
+            moved_m = float(np.linalg.norm(world.object_pose("basket_1")[:2, 3] - basket_xy))
+            ok = outcome.success and moved_m < 0.02
+            wins += ok
+            failed.append(None if ok else f"{outcome.failed}; the basket moved {moved_m * 100:.1f} cm")
+    assert wins >= 3, failed
